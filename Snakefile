@@ -1,0 +1,28 @@
+# picker-bench: sub-policies -> scenarios -> pickers (+ baselines) -> statistics -> report.
+# Run: snakemake --cores 2 [--configfile config/smoke.yaml]. Stages live in workflow/rules/.
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/train.smk"
+include: "workflow/rules/external.smk"
+include: "workflow/rules/scenarios.smk"
+include: "workflow/rules/picker.smk"
+include: "workflow/rules/baselines.smk"
+include: "workflow/rules/stats.smk"
+include: "workflow/rules/report.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        all_targets(),

@@ -1,0 +1,34 @@
+# picker-bench default configuration: a quick but complete run of the whole DAG
+# (every algorithm, both networks, two seeds, every picking term) within 45 minutes on 2 cores.
+# Budgets (steps per sub-policy / picker) are named in each env spec: envs/<env>.yaml -> budgets.quick.
+
+envs: [AntBulletEnv-v0]
+budget: quick                # smoke | quick | paper, looked up in every env spec
+seeds: [0, 1]                # training seeds of sub-policies and pickers (runs, for every statistic)
+threads: 1                   # torch threads per job; run jobs in parallel instead
+
+subpolicies:
+  algos: [ppo, trpo, sac]
+  archs: [mlp, leaky]        # mlp: SB3's MlpPolicy; leaky: the paper's LeakyReLU shared-trunk network
+  preset: paper              # hyperparameter preset in the env spec: paper (SB3 defaults) | zoo
+
+evaluation:
+  episodes: 10               # deterministic episodes per checkpoint and per picker curve point
+  final_episodes: 50         # final evaluation of every picker and baseline
+  seed: 1000000              # reset seed of every curve evaluation's first episode (same episodes at every point)
+  final_seed: 2000000        # final evaluation of run seed s starts at final_seed + 1000 * s
+
+scenarios:
+  similar: {rule: similar}                        # one checkpoint per algo near a common return
+  differ: {rule: differ, fractions: [0.5, 0.275]} # best of one algo, others near these fractions of it
+
+picker:
+  terms: [1, 3, 6, 9, 12, 15]
+  variants:
+    paper: {update: paper, observe: current}
+
+stats:
+  confidence: 0.95
+  bootstrap_reps: 2000
+  seed: 12345
+  moving_average: 5

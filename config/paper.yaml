@@ -1,0 +1,36 @@
+# Paper scale: 1M steps per sub-policy, ~500k environment steps per picker, 5 seeds,
+# every picking term, and the original code's variants beside the correct one.
+# Estimated CPU-hours: see README ("Paper scale").
+
+envs: [AntBulletEnv-v0]
+budget: paper
+seeds: [0, 1, 2, 3, 4]
+threads: 1
+
+subpolicies:
+  algos: [ppo, trpo, sac]
+  archs: [mlp, leaky]
+  preset: paper
+
+evaluation:
+  episodes: 10
+  final_episodes: 100
+  seed: 1000000
+  final_seed: 2000000
+
+scenarios:
+  similar: {rule: similar}
+  differ: {rule: differ, fractions: [0.5, 0.275]}
+
+picker:
+  terms: [1, 3, 6, 9, 12, 15]
+  variants:
+    paper: {update: paper, observe: current}
+    smdp: {update: smdp, observe: current}
+    original: {update: paper, observe: reset}
+
+stats:
+  confidence: 0.95
+  bootstrap_reps: 10000
+  seed: 12345
+  moving_average: 5

@@ -1,0 +1,34 @@
+# Smoke configuration for CI: every rule of the DAG with tiny budgets, in a few minutes.
+# Pendulum-v1 keeps episodes short (200 steps); the numbers mean nothing.
+
+envs: [Pendulum-v1]
+budget: smoke
+seeds: [0, 1]
+threads: 1
+
+subpolicies:
+  algos: [ppo, trpo, sac]
+  archs: [mlp, leaky]
+  preset: paper
+
+evaluation:
+  episodes: 3
+  final_episodes: 5
+  seed: 1000000
+  final_seed: 2000000
+
+scenarios:
+  similar: {rule: similar}
+  differ: {rule: differ, fractions: [0.5, 0.275]}
+
+picker:
+  terms: [1, 6]
+  variants:
+    paper: {update: paper, observe: current}
+    smdp: {update: smdp, observe: current}
+
+stats:
+  confidence: 0.95
+  bootstrap_reps: 200
+  seed: 12345
+  moving_average: 5

@@ -1,0 +1,52 @@
+# HopperBulletEnv-v0: pybullet hopper (15-dim observations, 3-dim actions, up to 1000-step episodes).
+id: HopperBulletEnv-v0
+module: pybullet_envs_gymnasium        # imported before gymnasium.make, to register the id
+max_episode_steps: 1000
+wrappers: []                           # applied to every env, e.g. [{class: sb3_contrib.common.wrappers.TimeFeatureWrapper, kwargs: {}}]
+reference_scores: null   # no published range; scores are normalised by the measured random policy and best sub-policy
+
+presets:
+  # paper: SB3 / sb3-contrib defaults, no observation normalisation, one env (as the paper's code).
+  paper:
+    ppo: {}
+    trpo: {}
+    sac: {}
+  # zoo: rl-baselines3-zoo's tuned values (hyperparams/{ppo,trpo,sac}.yml; its lin_ schedules kept constant).
+  zoo:
+    ppo:
+      normalize: true
+      n_envs: 16
+      hyperparams: {batch_size: 128, n_steps: 512, gamma: 0.99, gae_lambda: 0.9, n_epochs: 20, ent_coef: 0.0,
+                    sde_sample_freq: 4, max_grad_norm: 0.5, vf_coef: 0.5, learning_rate: 3.0e-5, use_sde: true,
+                    clip_range: 0.4}
+      policy_kwargs: {log_std_init: -2, ortho_init: false, activation_fn: ReLU, net_arch: {pi: [256, 256], vf: [256, 256]}}
+    trpo:
+      normalize: true
+      n_envs: 2
+      hyperparams: {batch_size: 128, n_steps: 1024, gamma: 0.99, gae_lambda: 0.95, sub_sampling_factor: 1,
+                    cg_max_steps: 25, cg_damping: 0.1, n_critic_updates: 20, learning_rate: 1.0e-3}
+    sac:
+      hyperparams: {learning_rate: 7.3e-4, buffer_size: 300000, batch_size: 256, ent_coef: auto, gamma: 0.98,
+                    tau: 0.02, train_freq: 8, gradient_steps: 8, learning_starts: 10000, use_sde: true}
+      policy_kwargs: {log_std_init: -3, net_arch: [400, 300]}
+
+# Budgets by name; a config picks one with `budget:`. Steps are environment steps.
+budgets:
+  smoke:
+    subpolicy:
+      ppo: {timesteps: 2048, checkpoint_every: 1024}
+      trpo: {timesteps: 2048, checkpoint_every: 1024}
+      sac: {timesteps: 400, checkpoint_every: 200}
+    picker: {timesteps: 2000, eval_every: 1000}
+  quick:
+    subpolicy:
+      ppo: {timesteps: 100000, checkpoint_every: 20000}
+      trpo: {timesteps: 100000, checkpoint_every: 20000}
+      sac: {timesteps: 15000, checkpoint_every: 5000}
+    picker: {timesteps: 20000, eval_every: 5000}
+  paper:
+    subpolicy:
+      ppo: {timesteps: 1000000, checkpoint_every: 20000}
+      trpo: {timesteps: 1000000, checkpoint_every: 20000}
+      sac: {timesteps: 1000000, checkpoint_every: 20000}
+    picker: {timesteps: 500000, eval_every: 2000}

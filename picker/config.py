@@ -1,0 +1,87 @@
+"""Configuration checks: the JSON schema plus what a schema cannot know (env specs, budgets).
+
+``check_config`` runs when the Snakefile is parsed, so a bad config fails before any job
+starts, with a message naming the key, the bad value and what is accepted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+from picker.envspec import SpecError, known_envs, load_spec
+from picker.io import write_json
+
+SCHEMA_PATH = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+
+
+class ConfigError(ValueError):
+    """A config value that cannot be used."""
+
+
+def _where(error: jsonschema.ValidationError) -> str:
+    return ".".join(str(p) for p in error.absolute_path) or "<top level>"
+
+
+def check_config(config: dict[str, Any], source: str = "config") -> dict[str, Any]:
+    """Validate ``config`` (schema, env names, budgets); return it unchanged or raise ConfigError."""
+    schema = yaml.safe_load(SCHEMA_PATH.read_text())
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
+    if errors:
+        lines = []
+        for error in errors:
+            accepted = ""
+            if error.validator == "enum":
+                accepted = f"; accepted: {error.validator_value}"
+            lines.append(f"  {_where(error)}: {error.message}{accepted}")
+        raise ConfigError(f"{source} is invalid:\n" + "\n".join(lines))
+    known = known_envs()
+    for name in config["envs"]:
+        if name not in known:
+            raise ConfigError(f"{source}: envs contains {name!r}, which has no spec in envs/; known environments: {', '.join(known)}")
+        try:
+            spec = load_spec(name)
+            budget = spec.budget(config["budget"])
+            for algo in config["subpolicies"]["algos"]:
+                if algo not in budget.get("subpolicy", {}):
+                    raise SpecError(f"{spec.path}: budgets.{config['budget']}.subpolicy has no {algo!r}")
+                spec.preset(config["subpolicies"].get("preset", "paper"), algo)
+        except SpecError as exc:
+            raise ConfigError(f"{source}: {exc}") from exc
+    return config
+
+
+def config_sha256(config: dict[str, Any]) -> str:
+    """sha256 of the config's canonical JSON (sorted keys), as recorded in outputs."""
+    return hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="python -m picker check-config", description=__doc__)
+    parser.add_argument("configfile", nargs="?", help="YAML config file")
+    parser.add_argument("--json", help="the config as a JSON string (what Snakemake resolved)")
+    parser.add_argument("--out", help="write the checked config, its sha256 and package versions here")
+    args = parser.parse_args(argv)
+    if args.json:
+        config, source = json.loads(args.json), "config (--json)"
+    elif args.configfile:
+        config, source = yaml.safe_load(Path(args.configfile).read_text()), args.configfile
+    else:
+        parser.error("give a config file or --json")
+    try:
+        check_config(config, source)
+    except ConfigError as exc:
+        print(exc)
+        return 1
+    if args.out:
+        from picker.io import package_versions
+
+        write_json(args.out, {"config": config, "sha256": config_sha256(config), "versions": package_versions()})
+    print(f"{source}: ok")
+    return 0

@@ -1,0 +1,122 @@
+"""Environment specs: one YAML file per environment in ``envs/``.
+
+A spec names the gymnasium id, the module whose import registers it, wrappers applied to
+every instance, hyperparameter presets per algorithm and budgets by name. Adding an
+environment to picker-bench means adding one such file (see README, "Adding an environment").
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import yaml
+
+#: Folder of the shipped specs; ``PICKER_ENVS_DIR`` points elsewhere (tests, private envs).
+ENVS_DIR = Path(os.environ.get("PICKER_ENVS_DIR", Path(__file__).resolve().parent.parent / "envs"))
+
+ALGOS = ("ppo", "trpo", "sac")
+ARCHS = ("mlp", "leaky")
+
+
+class SpecError(ValueError):
+    """A spec or config value that cannot be used; the message names it and what is accepted."""
+
+
+@dataclass(frozen=True)
+class EnvSpec:
+    """One environment's spec, as read from ``envs/<name>.yaml``."""
+
+    name: str
+    id: str
+    module: str
+    max_episode_steps: int
+    wrappers: tuple[dict[str, Any], ...]
+    presets: dict[str, dict[str, dict[str, Any]]]
+    budgets: dict[str, dict[str, Any]]
+    reference_scores: dict[str, float] | None = None
+    path: Path = field(default=Path("."))
+
+    def make(self, seed: int | None = None, wrappers: bool = True) -> gym.Env:
+        """A fresh env (registration import, time limit, spec wrappers); reset with ``seed`` if given."""
+        importlib.import_module(self.module)
+        env = gym.make(self.id, max_episode_steps=self.max_episode_steps)
+        if wrappers:
+            for wrapper in self.wrappers:
+                env = resolve(wrapper["class"])(env, **wrapper.get("kwargs", {}))
+        if seed is not None:
+            env.reset(seed=seed)
+            env.action_space.seed(seed)
+        return env
+
+    def preset(self, preset: str, algo: str) -> dict[str, Any]:
+        """The ``{hyperparams, policy_kwargs, normalize, n_envs, wrappers}`` of one algorithm."""
+        if preset not in self.presets:
+            raise SpecError(f"{self.path}: preset {preset!r} unknown; known: {sorted(self.presets)}")
+        if algo not in self.presets[preset]:
+            raise SpecError(f"{self.path}: preset {preset!r} has no algo {algo!r}; it has {sorted(self.presets[preset])}")
+        raw = self.presets[preset][algo] or {}
+        return {
+            "hyperparams": dict(raw.get("hyperparams", {})),
+            "policy_kwargs": dict(raw.get("policy_kwargs", {})),
+            "normalize": raw.get("normalize", False),
+            "n_envs": int(raw.get("n_envs", 1)),
+            "wrappers": list(raw.get("wrappers", [])),
+        }
+
+    def budget(self, budget: str) -> dict[str, Any]:
+        if budget not in self.budgets:
+            raise SpecError(f"{self.path}: budget {budget!r} unknown; known: {sorted(self.budgets)}")
+        return self.budgets[budget]
+
+
+def resolve(dotted: str) -> Any:
+    """Import ``package.module.Name`` and return ``Name``."""
+    module, _, attr = dotted.rpartition(".")
+    if not module:
+        raise SpecError(f"{dotted!r} is not a dotted path such as 'sb3_contrib.common.wrappers.TimeFeatureWrapper'")
+    try:
+        return getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as exc:
+        raise SpecError(f"cannot import {dotted!r}: {exc}") from exc
+
+
+def known_envs(envs_dir: Path | None = None) -> list[str]:
+    """Names of the environments that have a spec file."""
+    return sorted(p.stem for p in Path(envs_dir or ENVS_DIR).glob("*.yaml"))
+
+
+def load_spec(name: str, envs_dir: Path | None = None) -> EnvSpec:
+    """Read and check ``envs/<name>.yaml``; an unknown name lists the known ones."""
+    envs_dir = Path(envs_dir or ENVS_DIR)
+    path = envs_dir / f"{name}.yaml"
+    if not path.is_file():
+        raise SpecError(f"environment {name!r} has no spec {path}; known environments: {', '.join(known_envs(envs_dir))}")
+    raw = yaml.safe_load(path.read_text()) or {}
+    for key in ("id", "module", "max_episode_steps", "presets", "budgets"):
+        if key not in raw:
+            raise SpecError(f"{path}: missing key {key!r}")
+    for preset, algos in raw["presets"].items():
+        unknown = set(algos or {}) - set(ALGOS)
+        if unknown:
+            raise SpecError(f"{path}: preset {preset!r} names unknown algos {sorted(unknown)}; accepted: {list(ALGOS)}")
+    for budget, stages in raw["budgets"].items():
+        for algo, b in (stages.get("subpolicy") or {}).items():
+            for key in ("timesteps", "checkpoint_every"):
+                if not isinstance(b.get(key), int) or b[key] <= 0:
+                    raise SpecError(f"{path}: budgets.{budget}.subpolicy.{algo}.{key} = {b.get(key)!r}; must be a positive integer")
+    return EnvSpec(
+        name=name,
+        id=raw["id"],
+        module=raw["module"],
+        max_episode_steps=int(raw["max_episode_steps"]),
+        wrappers=tuple(raw.get("wrappers") or ()),
+        presets=raw["presets"],
+        budgets=raw["budgets"],
+        reference_scores=raw.get("reference_scores"),
+        path=path,
+    )

@@ -1,0 +1,149 @@
+"""Sub-policies: an existing policy plus the observation preprocessing it was trained with.
+
+The picker stage calls :meth:`SubPolicy.act` once per environment step, so it goes to the
+policy's torch modules directly (one forward, no ``model.predict`` bookkeeping). Each
+sub-policy carries its own preprocessing (observation normalisation statistics, a time
+feature), because sub-policies may come from different sources.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+
+
+def algo_class(algo: str) -> type:
+    """The SB3 / sb3-contrib algorithm class of ``algo`` (ppo, trpo, sac)."""
+    if algo == "ppo":
+        from stable_baselines3 import PPO
+
+        return PPO
+    if algo == "trpo":
+        from sb3_contrib import TRPO
+
+        return TRPO
+    if algo == "sac":
+        from stable_baselines3 import SAC
+
+        return SAC
+    raise ValueError(f"algo {algo!r} unknown; accepted: ppo, trpo, sac")
+
+
+@dataclass(frozen=True)
+class ObsNormalization:
+    """VecNormalize's observation transform: ``clip((obs - mean) / sqrt(var + epsilon), -clip, clip)``."""
+
+    mean: np.ndarray
+    var: np.ndarray
+    epsilon: float = 1e-8
+    clip: float = 10.0
+
+    @classmethod
+    def from_vecnormalize(cls, vec_normalize: Any) -> "ObsNormalization":
+        rms = vec_normalize.obs_rms
+        return cls(np.asarray(rms.mean, np.float64), np.asarray(rms.var, np.float64),
+                   float(vec_normalize.epsilon), float(vec_normalize.clip_obs))
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        scaled = (obs - self.mean) / np.sqrt(self.var + self.epsilon)
+        return np.clip(scaled, -self.clip, self.clip).astype(np.float32)
+
+
+@dataclass(frozen=True)
+class TimeFeature:
+    """sb3-contrib's ``TimeFeatureWrapper``: appends ``1 - t / max_steps`` (t = steps since reset)."""
+
+    max_steps: int = 1000
+
+    def __call__(self, obs: np.ndarray, t: int) -> np.ndarray:
+        return np.append(obs, np.float32(1.0 - t / self.max_steps)).astype(np.float32)
+
+
+def _deterministic_forward(policy: BasePolicy) -> Callable[[torch.Tensor], torch.Tensor]:
+    """The shortest path from an observation batch to the deterministic action (before clipping)."""
+    if isinstance(policy, ActorCriticPolicy):  # PPO, TRPO: the Gaussian's mean
+        def forward(obs: torch.Tensor) -> torch.Tensor:
+            features = policy.extract_features(obs, policy.pi_features_extractor)
+            return policy.action_net(policy.mlp_extractor.forward_actor(features))
+
+        return forward
+    actor = getattr(policy, "actor", None)
+    if actor is not None and hasattr(actor, "get_action_dist_params"):  # SAC: tanh of the mean
+        def forward(obs: torch.Tensor) -> torch.Tensor:
+            mean, _, _ = actor.get_action_dist_params(obs)
+            return torch.tanh(mean)
+
+        return forward
+    return lambda obs: policy._predict(obs, deterministic=True)
+
+
+@dataclass
+class SubPolicy:
+    """One member the picker can choose.
+
+    Args:
+        name: how reports and selection counts call it (e.g. ``"ppo"``).
+        policy: an SB3 policy (``model.policy``), in eval mode, on the CPU.
+        action_space: the env's action space; actions are clipped (or un-squashed) into it.
+        normalization: observation normalisation statistics, if the policy was trained with them.
+        time_feature: append the time feature, if the policy was trained with it.
+        info: provenance (checkpoint path, sha256, algo, step, measured return, ...).
+    """
+
+    name: str
+    policy: BasePolicy
+    action_space: gym.spaces.Box
+    normalization: ObsNormalization | None = None
+    time_feature: TimeFeature | None = None
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.policy.set_training_mode(False)
+        self._forward = _deterministic_forward(self.policy)
+        self._squashed = bool(getattr(self.policy, "squash_output", False))
+        self._low = self.action_space.low.astype(np.float32)
+        self._high = self.action_space.high.astype(np.float32)
+
+    def preprocess(self, obs: np.ndarray, t: int) -> np.ndarray:
+        """The observation this policy was trained on, from the env's observation at step ``t``."""
+        obs = np.asarray(obs, np.float32)
+        if self.normalization is not None and self.time_feature is not None:
+            # VecNormalize wraps the TimeFeature env, so the feature is normalised too
+            return self.normalization(self.time_feature(obs, t))
+        if self.time_feature is not None:
+            obs = self.time_feature(obs, t)
+        if self.normalization is not None:
+            obs = self.normalization(obs)
+        return obs
+
+    @torch.inference_mode()
+    def act(self, obs: np.ndarray, t: int = 0) -> np.ndarray:
+        """Deterministic action for one env observation; ``t`` is the step count since reset."""
+        x = torch.from_numpy(self.preprocess(obs, t)).unsqueeze(0)
+        action = self._forward(x)[0].numpy()
+        if self._squashed:
+            return self._low + 0.5 * (action + 1.0) * (self._high - self._low)
+        return np.clip(action, self._low, self._high)
+
+    @classmethod
+    def from_checkpoint(cls, name: str, algo: str, path: str | Path, action_space: gym.spaces.Box,
+                        vecnormalize: str | Path | None = None, time_feature: int | None = None,
+                        info: dict[str, Any] | None = None) -> "SubPolicy":
+        """Load an SB3 2.x zip saved by this project (or any SB3 2.x zip of a known algo)."""
+        model = algo_class(algo).load(str(path), device="cpu")
+        normalization = None
+        if vecnormalize is not None:
+            import pickle
+
+            with open(vecnormalize, "rb") as handle:
+                normalization = ObsNormalization.from_vecnormalize(pickle.load(handle))
+        return cls(name=name, policy=model.policy, action_space=action_space, normalization=normalization,
+                   time_feature=TimeFeature(time_feature) if time_feature else None,
+                   info=dict(info or {}, algo=algo, checkpoint=str(path)))

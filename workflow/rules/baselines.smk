@@ -1,0 +1,1 @@
+# baselines stage: rules added by the baselines work (see docs/results-layout.md).

@@ -1,0 +1,193 @@
+# Helpers shared by every stage: the checked config, wildcard constraints, output paths,
+# resources and the target lists. No rule lives here.
+
+import json
+import re
+import shlex
+import sys
+
+from picker.config import check_config
+from picker.envspec import load_spec
+
+
+# Fails here, before any job, with a message naming the bad key and what is accepted.
+check_config(config)
+
+PY = f"{shlex.quote(sys.executable)} -m picker"
+ENVS = config["envs"]
+SPECS = {name: load_spec(name) for name in ENVS}
+BUDGET = config["budget"]
+SEEDS = [int(s) for s in config["seeds"]]
+THREADS = int(config.get("threads", 1))
+ALGOS = list(config["subpolicies"]["algos"])
+ARCHS = list(config["subpolicies"]["archs"])
+PRESET = config["subpolicies"].get("preset", "paper")
+EVAL = config["evaluation"]
+SCENARIOS = dict(config.get("scenarios") or {})
+TERMS = [int(k) for k in config["picker"]["terms"]]
+VARIANTS = dict(config["picker"].get("variants") or {"paper": {"update": "paper", "observe": "current"}})
+EXTERNAL = list((config.get("external") or {}).get("subpolicies", []))
+CONFIG_JSON = "results/config.json"
+
+
+def _alternatives(values):
+    return "|".join(re.escape(str(v)) for v in values) or "(?!)"
+
+
+def scenario_members(scenario):
+    """Member names of a scenario: listed in the config, or one per trained algorithm."""
+    spec = SCENARIOS[scenario]
+    return list(spec.get("members") or ALGOS)
+
+
+MEMBERS = sorted({m for s in SCENARIOS for m in scenario_members(s)})
+
+
+wildcard_constraints:
+    env=_alternatives(ENVS),
+    algo=_alternatives(ALGOS),
+    arch=_alternatives(ARCHS),
+    seed=_alternatives(SEEDS),
+    scenario=_alternatives(SCENARIOS),
+    variant=_alternatives(VARIANTS),
+    term=_alternatives(TERMS),
+    member=_alternatives(MEMBERS),
+    name=_alternatives([e["name"] for e in EXTERNAL]),
+
+
+# ---- output layout (docs/results-layout.md describes every file) ----
+SUBPOLICY_DIR = "results/{env}/subpolicies/{algo}-{arch}/seed{seed}"
+SCENARIO_JSON = "results/{env}/scenarios/{scenario}.json"
+EXTERNAL_DIR = "results/{env}/external/{name}"
+PICKER_DIR = "results/{env}/pickers/{scenario}/{variant}/k{term}/seed{seed}"
+MEMBER_DIR = "results/{env}/baselines/{scenario}/member-{member}/seed{seed}"
+RANDOM_PICKER_DIR = "results/{env}/baselines/{scenario}/random/k{term}/seed{seed}"
+RANDOM_ACTIONS_DIR = "results/{env}/baselines/random-actions/seed{seed}"
+STATS_DIR = "results/stats"
+REPORT_DIR = "results/report"
+
+
+def log_path(rule_name, pattern):
+    """logs/<rule>/<wildcards>.log, beside benchmarks/<rule>/<wildcards>.tsv."""
+    return f"logs/{rule_name}/{pattern}.log"
+
+
+def bench_path(rule_name, pattern):
+    return f"benchmarks/{rule_name}/{pattern}.tsv"
+
+
+# ---- resources: runtime (minutes) from the budget and throughput measured on one core ----
+# Environment steps per second while training, one core, torch 1 thread (bench/bench_train.py).
+TRAIN_FPS = {"ppo": 700, "trpo": 800, "sac": 70}
+# Evaluation: deterministic policy + env step (bench/bench_train.py, AntBulletEnv-v0).
+EVAL_FPS = 1200
+
+
+def runtime_minutes(seconds, margin=2.0, floor=5):
+    """sbatch-style time limit: expected seconds times a safety margin, in minutes, at least ``floor``."""
+    return max(floor, int(margin * seconds / 60) + 1)
+
+
+def train_budget(wildcards):
+    return SPECS[wildcards.env].budget(BUDGET)["subpolicy"][wildcards.algo]
+
+
+def train_runtime(wildcards):
+    budget = train_budget(wildcards)
+    n_evals = budget["timesteps"] // budget["checkpoint_every"]
+    eval_steps = n_evals * EVAL["episodes"] * SPECS[wildcards.env].max_episode_steps
+    seconds = budget["timesteps"] / TRAIN_FPS[wildcards.algo] + eval_steps / EVAL_FPS
+    return runtime_minutes(seconds)
+
+
+# ---- targets, stage by stage ----
+def subpolicy_summaries(env=None):
+    envs = [env] if env else ENVS
+    return [
+        SUBPOLICY_DIR.format(env=e, algo=a, arch=r, seed=s) + "/summary.json"
+        for e in envs
+        for a in ALGOS
+        for r in ARCHS
+        for s in SEEDS
+    ]
+
+
+def external_summaries(env=None):
+    envs = [env] if env else ENVS
+    return [EXTERNAL_DIR.format(env=e, name=x["name"]) + "/summary.json" for e in envs for x in EXTERNAL]
+
+
+def scenario_files(env=None):
+    envs = [env] if env else ENVS
+    return [SCENARIO_JSON.format(env=e, scenario=s) for e in envs for s in SCENARIOS]
+
+
+def picker_finals(env=None):
+    envs = [env] if env else ENVS
+    return [
+        PICKER_DIR.format(env=e, scenario=s, variant=v, term=k, seed=d) + "/final.json"
+        for e in envs
+        for s in SCENARIOS
+        for v in VARIANTS
+        for k in TERMS
+        for d in SEEDS
+    ]
+
+
+def baseline_finals(env=None):
+    envs = [env] if env else ENVS
+    out = []
+    for e in envs:
+        for s in SCENARIOS:
+            out += [MEMBER_DIR.format(env=e, scenario=s, member=m, seed=d) + "/final.json"
+                    for m in scenario_members(s) for d in SEEDS]
+            out += [RANDOM_PICKER_DIR.format(env=e, scenario=s, term=k, seed=d) + "/final.json"
+                    for k in TERMS for d in SEEDS]
+        out += [RANDOM_ACTIONS_DIR.format(env=e, seed=d) + "/final.json" for d in SEEDS]
+    return out
+
+
+def stats_inputs(wildcards=None):
+    """Every evaluation output the stats stage reads, by kind."""
+    inputs = {"config": CONFIG_JSON, "subpolicies": subpolicy_summaries()}
+    if hasattr(rules, "import_subpolicy"):
+        inputs["external"] = external_summaries()
+    if hasattr(rules, "train_picker"):
+        inputs["scenarios"] = scenario_files()
+        inputs["pickers"] = picker_finals()
+        inputs["baselines"] = baseline_finals()
+    return inputs
+
+
+def all_targets():
+    targets = [CONFIG_JSON] + subpolicy_summaries()
+    for rule_name, files in [
+        ("import_subpolicy", external_summaries),
+        ("build_scenario", scenario_files),
+        ("train_picker", picker_finals),
+        ("evaluate_member", baseline_finals),
+    ]:
+        if hasattr(rules, rule_name):
+            targets += files()
+    if hasattr(rules, "compute_stats"):
+        targets.append(f"{STATS_DIR}/stats.json")
+    if hasattr(rules, "render_report"):
+        targets += [f"{REPORT_DIR}/report.html", f"{REPORT_DIR}/report.pdf"]
+    return targets
+
+
+rule resolved_config:
+    output:
+        CONFIG_JSON,
+    params:
+        config=json.dumps(config, sort_keys=True),
+    log:
+        "logs/resolved_config.log",
+    benchmark:
+        "benchmarks/resolved_config.tsv"
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=500,
+    shell:
+        "{PY} check-config --json {params.config:q} --out {output} > {log} 2>&1"

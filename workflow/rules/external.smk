@@ -1,0 +1,1 @@
+# external stage: rules added by the external work (see docs/results-layout.md).

@@ -1,0 +1,1 @@
+# scenarios stage: rules added by the scenarios work (see docs/results-layout.md).

@@ -1,0 +1,1 @@
+# stats stage: rules added by the stats work (see docs/results-layout.md).
