@@ -51,6 +51,19 @@ class ObsNormalization:
         return cls(np.asarray(rms.mean, np.float64), np.asarray(rms.var, np.float64),
                    float(vec_normalize.epsilon), float(vec_normalize.clip_obs))
 
+    def save(self, path: str | Path) -> None:
+        """Write the statistics as ``.npz`` (plain arrays: loading them runs no code, unlike a pickle)."""
+        from picker.io import atomic_path
+
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as handle:
+                np.savez(handle, mean=self.mean, var=self.var, epsilon=self.epsilon, clip=self.clip)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "ObsNormalization":
+        with np.load(path, allow_pickle=False) as data:
+            return cls(data["mean"], data["var"], float(data["epsilon"]), float(data["clip"]))
+
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         scaled = (obs - self.mean) / np.sqrt(self.var + self.epsilon)
         return np.clip(scaled, -self.clip, self.clip).astype(np.float32)
@@ -134,16 +147,23 @@ class SubPolicy:
 
     @classmethod
     def from_checkpoint(cls, name: str, algo: str, path: str | Path, action_space: gym.spaces.Box,
-                        vecnormalize: str | Path | None = None, time_feature: int | None = None,
+                        normalization: str | Path | None = None, time_feature: int | None = None,
                         info: dict[str, Any] | None = None) -> "SubPolicy":
-        """Load an SB3 2.x zip saved by this project (or any SB3 2.x zip of a known algo)."""
-        model = algo_class(algo).load(str(path), device="cpu")
-        normalization = None
-        if vecnormalize is not None:
-            import pickle
+        """Load an SB3 2.x zip written by this project (training or the import stage).
 
-            with open(vecnormalize, "rb") as handle:
-                normalization = ObsNormalization.from_vecnormalize(pickle.load(handle))
-        return cls(name=name, policy=model.policy, action_space=action_space, normalization=normalization,
+        Args:
+            normalization: ``.npz`` written by :meth:`ObsNormalization.save`, if any.
+            time_feature: the ``max_steps`` of a TimeFeatureWrapper the policy was trained with.
+        """
+        model = algo_class(algo).load(str(path), device="cpu")
+        return cls(name=name, policy=model.policy, action_space=action_space,
+                   normalization=ObsNormalization.load(normalization) if normalization else None,
                    time_feature=TimeFeature(time_feature) if time_feature else None,
                    info=dict(info or {}, algo=algo, checkpoint=str(path)))
+
+    @classmethod
+    def from_record(cls, record: dict[str, Any], action_space: gym.spaces.Box) -> "SubPolicy":
+        """Load a scenario member record (``scenario.json``: name, algo, checkpoint, normalization, time_feature)."""
+        return cls.from_checkpoint(record["name"], record["algo"], record["checkpoint"], action_space,
+                                   normalization=record.get("normalization"),
+                                   time_feature=record.get("time_feature"), info=record)
