@@ -147,12 +147,17 @@ def baseline_finals(env=None):
     return out
 
 
+def has_rule(name):
+    """Whether a stage's rule is defined (stages land one by one; targets follow them)."""
+    return any(r.name == name for r in workflow.rules)
+
+
 def stats_inputs(wildcards=None):
     """Every evaluation output the stats stage reads, by kind."""
     inputs = {"config": CONFIG_JSON, "subpolicies": subpolicy_summaries()}
-    if hasattr(rules, "import_subpolicy"):
+    if has_rule("import_subpolicy"):
         inputs["external"] = external_summaries()
-    if hasattr(rules, "train_picker"):
+    if has_rule("train_picker"):
         inputs["scenarios"] = scenario_files()
         inputs["pickers"] = picker_finals()
         inputs["baselines"] = baseline_finals()
@@ -167,11 +172,11 @@ def all_targets():
         ("train_picker", picker_finals),
         ("evaluate_member", baseline_finals),
     ]:
-        if hasattr(rules, rule_name):
+        if has_rule(rule_name):
             targets += files()
-    if hasattr(rules, "compute_stats"):
+    if has_rule("compute_stats"):
         targets.append(f"{STATS_DIR}/stats.json")
-    if hasattr(rules, "render_report"):
+    if has_rule("render_report"):
         targets += [f"{REPORT_DIR}/report.html", f"{REPORT_DIR}/report.pdf"]
     return targets
 

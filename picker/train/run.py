@@ -1,0 +1,272 @@
+"""Train one sub-policy (PPO, TRPO or SAC) and evaluate each of its checkpoints.
+
+``python -m picker train --env AntBulletEnv-v0 --algo ppo --arch mlp --seed 0 --out DIR``
+
+Every ``checkpoint_every`` environment steps, and once more when ``learn()`` returns, the model
+is saved to ``DIR/checkpoints/step{N:08d}.zip`` and evaluated with ``evaluation.episodes``
+deterministic episodes (SB3's ``evaluate_policy``) on a separate evaluation env, reset with the
+evaluation seed on every evaluation so that every checkpoint meets the same episodes. The curve
+is written as ``evaluations.npz`` in SB3's ``EvalCallback`` layout plus a tidy CSV, and a JSON
+summary. The layout is in docs/results-layout.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize, sync_envs_normalization
+
+from picker.envspec import ALGOS, ARCHS, EnvSpec, load_spec, resolve
+from picker.io import atomic_path, package_versions, write_json, write_text
+from picker.subpolicy import ObsNormalization, algo_class
+from picker.train.networks import policy_kwargs
+
+
+@dataclass
+class TrainArgs:
+    """Arguments of one sub-policy training run."""
+
+    env: str
+    """environment name (a spec in envs/)"""
+    algo: str
+    """ppo | trpo | sac"""
+    arch: str
+    """mlp (SB3's MlpPolicy) | leaky (the paper's custom network)"""
+    seed: int
+    """training seed: model, training envs (seed + i for env i)"""
+    out: Path
+    """output folder (results/{env}/subpolicies/{algo}-{arch}/seed{seed})"""
+    preset: str = "paper"
+    """hyperparameter preset in the env spec"""
+    budget: str = "quick"
+    """budget name in the env spec"""
+    timesteps: int | None = None
+    """override the budget's timesteps (benchmarks, tests)"""
+    checkpoint_every: int | None = None
+    """override the budget's checkpoint interval"""
+    eval_episodes: int = 10
+    """deterministic episodes per checkpoint evaluation"""
+    eval_seed: int = 1_000_000
+    """reset seed of each evaluation's first episode (never a training seed)"""
+    threads: int = 1
+    """torch.set_num_threads"""
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+    """extra algorithm keyword arguments on top of the preset (tests)"""
+    progress_every: float = 30.0
+    """seconds between progress lines in the log"""
+
+
+def _spec_wrappers(wrappers: list[dict[str, Any]]):
+    def wrap(env):
+        for wrapper in wrappers:
+            env = resolve(wrapper["class"])(env, **wrapper.get("kwargs", {}))
+        return env
+
+    return wrap
+
+
+def _time_feature(wrappers: list[dict[str, Any]]) -> int | None:
+    """max_steps of a TimeFeatureWrapper among the preset's wrappers (the picker must add it too)."""
+    for wrapper in wrappers:
+        if wrapper["class"].endswith("TimeFeatureWrapper"):
+            return int(wrapper.get("kwargs", {}).get("max_steps", 1000))
+    return None
+
+
+def make_envs(spec: EnvSpec, preset: dict[str, Any], seed: int) -> tuple[VecEnv, VecEnv]:
+    """Training and evaluation vec-envs (Monitor, spec and preset wrappers, VecNormalize if the preset says)."""
+    wrap = _spec_wrappers(preset["wrappers"])
+    make = lambda: wrap(spec.make())  # noqa: E731 - a factory per env
+    train_env = make_vec_env(make, n_envs=preset["n_envs"], seed=seed)
+    eval_env = make_vec_env(make, n_envs=1)
+    normalize = preset["normalize"]
+    if normalize:
+        kwargs = normalize if isinstance(normalize, dict) else {}
+        train_env = VecNormalize(train_env, **kwargs)
+        eval_env = VecNormalize(eval_env, training=False, norm_reward=False, **{k: v for k, v in kwargs.items() if k != "norm_reward"})
+    return train_env, eval_env
+
+
+class CheckpointEvaluation(BaseCallback):
+    """Save and evaluate the model every ``every`` steps; write the curve after each evaluation.
+
+    Uses SB3's ``evaluate_policy`` on ``eval_env``; seeds the eval env before each evaluation
+    (common random numbers across checkpoints). Prints a progress line at least every
+    ``progress_every`` seconds.
+    """
+
+    def __init__(self, out: Path, eval_env: VecEnv, every: int, total: int, episodes: int, eval_seed: int,
+                 progress_every: float = 30.0) -> None:
+        super().__init__()
+        self.out, self.eval_env, self.every, self.total = out, eval_env, every, total
+        self.episodes, self.eval_seed, self.progress_every = episodes, eval_seed, progress_every
+        self.next_checkpoint = every
+        self.timesteps: list[int] = []
+        self.results: list[list[float]] = []
+        self.lengths: list[list[int]] = []
+        self.checkpoints: list[dict[str, Any]] = []
+        self.eval_seconds = 0.0
+
+    def _on_training_start(self) -> None:
+        self.start = self.last_print = time.monotonic()
+
+    def _on_step(self) -> bool:
+        # the last checkpoint is taken after learn() returns, on the fully trained model
+        if self.num_timesteps >= self.next_checkpoint and self.next_checkpoint < self.total:
+            self.checkpoint()
+            self.next_checkpoint += self.every
+        now = time.monotonic()
+        if now - self.last_print >= self.progress_every:
+            self.progress(now)
+        return True
+
+    def progress(self, now: float) -> None:
+        elapsed = now - self.start
+        fps = self.num_timesteps / max(elapsed, 1e-9)
+        last = f"{np.mean(self.results[-1]):.1f}" if self.results else "none yet"
+        left = (self.total - self.num_timesteps) / max(fps, 1e-9)
+        print(f"[train] steps {self.num_timesteps}/{self.total}  fps {fps:.0f}  last eval {last}  "
+              f"time left ~{left / 60:.1f} min", flush=True)
+        self.last_print = now
+
+    def checkpoint(self) -> None:
+        step = int(self.num_timesteps)
+        started = time.monotonic()
+        path = self.out / "checkpoints" / f"step{step:08d}.zip"
+        with atomic_path(path) as tmp:
+            self.model.save(tmp)
+        normalization = None
+        train_env = self.model.get_env()
+        if isinstance(train_env, VecNormalize):
+            normalization = path.with_suffix(".normalization.npz")
+            ObsNormalization.from_vecnormalize(train_env).save(normalization)
+            sync_envs_normalization(train_env, self.eval_env)
+        self.eval_env.seed(self.eval_seed)
+        returns, lengths = evaluate_policy(self.model, self.eval_env, n_eval_episodes=self.episodes,
+                                           deterministic=True, return_episode_rewards=True, warn=False)
+        self.timesteps.append(step)
+        self.results.append([float(r) for r in returns])
+        self.lengths.append([int(n) for n in lengths])
+        self.checkpoints.append({"step": step, "path": str(path), "normalization": str(normalization) if normalization else None,
+                                 "mean": float(np.mean(returns)), "std": float(np.std(returns))})
+        self.eval_seconds += time.monotonic() - started
+        write_curve(self.out, self.timesteps, self.results, self.lengths)
+        print(f"[eval] step {step}: return {np.mean(returns):.1f} +- {np.std(returns):.1f} "
+              f"over {self.episodes} episodes", flush=True)
+
+
+def write_curve(out: Path, timesteps: list[int], results: list[list[float]], lengths: list[list[int]]) -> None:
+    """``evaluations.npz`` (SB3 EvalCallback layout) and the tidy ``evaluations.csv``."""
+    with atomic_path(out / "evaluations.npz") as tmp:
+        with open(tmp, "wb") as handle:
+            np.savez(handle, timesteps=np.asarray(timesteps, np.int64), results=np.asarray(results, np.float64),
+                     ep_lengths=np.asarray(lengths, np.int64))
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["step", "eval_index", "episode", "return", "length"])
+    for index, (step, rets, lens) in enumerate(zip(timesteps, results, lengths)):
+        for episode, (ret, length) in enumerate(zip(rets, lens)):
+            writer.writerow([step, index, episode, repr(float(ret)), length])
+    write_text(out / "evaluations.csv", buffer.getvalue())
+
+
+def train(args: TrainArgs) -> dict[str, Any]:
+    """Train, checkpoint, evaluate; return (and write) the run's summary."""
+    if args.algo not in ALGOS:
+        raise ValueError(f"--algo {args.algo!r} unknown; accepted: {', '.join(ALGOS)}")
+    if args.arch not in ARCHS:
+        raise ValueError(f"--arch {args.arch!r} unknown; accepted: {', '.join(ARCHS)}")
+    spec = load_spec(args.env)
+    preset = spec.preset(args.preset, args.algo)
+    budget = dict(spec.budget(args.budget)["subpolicy"][args.algo])
+    timesteps = int(args.timesteps or budget["timesteps"])
+    every = int(args.checkpoint_every or budget["checkpoint_every"])
+    for name, value in (("timesteps", timesteps), ("checkpoint_every", every), ("eval_episodes", args.eval_episodes)):
+        if value <= 0:
+            raise ValueError(f"{name} = {value}; must be a positive integer")
+
+    # ---- seeding: everything the run draws from derives from args.seed ----
+    torch.set_num_threads(args.threads)
+    train_env, eval_env = make_envs(spec, preset, args.seed)
+    hyperparams = {**preset["hyperparams"], **args.hyperparams}
+    model = algo_class(args.algo)("MlpPolicy", train_env, seed=args.seed, device="cpu", verbose=0,
+                                  policy_kwargs=policy_kwargs(args.algo, args.arch, preset["policy_kwargs"]),
+                                  **hyperparams)
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    callback = CheckpointEvaluation(args.out, eval_env, every, timesteps, args.eval_episodes, args.eval_seed,
+                                    args.progress_every)
+    print(f"[train] {args.env} {args.algo}-{args.arch} seed {args.seed}: {timesteps} steps, "
+          f"checkpoint every {every}, preset {args.preset}, {args.threads} thread(s)", flush=True)
+    started = time.monotonic()
+    model.learn(total_timesteps=timesteps, callback=callback)
+    callback.checkpoint()
+    wall = time.monotonic() - started
+    train_seconds = wall - callback.eval_seconds
+
+    best = max(callback.checkpoints, key=lambda c: c["mean"])
+    summary = {
+        "env": args.env, "algo": args.algo, "arch": args.arch, "seed": args.seed, "preset": args.preset,
+        "budget": args.budget, "timesteps": int(model.num_timesteps), "checkpoint_every": every,
+        "hyperparams": hyperparams, "n_envs": preset["n_envs"], "normalize": bool(preset["normalize"]),
+        "time_feature": _time_feature(preset["wrappers"]),
+        "eval_episodes": args.eval_episodes, "eval_seed": args.eval_seed, "threads": args.threads,
+        "wall_s": wall, "train_s": train_seconds, "eval_s": callback.eval_seconds,
+        "train_fps": model.num_timesteps / max(train_seconds, 1e-9),
+        "checkpoints": callback.checkpoints,
+        "best": {k: best[k] for k in ("step", "mean", "std")},
+        "final": {k: callback.checkpoints[-1][k] for k in ("step", "mean", "std")},
+        "versions": package_versions(),
+    }
+    write_json(args.out / "summary.json", summary)
+    print(f"[train] done in {wall / 60:.1f} min ({summary['train_fps']:.0f} fps training); "
+          f"best {best['mean']:.1f} at step {best['step']}, final {summary['final']['mean']:.1f}", flush=True)
+    train_env.close()
+    eval_env.close()
+    return summary
+
+
+def parse_args(argv: list[str]) -> TrainArgs:
+    parser = argparse.ArgumentParser(prog="python -m picker train", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", required=True)
+    parser.add_argument("--algo", required=True, choices=ALGOS)
+    parser.add_argument("--arch", required=True, choices=ARCHS)
+    parser.add_argument("--seed", required=True, type=int)
+    parser.add_argument("--out", required=True, type=Path)
+    parser.add_argument("--preset", default="paper")
+    parser.add_argument("--budget", default="quick")
+    parser.add_argument("--timesteps", type=int)
+    parser.add_argument("--checkpoint-every", type=int)
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--eval-seed", type=int, default=1_000_000)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--hyperparams", type=json.loads, default={}, help="JSON object of extra algorithm kwargs")
+    ns = parser.parse_args(argv)
+    return TrainArgs(**vars(ns))
+
+
+def main(argv: list[str]) -> int:
+    args = parse_args(argv)
+    try:
+        train(args)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+__all__ = ["TrainArgs", "train", "main", "asdict"]

@@ -1,0 +1,29 @@
+# Sub-policy stage: one job per (env, algo, arch, seed); checkpoints evaluated as they are saved.
+
+
+rule train_subpolicy:
+    output:
+        summary=SUBPOLICY_DIR + "/summary.json",
+        npz=SUBPOLICY_DIR + "/evaluations.npz",
+        csv=SUBPOLICY_DIR + "/evaluations.csv",
+        checkpoints=directory(SUBPOLICY_DIR + "/checkpoints"),
+    params:
+        out=SUBPOLICY_DIR,
+        preset=PRESET,
+        budget=BUDGET,
+        episodes=EVAL["episodes"],
+        eval_seed=EVAL.get("seed", 1000000),
+    log:
+        log_path("train_subpolicy", "{env}/{algo}-{arch}/seed{seed}"),
+    benchmark:
+        bench_path("train_subpolicy", "{env}/{algo}-{arch}/seed{seed}")
+    threads: THREADS
+    resources:
+        runtime=train_runtime,
+        mem_mb=2000,
+        cpus_per_task=THREADS,
+    shell:
+        "{PY} train --env {wildcards.env} --algo {wildcards.algo} --arch {wildcards.arch}"
+        " --seed {wildcards.seed} --out {params.out} --preset {params.preset} --budget {params.budget}"
+        " --eval-episodes {params.episodes} --eval-seed {params.eval_seed} --threads {threads}"
+        " > {log} 2>&1"
