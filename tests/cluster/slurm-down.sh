@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Stop the single-node SLURM that tests/cluster/slurm-up.sh started: cancel its jobs, then
+# stop slurmd, slurmctld and munged by the PIDs in $PICKER_SLURM_STATE. Idempotent: daemons
+# that are not running are skipped. Installed packages and /etc/slurm/slurm.conf stay.
+set -uo pipefail
+
+STATE="${PICKER_SLURM_STATE:-/tmp/picker-slurm}"
+export PATH="$PATH:/usr/sbin:/sbin"
+say() { printf 'slurm-down: %s\n' "$*" >&2; }
+
+stop() {  # stop <name>: TERM the PID in $STATE/<name>.pid, wait up to 10 s, then KILL
+    local pidfile="$STATE/$1.pid" pid
+    [ -s "$pidfile" ] || return 0
+    pid="$(cat "$pidfile")"
+    if kill -0 "$pid" 2>/dev/null; then
+        kill -TERM "$pid" 2>/dev/null || true
+        for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+        if kill -0 "$pid" 2>/dev/null; then
+            say "$1 (pid $pid) ignored TERM; killing"
+            kill -KILL "$pid" 2>/dev/null || true
+        fi
+        say "stopped $1 (pid $pid)"
+    fi
+    rm -f "$pidfile"
+}
+
+# Jobs on this test cluster are ours (submitted by the tests); cancel them while slurmctld runs.
+if [ -s "$STATE/slurmctld.pid" ] && kill -0 "$(cat "$STATE/slurmctld.pid")" 2>/dev/null \
+        && command -v scancel >/dev/null 2>&1; then
+    jobs="$(squeue -h -o %i 2>/dev/null || true)"
+    if [ -n "$jobs" ]; then
+        say "cancelling jobs: $(echo $jobs)"
+        # shellcheck disable=SC2086
+        scancel $jobs 2>/dev/null || true
+        for _ in $(seq 50); do [ -z "$(squeue -h -o %i -t R,CG 2>/dev/null)" ] && break; sleep 0.2; done
+    fi
+fi
+stop slurmd
+stop slurmctld
+stop munged
+exit 0
