@@ -1,0 +1,69 @@
+"""Bad configs fail at validation, before any job, naming the key, the value and what is accepted."""
+
+import copy
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+import picker.envspec
+from picker.config import ConfigError, check_config
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIGS = sorted((ROOT / "config").glob("*.yaml"))
+
+
+def load(name="config.yaml"):
+    return yaml.safe_load((ROOT / "config" / name).read_text())
+
+
+@pytest.mark.parametrize("path", [p for p in CONFIGS if p.name != "external.yaml"], ids=lambda p: p.name)
+def test_shipped_configs_are_valid(path):
+    check_config(yaml.safe_load(path.read_text()), str(path))
+
+
+@pytest.mark.parametrize(
+    "mutate, expected",
+    [
+        (lambda c: c["subpolicies"].update(algos=["ppo", "a2c"]), r"subpolicies\.algos\.1: 'a2c' is not one of .*accepted: \['ppo', 'trpo', 'sac'\]"),
+        (lambda c: c["subpolicies"].update(archs=["cnn"]), r"subpolicies\.archs\.0: 'cnn' is not one of .*'mlp', 'leaky'"),
+        (lambda c: c.update(envs=["Walker-v9"]), r"'Walker-v9', which has no spec in envs/; known environments: AntBulletEnv-v0, .*Pendulum-v1"),
+        (lambda c: c.update(seeds=[]), r"seeds: \[\] should be non-empty"),
+        (lambda c: c.update(budget="huge"), r"budget: 'huge' is not one of .*'smoke', 'quick', 'paper'"),
+        (lambda c: c["picker"].update(terms=[0, 6]), r"picker\.terms\.0: 0 is less than the minimum of 1"),
+        (lambda c: c["evaluation"].update(episodes=0), r"evaluation\.episodes: 0 is less than the minimum of 1"),
+        (lambda c: c.update(threads=0), r"threads: 0 is less than the minimum of 1"),
+    ],
+    ids=["algo", "arch", "env", "seeds", "budget", "term", "episodes", "threads"],
+)
+def test_bad_values_are_named(mutate, expected):
+    config = copy.deepcopy(load())
+    mutate(config)
+    with pytest.raises(ConfigError, match=expected):
+        check_config(config)
+
+
+def test_non_positive_budget_in_env_spec_is_named(tmp_path, monkeypatch):
+    spec = yaml.safe_load((ROOT / "envs" / "Pendulum-v1.yaml").read_text())
+    spec["budgets"]["quick"]["subpolicy"]["sac"]["timesteps"] = 0
+    (tmp_path / "Pendulum-v1.yaml").write_text(yaml.safe_dump(spec))
+    monkeypatch.setattr(picker.envspec, "ENVS_DIR", tmp_path)
+    config = load()
+    config["envs"] = ["Pendulum-v1"]
+    with pytest.raises(ConfigError, match=r"budgets\.quick\.subpolicy\.sac\.timesteps = 0; must be a positive integer"):
+        check_config(config)
+
+
+def test_snakemake_refuses_a_bad_config_before_any_job(tmp_path):
+    """The whole path a user takes: snakemake -n with a bad --config fails, listing the accepted values."""
+    snakemake = Path(sys.executable).with_name("snakemake")
+    if not snakemake.exists():
+        snakemake = shutil.which("snakemake")
+    result = subprocess.run([str(snakemake), "-n", "--config", "envs=[Nope-v0]"], cwd=ROOT, capture_output=True,
+                            text=True, timeout=300)
+    assert result.returncode != 0
+    assert "'Nope-v0', which has no spec in envs/; known environments" in result.stdout + result.stderr
+    assert "train_subpolicy" not in result.stdout  # failed at parse time, no job was scheduled
