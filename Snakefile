@@ -16,7 +16,12 @@ if not workflow.overwrite_configfiles:
 validate(config, "workflow/schemas/config.schema.yaml")
 
 
+envvars:
+    "PATH",
+
+
 include: "workflow/rules/common.smk"
+include: "workflow/rules/config.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/external.smk"
 include: "workflow/rules/scenarios.smk"

@@ -2,9 +2,10 @@
 # resources and the target lists. No rule lives here.
 
 import json
+import os
 import re
-import shlex
 import sys
+from pathlib import Path
 
 from picker.config import check_config
 from picker.envspec import load_spec
@@ -13,7 +14,10 @@ from picker.envspec import load_spec
 # Fails here, before any job, with a message naming the bad key and what is accepted.
 check_config(config)
 
-PY = f"{shlex.quote(sys.executable)} -m picker"
+# Rules call `python -m picker ...`; put this interpreter first on PATH so that `python` is the
+# one that runs Snakemake (a venv need not be activated), here and in cluster jobs.
+os.environ["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")])
+PY = "python -m picker"  # for messages; rules spell the command out
 ENVS = config["envs"]
 SPECS = {name: load_spec(name) for name in ENVS}
 BUDGET = config["budget"]
@@ -104,7 +108,7 @@ def train_runtime(wildcards):
 def subpolicy_summaries(env=None):
     envs = [env] if env else ENVS
     return [
-        SUBPOLICY_DIR.format(env=e, algo=a, arch=r, seed=s) + "/summary.json"
+        f"{SUBPOLICY_DIR}/summary.json".format(env=e, algo=a, arch=r, seed=s)
         for e in envs
         for a in ALGOS
         for r in ARCHS
@@ -114,7 +118,7 @@ def subpolicy_summaries(env=None):
 
 def external_summaries(env=None):
     envs = [env] if env else ENVS
-    return [EXTERNAL_DIR.format(env=e, name=x["name"]) + "/summary.json" for e in envs for x in EXTERNAL]
+    return [f"{EXTERNAL_DIR}/summary.json".format(env=e, name=x["name"]) for e in envs for x in EXTERNAL]
 
 
 def scenario_files(env=None):
@@ -125,7 +129,7 @@ def scenario_files(env=None):
 def picker_finals(env=None):
     envs = [env] if env else ENVS
     return [
-        PICKER_DIR.format(env=e, scenario=s, variant=v, term=k, seed=d) + "/final.json"
+        f"{PICKER_DIR}/final.json".format(env=e, scenario=s, variant=v, term=k, seed=d)
         for e in envs
         for s in SCENARIOS
         for v in VARIANTS
@@ -139,11 +143,11 @@ def baseline_finals(env=None):
     out = []
     for e in envs:
         for s in SCENARIOS:
-            out += [MEMBER_DIR.format(env=e, scenario=s, member=m, seed=d) + "/final.json"
+            out += [f"{MEMBER_DIR}/final.json".format(env=e, scenario=s, member=m, seed=d)
                     for m in scenario_members(s) for d in SEEDS]
-            out += [RANDOM_PICKER_DIR.format(env=e, scenario=s, term=k, seed=d) + "/final.json"
+            out += [f"{RANDOM_PICKER_DIR}/final.json".format(env=e, scenario=s, term=k, seed=d)
                     for k in TERMS for d in SEEDS]
-        out += [RANDOM_ACTIONS_DIR.format(env=e, seed=d) + "/final.json" for d in SEEDS]
+        out += [f"{RANDOM_ACTIONS_DIR}/final.json".format(env=e, seed=d) for d in SEEDS]
     return out
 
 
@@ -179,20 +183,3 @@ def all_targets():
     if has_rule("render_report"):
         targets += [f"{REPORT_DIR}/report.html", f"{REPORT_DIR}/report.pdf"]
     return targets
-
-
-rule resolved_config:
-    output:
-        CONFIG_JSON,
-    params:
-        config=json.dumps(config, sort_keys=True),
-    log:
-        "logs/resolved_config.log",
-    benchmark:
-        "benchmarks/resolved_config.tsv"
-    threads: 1
-    resources:
-        runtime=5,
-        mem_mb=500,
-    shell:
-        "{PY} check-config --json {params.config:q} --out {output} > {log} 2>&1"

@@ -3,10 +3,10 @@
 
 rule train_subpolicy:
     output:
-        summary=SUBPOLICY_DIR + "/summary.json",
-        npz=SUBPOLICY_DIR + "/evaluations.npz",
-        csv=SUBPOLICY_DIR + "/evaluations.csv",
-        checkpoints=directory(SUBPOLICY_DIR + "/checkpoints"),
+        summary=f"{SUBPOLICY_DIR}/summary.json",
+        npz=f"{SUBPOLICY_DIR}/evaluations.npz",
+        csv=f"{SUBPOLICY_DIR}/evaluations.csv",
+        checkpoints=directory(f"{SUBPOLICY_DIR}/checkpoints"),
     params:
         out=SUBPOLICY_DIR,
         preset=PRESET,
@@ -17,13 +17,15 @@ rule train_subpolicy:
         log_path("train_subpolicy", "{env}/{algo}-{arch}/seed{seed}"),
     benchmark:
         bench_path("train_subpolicy", "{env}/{algo}-{arch}/seed{seed}")
+    conda:
+        "../envs/picker.yaml"
     threads: THREADS
     resources:
         runtime=train_runtime,
         mem_mb=2000,
         cpus_per_task=THREADS,
     shell:
-        "{PY} train --env {wildcards.env} --algo {wildcards.algo} --arch {wildcards.arch}"
+        "python -m picker train --env {wildcards.env} --algo {wildcards.algo} --arch {wildcards.arch}"
         " --seed {wildcards.seed} --out {params.out} --preset {params.preset} --budget {params.budget}"
         " --eval-episodes {params.episodes} --eval-seed {params.eval_seed} --threads {threads}"
         " > {log} 2>&1"
