@@ -11,6 +11,8 @@ checkpoint evaluations excluded by an interval longer than the budget) against a
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import tempfile
 import time
 from pathlib import Path
@@ -48,7 +50,8 @@ def bare_learn_seconds(env_name: str, algo: str, steps: int) -> float:
 def harness_learn_seconds(env_name: str, algo: str, steps: int, out: Path) -> float:
     args = TrainArgs(env=env_name, algo=algo, arch="mlp", seed=0, out=out, timesteps=steps,
                      checkpoint_every=10 * steps, eval_episodes=1)
-    return train(args)["train_s"]
+    with contextlib.redirect_stdout(io.StringIO()):  # keep the table readable; progress lines go nowhere
+        return train(args)["train_s"]
 
 
 def main() -> None:
