@@ -82,6 +82,16 @@ def main(argv: list[str]) -> int:
     if args.out:
         from picker.io import package_versions
 
-        write_json(args.out, {"config": config, "sha256": config_sha256(config), "versions": package_versions()})
+        from picker.io import sha256_file
+
+        constraints = SCHEMA_PATH.parents[2] / "constraints.txt"
+        write_json(args.out, {
+            "config": config,
+            "sha256": config_sha256(config),
+            "versions": package_versions(),
+            "constraints": {"path": str(constraints), "sha256": sha256_file(constraints),
+                            "pins": [l for l in constraints.read_text().splitlines() if l and not l.startswith("#")]}
+            if constraints.is_file() else None,
+        })
     print(f"{source}: ok")
     return 0
