@@ -1,0 +1,212 @@
+"""Find and read every run the stats stage analyses: pipeline outputs and configured external results."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from picker.stats import ingest
+from picker.stats.ingest import IngestError, Run
+
+#: Path patterns (relative to the results root) of the files the stats rule is given, by kind.
+PATTERNS: list[tuple[str, re.Pattern[str]]] = [
+    ("subpolicy", re.compile(r"(?P<env>[^/]+)/subpolicies/(?P<algo>[^/]+?)-(?P<arch>[^/]+)/seed(?P<seed>\d+)/summary\.json$")),
+    ("external", re.compile(r"(?P<env>[^/]+)/external/(?P<name>[^/]+)/summary\.json$")),
+    ("scenario", re.compile(r"(?P<env>[^/]+)/scenarios/(?P<scenario>[^/]+)\.json$")),
+    ("picker", re.compile(r"(?P<env>[^/]+)/pickers/(?P<scenario>[^/]+)/(?P<variant>[^/]+)/k(?P<term>\d+)/seed(?P<seed>\d+)/final\.json$")),
+    ("random_actions", re.compile(r"(?P<env>[^/]+)/baselines/random-actions/seed(?P<seed>\d+)/final\.json$")),
+    ("member", re.compile(r"(?P<env>[^/]+)/baselines/(?P<scenario>[^/]+)/member-(?P<member>[^/]+)/seed(?P<seed>\d+)/final\.json$")),
+    ("random_picker", re.compile(r"(?P<env>[^/]+)/baselines/(?P<scenario>[^/]+)/random/k(?P<term>\d+)/seed(?P<seed>\d+)/final\.json$")),
+]
+
+EXTERNAL_FORMATS = ("npz", "tidy_csv", "picker_curve", "picker_selections", "final_json")
+KINDS = ("subpolicy", "external", "picker", "member", "random_picker", "random_actions")
+
+
+@dataclass
+class Collection:
+    """Everything read: runs, scenario records (env -> scenario -> record) and the files read."""
+
+    runs: list[Run] = field(default_factory=list)
+    scenarios: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+    files: list[str] = field(default_factory=list)
+
+
+def label_of(kind: str, scenario: str = "", variant: str = "", term: int | None = None, member: str = "",
+             algo: str = "", arch: str = "", name: str = "") -> str:
+    """The unique human name of a configuration: "ppo-mlp", "similar/paper/k6", "similar/member-ppo", ..."""
+    if kind == "subpolicy":
+        return f"{algo}-{arch}"
+    if kind == "external":
+        return name
+    if kind == "picker":
+        return f"{scenario}/{variant}/k{term}"
+    if kind == "member":
+        return f"{scenario}/member-{member}"
+    if kind == "random_picker":
+        return f"{scenario}/random/k{term}"
+    if kind == "random_actions":
+        return "random-actions"
+    raise ValueError(f"kind {kind!r} unknown; accepted: {', '.join(KINDS)}")
+
+
+def classify(path: str | Path) -> tuple[str, dict[str, str]] | None:
+    """(kind, wildcards) of a results path, or None for files the stats stage does not read (config.json)."""
+    text = Path(path).as_posix()
+    for kind, pattern in PATTERNS:
+        match = pattern.search(text)
+        if match:
+            return kind, match.groupdict()
+    return None
+
+
+def _scenario_member(collection: Collection, env: str, scenario: str, member: str) -> dict[str, Any]:
+    record = collection.scenarios.get(env, {}).get(scenario, {})
+    for m in record.get("members", []):
+        if m.get("name") == member:
+            return m
+    return {}
+
+
+def read_pipeline_file(path: str | Path, collection: Collection) -> None:
+    """Read one listed file (and the curve/selection files beside it) into ``collection``."""
+    path = Path(path)
+    found = classify(path)
+    if found is None:
+        return
+    kind, w = found
+    if not path.is_file():
+        raise IngestError(path, f"missing file (listed as a {kind} output)")
+    collection.files.append(str(path))
+    env = w["env"]
+    if kind == "scenario":
+        record = ingest.read_json(path)
+        if not isinstance(record, dict) or not isinstance(record.get("members"), list):
+            raise IngestError(path, "missing list 'members' (scenario members with their mean returns)")
+        for m in record["members"]:
+            if not isinstance(m, dict) or "name" not in m or not np.isfinite(float(m.get("mean", np.nan))):
+                raise IngestError(path, f"member record {m!r} needs 'name' and a finite 'mean'")
+        collection.scenarios.setdefault(env, {})[w["scenario"]] = record
+        return
+    if kind in ("subpolicy", "external"):
+        summary = ingest.read_json(path)
+        if not isinstance(summary, dict):
+            raise IngestError(path, "expected a JSON object")
+        curve = ingest.read_curve(path.parent)
+        if kind == "subpolicy":
+            run = Run("pipeline", env, kind, label_of(kind, algo=w["algo"], arch=w["arch"]),
+                      algo=w["algo"], arch=w["arch"], seed=int(w["seed"]), curve=curve)
+        else:
+            run = Run("pipeline", env, kind, label_of(kind, name=w["name"]), member=w["name"],
+                      algo=str(summary.get("algo", "")), arch=str(summary.get("arch", "")), curve=curve)
+        collection.runs.append(run)
+        return
+    returns, lengths, _ = ingest.read_final_json(path)
+    term = int(w["term"]) if "term" in w else None
+    scenario = w.get("scenario", "")
+    run = Run("pipeline", env, kind, "", scenario=scenario, variant=w.get("variant", ""), term=term,
+              member=w.get("member", ""), seed=int(w["seed"]), final_returns=returns, final_lengths=lengths)
+    run.label = label_of(kind, scenario=scenario, variant=run.variant, term=term, member=run.member)
+    if kind == "picker":
+        run.curve = ingest.read_curve(path.parent)
+        run.selections = ingest.read_selections_csv(path.parent / "selections.csv")
+    collection.runs.append(run)
+
+
+def _fill_member_algos(collection: Collection) -> None:
+    for run in collection.runs:
+        if run.kind == "member" and not run.algo:
+            record = _scenario_member(collection, run.env, run.scenario, run.member)
+            run.algo, run.arch = str(record.get("algo", "")), str(record.get("arch", ""))
+
+
+def discover(results: str | Path, config: dict[str, Any]) -> list[Path]:
+    """The existing result files of the configured envs, seeds, algos, archs, scenarios, variants and terms."""
+    results = Path(results)
+    seeds = {str(s) for s in config.get("seeds", [])}
+    sub = config.get("subpolicies", {})
+    picker = config.get("picker", {})
+    allowed = {
+        "env": set(config.get("envs", [])), "seed": seeds, "algo": set(sub.get("algos", [])),
+        "arch": set(sub.get("archs", [])), "scenario": set((config.get("scenarios") or {})),
+        "variant": set((picker.get("variants") or {"paper": {}})), "term": {str(t) for t in picker.get("terms", [])},
+        "name": {e["name"] for e in ((config.get("external") or {}).get("subpolicies") or [])},
+    }
+    found = []
+    for path in sorted(results.glob("**/*.json")):
+        c = classify(path.relative_to(results))
+        if c and all(v in allowed[k] for k, v in c[1].items() if k != "member"):
+            found.append(path)
+    return found
+
+
+def read_external_results(section: dict[str, Any] | None, collection: Collection, base: Path) -> None:
+    """Read the ``external_results`` config section: runs in foreign layouts, and scenario member rewards."""
+    if not section:
+        return
+    for i, entry in enumerate(section.get("scenarios") or []):
+        where = f"external_results.scenarios[{i}]"
+        for key in ("env", "name", "members"):
+            if key not in entry:
+                raise IngestError(where, f"missing key {key!r}")
+        members = [{"name": str(k), "mean": float(v)} for k, v in dict(entry["members"]).items()]
+        collection.scenarios.setdefault(entry["env"], {})[entry["name"]] = {
+            "name": entry["name"], "rule": entry.get("rule", entry["name"]), "members": members}
+    merged: dict[tuple, Run] = {}
+    for i, entry in enumerate(section.get("runs") or []):
+        where = f"external_results.runs[{i}]"
+        fmt, kind = entry.get("format"), entry.get("kind")
+        if fmt not in EXTERNAL_FORMATS:
+            raise IngestError(where, f"format {fmt!r} unknown; accepted: {', '.join(EXTERNAL_FORMATS)}")
+        if kind not in KINDS:
+            raise IngestError(where, f"kind {kind!r} unknown; accepted: {', '.join(KINDS)}")
+        for key in ("path", "env"):
+            if key not in entry:
+                raise IngestError(where, f"missing key {key!r}")
+        path = Path(entry["path"])
+        path = path if path.is_absolute() else base / path
+        source = str(entry.get("source", "external"))
+        term = int(entry["term"]) if entry.get("term") is not None else None
+        seed = int(entry["seed"]) if entry.get("seed") is not None else 0
+        key = (source, entry["env"], kind, entry.get("scenario", ""), entry.get("variant", ""), term,
+               entry.get("member", ""), entry.get("algo", ""), entry.get("arch", ""), seed)
+        run = merged.get(key)
+        if run is None:
+            run = Run(source, entry["env"], kind, str(entry.get("label") or ""), scenario=key[3], variant=key[4],
+                      term=term, member=key[6], algo=key[7], arch=key[8], seed=seed)
+            run.label = run.label or label_of(kind, scenario=run.scenario, variant=run.variant, term=term,
+                                              member=run.member, algo=run.algo, arch=run.arch, name=run.member or source)
+            merged[key] = run
+            collection.runs.append(run)
+        collection.files.append(str(path))
+        if fmt == "npz":
+            run.curve = ingest.read_evaluations_npz(path)
+        elif fmt == "tidy_csv":
+            run.curve = ingest.read_evaluations_csv(path)
+        elif fmt == "picker_curve":
+            run.curve = ingest.read_picker_curve_csv(path, int(entry.get("steps_per_index", 1000)),
+                                                     entry.get("episodes_per_point", 5))
+        elif fmt == "final_json":
+            run.final_returns, run.final_lengths, _ = ingest.read_final_json(path)
+        else:
+            counts = ingest.read_picker_selections_csv(path)
+            rows = [{"phase": "train", "step": float(entry.get("step", np.nan)), "member": m,
+                     "decisions": np.nan, "env_steps": float(c)} for m, c in counts.items()]
+            run.selections = pd.DataFrame(rows)
+
+
+def collect(files: list[str | Path], external_results: dict[str, Any] | None = None,
+            base: str | Path = ".") -> Collection:
+    """Read the listed pipeline files (scenarios first) and the external results into one Collection."""
+    collection = Collection()
+    ordered = sorted(files, key=lambda p: 0 if (classify(p) or ("",))[0] == "scenario" else 1)
+    for path in ordered:
+        read_pipeline_file(path, collection)
+    read_external_results(external_results, collection, Path(base))
+    _fill_member_algos(collection)
+    return collection

@@ -1,0 +1,146 @@
+"""``python -m picker stats``: read every evaluation output, write the tidy statistics tables.
+
+    python -m picker stats --config results/config.json --results results --out results/stats [FILE ...]
+
+FILEs are the outputs to read (the stats rule passes its inputs); without FILEs, every existing
+result of the configured envs/seeds/algos/scenarios/variants/terms under ``--results`` is read.
+``external_results`` in the config adds runs in foreign layouts (``only: true``: those alone).
+A missing or malformed file stops the command before any statistic, naming the file and the problem.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from picker.io import atomic_path, read_json, write_json
+from picker.stats import claims as claims_mod
+from picker.stats import collect as collect_mod
+from picker.stats import tables
+from picker.stats.ingest import IngestError
+
+#: Output tables, in the order they are written (results/stats/<name>.csv).
+TABLES = ("episodes", "evaluations", "runs", "curves", "selection_summary", "selections", "figure6", "aggregates",
+          "improvement", "profiles", "efficiency", "tests", "claims", "paper")
+
+
+def load_config(path: str | Path) -> dict[str, Any]:
+    """The resolved config from ``results/config.json`` (``{"config": ..., "sha256": ...}``) or a bare config JSON/YAML."""
+    path = Path(path)
+    if not path.is_file():
+        raise IngestError(path, "missing file (the resolved config, written by the resolved_config rule)")
+    if path.suffix in (".yaml", ".yml"):
+        import yaml
+
+        data = yaml.safe_load(path.read_text())
+    else:
+        try:
+            data = read_json(path)
+        except ValueError as exc:
+            raise IngestError(path, f"malformed JSON ({exc})") from exc
+    config = data.get("config", data) if isinstance(data, dict) else None
+    if not isinstance(config, dict) or "envs" not in config:
+        raise IngestError(path, "expected a config with 'envs' (or {'config': {...}})")
+    return config
+
+
+def reference_scores(envs: list[str]) -> dict[str, dict[str, float]]:
+    """env -> the env spec's ``reference_scores`` (envs without a spec or scores are left out)."""
+    from picker.envspec import SpecError, load_spec
+
+    out = {}
+    for env in envs:
+        try:
+            scores = load_spec(env).reference_scores
+        except SpecError:
+            continue
+        if scores:
+            out[env] = dict(scores)
+    return out
+
+
+def compute(config: dict[str, Any], files: list[str | Path], base: str | Path = ".") -> dict[str, pd.DataFrame]:
+    """Every table, from the listed files plus the config's external results."""
+    external = config.get("external_results") or {}
+    if external.get("only"):
+        files = []
+    collection = collect_mod.collect(files, external, base)
+    envs = sorted({r.env for r in collection.runs} | set(config.get("envs", [])))
+    s = tables.Settings.from_config(config.get("stats"), reference_scores(envs))
+    selections = tables.selections_table(collection.runs)
+    rules = {name: str((spec or {}).get("rule", name)) for name, spec in (config.get("scenarios") or {}).items()}
+    out = {
+        "episodes": tables.episodes_table(collection.runs),
+        "evaluations": tables.evaluations_table(collection.runs),
+        "runs": tables.runs_table(collection.runs),
+        "curves": tables.curves_table(collection.runs, s),
+        "selection_summary": tables.selection_summary_table(selections, s),
+        "selections": selections,
+        "figure6": tables.figure6_table(collection, s),
+        **tables.rliable_tables(collection, s),
+        "tests": tables.tests_table(collection, s),
+        "claims": claims_mod.claims_table(collection, selections, s, rules),
+        "paper": tables.paper_table(),
+    }
+    out["_meta"] = pd.DataFrame([{  # carried to stats.json, not written as a table
+        "seeds": sorted({r.seed for r in collection.runs if r.seed is not None}),
+        "confidence": s.confidence, "bootstrap_reps": s.bootstrap_reps, "stats_seed": s.seed,
+        "moving_average": s.moving_average, "reference": s.reference, "budget": config.get("budget"),
+        "claims_settings": {"within": s.within, "even_tolerance": s.even_tolerance, "greedy_share": s.greedy_share,
+                            "synergy_terms": list(s.synergy_terms), "long_term": s.long_term},
+        "n_runs": len(collection.runs), "files": collection.files,
+    }])
+    return out
+
+
+def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
+    def clean(v: Any) -> Any:
+        if isinstance(v, float) and math.isnan(v):
+            return None
+        return v
+
+    return [{k: clean(v) for k, v in row.items()} for row in frame.astype(object).to_dict("records")]
+
+
+def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: dict[str, Any], config_sha: str | None) -> None:
+    """Write every table as CSV and everything again in stats.json (with metadata), atomically."""
+    out_dir = Path(out_dir)
+    for name in TABLES:
+        with atomic_path(out_dir / f"{name}.csv") as tmp:
+            out[name].to_csv(tmp, index=False)
+    meta = out["_meta"].iloc[0].to_dict()
+    write_json(out_dir / "stats.json", {
+        "metadata": {**meta, "config_sha256": config_sha, "envs": config.get("envs")},
+        "tables": {name: _records(out[name]) for name in TABLES},
+    })
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="python -m picker stats", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("files", nargs="*", help="result files to read (default: discover under --results)")
+    parser.add_argument("--config", default="results/config.json", help="resolved config (results/config.json)")
+    parser.add_argument("--results", default="results", help="results root, for discovery")
+    parser.add_argument("--out", default="results/stats", help="output folder for the tables")
+    parser.add_argument("--base", default=".", help="folder that relative external_results paths start from")
+    args = parser.parse_args(argv)
+    try:
+        config = load_config(args.config)
+        files = list(args.files) or collect_mod.discover(args.results, config)
+        out = compute(config, files, args.base)
+    except (IngestError, ValueError) as exc:
+        print(f"stats: {exc}", file=sys.stderr)
+        return 1
+    sha = None
+    raw = read_json(args.config) if str(args.config).endswith(".json") else {}
+    if isinstance(raw, dict):
+        sha = raw.get("sha256")
+    write(out, args.out, config, sha)
+    n = {name: len(out[name]) for name in TABLES}
+    print(f"stats: {out['_meta'].iloc[0]['n_runs']} runs -> {args.out}: " + ", ".join(f"{k} {v}" for k, v in n.items()))
+    return 0

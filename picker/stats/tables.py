@@ -1,0 +1,436 @@
+"""Build every stats table (pandas DataFrames) from a :class:`~picker.stats.collect.Collection`.
+
+Column meanings are documented in ``picker/stats/__init__.py``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from picker.stats import aggregate as agg
+from picker.stats import paper, significance
+from picker.stats.collect import Collection
+from picker.stats.ingest import Run
+
+KEYS = ["source", "env", "kind", "scenario", "variant", "term", "member", "algo", "arch", "seed"]
+COLUMNS: dict[str, list[str]] = {
+    "episodes": KEYS + ["phase", "step", "eval_index", "episode", "return", "length"],
+    "evaluations": KEYS + ["phase", "step", "eval_index", "mean", "std", "n_episodes"],
+    "runs": ["env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "member", "seed", "final_mean",
+             "final_std", "final_episodes", "last_curve_mean", "last_curve_std", "source"],
+    "curves": ["env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "step", "n_seeds", "mean",
+               "ci_low", "ci_high", "mean_ma", "ci_low_ma", "ci_high_ma"],
+    "selection_summary": ["env", "scenario", "variant", "term", "phase", "member", "env_steps_mean", "share_mean",
+                          "share_ci_low", "share_ci_high", "n_seeds"],
+    "selections": ["env", "scenario", "variant", "term", "seed", "phase", "step", "member", "decisions", "env_steps",
+                   "share"],
+    "figure6": ["env", "scenario", "variant", "term", "final_reward", "std", "threshold_min", "threshold_avg",
+                "threshold_max", "conf_min", "conf_avg", "conf_max", "mean", "t_ci_low", "t_ci_high", "p_mean_gt_min",
+                "p_mean_gt_avg", "p_mean_gt_max", "seed_boot_low", "seed_boot_high", "n_episodes", "n_seeds"],
+    "aggregates": ["env", "scenario", "label", "kind", "variant", "term", "metric", "estimate", "ci_low", "ci_high",
+                   "n_runs", "normalization"],
+    "improvement": ["env", "scenario", "label", "variant", "term", "baseline", "probability", "ci_low", "ci_high",
+                    "n_a", "n_b"],
+    "profiles": ["env", "scenario", "label", "tau", "fraction", "ci_low", "ci_high"],
+    "efficiency": ["env", "scenario", "label", "variant", "term", "step", "iqm", "ci_low", "ci_high", "n_runs",
+                   "normalization"],
+    "tests": ["env", "scenario", "label", "variant", "term", "baseline", "test", "statistic", "p_value", "p_holm",
+              "effect", "effect_size", "effect_ci_low", "effect_ci_high", "n_a", "n_b"],
+    "claims": ["claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail", "env",
+               "variant"],
+    "paper": ["figure", "scenario", "term", "member", "quantity", "value", "recomputed"],
+}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Statistics settings (the config's ``stats`` section)."""
+
+    confidence: float = 0.95
+    bootstrap_reps: int = 2000
+    seed: int = 12345
+    moving_average: int = 5
+    reference: str = "best_member"           # best_member | env_spec
+    profile_points: int = 51
+    within: float = 0.2                      # claim C1: picker within +-20% of its sub-policies
+    even_tolerance: float = 0.2              # claim C2: largest share at most 1/M + this
+    greedy_share: float = 0.9                # claim C3: share of the best member above this
+    synergy_terms: tuple[int, int] = (3, 9)  # claim C4: terms in this closed range
+    long_term: int = 10                      # claim C5: terms above this are "too long"
+    reference_scores: dict[str, dict[str, float]] = field(default_factory=dict)  # env -> {random, expert}
+
+    @classmethod
+    def from_config(cls, section: dict[str, Any] | None, reference_scores: dict[str, dict[str, float]]) -> "Settings":
+        s = dict(section or {})
+        claims = dict(s.pop("claims", {}) or {})
+        fields = {k: v for k, v in s.items() if k in cls.__dataclass_fields__}
+        fields.update({k: v for k, v in claims.items() if k in cls.__dataclass_fields__})
+        if "synergy_terms" in fields:
+            fields["synergy_terms"] = tuple(int(t) for t in fields["synergy_terms"])
+        return cls(**fields, reference_scores=reference_scores)
+
+
+def _frame(name: str, rows: list[dict[str, Any]]) -> pd.DataFrame:
+    frame = pd.DataFrame(rows, columns=COLUMNS[name]) if rows else pd.DataFrame(columns=COLUMNS[name])
+    return frame
+
+
+def final_mean(run: Run) -> float:
+    return float(np.mean(run.final_returns)) if run.final_returns is not None else float("nan")
+
+
+def run_score(run: Run) -> float:
+    """A run's score for aggregates: its final-evaluation mean, else its last curve point's mean."""
+    if run.final_returns is not None:
+        return final_mean(run)
+    return run.curve[-1].mean if run.curve else float("nan")
+
+
+# ---------------- per-episode, per-point and per-run tables ----------------
+def episodes_table(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    for run in runs:
+        keys = run.keys()
+        for p in run.curve:
+            if p.returns is None:
+                continue
+            for e, ret in enumerate(p.returns):
+                rows.append({**keys, "phase": "curve", "step": p.step, "eval_index": p.eval_index, "episode": e,
+                             "return": float(ret), "length": None if p.lengths is None else int(p.lengths[e])})
+        if run.final_returns is not None:
+            for e, ret in enumerate(run.final_returns):
+                rows.append({**keys, "phase": "final", "step": None, "eval_index": None, "episode": e, "return": float(ret),
+                             "length": None if run.final_lengths is None else int(run.final_lengths[e])})
+    return _frame("episodes", rows)
+
+
+def evaluations_table(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    for run in runs:
+        keys = run.keys()
+        for p in run.curve:
+            rows.append({**keys, "phase": "curve", "step": p.step, "eval_index": p.eval_index, "mean": p.mean,
+                         "std": p.std, "n_episodes": p.n_episodes})
+        if run.final_returns is not None:
+            rows.append({**keys, "phase": "final", "step": None, "eval_index": None, "mean": final_mean(run),
+                         "std": float(np.std(run.final_returns)), "n_episodes": int(run.final_returns.size)})
+    return _frame("evaluations", rows)
+
+
+def runs_table(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    for run in runs:
+        has_final = run.final_returns is not None
+        rows.append({"env": run.env, "kind": run.kind, "label": run.label, "scenario": run.scenario,
+                     "variant": run.variant, "term": run.term, "algo": run.algo, "arch": run.arch, "member": run.member,
+                     "seed": run.seed, "final_mean": final_mean(run) if has_final else None,
+                     "final_std": float(np.std(run.final_returns)) if has_final else None,
+                     "final_episodes": int(run.final_returns.size) if has_final else None,
+                     "last_curve_mean": run.curve[-1].mean if run.curve else None,
+                     "last_curve_std": run.curve[-1].std if run.curve else None, "source": run.source})
+    return _frame("runs", rows)
+
+
+def _group(runs: list[Run]) -> dict[tuple, list[Run]]:
+    groups: dict[tuple, list[Run]] = {}
+    for run in runs:
+        groups.setdefault((run.env, run.kind, run.label, run.scenario, run.variant, run.term, run.algo, run.arch,
+                           run.source), []).append(run)
+    return groups
+
+
+def curves_table(runs: list[Run], s: Settings) -> pd.DataFrame:
+    rows = []
+    for (env, kind, label, scenario, variant, term, algo, arch, _), group in _group(runs).items():
+        per_step: dict[int, list[float]] = {}
+        for run in group:
+            for p in run.curve:
+                per_step.setdefault(p.step, []).append(p.mean)
+        if not per_step:
+            continue
+        steps = sorted(per_step)
+        means = [float(np.mean(per_step[st])) for st in steps]
+        cis = [paper.t_interval(per_step[st], s.confidence) for st in steps]
+        lows, highs = [c[0] for c in cis], [c[1] for c in cis]
+        ma, lo_ma, hi_ma = (paper.moving_average(v, s.moving_average) for v in (means, lows, highs))
+        for i, st in enumerate(steps):
+            rows.append({"env": env, "kind": kind, "label": label, "scenario": scenario, "variant": variant,
+                         "term": term, "algo": algo, "arch": arch, "step": st, "n_seeds": len(per_step[st]),
+                         "mean": means[i], "ci_low": lows[i], "ci_high": highs[i], "mean_ma": ma[i],
+                         "ci_low_ma": lo_ma[i], "ci_high_ma": hi_ma[i]})
+    return _frame("curves", rows)
+
+
+# ---------------- selections ----------------
+def selections_table(runs: list[Run]) -> pd.DataFrame:
+    rows = []
+    for run in runs:
+        if run.selections is None or run.selections.empty:
+            continue
+        sel = run.selections.copy()
+        sel["_step"] = sel["step"].fillna(-1)
+        totals = sel.groupby(["phase", "_step"])["env_steps"].transform("sum")
+        sel["share"] = np.where(totals > 0, sel["env_steps"] / totals.where(totals > 0, 1), np.nan)
+        for r in sel.to_dict("records"):
+            rows.append({"env": run.env, "scenario": run.scenario, "variant": run.variant, "term": run.term,
+                         "seed": run.seed, "phase": r["phase"], "step": r["step"], "member": r["member"],
+                         "decisions": r["decisions"], "env_steps": r["env_steps"], "share": r["share"]})
+    return _frame("selections", rows)
+
+
+def per_seed_shares(selections: pd.DataFrame) -> pd.DataFrame:
+    """One row per (env, scenario, variant, term, seed, phase, member): env steps and share of that phase.
+
+    train: the last cumulative block (all of training); eval: summed over every curve evaluation;
+    final: the final evaluation.
+    """
+    if selections.empty:
+        return pd.DataFrame(columns=["env", "scenario", "variant", "term", "seed", "phase", "member", "env_steps", "share"])
+    sel = selections.copy()
+    sel["_step"] = sel["step"].fillna(-1)
+    keys = ["env", "scenario", "variant", "term", "seed"]
+    parts = []
+    train = sel[sel.phase == "train"]
+    if not train.empty:
+        last = train.groupby(keys, dropna=False)["_step"].transform("max")
+        parts.append(train[train["_step"] == last])
+    parts.append(sel[sel.phase.isin(["eval", "final"])])
+    sel = pd.concat(parts)
+    out = sel.groupby(keys + ["phase", "member"], dropna=False, as_index=False)["env_steps"].sum()
+    total = out.groupby(keys + ["phase"], dropna=False)["env_steps"].transform("sum")
+    out["share"] = np.where(total > 0, out["env_steps"] / total.where(total > 0, 1), np.nan)
+    return out
+
+
+def selection_summary_table(selections: pd.DataFrame, s: Settings) -> pd.DataFrame:
+    shares = per_seed_shares(selections)
+    rows = []
+    for (env, scenario, variant, term, phase, member), g in shares.groupby(
+            ["env", "scenario", "variant", "term", "phase", "member"], dropna=False):
+        values = g["share"].dropna().to_numpy()
+        lo, hi = paper.t_interval(values, s.confidence) if values.size else (np.nan, np.nan)
+        rows.append({"env": env, "scenario": scenario, "variant": variant, "term": term, "phase": phase,
+                     "member": member, "env_steps_mean": float(g["env_steps"].mean()),
+                     "share_mean": float(values.mean()) if values.size else np.nan,
+                     "share_ci_low": max(0.0, lo) if np.isfinite(lo) else np.nan,
+                     "share_ci_high": min(1.0, hi) if np.isfinite(hi) else np.nan, "n_seeds": int(values.size)})
+    return _frame("selection_summary", rows)
+
+
+# ---------------- scenario references ----------------
+def scenario_rewards(c: Collection, env: str, scenario: str) -> dict[str, float]:
+    """Member -> reward that chose it (scenario json), else member -> mean final over seeds of the member baseline."""
+    record = c.scenarios.get(env, {}).get(scenario)
+    if record:
+        return {str(m["name"]): float(m["mean"]) for m in record["members"]}
+    out: dict[str, list[float]] = {}
+    for run in c.runs:
+        if run.kind == "member" and run.env == env and run.scenario == scenario and run.final_returns is not None:
+            out.setdefault(run.member, []).append(final_mean(run))
+    return {k: float(np.mean(v)) for k, v in out.items()}
+
+
+def best_member(c: Collection, env: str, scenario: str) -> tuple[str, list[float]]:
+    """(name, per-seed final means) of the member baseline with the highest mean over seeds; ("", []) if none."""
+    by_member: dict[str, list[float]] = {}
+    for run in c.runs:
+        if run.kind == "member" and run.env == env and run.scenario == scenario and run.final_returns is not None:
+            by_member.setdefault(run.member, []).append(final_mean(run))
+    if not by_member:
+        return "", []
+    name = max(sorted(by_member), key=lambda m: np.mean(by_member[m]))
+    return name, by_member[name]
+
+
+def normalization(c: Collection, env: str, scenario: str, s: Settings) -> tuple[float, float, str]:
+    """(random, reference, description); (0, 1, "none: ...") when either score is unavailable."""
+    spec = s.reference_scores.get(env) or {}
+    randoms = [final_mean(r) for r in c.runs if r.kind == "random_actions" and r.env == env and r.final_returns is not None]
+    if randoms:
+        random_score, random_src = float(np.mean(randoms)), f"random_actions mean over {len(randoms)} seeds"
+    elif spec.get("random") is not None:
+        random_score, random_src = float(spec["random"]), "env spec reference_scores.random"
+    else:
+        return 0.0, 1.0, "none: no random_actions runs and no env spec reference_scores"
+    if s.reference == "env_spec":
+        if spec.get("expert") is None:
+            return 0.0, 1.0, "none: stats.reference is env_spec but the env spec has no reference_scores.expert"
+        ref, ref_src = float(spec["expert"]), "env spec reference_scores.expert"
+    else:
+        name, values = best_member(c, env, scenario)
+        if name:
+            ref, ref_src = float(np.mean(values)), f"best member {name} final mean over {len(values)} seeds"
+        else:
+            rewards = scenario_rewards(c, env, scenario)
+            if not rewards:
+                return 0.0, 1.0, "none: no member baselines and no scenario rewards for the reference"
+            name = max(rewards, key=rewards.get)
+            ref, ref_src = rewards[name], f"best scenario member {name} reward"
+    if ref == random_score:
+        return 0.0, 1.0, f"none: reference ({ref_src}) equals random ({random_src})"
+    return random_score, ref, f"(score - {random_score:.6g}) / ({ref:.6g} - {random_score:.6g}); random: {random_src}; reference: {ref_src}"
+
+
+def _scenario_configs(c: Collection) -> dict[tuple[str, str], dict[str, list[Run]]]:
+    """(env, scenario) -> label -> runs of the scenario's kinds (picker, member, random_picker)."""
+    out: dict[tuple[str, str], dict[str, list[Run]]] = {}
+    for run in c.runs:
+        if run.kind in ("picker", "member", "random_picker") and run.scenario:
+            out.setdefault((run.env, run.scenario), {}).setdefault(run.label, []).append(run)
+    return out
+
+
+# ---------------- figure 6 ----------------
+def figure6_table(c: Collection, s: Settings) -> pd.DataFrame:
+    rows = []
+    groups: dict[tuple, list[Run]] = {}
+    for run in c.runs:
+        if run.kind == "picker":
+            groups.setdefault((run.env, run.scenario, run.variant, run.term), []).append(run)
+    for (env, scenario, variant, term), group in sorted(groups.items(), key=lambda kv: str(kv[0])):
+        rewards = scenario_rewards(c, env, scenario)
+        if not rewards:
+            continue
+        lo, avg, hi = paper.thresholds(list(rewards.values()))
+        row: dict[str, Any] = {"env": env, "scenario": scenario, "variant": variant, "term": term,
+                               "threshold_min": lo, "threshold_avg": avg, "threshold_max": hi}
+        last = [r.curve[-1] for r in group if r.curve]
+        if last:
+            means = np.array([p.mean for p in last])
+            # pooled over seeds' last-point episodes (equal counts): total variance, ddof=0
+            pooled_std = float(np.sqrt(np.mean([p.std ** 2 for p in last]) + means.var()))
+            row.update(paper.figure6_row(float(means.mean()), pooled_std, list(rewards.values())))
+        finals = [r for r in group if r.final_returns is not None]
+        if finals:
+            episodes = np.concatenate([r.final_returns for r in finals])
+            seed_means = [final_mean(r) for r in finals]
+            t_lo, t_hi = paper.t_interval(episodes, s.confidence)
+            b_lo, b_hi = paper.bootstrap_mean_interval(seed_means, s.confidence, s.bootstrap_reps, s.seed)
+            row.update({"mean": float(episodes.mean()), "t_ci_low": t_lo, "t_ci_high": t_hi,
+                        "p_mean_gt_min": paper.prob_mean_exceeds(episodes, lo),
+                        "p_mean_gt_avg": paper.prob_mean_exceeds(episodes, avg),
+                        "p_mean_gt_max": paper.prob_mean_exceeds(episodes, hi),
+                        "seed_boot_low": b_lo, "seed_boot_high": b_hi, "n_episodes": int(episodes.size),
+                        "n_seeds": len(finals)})
+        rows.append(row)
+    return _frame("figure6", rows)
+
+
+# ---------------- rliable ----------------
+def rliable_tables(c: Collection, s: Settings) -> dict[str, pd.DataFrame]:
+    """aggregates, improvement, profiles, efficiency: normalised scores, runs = seeds."""
+    agg_rows, imp_rows, prof_rows, eff_rows = [], [], [], []
+    for (env, scenario), configs in sorted(_scenario_configs(c).items()):
+        rnd, ref, norm = normalization(c, env, scenario, s)
+        scores = {}
+        for label, runs in sorted(configs.items()):
+            values = [run_score(r) for r in runs if np.isfinite(run_score(r))]
+            if values:
+                scores[label] = agg.normalize(np.array(values)[:, None], rnd, ref)
+        info = {label: runs[0] for label, runs in configs.items()}
+        for label, result in agg.aggregate_metrics(scores, s.bootstrap_reps, s.confidence, s.seed).items():
+            for metric, (est, lo, hi) in result.items():
+                agg_rows.append({"env": env, "scenario": scenario, "label": label, "kind": info[label].kind,
+                                 "variant": info[label].variant, "term": info[label].term, "metric": metric,
+                                 "estimate": est, "ci_low": lo, "ci_high": hi, "n_runs": scores[label].shape[0],
+                                 "normalization": norm})
+        best, _ = best_member(c, env, scenario)
+        best_label = f"{scenario}/member-{best}"
+        if best and best_label in scores:
+            for label, x in scores.items():
+                if info[label].kind not in ("picker", "random_picker"):
+                    continue
+                p, lo, hi = agg.probability_of_improvement(x, scores[best_label], s.bootstrap_reps, s.confidence, s.seed)
+                imp_rows.append({"env": env, "scenario": scenario, "label": label, "variant": info[label].variant,
+                                 "term": info[label].term, "baseline": best_label, "probability": p, "ci_low": lo,
+                                 "ci_high": hi, "n_a": x.shape[0], "n_b": scores[best_label].shape[0]})
+        if scores:
+            allv = np.concatenate([v.ravel() for v in scores.values()])
+            taus = np.linspace(min(0.0, allv.min()), max(1.0, allv.max()), int(s.profile_points))
+            for label, (frac, lo, hi) in agg.performance_profile(scores, taus, s.bootstrap_reps, s.confidence,
+                                                                 s.seed).items():
+                for j, tau in enumerate(taus):
+                    prof_rows.append({"env": env, "scenario": scenario, "label": label, "tau": float(tau),
+                                      "fraction": float(frac[j]), "ci_low": float(lo[j]), "ci_high": float(hi[j])})
+        for label, runs in sorted(configs.items()):
+            curved = [r for r in runs if r.curve]
+            if not curved:
+                continue
+            common = sorted(set.intersection(*[{p.step for p in r.curve} for r in curved]))
+            if not common:
+                continue
+            curves = np.array([[[next(p.mean for p in r.curve if p.step == st) for st in common]] for r in curved])
+            iqm, lo, hi = agg.sample_efficiency({label: agg.normalize(curves, rnd, ref)}, s.bootstrap_reps,
+                                                s.confidence, s.seed)[label]
+            for j, st in enumerate(common):
+                eff_rows.append({"env": env, "scenario": scenario, "label": label, "variant": info[label].variant,
+                                 "term": info[label].term, "step": st, "iqm": float(iqm[j]), "ci_low": float(lo[j]),
+                                 "ci_high": float(hi[j]), "n_runs": len(curved), "normalization": norm})
+    return {"aggregates": _frame("aggregates", agg_rows), "improvement": _frame("improvement", imp_rows),
+            "profiles": _frame("profiles", prof_rows), "efficiency": _frame("efficiency", eff_rows)}
+
+
+# ---------------- hypothesis tests ----------------
+def tests_table(c: Collection, s: Settings) -> pd.DataFrame:
+    """Each picker configuration vs the best member (seeds' final means); Holm over terms per (scenario, variant, test)."""
+    rows = []
+    for (env, scenario), configs in sorted(_scenario_configs(c).items()):
+        best, b = best_member(c, env, scenario)
+        if not best:
+            continue
+        for label, runs in sorted(configs.items()):
+            if runs[0].kind != "picker":
+                continue
+            a = [final_mean(r) for r in runs if r.final_returns is not None]
+            if not a:
+                continue
+            for result in (significance.welch_test(a, b, s.confidence),
+                           significance.mann_whitney_test(a, b, s.confidence, s.bootstrap_reps, s.seed)):
+                rows.append({"env": env, "scenario": scenario, "label": label, "variant": runs[0].variant,
+                             "term": runs[0].term, "baseline": f"{scenario}/member-{best}", "test": result.test,
+                             "statistic": result.statistic, "p_value": result.p_value, "effect": result.effect,
+                             "effect_size": result.effect_size, "effect_ci_low": result.effect_ci[0],
+                             "effect_ci_high": result.effect_ci[1], "n_a": result.n_a, "n_b": result.n_b})
+    frame = _frame("tests", rows)
+    if not frame.empty:
+        frame["p_holm"] = np.nan
+        for _, idx in frame.groupby(["env", "scenario", "variant", "baseline", "test"]).groups.items():
+            frame.loc[idx, "p_holm"] = significance.holm(frame.loc[idx, "p_value"].to_numpy(float))
+    return frame
+
+
+# ---------------- the paper's own numbers ----------------
+def paper_table() -> pd.DataFrame:
+    """Figures 4, 5 and 6 as printed (shares as fractions), with ``recomputed`` where we can recompute them."""
+    rows = []
+    for member, r in paper.PAPER_DIFFER_REWARDS.items():
+        rows.append({"figure": "4", "scenario": "differ", "term": None, "member": member,
+                     "quantity": "subpolicy_reward", "value": r})
+    for term, counts in paper.PAPER_FIGURE4_COUNTS.items():
+        shares = paper.selection_ratios(counts)
+        for member, n in counts.items():
+            rows.append({"figure": "4", "scenario": "differ", "term": term, "member": member, "quantity": "env_steps",
+                         "value": float(n)})
+            rows.append({"figure": "4", "scenario": "differ", "term": term, "member": member, "quantity": "share",
+                         "value": paper.PAPER_FIGURE4_SHARES_PRINTED[term][member], "recomputed": shares[member]})
+        rows.append({"figure": "4", "scenario": "differ", "term": term, "member": "", "quantity": "final_reward",
+                     "value": paper.PAPER_FIGURE4_FINAL[term]})
+    for member, share in paper.PAPER_FIGURE5_SHARES.items():
+        rows.append({"figure": "5", "scenario": "similar", "term": 1, "member": member, "quantity": "share",
+                     "value": share})
+    for member, r in paper.PAPER_SIMILAR_REWARDS.items():
+        rows.append({"figure": "6", "scenario": "similar", "term": None, "member": member,
+                     "quantity": "subpolicy_reward", "value": r})
+    for term, (mean, std, conf) in paper.PAPER_FIGURE6.items():
+        row6 = paper.figure6_row(mean, std, list(paper.PAPER_SIMILAR_REWARDS.values()))
+        rows.append({"figure": "6", "scenario": "similar", "term": term, "member": "", "quantity": "final_reward",
+                     "value": mean})
+        rows.append({"figure": "6", "scenario": "similar", "term": term, "member": "", "quantity": "std", "value": std})
+        for which, printed in zip(("min", "avg", "max"), conf):
+            rows.append({"figure": "6", "scenario": "similar", "term": term, "member": "",
+                         "quantity": f"conf_{which}", "value": printed / 100, "recomputed": row6[f"conf_{which}"]})
+    return _frame("paper", rows)
