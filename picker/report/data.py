@@ -1,0 +1,132 @@
+"""Load and check the statistics tables that the report formats (``results/stats/``).
+
+The report never recomputes a statistic: every number it shows is a cell of one of these
+tables. Loading checks each table's columns up front, so a table that changed shape fails
+here, naming the file, the missing columns and what is expected, before any figure is drawn.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+
+class ReportError(ValueError):
+    """An input the report cannot use; the message names the file, the value and what is accepted."""
+
+
+#: file stem -> columns the report reads (extra columns are allowed and ignored).
+REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
+    "runs": ("env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "member", "seed",
+             "final_mean", "final_std", "final_episodes"),
+    "curves": ("env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "step", "n_seeds",
+               "mean", "ci_low", "ci_high", "mean_ma", "ci_low_ma", "ci_high_ma"),
+    "selection_summary": ("env", "scenario", "variant", "term", "phase", "member", "env_steps_mean",
+                          "share_mean", "share_ci_low", "share_ci_high", "n_seeds"),
+    "selections": ("env", "scenario", "variant", "term", "seed", "phase", "step", "member", "decisions",
+                   "env_steps", "share"),
+    "figure6": ("env", "scenario", "variant", "term", "final_reward", "std", "threshold_min", "threshold_avg",
+                "threshold_max", "conf_min", "conf_avg", "conf_max", "mean", "t_ci_low", "t_ci_high",
+                "p_mean_gt_min", "p_mean_gt_avg", "p_mean_gt_max", "seed_boot_low", "seed_boot_high",
+                "n_episodes", "n_seeds"),
+    "aggregates": ("env", "scenario", "label", "kind", "variant", "term", "metric", "estimate", "ci_low",
+                   "ci_high", "n_runs", "normalization"),
+    "improvement": ("env", "scenario", "label", "variant", "term", "baseline", "probability", "ci_low", "ci_high"),
+    "profiles": ("env", "scenario", "label", "tau", "fraction", "ci_low", "ci_high"),
+    "efficiency": ("env", "scenario", "label", "variant", "term", "step", "iqm", "ci_low", "ci_high"),
+    "tests": ("env", "scenario", "label", "variant", "term", "baseline", "test", "statistic", "p_value", "p_holm",
+              "effect", "effect_size", "effect_ci_low", "effect_ci_high", "n_a", "n_b"),
+    "claims": ("claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail"),
+    "paper": ("figure", "scenario", "term", "member", "quantity", "value"),
+}
+
+#: tables that may be absent or empty (a config without that stage); all others must have rows.
+OPTIONAL_TABLES = frozenset({"paper", "tests", "profiles", "efficiency", "improvement", "selections"})
+
+VERDICTS = ("supported", "not supported", "inconclusive")
+
+#: columns read as text even when every value looks numeric (keys, not quantities).
+TEXT_COLUMNS = ("env", "kind", "label", "scenario", "variant", "algo", "arch", "member", "phase", "metric",
+                "normalization", "baseline", "test", "claim_id", "claim", "verdict", "detail", "figure",
+                "quantity", "source")
+
+
+@dataclass
+class StatsBundle:
+    """The statistics stage's outputs: one DataFrame per table plus stats.json's metadata."""
+
+    stats_dir: Path
+    tables: dict[str, pd.DataFrame]
+    metadata: dict[str, Any] = field(default_factory=dict)
+    files: list[Path] = field(default_factory=list)
+
+    def __getitem__(self, name: str) -> pd.DataFrame:
+        return self.tables[name]
+
+
+def _read_table(path: Path, name: str) -> pd.DataFrame:
+    try:
+        frame = pd.read_csv(path, dtype={c: str for c in TEXT_COLUMNS}, keep_default_na=True)
+    except pd.errors.EmptyDataError:
+        frame = pd.DataFrame(columns=list(REQUIRED_COLUMNS[name]))
+    missing = [c for c in REQUIRED_COLUMNS[name] if c not in frame.columns]
+    if missing:
+        raise ReportError(
+            f"{path}: missing columns {missing}; the report reads {list(REQUIRED_COLUMNS[name])} "
+            f"(found {list(frame.columns)})")
+    for col in TEXT_COLUMNS:
+        if col in frame.columns:
+            frame[col] = frame[col].fillna("")
+    if "term" in frame.columns:
+        frame["term"] = pd.to_numeric(frame["term"], errors="coerce").astype("Int64")
+    return frame
+
+
+def load_stats(stats_dir: str | Path) -> StatsBundle:
+    """Read every table of ``stats_dir`` and the metadata in its ``stats.json``; raise ReportError if unusable."""
+    stats_dir = Path(stats_dir)
+    if not stats_dir.is_dir():
+        raise ReportError(f"statistics directory {stats_dir} does not exist; run the stats stage first "
+                          f"(snakemake results/stats/stats.json)")
+    tables: dict[str, pd.DataFrame] = {}
+    files: list[Path] = []
+    for name in REQUIRED_COLUMNS:
+        path = stats_dir / f"{name}.csv"
+        if not path.exists():
+            if name in OPTIONAL_TABLES:
+                tables[name] = pd.DataFrame(columns=list(REQUIRED_COLUMNS[name]))
+                continue
+            raise ReportError(f"{path} is missing; the report needs {name}.csv "
+                              f"(tables expected in {stats_dir}: {', '.join(REQUIRED_COLUMNS)})")
+        tables[name] = _read_table(path, name)
+        files.append(path)
+        if tables[name].empty and name not in OPTIONAL_TABLES:
+            raise ReportError(f"{path} has no rows; the report cannot show {name} without data")
+    bad = sorted(set(tables["claims"]["verdict"]) - set(VERDICTS))
+    if bad:
+        raise ReportError(f"{stats_dir / 'claims.csv'}: verdict values {bad} unknown; accepted: {list(VERDICTS)}")
+    metadata: dict[str, Any] = {}
+    stats_json = stats_dir / "stats.json"
+    if stats_json.exists():
+        raw = json.loads(stats_json.read_text())
+        if not isinstance(raw, dict):
+            raise ReportError(f"{stats_json}: expected a JSON object, found {type(raw).__name__}")
+        metadata = dict(raw.get("metadata") or raw.get("meta") or
+                        {k: v for k, v in raw.items() if not isinstance(v, (list, dict)) or k == "seeds"})
+        files.insert(0, stats_json)
+    return StatsBundle(stats_dir=stats_dir, tables=tables, metadata=metadata, files=files)
+
+
+def is_missing(value: Any) -> bool:
+    """True for NaN, None, pandas NA and empty strings: a cell with nothing to show."""
+    if value is None or value is pd.NA or (isinstance(value, str) and value == ""):
+        return True
+    try:
+        return bool(isinstance(value, float) and math.isnan(value))
+    except TypeError:
+        return False

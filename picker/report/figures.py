@@ -1,0 +1,316 @@
+"""The report's figures, drawn from the statistics tables (curves and bands as given, nothing re-estimated).
+
+Each figure is written twice: ``figures/<id>.pdf`` (vector, for LaTeX) and ``figures/<id>.png``
+(embedded in the HTML and shown by ``snakemake --report``). Files are written atomically.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import seaborn as sns  # noqa: E402
+
+from picker.io import atomic_path  # noqa: E402
+from picker.report.data import StatsBundle  # noqa: E402
+from picker.report.tables import METRIC_NAMES, selection_phase  # noqa: E402
+
+PNG_DPI = 130
+WIDTH = 9.0  # inches: full text width in the HTML at 130 dpi, shrunk to \linewidth in LaTeX
+
+
+@dataclass
+class Figure:
+    """A written figure: ``id`` names ``figures/<id>.{pdf,png}``; the caption says what it is computed over."""
+
+    id: str
+    title: str
+    caption: str
+    pdf: Path
+    png: Path
+
+
+def _style() -> None:
+    sns.set_theme(context="paper", style="whitegrid", palette="colorblind", font_scale=1.15)
+    plt.rcParams.update({"pdf.fonttype": 42, "svg.hashsalt": "picker", "axes.titleweight": "bold"})
+
+
+def _save(fig: plt.Figure, out_dir: Path, fid: str) -> tuple[Path, Path]:
+    paths = []
+    for ext in ("pdf", "png"):
+        path = out_dir / f"{fid}.{ext}"
+        with atomic_path(path) as tmp:
+            # Fixed metadata: the same tables give byte-identical PDFs (no creation date).
+            meta = {"CreationDate": None} if ext == "pdf" else {"Software": None}
+            fig.savefig(tmp, format=ext, dpi=PNG_DPI, bbox_inches="tight", metadata=meta)
+        paths.append(path)
+    plt.close(fig)
+    return paths[0], paths[1]
+
+
+def _band(ax: plt.Axes, frame: pd.DataFrame, x: str, y: str, lo: str, hi: str, label: str, color: Any) -> None:
+    frame = frame.sort_values(x)
+    ax.plot(frame[x], frame[y], color=color, label=label, lw=1.8)
+    ax.fill_between(frame[x], frame[lo], frame[hi], color=color, alpha=0.2, lw=0)
+
+
+def _grid(n: int, max_cols: int = 3, height: float = 3.0) -> tuple[plt.Figure, np.ndarray]:
+    cols = min(n, max_cols)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, height * rows), squeeze=False, sharey=False)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, axes
+
+
+def _ci(meta: dict[str, Any]) -> int:
+    return int(round(100 * float(meta.get("confidence", 0.95))))
+
+
+def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:
+    curves = stats["curves"]
+    curves = curves[curves["kind"].isin(["subpolicy", "external"])]
+    if curves.empty:
+        return None
+    algos = list(dict.fromkeys(curves["algo"]))
+    fig, axes = _grid(len(algos))
+    palette = dict(zip(dict.fromkeys(curves["arch"]), sns.color_palette("colorblind")))
+    for ax, algo in zip(axes.flat, algos):
+        for arch, group in curves[curves["algo"] == algo].groupby("arch", sort=False):
+            _band(ax, group, "step", "mean_ma", "ci_low_ma", "ci_high_ma", arch, palette[arch])
+        ax.set(title=algo.upper(), xlabel="environment steps", ylabel="return")
+        ax.legend(title="network", fontsize=8)
+    w = stats.metadata.get("moving_average", "?")
+    n = int(curves["n_seeds"].max())
+    caption = (f"Sub-policy learning curves (Fig. 2): deterministic evaluation return, mean over {n} seed(s) with a "
+               f"{_ci(stats.metadata)}% interval across seeds, moving average over {w} evaluation points.")
+    pdf, png = _save(fig, out, "fig2_subpolicy_curves")
+    return Figure("fig2_subpolicy_curves", "Fig. 2: sub-policy learning curves", caption, pdf, png)
+
+
+def fig3_picker_curves(stats: StatsBundle, out: Path) -> Figure | None:
+    curves = stats["curves"]
+    curves = curves[curves["kind"] == "picker"]
+    if curves.empty:
+        return None
+    panels = list(curves.groupby(["scenario", "variant"], sort=False).groups)
+    fig, axes = _grid(len(panels), max_cols=2, height=3.4)
+    terms = sorted(int(t) for t in curves["term"].dropna().unique())
+    palette = dict(zip(terms, sns.color_palette("viridis", len(terms))))
+    f6 = stats["figure6"]
+    for ax, (scenario, variant) in zip(axes.flat, panels):
+        group = curves[(curves["scenario"] == scenario) & (curves["variant"] == variant)]
+        for term, g in group.groupby("term", sort=True):
+            _band(ax, g, "step", "mean_ma", "ci_low_ma", "ci_high_ma", f"k={int(term)}", palette[int(term)])
+        ref = f6[f6["scenario"] == scenario]
+        if not ref.empty:
+            for col, style, name in [("threshold_min", ":", "min"), ("threshold_avg", "--", "avg"),
+                                     ("threshold_max", "-.", "max")]:
+                ax.axhline(float(ref[col].iloc[0]), color="0.3", ls=style, lw=1, label=f"{name} member")
+        ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps", ylabel="return")
+        ax.legend(fontsize=7, ncol=2)
+    caption = (f"Picker return over training for each picking term k (Fig. 3): greedy evaluation, mean over seeds with "
+               f"a {_ci(stats.metadata)}% interval across seeds, moving average "
+               f"{stats.metadata.get('moving_average', '?')}; grey lines are the min / avg / max final return of the "
+               f"scenario's member sub-policies.")
+    pdf, png = _save(fig, out, "fig3_picker_curves")
+    return Figure("fig3_picker_curves", "Fig. 3: picker reward over training", caption, pdf, png)
+
+
+def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> Figure | None:
+    """Fig. 4/5: env-step share per member and picking term, with interval whiskers across seeds."""
+    summary = stats["selection_summary"]
+    phase = selection_phase(stats)
+    summary = summary[(summary["scenario"] == scenario) & (summary["phase"] == phase)]
+    if summary.empty:
+        return None
+    variants = list(dict.fromkeys(summary["variant"]))
+    fig, axes = _grid(len(variants), max_cols=2, height=3.2)
+    members = list(dict.fromkeys(summary["member"]))
+    terms = sorted(int(t) for t in summary["term"].dropna().unique())
+    width = 0.8 / max(1, len(members))
+    f6 = stats["figure6"]
+    for ax, variant in zip(axes.flat, variants):
+        group = summary[summary["variant"] == variant]
+        for i, member in enumerate(members):
+            m = group[group["member"] == member].set_index("term").reindex(terms)
+            x = np.arange(len(terms)) + (i - (len(members) - 1) / 2) * width
+            err = np.vstack([m["share_mean"] - m["share_ci_low"], m["share_ci_high"] - m["share_mean"]])
+            ax.bar(x, m["share_mean"], width, yerr=np.clip(err, 0, None), capsize=2, label=member)
+        for j, term in enumerate(terms):
+            fr = f6[(f6["scenario"] == scenario) & (f6["variant"] == variant) & (f6["term"] == term)]
+            if not fr.empty:
+                ax.text(j, 1.02, f"R={float(fr['final_reward'].iloc[0]):.0f}", ha="center", fontsize=8)
+        ax.set_xticks(np.arange(len(terms)), [f"k={t}" for t in terms])
+        ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=f"{scenario} / {variant}")
+        ax.yaxis.set_major_formatter(matplotlib.ticker.PercentFormatter(1.0))
+        ax.legend(title="member", fontsize=8)
+    caption = (f"Selection shares, “{scenario}” scenario (Fig. {figure}): fraction of environment steps each member "
+               f"controlled during {phase}, mean over seeds with {_ci(stats.metadata)}% intervals across seeds; "
+               f"R is the final reward (last evaluation point).")
+    fid = f"fig{figure}_selection_{scenario}"
+    pdf, png = _save(fig, out, fid)
+    return Figure(fid, f"Fig. {figure}: selection shares, {scenario}", caption, pdf, png)
+
+
+def fig6_reward_vs_term(stats: StatsBundle, out: Path) -> Figure | None:
+    f6 = stats["figure6"]
+    if f6.empty:
+        return None
+    scenarios = list(dict.fromkeys(f6["scenario"]))
+    fig, axes = _grid(len(scenarios), max_cols=2, height=3.4)
+    paper = stats["paper"]
+    for ax, scenario in zip(axes.flat, scenarios):
+        group = f6[f6["scenario"] == scenario]
+        for (variant, g), color in zip(group.groupby("variant", sort=False), sns.color_palette("colorblind")):
+            g = g.sort_values("term")
+            ax.plot(g["term"], g["mean"], "o-", color=color, label=f"{variant}: mean")
+            ax.fill_between(g["term"].astype(float), g["seed_boot_low"], g["seed_boot_high"], color=color, alpha=0.2,
+                            lw=0, label=f"{variant}: seed bootstrap CI")
+            ax.errorbar(g["term"], g["mean"], yerr=np.clip(np.vstack([g["mean"] - g["t_ci_low"],
+                                                                      g["t_ci_high"] - g["mean"]]), 0, None),
+                        fmt="none", color=color, capsize=3, lw=1)
+        for col, style, name in [("threshold_min", ":", "min"), ("threshold_avg", "--", "avg"),
+                                 ("threshold_max", "-.", "max")]:
+            ax.axhline(float(group[col].iloc[0]), color="0.3", ls=style, lw=1, label=f"{name} member")
+        if not paper.empty:
+            p = paper[(paper["figure"].astype(str) == "6") & (paper["scenario"] == scenario)
+                      & (paper["quantity"] == "final_reward")].sort_values("term")
+            if not p.empty:
+                ax.plot(p["term"], p["value"], "x", color="black", ms=7, label="paper (Fig. 6)")
+        ax.set(title=scenario, xlabel="picking term k", ylabel="final return")
+        ax.legend(fontsize=7, ncol=2)
+    caption = (f"Final reward against picking term (Fig. 6 extended): mean of the last evaluation, whiskers a "
+               f"{_ci(stats.metadata)}% t interval over its episodes, band a {_ci(stats.metadata)}% bootstrap "
+               f"interval over seeds; crosses are the paper's single-run values.")
+    pdf, png = _save(fig, out, "fig6_reward_vs_term")
+    return Figure("fig6_reward_vs_term", "Fig. 6: final reward against picking term", caption, pdf, png)
+
+
+def fig_aggregates(stats: StatsBundle, out: Path) -> Figure | None:
+    agg = stats["aggregates"]
+    if agg.empty:
+        return None
+    metrics = [m for m in METRIC_NAMES if m in set(agg["metric"])]
+    labels = list(dict.fromkeys(agg["label"]))
+    fig, axes = plt.subplots(1, len(metrics), figsize=(WIDTH, 0.28 * len(labels) + 1.4), squeeze=False, sharey=True)
+    colors = dict(zip(dict.fromkeys(agg["scenario"]), sns.color_palette("colorblind")))
+    for ax, metric in zip(axes.flat, metrics):
+        m = agg[agg["metric"] == metric].set_index("label").reindex(labels)
+        y = np.arange(len(labels))
+        for yi, (_, r) in zip(y, m.iterrows()):
+            if pd.isna(r["estimate"]):
+                continue
+            c = colors.get(r["scenario"], "C0")
+            ax.plot([r["ci_low"], r["ci_high"]], [yi, yi], color=c, lw=5, alpha=0.45, solid_capstyle="butt")
+            ax.plot([r["estimate"]], [yi], "|", color="black", ms=10)
+        ax.set(title=METRIC_NAMES[metric], yticks=y)
+        ax.set_yticklabels(labels, fontsize=7)
+        ax.invert_yaxis()
+    axes.flat[0].set_xlabel("normalised score")
+    caption = (f"rliable aggregate estimates (tick) with {_ci(stats.metadata)}% stratified bootstrap intervals (bar) "
+               f"over runs, by label; colour is the scenario. Optimality gap: lower is better.")
+    pdf, png = _save(fig, out, "aggregates")
+    return Figure("aggregates", "Aggregate intervals (IQM, median, mean, optimality gap)", caption, pdf, png)
+
+
+def fig_improvement(stats: StatsBundle, out: Path) -> Figure | None:
+    imp = stats["improvement"]
+    if imp.empty:
+        return None
+    fig, ax = plt.subplots(figsize=(WIDTH, 0.3 * len(imp) + 1.2))
+    y = np.arange(len(imp))
+    ax.errorbar(imp["probability"], y, xerr=np.clip(np.vstack([imp["probability"] - imp["ci_low"],
+                                                               imp["ci_high"] - imp["probability"]]), 0, None),
+                fmt="o", capsize=3)
+    ax.axvline(0.5, color="0.4", ls="--", lw=1)
+    ax.set_yticks(y, [f"{r.label} vs {r.baseline}" for r in imp.itertuples()], fontsize=7)
+    ax.invert_yaxis()
+    ax.set(xlim=(0, 1), xlabel="P(picker run > baseline run)")
+    caption = (f"Probability of improvement of each picker over its baseline, with {_ci(stats.metadata)}% bootstrap "
+               f"intervals over runs; 0.5 means no difference.")
+    pdf, png = _save(fig, out, "improvement")
+    return Figure("improvement", "Probability of improvement", caption, pdf, png)
+
+
+def fig_profiles(stats: StatsBundle, out: Path) -> Figure | None:
+    prof = stats["profiles"]
+    if prof.empty:
+        return None
+    scenarios = list(dict.fromkeys(prof["scenario"]))
+    fig, axes = _grid(len(scenarios), max_cols=2, height=3.2)
+    for ax, scenario in zip(axes.flat, scenarios):
+        group = prof[prof["scenario"] == scenario]
+        for (label, g), color in zip(group.groupby("label", sort=False), sns.color_palette("husl", group["label"].nunique())):
+            _band(ax, g, "tau", "fraction", "ci_low", "ci_high", label, color)
+        ax.set(title=scenario, xlabel="normalised score τ", ylabel="fraction of runs > τ", ylim=(0, 1.02))
+        ax.legend(fontsize=6, ncol=2)
+    caption = (f"Performance profiles: fraction of runs scoring above τ, with {_ci(stats.metadata)}% bootstrap bands "
+               f"over runs (rliable).")
+    pdf, png = _save(fig, out, "profiles")
+    return Figure("profiles", "Performance profiles", caption, pdf, png)
+
+
+def fig_efficiency(stats: StatsBundle, out: Path) -> Figure | None:
+    eff = stats["efficiency"]
+    if eff.empty:
+        return None
+    panels = list(eff.groupby(["scenario", "variant"], sort=False).groups)
+    fig, axes = _grid(len(panels), max_cols=2, height=3.2)
+    terms = sorted(int(t) for t in eff["term"].dropna().unique())
+    palette = dict(zip(terms, sns.color_palette("viridis", len(terms))))
+    for ax, (scenario, variant) in zip(axes.flat, panels):
+        group = eff[(eff["scenario"] == scenario) & (eff["variant"] == variant)]
+        for term, g in group.groupby("term", sort=True):
+            _band(ax, g, "step", "iqm", "ci_low", "ci_high", f"k={int(term)}", palette[int(term)])
+        ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps", ylabel="IQM normalised score")
+        ax.legend(fontsize=7, ncol=2)
+    caption = (f"Sample efficiency: IQM of normalised evaluation scores over runs at each training step, with "
+               f"{_ci(stats.metadata)}% bootstrap bands over runs.")
+    pdf, png = _save(fig, out, "efficiency")
+    return Figure("efficiency", "Sample-efficiency curves", caption, pdf, png)
+
+
+def fig_selection_time(stats: StatsBundle, out: Path) -> Figure | None:
+    sel = stats["selections"]
+    sel = sel[sel["phase"] == "train"] if not sel.empty else sel
+    if sel.empty:
+        return None
+    panels = list(sel.groupby(["scenario", "variant", "term"], sort=True).groups)
+    fig, axes = _grid(len(panels), max_cols=3, height=2.6)
+    members = list(dict.fromkeys(sel["member"]))
+    palette = dict(zip(members, sns.color_palette("colorblind")))
+    for ax, (scenario, variant, term) in zip(axes.flat, panels):
+        group = sel[(sel["scenario"] == scenario) & (sel["variant"] == variant) & (sel["term"] == term)]
+        for (member, seed), g in group.groupby(["member", "seed"], sort=False):
+            first = seed == group["seed"].iloc[0]
+            ax.plot(g["step"], g["share"], color=palette[member], lw=1.2, alpha=0.8, label=member if first else None)
+        ax.set(title=f"{scenario}/{variant}/k={int(term)}", xlabel="env steps", ylabel="share", ylim=(0, 1))
+        ax.legend(fontsize=6)
+    caption = ("Selection shares over training time: cumulative share of environment steps per member, "
+               "one line per seed (no averaging).")
+    pdf, png = _save(fig, out, "selection_time")
+    return Figure("selection_time", "Selection shares over training", caption, pdf, png)
+
+
+def build_figures(stats: StatsBundle, out_dir: str | Path, scenarios: dict[str, str]) -> dict[str, Figure]:
+    """Draw every figure the tables allow into ``out_dir``; return them by id in report order."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    _style()
+    figures: list[Figure | None] = [fig2_subpolicy_curves(stats, out), fig3_picker_curves(stats, out)]
+    if scenarios.get("differ"):
+        figures.append(fig_selection(stats, out, scenarios["differ"], "4"))
+    if scenarios.get("similar"):
+        figures.append(fig_selection(stats, out, scenarios["similar"], "5"))
+    figures += [fig6_reward_vs_term(stats, out), fig_aggregates(stats, out), fig_improvement(stats, out),
+                fig_profiles(stats, out), fig_efficiency(stats, out), fig_selection_time(stats, out)]
+    return {f.id: f for f in figures if f is not None}

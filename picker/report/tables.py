@@ -1,0 +1,324 @@
+"""The report's tables: one data model rendered both to HTML and to booktabs LaTeX.
+
+A ``Table`` is a list of rows of ``Cell``s. A cell keeps the exact numbers it shows
+(``values``: the table cells it was formatted from) beside its text, so the HTML carries them as
+``data-*`` attributes and a test can check that the report shows what the statistics say.
+Builders here only select, order and format rows of the statistics tables; they compute nothing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import pandas as pd
+
+from picker.report.data import StatsBundle, is_missing
+
+
+@dataclass
+class Cell:
+    """One table cell: ``text`` as shown, ``values`` the source numbers (name -> float), ``css`` a class."""
+
+    text: str
+    values: dict[str, float] = field(default_factory=dict)
+    css: str = ""
+
+
+@dataclass
+class Table:
+    """A captioned table. ``id`` names its files (tables/<id>.tex) and its HTML anchor."""
+
+    id: str
+    title: str
+    caption: str
+    columns: list[str]
+    rows: list[list[Cell]]
+    align: str = ""  # LaTeX column spec; default: first column left, others right
+    row_css: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.row_css = list(self.row_css) + [""] * (len(self.rows) - len(self.row_css))
+
+    def col_spec(self) -> str:
+        return self.align or ("l" + "r" * (len(self.columns) - 1))
+
+
+# ---- formatting: the only place numbers become text ----
+def _num(value: Any) -> float:
+    return float("nan") if is_missing(value) else float(value)
+
+
+def fmt(value: Any, digits: int = 1) -> str:
+    """A number with ``digits`` decimals; "–" for a missing value."""
+    v = _num(value)
+    return "–" if math.isnan(v) else f"{v:.{digits}f}"
+
+
+def fmt_int(value: Any) -> str:
+    v = _num(value)
+    return "–" if math.isnan(v) else f"{round(v):,}"
+
+
+def fmt_pct(value: Any, digits: int = 0) -> str:
+    """A fraction (0.42) shown as a percentage ("42%")."""
+    v = _num(value)
+    return "–" if math.isnan(v) else f"{100 * v:.{digits}f}%"
+
+
+def num_cell(value: Any, digits: int = 1) -> Cell:
+    return Cell(fmt(value, digits), {"value": _num(value)})
+
+
+def int_cell(value: Any) -> Cell:
+    return Cell(fmt_int(value), {"value": _num(value)})
+
+
+def pct_cell(value: Any, digits: int = 0) -> Cell:
+    return Cell(fmt_pct(value, digits), {"value": _num(value)})
+
+
+def text_cell(value: Any, css: str = "") -> Cell:
+    return Cell("" if is_missing(value) else str(value), {}, css)
+
+
+def interval_cell(value: Any, low: Any, high: Any, digits: int = 1, pct: bool = False) -> Cell:
+    """``value [low, high]``: an estimate and its interval, as given by the statistics stage."""
+    f = (lambda x: fmt_pct(x, digits)) if pct else (lambda x: fmt(x, digits))
+    text = f(value) if is_missing(low) else f"{f(value)} [{f(low)}, {f(high)}]"
+    return Cell(text, {"value": _num(value), "low": _num(low), "high": _num(high)})
+
+
+def term_text(value: Any) -> str:
+    return "" if is_missing(value) else str(int(value))
+
+
+# ---- builders ----
+def _scenario_rows(frame: pd.DataFrame, scenario: str) -> pd.DataFrame:
+    return frame[frame["scenario"] == scenario]
+
+
+def _paper(stats: StatsBundle, figure: str, scenario: str) -> pd.DataFrame:
+    paper = stats["paper"]
+    if paper.empty:
+        return paper
+    return paper[(paper["figure"].astype(str) == figure) & (paper["scenario"] == scenario)]
+
+
+def _paper_value(paper: pd.DataFrame, term: int, quantity: str, member: str = "") -> float | None:
+    rows = paper[(paper["term"] == term) & (paper["quantity"] == quantity) & (paper["member"] == member)]
+    return None if rows.empty else float(rows["value"].iloc[0])
+
+
+def selection_phase(stats: StatsBundle) -> str:
+    """Phase shown in selection tables: ``train`` (the paper counts selections over training) if present."""
+    phases = list(dict.fromkeys(stats["selection_summary"]["phase"]))
+    return "train" if "train" in phases else (phases[0] if phases else "train")
+
+
+def selection_table(stats: StatsBundle, scenario: str, figure: str, meta: dict[str, Any]) -> Table | None:
+    """Fig. 4/5 mirror: env-step share of each member per picking term, beside the paper's shares."""
+    summary = _scenario_rows(stats["selection_summary"], scenario)
+    if summary.empty:
+        return None
+    phase = selection_phase(stats)
+    summary = summary[summary["phase"] == phase]
+    members = list(dict.fromkeys(summary["member"]))
+    f6 = _scenario_rows(stats["figure6"], scenario)
+    paper = _paper(stats, figure, scenario)
+    rows, css = [], []
+    for (variant, term), group in summary.groupby(["variant", "term"], sort=True):
+        row = [text_cell(term_text(term)), text_cell(variant)]
+        for member in members:
+            m = group[group["member"] == member]
+            if m.empty:
+                row.append(Cell("–"))
+                continue
+            r = m.iloc[0]
+            cell = interval_cell(r["share_mean"], r["share_ci_low"], r["share_ci_high"], 0, pct=True)
+            cell.text += f" · {fmt_int(r['env_steps_mean'])}"
+            cell.values["env_steps"] = _num(r["env_steps_mean"])
+            row.append(cell)
+        fr = f6[(f6["variant"] == variant) & (f6["term"] == term)]
+        row.append(num_cell(fr["final_reward"].iloc[0]) if not fr.empty else Cell("–"))
+        n = int(group["n_seeds"].iloc[0]) if not is_missing(group["n_seeds"].iloc[0]) else 0
+        row.append(int_cell(n))
+        rows.append(row)
+        css.append("")
+        if not paper.empty and _paper_value(paper, int(term), "share", members[0] if members else "") is not None:
+            prow = [text_cell(term_text(term)), text_cell(f"paper (Fig. {figure})", "paper")]
+            for member in members:
+                share = _paper_value(paper, int(term), "share", member)
+                steps = _paper_value(paper, int(term), "env_steps", member)
+                text = fmt_pct(share) + (f" · {fmt_int(steps)}" if steps is not None else "")
+                prow.append(Cell(text, {"value": _num(share)}, "paper") if share is not None else Cell("–"))
+            final = _paper_value(paper, int(term), "final_reward")
+            prow.append(num_cell(final, 0) if final is not None else Cell("–"))
+            prow.append(Cell(""))
+            rows.append(prow)
+            css.append("paper")
+    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    caption = (f"Share of environment steps each member controlled ({phase} phase), mean over seeds with a "
+               f"{ci}% interval across seeds, then the mean env-step count; final reward is the mean of the "
+               f"last evaluation point (Fig. 6 definition). Rows marked paper are the paper's Figure {figure}.")
+    return Table(id=f"fig{figure}_selection_{scenario}", title=f"Fig. {figure}: selections, “{scenario}” scenario",
+                 caption=caption, columns=["k", "variant", *members, "final reward", "seeds"], rows=rows,
+                 align="ll" + "r" * (len(members) + 2), row_css=css)
+
+
+def figure6_table(stats: StatsBundle, scenario: str, meta: dict[str, Any]) -> Table | None:
+    """Fig. 6 mirror: last-evaluation mean, std and normal-distribution confidence vs thresholds."""
+    f6 = _scenario_rows(stats["figure6"], scenario).sort_values(["variant", "term"])
+    if f6.empty:
+        return None
+    paper = _paper(stats, "6", scenario)
+    rows, css = [], []
+    for _, r in f6.iterrows():
+        rows.append([text_cell(term_text(r["term"])), text_cell(r["variant"]), num_cell(r["final_reward"]),
+                     num_cell(r["std"]), pct_cell(r["conf_min"]), pct_cell(r["conf_avg"]), pct_cell(r["conf_max"]),
+                     int_cell(r["n_episodes"])])
+        css.append("")
+        term = int(r["term"])
+        if not paper.empty and _paper_value(paper, term, "final_reward") is not None:
+            rows.append([text_cell(str(term)), text_cell("paper (Fig. 6)", "paper")] + [
+                Cell(f(v), {"value": v}, "paper") if v is not None else Cell("–")
+                for f, v in [(fmt, _paper_value(paper, term, "final_reward")), (fmt, _paper_value(paper, term, "std")),
+                             (fmt_pct, _paper_value(paper, term, "conf_min")),
+                             (fmt_pct, _paper_value(paper, term, "conf_avg")),
+                             (fmt_pct, _paper_value(paper, term, "conf_max"))]] + [Cell("5")])
+            css.append("paper")
+    first = f6.iloc[0]
+    caption = (f"As the paper computes it: mean and std (ddof 0) of the last evaluation point's episodes, and "
+               f"1 − Φ((threshold − mean)/std), the chance that one episode drawn from N(mean, std) beats the "
+               f"min / avg / max member reward ({fmt(first['threshold_min'])} / {fmt(first['threshold_avg'])} / "
+               f"{fmt(first['threshold_max'])}). A statement about single episodes, not about the mean: see the "
+               f"next table. Episodes column: episodes pooled over seeds.")
+    return Table(id=f"fig6_{scenario}", title=f"Fig. 6: normal-distribution analysis, “{scenario}” scenario",
+                 caption=caption,
+                 columns=["k", "variant", "final reward", "std", "conf. min", "conf. avg", "conf. max", "episodes"],
+                 rows=rows, align="llrrrrrr", row_css=css)
+
+
+def figure6_sound_table(stats: StatsBundle, scenario: str, meta: dict[str, Any]) -> Table | None:
+    """The sound counterpart of Fig. 6: intervals for the mean, over episodes (t) and over seeds (bootstrap)."""
+    f6 = _scenario_rows(stats["figure6"], scenario).sort_values(["variant", "term"])
+    if f6.empty:
+        return None
+    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    rows = [[text_cell(term_text(r["term"])), text_cell(r["variant"]),
+             interval_cell(r["mean"], r["t_ci_low"], r["t_ci_high"]),
+             interval_cell(r["mean"], r["seed_boot_low"], r["seed_boot_high"]),
+             pct_cell(r["p_mean_gt_min"]), pct_cell(r["p_mean_gt_avg"]), pct_cell(r["p_mean_gt_max"]),
+             int_cell(r["n_seeds"])] for _, r in f6.iterrows()]
+    caption = (f"The picker's mean return with a {ci}% Student-t interval over the last evaluation's episodes, and a "
+               f"{ci}% bootstrap interval over seeds (seeds are runs); P(mean > threshold) is the statistics "
+               f"stage's probability that the mean, not one episode, exceeds the min / avg / max member reward.")
+    return Table(id=f"fig6_sound_{scenario}", title=f"Fig. 6, sound version: the mean and its uncertainty, “{scenario}”",
+                 caption=caption,
+                 columns=["k", "variant", "mean [t CI]", "mean [seed bootstrap]", "P>min", "P>avg", "P>max", "seeds"],
+                 rows=rows, align="llrrrrrr")
+
+
+METRIC_NAMES = {"iqm": "IQM", "median": "median", "mean": "mean", "optimality_gap": "optimality gap"}
+
+
+def aggregates_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
+    """rliable aggregates: one row per (scenario, label), one column per metric, estimate [interval]."""
+    agg = stats["aggregates"]
+    metrics = [m for m in METRIC_NAMES if m in set(agg["metric"])]
+    rows = []
+    for (scenario, label), group in agg.groupby(["scenario", "label"], sort=False):
+        row = [text_cell(scenario), text_cell(label)]
+        for metric in metrics:
+            m = group[group["metric"] == metric]
+            row.append(interval_cell(m["estimate"].iloc[0], m["ci_low"].iloc[0], m["ci_high"].iloc[0], 3)
+                       if not m.empty else Cell("–"))
+        row += [int_cell(group["n_runs"].iloc[0]), text_cell(group["normalization"].iloc[0])]
+        rows.append(row)
+    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    reps = meta.get("bootstrap_reps", "?")
+    caption = (f"rliable aggregates of normalised final scores over runs (seeds), with {ci}% stratified bootstrap "
+               f"intervals ({reps} resamples). IQM: interquartile mean; optimality gap: mean shortfall below 1 "
+               f"(lower is better). Normalisation as named in the last column.")
+    return Table(id="aggregates", title="Aggregate performance (rliable)", caption=caption,
+                 columns=["scenario", "label", *[METRIC_NAMES[m] for m in metrics], "runs", "normalisation"],
+                 rows=rows, align="ll" + "r" * (len(metrics) + 1) + "l")
+
+
+def improvement_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    imp = stats["improvement"]
+    if imp.empty:
+        return None
+    rows = [[text_cell(r["scenario"]), text_cell(r["label"]), text_cell(r["baseline"]),
+             interval_cell(r["probability"], r["ci_low"], r["ci_high"], 0, pct=True)] for _, r in imp.iterrows()]
+    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    return Table(id="improvement", title="Probability of improvement",
+                 caption=(f"P(X > Y): the probability that a run of the picker scores above a run of the baseline "
+                          f"(rliable, Mann-Whitney form), with a {ci}% bootstrap interval over runs."),
+                 columns=["scenario", "picker", "baseline", "P(improvement)"], rows=rows, align="lllr")
+
+
+def tests_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    tests = stats["tests"]
+    if tests.empty:
+        return None
+    rows = [[text_cell(r["scenario"]), text_cell(r["label"]), text_cell(r["baseline"]), text_cell(r["test"]),
+             num_cell(r["statistic"], 2), num_cell(r["p_value"], 3), num_cell(r["p_holm"], 3),
+             interval_cell(r["effect"], r["effect_ci_low"], r["effect_ci_high"]), num_cell(r["effect_size"], 2),
+             Cell(f"{fmt_int(r['n_a'])}/{fmt_int(r['n_b'])}", {"n_a": _num(r["n_a"]), "n_b": _num(r["n_b"])})]
+            for _, r in tests.iterrows()]
+    return Table(id="tests", title="Hypothesis tests against the baseline",
+                 caption=("Two-sample tests of picker runs against the baseline's runs (seeds as samples); p_holm is "
+                          "Holm-corrected over the family shown; effect is the difference of means with its interval."),
+                 columns=["scenario", "picker", "baseline", "test", "stat.", "p", "p (Holm)", "effect [CI]",
+                          "effect size", "n"], rows=rows, align="llllrrrrrr")
+
+
+VERDICT_CSS = {"supported": "ok", "not supported": "bad", "inconclusive": "warn"}
+
+
+def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
+    claims = stats["claims"]
+    rows = [[text_cell(r["claim"]), text_cell(r["scenario"]),
+             interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
+             text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], "")), text_cell(r["detail"])]
+            for _, r in claims.iterrows()]
+    return Table(id="claims", title="Claims audit",
+                 caption=("Each claim of the paper, our measurement with its interval, and the verdict the statistics "
+                          "stage derived from them (supported, not supported, or inconclusive at this budget)."),
+                 columns=["claim", "scenario", "measurement [CI]", "verdict", "how it was decided"], rows=rows,
+                 align="p{0.3\\linewidth}lrlp{0.3\\linewidth}")
+
+
+def runs_table(stats: StatsBundle, kinds: tuple[str, ...], id_: str, title: str) -> Table | None:
+    """Final evaluation of every run of the given kinds (one row per run: no aggregation)."""
+    runs = stats["runs"]
+    runs = runs[runs["kind"].isin(kinds)]
+    if runs.empty:
+        return None
+    rows = [[text_cell(r["label"]), text_cell(r["scenario"]), int_cell(r["seed"]),
+             Cell(f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}",
+                  {"value": _num(r["final_mean"]), "std": _num(r["final_std"])}),
+             int_cell(r["final_episodes"])] for _, r in runs.sort_values(["label", "seed"]).iterrows()]
+    return Table(id=id_, title=title,
+                 caption="Final deterministic evaluation of each run: mean ± std (ddof 0) over its episodes.",
+                 columns=["run", "scenario", "seed", "final return", "episodes"], rows=rows, align="llrrr")
+
+
+def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Table]:
+    """Every table of the report by id. ``scenarios`` maps role (differ, similar) to a configured scenario name."""
+    meta = stats.metadata
+    out: list[Table | None] = []
+    if scenarios.get("differ"):
+        out.append(selection_table(stats, scenarios["differ"], "4", meta))
+    if scenarios.get("similar"):
+        out.append(selection_table(stats, scenarios["similar"], "5", meta))
+    for scenario in dict.fromkeys(stats["figure6"]["scenario"]):
+        out += [figure6_table(stats, scenario, meta), figure6_sound_table(stats, scenario, meta)]
+    out += [claims_table(stats, meta), aggregates_table(stats, meta), improvement_table(stats, meta),
+            tests_table(stats, meta),
+            runs_table(stats, ("subpolicy", "external"), "subpolicy_runs", "Sub-policies: final evaluation per run"),
+            runs_table(stats, ("member", "random_picker", "random_actions"), "baseline_runs",
+                       "Baselines: members alone, random pickers, random actions")]
+    return {t.id: t for t in out if t is not None}

@@ -1,0 +1,230 @@
+"""Small, deterministic statistics tables in the layout of ``results/stats/`` (no training).
+
+The numbers are made up but shaped like real ones (returns near the paper's ~1000, shares that
+sum to one, intervals around their estimates), so the report can be rendered and checked
+against them. ``write_fixture`` lays out a whole project root: ``results/stats/*.csv``,
+``results/stats/stats.json``, ``results/config.json`` and ``benchmarks/<rule>/*.tsv``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+ENV = "AntBulletEnv-v0"
+MEMBERS = ("ppo", "trpo", "sac")
+ALGOS = ("ppo", "trpo", "sac")
+ARCHS = ("mlp", "leaky")
+SCENARIOS = ("similar", "differ")
+
+
+def _band(rng: np.random.Generator, centre: float, spread: float) -> tuple[float, float]:
+    half = abs(rng.normal(spread, spread / 4)) + 1e-3
+    return centre - half, centre + half
+
+
+def make_tables(
+    terms: tuple[int, ...] = (1, 6),
+    variants: tuple[str, ...] = ("paper",),
+    seeds: tuple[int, ...] = (0, 1),
+    budget: str = "quick",
+    seed: int = 0,
+) -> dict[str, pd.DataFrame]:
+    """Every stats table as a DataFrame, keyed by file stem (``figure6`` -> figure6.csv)."""
+    rng = np.random.default_rng(seed)
+    steps = [5000 * (i + 1) for i in range(4)]
+    member_means = {"similar": {"ppo": 996.0, "trpo": 963.0, "sac": 983.0},
+                    "differ": {"ppo": 2024.0, "trpo": 1000.0, "sac": 557.0}}
+
+    episodes, evaluations, runs, curves = [], [], [], []
+    for algo in ALGOS:
+        for arch in ARCHS:
+            label = f"{algo}-{arch}"
+            for s in seeds:
+                for i, step in enumerate(steps):
+                    rets = rng.normal(200 * (i + 1), 30, size=3)
+                    for e, r in enumerate(rets):
+                        episodes.append(dict(source="trained", env=ENV, kind="subpolicy", scenario="", variant="",
+                                             term="", member="", algo=algo, arch=arch, seed=s, phase="curve",
+                                             step=step, eval_index=i, episode=e, **{"return": r}, length=1000))
+                    evaluations.append(dict(source="trained", env=ENV, kind="subpolicy", scenario="", variant="",
+                                            term="", member="", algo=algo, arch=arch, seed=s, phase="curve",
+                                            step=step, eval_index=i, mean=rets.mean(), std=rets.std(), n_episodes=3))
+                runs.append(dict(env=ENV, kind="subpolicy", label=label, scenario="", variant="", term="", algo=algo,
+                                 arch=arch, member="", seed=s, final_mean=rng.normal(800, 50), final_std=40.0,
+                                 final_episodes=5, last_curve_mean=rng.normal(800, 50), last_curve_std=45.0))
+            for i, step in enumerate(steps):
+                m = 200 * (i + 1) + rng.normal(0, 10)
+                lo, hi = _band(rng, m, 40)
+                curves.append(dict(env=ENV, kind="subpolicy", label=label, scenario="", variant="", term="",
+                                   algo=algo, arch=arch, step=step, n_seeds=len(seeds), mean=m, ci_low=lo, ci_high=hi,
+                                   mean_ma=m - 5, ci_low_ma=lo - 5, ci_high_ma=hi - 5))
+
+    selection_summary, selections, figure6 = [], [], []
+    aggregates, improvement, profiles, efficiency, tests = [], [], [], [], []
+    for scen in SCENARIOS:
+        means = member_means[scen]
+        tmin, tavg, tmax = min(means.values()), float(np.mean(list(means.values()))), max(means.values())
+        for member, mu in means.items():
+            for s in seeds:
+                runs.append(dict(env=ENV, kind="member", label=f"{scen}/member-{member}", scenario=scen, variant="",
+                                 term="", algo=member, arch="mlp", member=member, seed=s,
+                                 final_mean=mu + rng.normal(0, 10), final_std=60.0, final_episodes=5,
+                                 last_curve_mean=np.nan, last_curve_std=np.nan))
+        for variant in variants:
+            for k in terms:
+                label = f"{scen}/{variant}/k{k}"
+                base = tmax * (1.0 + 0.02 * np.log(k)) if scen == "similar" else tmax * 0.98
+                for i, step in enumerate(steps):
+                    m = base * (0.8 + 0.05 * i) + rng.normal(0, 10)
+                    lo, hi = _band(rng, m, 60)
+                    curves.append(dict(env=ENV, kind="picker", label=label, scenario=scen, variant=variant, term=k,
+                                       algo="", arch="", step=step, n_seeds=len(seeds), mean=m, ci_low=lo, ci_high=hi,
+                                       mean_ma=m - 3, ci_low_ma=lo - 3, ci_high_ma=hi - 3))
+                    lo, hi = _band(rng, m / tmax, 0.05)
+                    efficiency.append(dict(env=ENV, scenario=scen, label=label, variant=variant, term=k, step=step,
+                                           iqm=m / tmax, ci_low=lo, ci_high=hi))
+                best = 0.34 if k == 1 else (0.92 if scen == "differ" else 0.5)
+                raw = np.array([best, (1 - best) * 0.4, (1 - best) * 0.6])
+                for phase in ("train", "final"):
+                    total = 20000 if phase == "train" else 5000
+                    for member, share in zip(MEMBERS, raw):
+                        lo, hi = _band(rng, share, 0.04)
+                        selection_summary.append(dict(env=ENV, scenario=scen, variant=variant, term=k, phase=phase,
+                                                      member=member, env_steps_mean=share * total, share_mean=share,
+                                                      share_ci_low=max(0.0, lo), share_ci_high=min(1.0, hi),
+                                                      n_seeds=len(seeds)))
+                for s in seeds:
+                    for step in steps:
+                        jitter = rng.dirichlet(raw * 50)
+                        for member, share in zip(MEMBERS, jitter):
+                            selections.append(dict(env=ENV, scenario=scen, seed=s, variant=variant, term=k,
+                                                   phase="train", step=step, member=member,
+                                                   decisions=int(share * step / k), env_steps=int(share * step),
+                                                   share=share))
+                    runs.append(dict(env=ENV, kind="picker", label=label, scenario=scen, variant=variant, term=k,
+                                     algo="", arch="", member="", seed=s, final_mean=base + rng.normal(0, 20),
+                                     final_std=80.0, final_episodes=5, last_curve_mean=base, last_curve_std=90.0))
+                fr, sd = base + rng.normal(0, 10), 80.0 + 10 * k
+                t_lo, t_hi = _band(rng, fr, 50)
+                b_lo, b_hi = _band(rng, fr, 40)
+                figure6.append(dict(env=ENV, scenario=scen, variant=variant, term=k, final_reward=fr, std=sd,
+                                    threshold_min=tmin, threshold_avg=tavg, threshold_max=tmax,
+                                    conf_min=0.6, conf_avg=0.55, conf_max=0.5, mean=fr, t_ci_low=t_lo, t_ci_high=t_hi,
+                                    p_mean_gt_min=0.9, p_mean_gt_avg=0.8, p_mean_gt_max=0.6,
+                                    seed_boot_low=b_lo, seed_boot_high=b_hi, n_episodes=5 * len(seeds),
+                                    n_seeds=len(seeds)))
+                for metric, est in [("iqm", 1.01), ("median", 1.0), ("mean", 0.99), ("optimality_gap", 0.05)]:
+                    lo, hi = _band(rng, est, 0.03)
+                    aggregates.append(dict(env=ENV, scenario=scen, label=label, kind="picker", variant=variant,
+                                           term=k, metric=metric, estimate=est + rng.normal(0, 0.01), ci_low=lo,
+                                           ci_high=hi, n_runs=len(seeds), normalization="best_member"))
+                p = float(rng.uniform(0.3, 0.8))
+                lo, hi = _band(rng, p, 0.1)
+                improvement.append(dict(env=ENV, scenario=scen, label=label, variant=variant, term=k,
+                                        baseline=f"{scen}/member-ppo", probability=p, ci_low=lo, ci_high=hi))
+                for tau in np.linspace(0.5, 1.5, 5):
+                    frac = float(np.clip(1.5 - tau, 0, 1))
+                    profiles.append(dict(env=ENV, scenario=scen, label=label, tau=tau, fraction=frac,
+                                         ci_low=max(0.0, frac - 0.1), ci_high=min(1.0, frac + 0.1)))
+                tests.append(dict(env=ENV, scenario=scen, label=label, variant=variant, term=k,
+                                  baseline=f"{scen}/member-ppo", test="welch_t", statistic=float(rng.normal(0, 1)),
+                                  p_value=0.2, p_holm=0.4, effect=fr - tmax, effect_size=0.3,
+                                  effect_ci_low=t_lo - tmax, effect_ci_high=t_hi - tmax, n_a=len(seeds),
+                                  n_b=len(seeds)))
+        for member, mu in means.items():
+            aggregates.append(dict(env=ENV, scenario=scen, label=f"{scen}/member-{member}", kind="member",
+                                   variant="", term="", metric="iqm", estimate=mu / tmax, ci_low=mu / tmax - 0.02,
+                                   ci_high=mu / tmax + 0.02, n_runs=len(seeds), normalization="best_member"))
+
+    claims = pd.DataFrame([
+        dict(claim_id="within20", claim="Picker reward within +-20% of its sub-policies", scenario="similar",
+             measurement=0.03, ci_low=-0.05, ci_high=0.08, verdict="supported", detail="all terms within band"),
+        dict(claim_id="k1_even", claim="k=1 picks nearly evenly", scenario="differ", measurement=0.34,
+             ci_low=0.29, ci_high=0.39, verdict="supported", detail="max share 34%"),
+        dict(claim_id="k6_greedy", claim="k=6 picks the best sub-policy > 90% when they differ", scenario="differ",
+             measurement=0.92, ci_low=0.85, ci_high=0.97, verdict="inconclusive", detail="interval straddles 90%"),
+        dict(claim_id="synergy", claim="k in 3..9 beats the best sub-policy when similar", scenario="similar",
+             measurement=12.0, ci_low=-30.0, ci_high=50.0, verdict="inconclusive", detail="interval contains 0"),
+        dict(claim_id="long_hurts", claim="k too long hurts", scenario="similar", measurement=-5.0,
+             ci_low=-40.0, ci_high=30.0, verdict="not supported", detail="no drop measured"),
+    ])
+    paper = []
+    for member, env_steps, share in [("ppo", 223000, 0.45), ("trpo", 60000, 0.12), ("sac", 210641, 0.43)]:
+        paper += [dict(figure="4", scenario="differ", term=1, member=member, quantity="env_steps", value=env_steps),
+                  dict(figure="4", scenario="differ", term=1, member=member, quantity="share", value=share)]
+    for member, env_steps, share in [("ppo", 480000, 0.96), ("trpo", 15000, 0.03), ("sac", 4257, 0.01)]:
+        paper += [dict(figure="4", scenario="differ", term=6, member=member, quantity="env_steps", value=env_steps),
+                  dict(figure="4", scenario="differ", term=6, member=member, quantity="share", value=share)]
+    paper += [dict(figure="4", scenario="differ", term=1, member="", quantity="final_reward", value=2006),
+              dict(figure="4", scenario="differ", term=6, member="", quantity="final_reward", value=2031)]
+    for member, share in [("ppo", 0.39), ("trpo", 0.25), ("sac", 0.35)]:
+        paper.append(dict(figure="5", scenario="similar", term=1, member=member, quantity="share", value=share))
+    for k, fr, sd, cmin, cavg, cmax in [(1, 962.8, 82.1, .50, .41, .34), (3, 1024.3, 164.8, .64, .60, .57),
+                                        (6, 1026.0, 151.9, .66, .62, .58), (9, 1016.2, 148.6, .64, .59, .55),
+                                        (12, 923.4, 67.8, .28, .20, .14), (15, 1015.5, 147.5, .64, .59, .55)]:
+        for q, v in [("final_reward", fr), ("std", sd), ("conf_min", cmin), ("conf_avg", cavg), ("conf_max", cmax)]:
+            paper.append(dict(figure="6", scenario="similar", term=k, member="", quantity=q, value=v))
+
+    return {
+        "episodes": pd.DataFrame(episodes), "evaluations": pd.DataFrame(evaluations), "runs": pd.DataFrame(runs),
+        "curves": pd.DataFrame(curves), "selection_summary": pd.DataFrame(selection_summary),
+        "selections": pd.DataFrame(selections), "figure6": pd.DataFrame(figure6),
+        "aggregates": pd.DataFrame(aggregates), "improvement": pd.DataFrame(improvement),
+        "profiles": pd.DataFrame(profiles), "efficiency": pd.DataFrame(efficiency), "tests": pd.DataFrame(tests),
+        "claims": claims, "paper": pd.DataFrame(paper),
+    }
+
+
+def make_config(budget: str, terms: tuple[int, ...], variants: tuple[str, ...], seeds: tuple[int, ...]) -> dict[str, Any]:
+    """A resolved config in the shape of config/config.yaml."""
+    return {
+        "envs": [ENV], "budget": budget, "seeds": list(seeds), "threads": 1,
+        "subpolicies": {"algos": list(ALGOS), "archs": list(ARCHS), "preset": "paper"},
+        "evaluation": {"episodes": 3, "final_episodes": 5, "seed": 1000000, "final_seed": 2000000},
+        "scenarios": {"similar": {"rule": "similar"}, "differ": {"rule": "differ", "fractions": [0.5, 0.275]}},
+        "picker": {"terms": list(terms), "variants": {v: {"update": v, "observe": "current"} for v in variants}},
+        "stats": {"confidence": 0.95, "bootstrap_reps": 200, "seed": 12345, "moving_average": 5},
+    }
+
+
+def write_fixture(
+    root: Path,
+    terms: tuple[int, ...] = (1, 6),
+    variants: tuple[str, ...] = ("paper",),
+    seeds: tuple[int, ...] = (0, 1),
+    budget: str = "quick",
+) -> dict[str, Any]:
+    """Write stats tables, stats.json, config.json and benchmark TSVs under ``root``; return paths and tables."""
+    root = Path(root)
+    stats_dir = root / "results" / "stats"
+    stats_dir.mkdir(parents=True, exist_ok=True)
+    tables = make_tables(terms, variants, seeds, budget)
+    for name, frame in tables.items():
+        frame.to_csv(stats_dir / f"{name}.csv", index=False)
+    config = make_config(budget, terms, variants, seeds)
+    meta = {"seeds": list(seeds), "confidence": 0.95, "bootstrap_reps": 200, "seed": 12345,
+            "moving_average": 5, "budget": budget}
+    stats_json = stats_dir / "stats.json"
+    stats_json.write_text(json.dumps({"metadata": meta,
+                                      "tables": {k: json.loads(v.to_json(orient="records")) for k, v in tables.items()
+                                                 if k != "episodes"}}))
+    config_json = root / "results" / "config.json"
+    config_json.write_text(json.dumps({"config": config, "sha256": "0" * 64,
+                                       "versions": {"stable-baselines3": "2.9.0", "rliable": "1.2.0"}}))
+    header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+    benches = []
+    for rule, name, s, cpu in [("train_subpolicy", "AntBulletEnv-v0/ppo-mlp/seed0", 120.5, 118.0),
+                               ("train_subpolicy", "AntBulletEnv-v0/sac-mlp/seed0", 600.0, 590.0),
+                               ("train_picker", "AntBulletEnv-v0/similar/paper/k1/seed0", 60.0, 58.5),
+                               ("compute_stats", "stats", 10.0, 9.0)]:
+        path = root / "benchmarks" / rule / f"{name}.tsv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(header + f"{s}\t0:00:{int(s) % 60:02d}\t100.0\t200.0\t90.0\t95.0\t1.0\t2.0\t50.0\t{cpu}\n")
+        benches.append(path)
+    return {"root": root, "stats_dir": stats_dir, "stats_json": stats_json, "config_json": config_json,
+            "benchmarks": benches, "tables": tables, "config": config}
