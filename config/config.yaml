@@ -31,4 +31,7 @@ stats:
   confidence: 0.95
   bootstrap_reps: 2000
   seed: 12345
-  moving_average: 5
+  moving_average: 5          # trailing window over curve points (shrinking at the start)
+  reference: best_member     # normalisation reference: best_member | env_spec (envs/<env>.yaml reference_scores)
+
+external_results: null       # or {only: bool, runs: [...], scenarios: [...]}: see picker/stats/__init__.py

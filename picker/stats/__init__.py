@@ -1,0 +1,151 @@
+"""Statistics of picker-bench: the paper's numbers, sound intervals, rliable aggregates, tests, claims.
+
+``python -m picker stats`` (:mod:`picker.stats.run`) reads every evaluation output listed in
+docs/results-layout.md (or the config's ``external_results``) and writes the tables below to
+``results/stats/<table>.csv``, and all of them again in ``results/stats/stats.json``
+(``{"metadata": {seeds, confidence, bootstrap_reps, stats_seed, moving_average, reference,
+budget, claims_settings, n_runs, files, config_sha256, envs}, "tables": {name: [rows]}}``,
+NaN as null). Nothing downstream recomputes a statistic.
+
+Modules: :mod:`.paper` (moving average, selection ratios, normal confidence, t intervals),
+:mod:`.aggregate` (rliable), :mod:`.significance` (Welch, Mann-Whitney, Holm, effect sizes),
+:mod:`.ingest` (adapters), :mod:`.collect` (finding runs), :mod:`.tables`, :mod:`.claims`.
+
+Conventions
+-----------
+- **Runs are seeds.** Every interval "across seeds" treats one seed's number as one sample;
+  episodes are never runs. With the default 2 seeds, t intervals use t_{0.975,1} = 12.7 and
+  bootstrap intervals over 2 values are at most the range of the two: wide, and said so. With
+  one seed, t intervals are NaN (empty in CSV) and bootstrap intervals have zero width.
+- ``std`` is always ddof=0 over episodes (as SB3's evaluation and ``final.json``); t intervals
+  use ddof=1.
+- Empty cells mean "not applicable" (e.g. ``term`` of a sub-policy) or "not computable".
+- Every bootstrap is seeded by ``stats.seed`` with ``stats.bootstrap_reps`` resamples and
+  ``stats.confidence`` coverage (percentile intervals). rliable draws from the global
+  ``np.random``; :func:`.aggregate.seeded_global_rng` seeds it per call and restores the
+  caller's state.
+- Keys shared by the tables: ``source`` ("pipeline" or an external_results source name),
+  ``env``, ``kind`` (subpolicy | external | picker | member | random_picker | random_actions),
+  ``scenario``, ``variant``, ``term`` (picking term k), ``member`` (a scenario member, or the
+  external sub-policy's name), ``algo``, ``arch``, ``seed``; ``label`` a unique configuration
+  name: "ppo-mlp", "<external name>", "similar/paper/k6", "similar/member-ppo",
+  "similar/random/k6", "random-actions".
+- **Normalised scores** (aggregates, profiles, efficiency, per (env, scenario)):
+  ``(score - random) / (reference - random)``. random = mean over seeds of the random_actions
+  baseline's final mean (the env spec's ``reference_scores.random`` if the pipeline has none);
+  reference = ``stats.reference``: ``best_member`` (default: the member baseline with the highest
+  mean final return over seeds, else the best scenario member's reward) or ``env_spec``
+  (``reference_scores.expert``; AntBulletEnv-v0: 300-3500, rl-baselines3-zoo's range). Without a
+  random score the scores stay raw. The ``normalization`` column spells out what was used.
+- A run's **score** is its final-evaluation mean return (over ``evaluation.final_episodes``
+  episodes), or its last curve point's mean when it has no final evaluation.
+
+Tables
+------
+episodes.csv
+    One row per evaluated episode: keys, ``phase`` (curve | final), ``step`` (training env
+    steps at the evaluation; empty for final), ``eval_index``, ``episode`` (0-based within the
+    evaluation), ``return``, ``length``. Sources with only mean/std per point (original Picker
+    CSVs) have no rows here.
+evaluations.csv
+    One row per evaluation point (curve) or final evaluation: keys, ``phase``, ``step``,
+    ``eval_index``, ``mean``, ``std`` (over that evaluation's episodes), ``n_episodes``. The tidy
+    schema every ingest adapter produces.
+runs.csv
+    One row per run (configuration x seed): ``final_mean``, ``final_std``, ``final_episodes``
+    (final evaluation, over episodes), ``last_curve_mean``, ``last_curve_std`` (the last curve
+    point, over its episodes), plus ``source``.
+curves.csv
+    Per (configuration, step): ``n_seeds`` with a point at that step; ``mean`` = mean over seeds
+    of each seed's per-point episode mean; ``ci_low``/``ci_high`` = t interval across seeds (NaN
+    for one seed); ``*_ma`` = trailing moving average of those three over curve points with window
+    ``stats.moving_average`` (5, as the paper's figures): point i averages points
+    max(0, i - w + 1) .. i, so the first w - 1 points average what exists so far.
+selection_summary.csv
+    Per picker configuration, ``phase`` and ``member``: ``phase`` train = the last cumulative
+    training block (all of training, as the paper's Figure 4), eval = summed over all curve
+    evaluations, final = the final evaluation. ``env_steps_mean`` = mean over seeds of the
+    member's environment steps; ``share_mean`` = mean over seeds of the member's share of that
+    phase's env steps; ``share_ci_*`` = t interval across seeds, clipped to [0, 1]; ``n_seeds``.
+selections.csv
+    Every row of every picker's selections.csv (and external selection counts, phase train),
+    with ``seed`` and ``share`` = env_steps / all members' env_steps of the same (phase, step).
+figure6.csv
+    Per picker configuration. Paper-style columns, from the LAST CURVE POINT as the paper did:
+    ``final_reward`` = mean over seeds of the last point's mean, ``std`` = the pooled std of all
+    seeds' last-point episodes (sqrt(mean of the per-seed variances + variance of the per-seed
+    means), ddof=0; the plain std for one seed); ``threshold_min/avg/max`` = min, average, max of
+    the scenario members' rewards (scenario json ``members[].mean``; else member baselines);
+    ``conf_*`` = the paper's 1 - Phi((threshold - final_reward) / std): the chance that ONE
+    episode beats the threshold. Sound columns, from the FINAL EVALUATION: ``mean`` over all seeds'
+    final episodes; ``t_ci_low/high`` = t interval over those episodes (within-run noise only);
+    ``p_mean_gt_*`` = F_t((mean - threshold) / (s / sqrt(n))), the one-sided t confidence that
+    the mean exceeds the threshold (over episodes); ``seed_boot_low/high`` = percentile bootstrap
+    over seeds of the seeds' final means (the across-run uncertainty); ``n_episodes``, ``n_seeds``.
+aggregates.csv
+    Per (env, scenario, label) of the kinds picker, member, random_picker: rliable ``metric`` iqm |
+    median | mean | optimality_gap (gamma 1) of normalised scores over runs (seeds, one task),
+    ``estimate`` with a stratified-bootstrap interval ``ci_low/high``, ``n_runs``, ``normalization``.
+improvement.csv
+    Per picker / random-picker configuration: rliable probability of improvement P(X > Y) over
+    the best member baseline (``baseline`` label): the chance that a random seed of X scores
+    above a random seed of Y (ties 1/2), interval from the stratified independent bootstrap of
+    seeds; ``n_a``, ``n_b`` seeds.
+profiles.csv
+    rliable performance profiles (score distributions): ``fraction`` of runs with normalised
+    score above ``tau``, on ``stats.profile_points`` thresholds from min(0, lowest score) to
+    max(1, highest score) of the scenario; bootstrap interval over seeds.
+efficiency.csv
+    Sample-efficiency curves of picker configurations: IQM over seeds of the normalised per-point
+    mean at each ``step`` the seeds share, interval from resampling whole seeds' curves.
+tests.csv
+    Each picker configuration against the best member baseline, on the seeds' final means:
+    ``test`` welch_t (Welch's t test; ``effect`` = mean difference, ``effect_ci_*`` its Welch
+    interval, ``effect_size`` = Hedges' g) and mann_whitney_u (``statistic`` = U, exact p for small
+    samples; ``effect`` = U / (n_a n_b) = P(a > b), ``effect_ci_*`` a bootstrap interval of it,
+    ``effect_size`` = rank-biserial 2P - 1). ``p_value`` two-sided; ``p_holm`` Holm-Bonferroni
+    over the picking terms of one (env, scenario, variant, baseline, test). With 2 vs 2 seeds the
+    smallest possible Mann-Whitney p is 1/3: it cannot reject at 5%.
+claims.csv
+    One row per paper claim and (env, scenario, variant) it applies to: ``claim_id``, ``claim``,
+    ``measurement``, ``ci_low/high``, ``verdict``, ``detail`` (how it was measured), ``env``,
+    ``variant``. Verdict rule (:mod:`.claims`): supported if the whole interval is on the claim's
+    side of its bound, not supported if the whole interval is on the other side, else
+    inconclusive (also with no interval, e.g. one seed); a claim over several terms is supported
+    only if every term is, not supported if any term is. Intervals are t intervals across seeds.
+    C1 picker within +-``within`` (20%) of its sub-policies: per term 1 + (score - base) / |base|
+    with base = average member reward, bounds [0.8, 1.2]; measurement = the term furthest from 1,
+    interval = the envelope over terms. C2 term 1 picks nearly evenly: the largest mean training
+    share <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 training share of the best member
+    > ``greedy_share`` (0.9). C4 (similar scenarios) each term in ``synergy_terms`` (3..9): picker
+    minus best member baseline (Welch interval) > 0; measurement = the smallest difference.
+    C5 too long a term hurts: runs of terms > ``long_term`` (10) minus runs of terms in 3..9, Welch
+    interval < 0.
+paper.csv
+    The paper's own numbers: ``figure`` (4, 5, 6), ``scenario``, ``term``, ``member``,
+    ``quantity`` (subpolicy_reward, env_steps, share, final_reward, std, conf_min/avg/max; shares
+    and confidences as fractions), ``value`` as printed, ``recomputed`` = our recomputation where
+    possible (shares from the counts; Figure 6 confidences from the printed mean and std; these
+    match the printed percent except term 3 min, 64.50% printed 64%, within the rounding of the
+    printed mean 1024.3).
+
+External results
+----------------
+``external_results: {only: false, runs: [...], scenarios: [...]}`` in the config. Each run entry:
+``format`` (npz: SB3 / zoo evaluations.npz; tidy_csv: our evaluations.csv; picker_curve: the
+original code's ``index,mean,std``; picker_selections: its header + one row of counts;
+final_json), ``path``, ``env``, ``kind`` and the keys that apply (scenario, variant, term,
+member, algo, arch, seed, source, label; picker_curve: steps_per_index = 1000, episodes_per_point
+= 5). Entries with the same keys form one run (e.g. a curve and its selection counts). Scenario
+entries give member rewards (thresholds): ``{env, name, rule, members: {ppo: 996, ...}}``.
+With ``only: true`` the stats (and report) run on these alone. Example::
+
+    external_results:
+      only: true
+      scenarios: [{env: AntBulletEnv-v0, name: similar, rule: similar, members: {ppo: 996, trpo: 963, sac: 983}}]
+      runs:
+        - {format: picker_curve, path: data/picker/similar_k6.csv, env: AntBulletEnv-v0, kind: picker,
+           scenario: similar, variant: original, term: 6, source: picker-original}
+        - {format: picker_selections, path: data/picker/similar_k6_sel.csv, env: AntBulletEnv-v0,
+           kind: picker, scenario: similar, variant: original, term: 6, source: picker-original}
+"""

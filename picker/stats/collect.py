@@ -204,6 +204,10 @@ def collect(files: list[str | Path], external_results: dict[str, Any] | None = N
             base: str | Path = ".") -> Collection:
     """Read the listed pipeline files (scenarios first) and the external results into one Collection."""
     collection = Collection()
+    # the stats rule passes external_results' files among its inputs: those are read by their entry only
+    external_paths = {(Path(base) / e["path"]).resolve() for e in ((external_results or {}).get("runs") or [])
+                      if "path" in e}
+    files = [f for f in files if Path(f).resolve() not in external_paths]
     ordered = sorted(files, key=lambda p: 0 if (classify(p) or ("",))[0] == "scenario" else 1)
     for path in ordered:
         read_pipeline_file(path, collection)

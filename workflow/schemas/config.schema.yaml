@@ -74,9 +74,71 @@ properties:
 
   # --- owned by the stats stage (workflow/rules/stats.smk) ---
   stats:
+    description: statistics settings (picker/stats/__init__.py documents every table)
     type: object
+    additionalProperties: false
+    properties:
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: coverage of every interval}
+      bootstrap_reps: {type: integer, minimum: 10, default: 2000, description: bootstrap resamples of every bootstrap interval}
+      seed: {type: integer, minimum: 0, default: 12345, description: seed of every bootstrap (rliable's global np.random is seeded and restored)}
+      moving_average: {type: integer, minimum: 1, default: 5, description: trailing moving-average window over curve points}
+      reference:
+        description: "normalisation reference: best_member (best member baseline's final mean) or env_spec (reference_scores.expert)"
+        type: string
+        enum: [best_member, env_spec]
+        default: best_member
+      profile_points: {type: integer, minimum: 2, default: 51, description: thresholds of each performance profile}
+      claims:
+        description: bounds of the paper's claims (claims.csv)
+        type: object
+        additionalProperties: false
+        properties:
+          within: {type: number, minimum: 0, default: 0.2, description: "C1: picker within +-within of its sub-policies"}
+          even_tolerance: {type: number, minimum: 0, default: 0.2, description: "C2: term-1 largest share at most 1/M + this"}
+          greedy_share: {type: number, minimum: 0, maximum: 1, default: 0.9, description: "C3: term-6 share of the best member above this"}
+          synergy_terms: {type: array, items: {type: integer, minimum: 1}, minItems: 2, maxItems: 2, default: [3, 9], description: "C4: closed range of terms"}
+          long_term: {type: integer, minimum: 1, default: 10, description: "C5: terms above this are too long"}
   external_results:
+    description: results from outside the pipeline (original Picker CSVs, SB3 / zoo evaluations.npz, ...)
     type: [object, "null"]
+    additionalProperties: false
+    properties:
+      only: {type: boolean, default: false, description: analyse these runs alone (no training, no pipeline outputs read)}
+      runs:
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [format, path, env, kind]
+          properties:
+            format: {type: string, enum: [npz, tidy_csv, picker_curve, picker_selections, final_json]}
+            path: {type: string, description: file path, relative to the project root}
+            env: {type: string}
+            kind: {type: string, enum: [subpolicy, external, picker, member, random_picker, random_actions]}
+            source: {type: string, default: external, description: "name of the source (the tables' source column)"}
+            label: {type: string, description: "configuration name; default built from kind (e.g. similar/paper/k6)"}
+            scenario: {type: string}
+            variant: {type: string}
+            term: {type: integer, minimum: 1}
+            member: {type: string}
+            algo: {type: string}
+            arch: {type: string}
+            seed: {type: integer, minimum: 0, default: 0}
+            steps_per_index: {type: integer, minimum: 1, default: 1000, description: "picker_curve: env steps per index (training episode)"}
+            episodes_per_point: {type: [integer, "null"], minimum: 1, default: 5, description: "picker_curve: episodes behind each mean/std"}
+            step: {type: integer, minimum: 0, description: "picker_selections: training step of the counts"}
+      scenarios:
+        description: scenario member rewards (the Figure 6 thresholds) when no scenario json exists
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [env, name, members]
+          properties:
+            env: {type: string}
+            name: {type: string}
+            rule: {type: string, enum: [similar, differ]}
+            members: {type: object, additionalProperties: {type: number}, description: "member -> reward"}
 
   # --- owned by the report stage (workflow/rules/report.smk) ---
   report:
@@ -84,4 +146,47 @@ properties:
 
   # --- owned by the external sub-policies stage (workflow/rules/external.smk) ---
   external:
+    description: >
+      sub-policies trained elsewhere, imported into results/{env}/external/{name}/ (picker/external).
+      Only the files named here are opened; an expected sha256 is checked before anything is unpickled.
     type: [object, "null"]
+    additionalProperties: false
+    properties:
+      tolerance:
+        description: default absolute tolerance (return units) of entries that give expected_return
+        type: number
+        minimum: 0
+      subpolicies:
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, algo]
+          oneOf:
+            - required: [zip]
+            - required: [zoo]
+          properties:
+            name: {type: string, pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$", description: member name in scenarios and reports}
+            algo: {type: string, enum: [ppo, trpo, sac], description: SB3 class that rebuilds the policy}
+            env: {type: string, description: "env it was trained on (spec name or gymnasium id); must match the env it is imported for"}
+            zip: {type: string, description: "an SB3 1.x or 2.x model zip"}
+            normalization: {type: string, description: "with zip: observation statistics, a VecNormalize .pkl or this project's .npz"}
+            wrappers:
+              description: "with zip: wrappers it was trained with, as rl-zoo's env_wrapper (only TimeFeatureWrapper)"
+              type: array
+              items: {type: [string, object]}
+            zoo: {type: string, description: "an rl-baselines3-zoo run folder (<model>, <env id>/config.yml, <env id>/vecnormalize.pkl)"}
+            model: {type: string, description: "with zoo: model file inside the folder (default <env id>.zip, else best_model.zip)"}
+            policy_kwargs: {type: object, description: "replace the zip's policy_kwargs (activation_fn by name, e.g. LeakyReLU)"}
+            sha256:
+              description: expected hex sha256 of the model, or of each file by role
+              oneOf:
+                - {type: string, pattern: "^[0-9a-fA-F]{64}$"}
+                - type: object
+                  additionalProperties: false
+                  properties:
+                    model: {type: string, pattern: "^[0-9a-fA-F]{64}$"}
+                    normalization: {type: string, pattern: "^[0-9a-fA-F]{64}$"}
+                    config: {type: string, pattern: "^[0-9a-fA-F]{64}$"}
+            expected_return: {type: number, description: "the return the source reports; the report flags a re-evaluation off by more than tolerance"}
+            tolerance: {type: number, minimum: 0, description: absolute tolerance for expected_return}
