@@ -1,1 +1,49 @@
-# report stage: rules added by the report work (see docs/results-layout.md).
+# report stage: the statistics tables -> results/report/ (self-contained HTML, LaTeX bundle, PDF).
+# picker/report/ formats what results/stats/ holds; it recomputes no statistic.
+
+from picker.report.workflow import stage_benchmarks
+
+
+rule render_report:
+    input:
+        stats=f"{STATS_DIR}/stats.json",
+        tables=expand(f"{STATS_DIR}/{{table}}.csv", table=STATS_TABLES),
+        config=CONFIG_JSON,
+        benchmarks=stage_benchmarks(workflow.rules, all_targets(), exclude=["all", "render_report"]),
+        templates=["report/templates/report.html.j2", "report/templates/report.tex.j2"],
+    output:
+        html=report(
+            f"{REPORT_DIR}/report.html",
+            caption="../../report/captions/report_html.rst",
+            category="Report",
+            labels={"output": "HTML report"},
+        ),
+        pdf=report(
+            f"{REPORT_DIR}/report.pdf",
+            caption="../../report/captions/report_pdf.rst",
+            category="Report",
+            labels={"output": "PDF report"},
+        ),
+        tex=f"{REPORT_DIR}/report.tex",
+        tables=directory(f"{REPORT_DIR}/tables"),
+        figures=report(
+            directory(f"{REPORT_DIR}/figures"),
+            patterns=["{name}.png"],
+            caption="../../report/captions/figures.rst",
+            category="Figures",
+            labels={"figure": "{name}"},
+        ),
+    log:
+        "logs/render_report.log",
+    benchmark:
+        "benchmarks/render_report.tsv"
+    conda:
+        "../envs/picker.yaml"
+    threads: 1
+    resources:
+        runtime=20,
+        mem_mb=3000,
+        cpus_per_task=1,
+    shell:
+        "python -m picker report --stats-dir $(dirname {input.stats}) --config-json {input.config}"
+        " --out-dir $(dirname {output.html}) --benchmarks {input.benchmarks} > {log} 2>&1"
