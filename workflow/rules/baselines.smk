@@ -1,1 +1,74 @@
-# baselines stage: rules added by the baselines work (see docs/results-layout.md).
+# Baselines stage: what pickers are judged against, on the same final-evaluation episodes as
+# the pickers of the same run seed (picker/agent/baselines.py). Per-job functions: PICKER_STAGE (scenarios.smk).
+
+
+rule evaluate_member:
+    input:
+        scenario=SCENARIO_JSON,
+    output:
+        f"{MEMBER_DIR}/final.json",
+    params:
+        final_episodes=EVAL["final_episodes"],
+        final_seed=EVAL.get("final_seed", 2000000),
+    log:
+        log_path("evaluate_member", "{env}/{scenario}/member-{member}/seed{seed}"),
+    benchmark:
+        bench_path("evaluate_member", "{env}/{scenario}/member-{member}/seed{seed}")
+    conda:
+        "../envs/picker.yaml"
+    threads: 1
+    resources:
+        runtime=PICKER_STAGE.baseline_runtime,
+        mem_mb=1500,
+        cpus_per_task=1,
+    shell:
+        "python -m picker baseline member --env {wildcards.env} --scenario {input.scenario}"
+        " --member {wildcards.member} --seed {wildcards.seed} --final-episodes {params.final_episodes}"
+        " --final-seed {params.final_seed} --out {output} > {log} 2>&1"
+
+
+rule evaluate_random_picker:
+    input:
+        scenario=SCENARIO_JSON,
+    output:
+        f"{RANDOM_PICKER_DIR}/final.json",
+    params:
+        final_episodes=EVAL["final_episodes"],
+        final_seed=EVAL.get("final_seed", 2000000),
+    log:
+        log_path("evaluate_random_picker", "{env}/{scenario}/random/k{term}/seed{seed}"),
+    benchmark:
+        bench_path("evaluate_random_picker", "{env}/{scenario}/random/k{term}/seed{seed}")
+    conda:
+        "../envs/picker.yaml"
+    threads: 1
+    resources:
+        runtime=PICKER_STAGE.baseline_runtime,
+        mem_mb=1500,
+        cpus_per_task=1,
+    shell:
+        "python -m picker baseline random-picker --env {wildcards.env} --scenario {input.scenario}"
+        " --term {wildcards.term} --seed {wildcards.seed} --final-episodes {params.final_episodes}"
+        " --final-seed {params.final_seed} --out {output} > {log} 2>&1"
+
+
+rule evaluate_random_actions:
+    output:
+        f"{RANDOM_ACTIONS_DIR}/final.json",
+    params:
+        final_episodes=EVAL["final_episodes"],
+        final_seed=EVAL.get("final_seed", 2000000),
+    log:
+        log_path("evaluate_random_actions", "{env}/seed{seed}"),
+    benchmark:
+        bench_path("evaluate_random_actions", "{env}/seed{seed}")
+    conda:
+        "../envs/picker.yaml"
+    threads: 1
+    resources:
+        runtime=PICKER_STAGE.baseline_runtime,
+        mem_mb=1000,
+        cpus_per_task=1,
+    shell:
+        "python -m picker baseline random-actions --env {wildcards.env} --seed {wildcards.seed}"
+        " --final-episodes {params.final_episodes} --final-seed {params.final_seed} --out {output} > {log} 2>&1"

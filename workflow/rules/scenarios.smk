@@ -1,1 +1,40 @@
-# scenarios stage: rules added by the scenarios work (see docs/results-layout.md).
+# Scenario stage: one job per (env, scenario) choosing each member's checkpoint by the
+# scenario's rule (similar | differ | fixed); see picker/agent/scenario.py.
+
+from picker.agent.workflow import PickerStage
+
+# Per-job functions of the scenario, picker and baseline rules (picker/agent/workflow.py).
+PICKER_STAGE = PickerStage(
+    scenarios=SCENARIOS,
+    algos=ALGOS,
+    variants=VARIANTS,
+    specs=SPECS,
+    budget=BUDGET,
+    evaluation=EVAL,
+    subpolicy_summaries=subpolicy_summaries,
+    external_summaries=external_summaries,
+)
+
+
+rule build_scenario:
+    input:
+        PICKER_STAGE.scenario_summaries,
+    output:
+        SCENARIO_JSON,
+    params:
+        rule=PICKER_STAGE.scenario_rule,
+        args=PICKER_STAGE.scenario_args,
+    log:
+        log_path("build_scenario", "{env}/{scenario}"),
+    benchmark:
+        bench_path("build_scenario", "{env}/{scenario}")
+    conda:
+        "../envs/picker.yaml"
+    threads: 1
+    resources:
+        runtime=5,
+        mem_mb=500,
+        cpus_per_task=1,
+    shell:
+        "python -m picker scenario --name {wildcards.scenario} --rule {params.rule} {params.args}"
+        " --summaries {input} --out {output} > {log} 2>&1"

@@ -60,17 +60,68 @@ properties:
 
   # --- owned by the picker stage (workflow/rules/scenarios.smk, picker.smk, baselines.smk) ---
   scenarios:
+    description: "scenario name -> how its members are chosen (picker/agent/scenario.py); results/{env}/scenarios/{name}.json"
     type: object
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [rule]
+      properties:
+        rule:
+          description: "similar: one checkpoint per algo near the lowest best return; differ: best of the leading algo, the others near fractions of it; fixed: external sub-policies by name"
+          type: string
+          enum: [similar, differ, fixed]
+        fractions:
+          description: "differ: one fraction of the lead's return per other algo, in descending order of their best (paper: 1000/2024, 557/2024)"
+          type: array
+          items: {type: number}
+          minItems: 1
+        members:
+          description: "fixed: names of external sub-policies (results/{env}/external/{name}/summary.json)"
+          type: array
+          items: {type: string}
+          minItems: 1
+          uniqueItems: true
+      allOf:
+        - if: {properties: {rule: {const: differ}}}
+          then: {required: [fractions]}
+        - if: {properties: {rule: {const: fixed}}}
+          then: {required: [members]}
   picker:
     type: object
+    additionalProperties: false
+    required: [terms]
     properties:
       terms:
+        description: picking terms k (environment steps each decision holds its sub-policy); paper 1, 3, 6, 9, 12, 15
         type: array
         items: {type: integer, minimum: 1}
         minItems: 1
         uniqueItems: true
+      variants:
+        description: "variant name -> learner variant; results/{env}/pickers/{scenario}/{variant}/..."
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            update:
+              description: "paper: undiscounted sum of the k rewards, gamma per decision; smdp: discounted sum, gamma^k"
+              type: string
+              enum: [paper, smdp]
+              default: paper
+            observe:
+              description: "current: the Q-network sees the current observation; reset: the episode's first (the original code's defect)"
+              type: string
+              enum: [current, reset]
+              default: current
   baselines:
+    description: no settings; baselines replay the final-evaluation episodes of `evaluation`
     type: object
+    additionalProperties: false
 
   # --- owned by the stats stage (workflow/rules/stats.smk) ---
   stats:

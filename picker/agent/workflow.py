@@ -1,0 +1,92 @@
+"""Snakemake helpers of the scenario, picker and baseline rules (workflow/rules/{scenarios,picker,baselines}.smk).
+
+The rule files stay free of functions (``snakemake --lint``) and lambdas: they build one
+:class:`PickerStage` from the checked config and pass its bound methods as input, params and
+resources functions, each called with the job's ``wildcards``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from picker.envspec import EnvSpec
+
+#: Picker training env-steps/s on one core, torch 1 thread, AntBulletEnv-v0 (bench/bench_picker.py),
+#: keyed by the smallest term they apply to; conservative (the machine is shared while the DAG runs).
+PICKER_TRAIN_FPS = {1: 500, 3: 900, 6: 1100}
+#: Evaluation (member forward + env step), steps/s.
+PICKER_EVAL_FPS = 1300
+
+
+def runtime_minutes(seconds: float, margin: float = 2.0, floor: int = 5) -> int:
+    """Time limit in minutes: expected seconds times ``margin``, at least ``floor`` (as common.smk's)."""
+    return max(floor, int(margin * seconds / 60) + 1)
+
+
+@dataclass
+class PickerStage:
+    """The config values the three stages read, and the per-job functions of their rules.
+
+    Args:
+        scenarios: config ``scenarios`` ({name: {rule, fractions?, members?}}).
+        algos: config ``subpolicies.algos`` (members of similar/differ scenarios, in this order).
+        variants: config ``picker.variants`` ({name: {update, observe}}).
+        specs: env specs by name; their ``budgets.<budget>.picker`` sizes the jobs.
+        budget: config ``budget``.
+        evaluation: config ``evaluation`` (episodes, final_episodes).
+        subpolicy_summaries, external_summaries: common.smk's target lists, by env.
+    """
+
+    scenarios: dict[str, dict[str, Any]]
+    algos: list[str]
+    variants: dict[str, dict[str, str]]
+    specs: dict[str, EnvSpec]
+    budget: str
+    evaluation: dict[str, Any]
+    subpolicy_summaries: Callable[[str], list[str]]
+    external_summaries: Callable[[str], list[str]]
+
+    # ---- scenarios ----
+    def scenario_summaries(self, wildcards: Any) -> list[str]:
+        """Summaries a scenario chooses from: trained sub-policies, or the external ones for ``fixed``."""
+        if self.scenarios[wildcards.scenario]["rule"] == "fixed":
+            return self.external_summaries(wildcards.env)
+        return self.subpolicy_summaries(wildcards.env)
+
+    def scenario_rule(self, wildcards: Any) -> str:
+        return self.scenarios[wildcards.scenario]["rule"]
+
+    def scenario_args(self, wildcards: Any) -> str:
+        """Command-line options of the scenario's rule, from config ``scenarios.<name>``."""
+        spec = self.scenarios[wildcards.scenario]
+        if spec["rule"] == "fixed":
+            return "--members " + " ".join(spec["members"])
+        args = "--algos " + " ".join(self.algos)
+        if spec["rule"] == "differ":
+            args += " --fractions " + " ".join(str(float(f)) for f in spec["fractions"])
+        return args
+
+    # ---- pickers ----
+    def update(self, wildcards: Any) -> str:
+        return self.variants[wildcards.variant].get("update", "paper")
+
+    def observe(self, wildcards: Any) -> str:
+        return self.variants[wildcards.variant].get("observe", "current")
+
+    def picker_runtime(self, wildcards: Any) -> int:
+        """Minutes: training at the measured rate of its term, curve and final evaluations, times 2."""
+        spec = self.specs[wildcards.env]
+        budget = spec.budget(self.budget)["picker"]
+        term = int(wildcards.term)
+        fps = PICKER_TRAIN_FPS[max(k for k in PICKER_TRAIN_FPS if k <= term)]
+        n_evals = -(-budget["timesteps"] // budget["eval_every"])
+        eval_steps = (n_evals * self.evaluation["episodes"] + self.evaluation["final_episodes"]) * spec.max_episode_steps
+        return runtime_minutes(budget["timesteps"] / fps + eval_steps / PICKER_EVAL_FPS)
+
+    # ---- baselines ----
+    def baseline_runtime(self, wildcards: Any) -> int:
+        """Minutes: the final evaluation's episodes at the evaluation rate, times 2."""
+        steps = self.evaluation["final_episodes"] * self.specs[wildcards.env].max_episode_steps
+        return runtime_minutes(steps / PICKER_EVAL_FPS)
