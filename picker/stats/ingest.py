@@ -19,6 +19,7 @@ episode count per evaluation point, plus the episode returns when the source has
 
 from __future__ import annotations
 
+import csv
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -137,6 +138,12 @@ def read_evaluations_npz(path: str | Path) -> list[CurvePoint]:
 def _read_csv(path: Path, required: list[str]) -> pd.DataFrame:
     if not path.is_file():
         raise IngestError(path, "missing file")
+    with open(path, newline="") as handle:
+        rows = [row for row in csv.reader(handle) if row]
+    if rows:
+        for number, row in enumerate(rows[1:], start=2):
+            if len(row) != len(rows[0]):
+                raise IngestError(path, f"ragged rows: line {number} has {len(row)} fields, the header {len(rows[0])}")
     try:
         frame = pd.read_csv(path)
     except pd.errors.EmptyDataError as exc:

@@ -1,0 +1,119 @@
+"""The stats command end to end on a results tree in the documented layout."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from picker.stats import run
+from picker.stats.run import TABLES
+
+from conftest import make_results
+
+REQUIRED = {  # the columns the report stage reads (never rename or drop)
+    "runs": "env,kind,label,scenario,variant,term,algo,arch,member,seed,final_mean,final_std,final_episodes,"
+            "last_curve_mean,last_curve_std",
+    "curves": "env,kind,label,scenario,variant,term,algo,arch,step,n_seeds,mean,ci_low,ci_high,mean_ma,ci_low_ma,ci_high_ma",
+    "claims": "claim_id,claim,scenario,measurement,ci_low,ci_high,verdict,detail",
+    "figure6": "env,scenario,variant,term,final_reward,std,threshold_min,threshold_avg,threshold_max,conf_min,conf_avg,"
+               "conf_max,mean,t_ci_low,t_ci_high,p_mean_gt_min,p_mean_gt_avg,p_mean_gt_max,seed_boot_low,"
+               "seed_boot_high,n_episodes,n_seeds",
+    "episodes": "source,env,kind,scenario,variant,term,member,algo,arch,seed,phase,step,eval_index,episode,return,length",
+}
+
+
+def _run(root: Path, files: list[Path], out: str = "stats") -> int:
+    return run.main(["--config", str(root / "results/config.json"), "--results", str(root / "results"),
+                     "--out", str(root / out), *map(str, files)])
+
+
+def test_tables_from_results_tree(results_tree: tuple[Path, list[Path]]) -> None:
+    root, files = results_tree
+    assert _run(root, files) == 0
+    out = root / "stats"
+    for name, cols in REQUIRED.items():
+        header = pd.read_csv(out / f"{name}.csv", nrows=0).columns.tolist()
+        assert header[: len(cols.split(","))] == cols.split(","), name
+    runs = pd.read_csv(out / "runs.csv")
+    assert set(runs.kind) == {"subpolicy", "picker", "member", "random_picker", "random_actions"}
+    k1 = runs[(runs.label == "similar/paper/k1") & (runs.seed == 0)].iloc[0]
+    assert k1.final_mean == pytest.approx(-181.0)  # base -180 - term 1, episodes symmetric around it
+    assert k1.final_std == pytest.approx(pd.Series([-183, -181, -179, -177, -185]).std(ddof=0))
+    curves = pd.read_csv(out / "curves.csv")
+    c = curves[curves.label == "similar/paper/k1"].sort_values("step")
+    assert c["mean"].tolist() == pytest.approx([-196.0, -176.0])  # base -181 (seed 0), -171 (seed 1); points base-20, base
+    assert c["mean_ma"].tolist() == pytest.approx([-196.0, -186.0])
+    summary = pd.read_csv(out / "selection_summary.csv")
+    train = summary[(summary.term == 6) & (summary.phase == "train") & (summary.member == "ppo")].iloc[0]
+    assert train.share_mean == pytest.approx(0.95) and train.env_steps_mean == pytest.approx(1900)
+    fig6 = pd.read_csv(out / "figure6.csv")
+    assert fig6.threshold_avg.tolist() == pytest.approx([-300.0, -300.0])
+    claims = pd.read_csv(out / "claims.csv")
+    assert set(claims.verdict) <= {"supported", "not supported", "inconclusive"}
+    c2 = claims[claims.claim_id == "C2"].iloc[0]
+    assert c2.verdict == "supported" and c2.measurement == pytest.approx(0.4)
+    tests = pd.read_csv(out / "tests.csv")
+    assert set(tests.test) == {"welch_t", "mann_whitney_u"} and (tests.p_holm >= tests.p_value).all()
+    stats = json.loads((out / "stats.json").read_text())
+    assert stats["metadata"]["bootstrap_reps"] == 200 and stats["metadata"]["seeds"] == [0, 1]
+    assert set(stats["tables"]) == set(TABLES)
+    assert len(stats["tables"]["runs"]) == len(runs)
+
+
+def test_same_inputs_same_numbers(results_tree: tuple[Path, list[Path]]) -> None:
+    root, files = results_tree
+    assert _run(root, files, "a") == 0 and _run(root, files, "b") == 0
+    for name in TABLES:
+        assert (root / "a" / f"{name}.csv").read_text() == (root / "b" / f"{name}.csv").read_text(), name
+
+
+def test_missing_and_malformed_inputs_name_the_file(results_tree: tuple[Path, list[Path]], capsys) -> None:
+    root, files = results_tree
+    picker_final = next(f for f in files if "pickers" in str(f))
+    picker_final.unlink()
+    assert _run(root, files) == 1
+    err = capsys.readouterr().err
+    assert str(picker_final) in err and "missing file" in err
+    assert not (root / "stats" / "runs.csv").exists()  # nothing written before the inputs are good
+    make_results(root)
+    sel = picker_final.parent / "selections.csv"
+    sel.write_text("phase,step,member,decisions\ntrain,1,ppo,1\n")
+    assert _run(root, files) == 1
+    assert "selections.csv: missing column(s) ['env_steps']" in capsys.readouterr().err
+
+
+def test_discovery_without_file_list(results_tree: tuple[Path, list[Path]]) -> None:
+    root, files = results_tree
+    assert _run(root, []) == 0
+    assert len(pd.read_csv(root / "stats" / "runs.csv")) == sum(1 for f in files if "scenarios" not in str(f))
+
+
+def test_external_results_alone(tmp_path: Path) -> None:
+    """The original Picker code's CSVs re-analysed with no pipeline output at all."""
+    (tmp_path / "k6.csv").write_text("index,mean,std\n2,900,100\n4,1026.0,151.9\n")
+    (tmp_path / "k6_sel.csv").write_text("ppo,trpo,sac\n480000,15000,4257\n")
+    (tmp_path / "k1.csv").write_text("index,mean,std\n2,950,90\n4,962.8,82.1\n")
+    common = {"env": "AntBulletEnv-v0", "kind": "picker", "scenario": "similar", "variant": "original",
+              "source": "picker-original"}
+    config = {"envs": ["AntBulletEnv-v0"], "budget": "paper", "seeds": [0],
+              "stats": {"bootstrap_reps": 50, "seed": 1},
+              "external_results": {"only": True, "scenarios": [
+                  {"env": "AntBulletEnv-v0", "name": "similar", "rule": "similar",
+                   "members": {"ppo": 996, "trpo": 963, "sac": 983}}], "runs": [
+                  {**common, "format": "picker_curve", "path": "k6.csv", "term": 6},
+                  {**common, "format": "picker_selections", "path": "k6_sel.csv", "term": 6},
+                  {**common, "format": "picker_curve", "path": "k1.csv", "term": 1}]}}
+    (tmp_path / "config.json").write_text(json.dumps(config))
+    code = run.main(["--config", str(tmp_path / "config.json"), "--out", str(tmp_path / "stats"),
+                     "--base", str(tmp_path), "--results", str(tmp_path / "nothing")])
+    assert code == 0
+    fig6 = pd.read_csv(tmp_path / "stats" / "figure6.csv").set_index("term")
+    assert round(100 * fig6.loc[6, "conf_min"]) == 66 and round(100 * fig6.loc[1, "conf_avg"]) == 41
+    sel = pd.read_csv(tmp_path / "stats" / "selection_summary.csv")
+    assert sel[sel.member == "ppo"].share_mean.iloc[0] == pytest.approx(480000 / 499257)
+    assert len(pd.read_csv(tmp_path / "stats" / "runs.csv")) == 2
+    paper_rows = pd.read_csv(tmp_path / "stats" / "paper.csv")
+    assert len(paper_rows[(paper_rows.figure == 6) & paper_rows.quantity.str.startswith("conf")]) == 18
