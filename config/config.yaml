@@ -34,4 +34,4 @@ stats:
   moving_average: 5          # trailing window over curve points (shrinking at the start)
   reference: best_member     # normalisation reference: best_member | env_spec (envs/<env>.yaml reference_scores)
 
-external_results: null       # or {only: bool, runs: [...], scenarios: [...]}: see picker/stats/__init__.py
+# external_results: {only: true, runs: [...], scenarios: [...]}  re-analyses published results; see picker/stats/__init__.py

@@ -83,7 +83,7 @@ def make_results(root: Path, seeds=(0, 1), terms=(1, 6), scenario: str = "simila
               "evaluation": {"episodes": 3, "final_episodes": 5},
               "scenarios": {scenario: {"rule": scenario}},
               "picker": {"terms": list(terms), "variants": {"paper": {"update": "paper", "observe": "current"}}},
-              "stats": {"confidence": 0.95, "bootstrap_reps": 200, "seed": 7, "moving_average": 5}}
+              "stats": {"confidence": 0.95, "bootstrap_reps": 50, "seed": 7, "moving_average": 5}}
     (res / "config.json").write_text(json.dumps({"config": config, "sha256": "x", "versions": {}}))
     return files
 

@@ -58,7 +58,7 @@ def test_tables_from_results_tree(results_tree: tuple[Path, list[Path]]) -> None
     tests = pd.read_csv(out / "tests.csv")
     assert set(tests.test) == {"welch_t", "mann_whitney_u"} and (tests.p_holm >= tests.p_value).all()
     stats = json.loads((out / "stats.json").read_text())
-    assert stats["metadata"]["bootstrap_reps"] == 200 and stats["metadata"]["seeds"] == [0, 1]
+    assert stats["metadata"]["bootstrap_reps"] == 50 and stats["metadata"]["seeds"] == [0, 1]
     assert set(stats["tables"]) == set(TABLES)
     assert len(stats["tables"]["runs"]) == len(runs)
 
@@ -117,3 +117,15 @@ def test_external_results_alone(tmp_path: Path) -> None:
     assert len(pd.read_csv(tmp_path / "stats" / "runs.csv")) == 2
     paper_rows = pd.read_csv(tmp_path / "stats" / "paper.csv")
     assert len(paper_rows[(paper_rows.figure == 6) & paper_rows.quantity.str.startswith("conf")]) == 18
+
+
+def test_one_seed_gives_tables_with_honest_gaps(tmp_path: Path) -> None:
+    files = make_results(tmp_path, seeds=(0,), terms=(1, 3, 12))
+    assert _run(tmp_path, files) == 0
+    curves = pd.read_csv(tmp_path / "stats" / "curves.csv")
+    assert curves.ci_low.isna().all() and (curves.n_seeds == 1).all()  # no spread estimate from one seed
+    claims = pd.read_csv(tmp_path / "stats" / "claims.csv")
+    assert set(claims.claim_id) == {"C1", "C2", "C4", "C5"}
+    assert (claims[claims.claim_id.isin(["C1", "C4", "C5"])].verdict == "inconclusive").all()
+    agg = pd.read_csv(tmp_path / "stats" / "aggregates.csv")
+    assert (agg.ci_low == agg.estimate).all() and (agg.n_runs == 1).all()
