@@ -141,3 +141,19 @@ def test_schema_accepts_entries_and_names_bad_ones():
         check_config(_config(subpolicies=[{"name": "a", "algo": "ppo", "zip": "a.zip", "sha256": "xyz"}]))
     with pytest.raises(ConfigError, match=r"'dqn' is not one of"):
         check_config(_config(subpolicies=[{"name": "a", "algo": "dqn", "zip": "a.zip"}]))
+
+
+def test_workflow_helpers_name_the_entry_files(tmp_path, spec, shared_zip):
+    from types import SimpleNamespace
+
+    from picker.external.workflow import ExternalStage
+
+    stage = ExternalStage(entries=[{"name": "a", "algo": "ppo", "zip": str(shared_zip)},
+                                   {"name": "b", "algo": "ppo", "zip": str(tmp_path / "x.zip"), "normalization": "n.npz"}],
+                          specs={ENV: spec}, evaluation={"episodes": 10}, tolerance=50)
+    wc = SimpleNamespace(env=ENV, name="b")
+    assert stage.index(wc) == 1
+    assert json.loads(stage.entry_json(wc))["name"] == "b"
+    assert stage.source_files(wc) == [str(tmp_path / "x.zip"), "n.npz"]
+    assert stage.tolerance_arg(wc) == "--tolerance 50.0"
+    assert stage.runtime(wc) == 5
