@@ -104,12 +104,19 @@ say "SLURM up in $(since "$t0") s: $(sinfo -h -o '%P %D node(s) %c CPUs %m MB %t
 # ---- 3. a separate working copy, then the SLURM run ----
 rm -rf "$WC"
 mkdir -p "$WC"
-(cd "$ROOT" && git ls-files -z --cached --others --exclude-standard) \
-    | (cd "$ROOT" && while IFS= read -r -d '' f; do
-           case "$f" in results/*|logs/*|benchmarks/*|.snakemake/*) continue ;; esac
-           [ -f "$f" ] && printf '%s\0' "$f"
-       done) \
-    | (cd "$ROOT" && tar --null -T - -cf -) | tar -C "$WC" -xf -
+tree_files() {  # NUL-separated files of the tree as the local run saw it, without any run output
+    if git -C "$ROOT" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+        git -C "$ROOT" ls-files -z --cached --others --exclude-standard
+    else
+        (cd "$ROOT" && find . -type f -not -path './.git/*' -print0 | sed -z 's|^\./||')
+    fi | while IFS= read -r -d '' f; do
+        case "$f" in results/*|logs/*|benchmarks/*|.snakemake/*|.venv/*|*/__pycache__/*) continue ;; esac
+        [ -f "$ROOT/$f" ] && printf '%s\0' "$f"
+    done
+}
+tree_files | (cd "$ROOT" && tar --null -T - -cf -) | tar -C "$WC" -xf -
+# The same interpreter environment: a project .venv is reused by path, not copied.
+[ -d "$ROOT/.venv" ] && ln -s "$ROOT/.venv" "$WC/.venv"
 ctld_log="$STATE/log/slurmctld.log"
 ctld_before="$(wc -l <"$ctld_log" 2>/dev/null || echo 0)"
 say "SLURM run: $CONFIG in $WC"
@@ -123,9 +130,9 @@ set -e
 slurm_wall="$(since "$t0")"
 submitted="$(grep -c "has been submitted with SLURM jobid" "$WORK/slurm-run.log" || true)"
 completed="$(tail -n +"$((ctld_before + 1))" "$ctld_log" | grep -c "_job_complete: JobId=[0-9]* done" || true)"
-failed="$(tail -n +"$((ctld_before + 1))" "$ctld_log" | grep "_job_complete: JobId=[0-9]* WEXITSTATUS [1-9]" | wc -l)"
+failed="$(tail -n +"$((ctld_before + 1))" "$ctld_log" | grep -c "_job_complete: JobId=[0-9]* WEXITSTATUS [1-9]" || true)"
 local_jobs="$(cd "$WC" && "$SNAKEMAKE" --configfile "$CONFIG" --workflow-profile none -n -F --quiet rules 2>/dev/null \
-    | awk '$1 == "total" {print $2}')"
+    | awk '$1 == "total" {print $2; exit}')"
 if [ "$run_rc" != 0 ]; then
     tail -n 60 "$WORK/slurm-run.log"
     say "ERROR: SLURM run failed (exit $run_rc; log $WORK/slurm-run.log; job logs $WC/.snakemake/slurm_logs/)"
