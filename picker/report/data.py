@@ -71,7 +71,8 @@ class StatsBundle:
 
 def _read_table(path: Path, name: str) -> pd.DataFrame:
     try:
-        frame = pd.read_csv(path, dtype={c: str for c in TEXT_COLUMNS}, keep_default_na=True)
+        frame = pd.read_csv(path, dtype={c: str for c in TEXT_COLUMNS}, keep_default_na=True,
+                            float_precision="round_trip")  # exactly the numbers in the file
     except pd.errors.EmptyDataError:
         frame = pd.DataFrame(columns=list(REQUIRED_COLUMNS[name]))
     missing = [c for c in REQUIRED_COLUMNS[name] if c not in frame.columns]

@@ -65,7 +65,8 @@ def _band(ax: plt.Axes, frame: pd.DataFrame, x: str, y: str, lo: str, hi: str, l
 def _grid(n: int, max_cols: int = 3, height: float = 3.0) -> tuple[plt.Figure, np.ndarray]:
     cols = min(n, max_cols)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, height * rows), squeeze=False, sharey=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, height * rows), squeeze=False, sharey=False,
+                             layout="constrained")
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     return fig, axes
@@ -201,7 +202,8 @@ def fig_aggregates(stats: StatsBundle, out: Path) -> Figure | None:
         return None
     metrics = [m for m in METRIC_NAMES if m in set(agg["metric"])]
     labels = list(dict.fromkeys(agg["label"]))
-    fig, axes = plt.subplots(1, len(metrics), figsize=(WIDTH, 0.28 * len(labels) + 1.4), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, len(metrics), figsize=(WIDTH, 0.28 * len(labels) + 1.4), squeeze=False, sharey=True,
+                             layout="constrained")
     colors = dict(zip(dict.fromkeys(agg["scenario"]), sns.color_palette("colorblind")))
     for ax, metric in zip(axes.flat, metrics):
         m = agg[agg["metric"] == metric].set_index("label").reindex(labels)
@@ -226,7 +228,7 @@ def fig_improvement(stats: StatsBundle, out: Path) -> Figure | None:
     imp = stats["improvement"]
     if imp.empty:
         return None
-    fig, ax = plt.subplots(figsize=(WIDTH, 0.3 * len(imp) + 1.2))
+    fig, ax = plt.subplots(figsize=(WIDTH, 0.3 * len(imp) + 1.2), layout="constrained")
     y = np.arange(len(imp))
     ax.errorbar(imp["probability"], y, xerr=np.clip(np.vstack([imp["probability"] - imp["ci_low"],
                                                                imp["ci_high"] - imp["probability"]]), 0, None),

@@ -44,6 +44,25 @@ class Table:
     def col_spec(self) -> str:
         return self.align or ("l" + "r" * (len(self.columns) - 1))
 
+    def col_classes(self) -> list[str]:
+        """HTML class of each column from the LaTeX spec: ``l`` left, ``r`` right, ``p{..}`` wrapped text."""
+        spec, out, i = self.col_spec(), [], 0
+        while i < len(spec):
+            ch = spec[i]
+            if ch == "p":
+                depth, i = 0, i + 1
+                while i < len(spec):
+                    depth += {"{": 1, "}": -1}.get(spec[i], 0)
+                    i += 1
+                    if depth == 0:
+                        break
+                out.append("w")
+                continue
+            if ch in "lrc":
+                out.append({"l": "l", "r": "r", "c": "c"}[ch])
+            i += 1
+        return out + ["r"] * (len(self.columns) - len(out))
+
 
 # ---- formatting: the only place numbers become text ----
 def _num(value: Any) -> float:
@@ -111,6 +130,11 @@ def _paper_value(paper: pd.DataFrame, term: int, quantity: str, member: str = ""
     return None if rows.empty else float(rows["value"].iloc[0])
 
 
+def _paper_value_any_term(paper: pd.DataFrame, quantity: str, member: str) -> float | None:
+    rows = paper[(paper["quantity"] == quantity) & (paper["member"] == member)]
+    return None if rows.empty else float(rows["value"].iloc[0])
+
+
 def selection_phase(stats: StatsBundle) -> str:
     """Phase shown in selection tables: ``train`` (the paper counts selections over training) if present."""
     phases = list(dict.fromkeys(stats["selection_summary"]["phase"]))
@@ -128,7 +152,8 @@ def selection_table(stats: StatsBundle, scenario: str, figure: str, meta: dict[s
     f6 = _scenario_rows(stats["figure6"], scenario)
     paper = _paper(stats, figure, scenario)
     rows, css = [], []
-    for (variant, term), group in summary.groupby(["variant", "term"], sort=True):
+    groups = list(summary.groupby(["term", "variant"], sort=True))
+    for index, ((term, variant), group) in enumerate(groups):
         row = [text_cell(term_text(term)), text_cell(variant)]
         for member in members:
             m = group[group["member"] == member]
@@ -146,7 +171,8 @@ def selection_table(stats: StatsBundle, scenario: str, figure: str, meta: dict[s
         row.append(int_cell(n))
         rows.append(row)
         css.append("")
-        if not paper.empty and _paper_value(paper, int(term), "share", members[0] if members else "") is not None:
+        last_of_term = index + 1 == len(groups) or groups[index + 1][0][0] != term
+        if last_of_term and not paper.empty and _paper_value(paper, int(term), "share", members[0] if members else "") is not None:
             prow = [text_cell(term_text(term)), text_cell(f"paper (Fig. {figure})", "paper")]
             for member in members:
                 share = _paper_value(paper, int(term), "share", member)
@@ -162,47 +188,51 @@ def selection_table(stats: StatsBundle, scenario: str, figure: str, meta: dict[s
     caption = (f"Share of environment steps each member controlled ({phase} phase), mean over seeds with a "
                f"{ci}% interval across seeds, then the mean env-step count; final reward is the mean of the "
                f"last evaluation point (Fig. 6 definition). Rows marked paper are the paper's Figure {figure}.")
+    headers = []
+    for member in members:
+        reward = None if paper.empty else _paper_value_any_term(paper, "subpolicy_reward", member)
+        headers.append(f"{member} (paper {fmt(reward, 0)})" if reward is not None else member)
     return Table(id=f"fig{figure}_selection_{scenario}", title=f"Fig. {figure}: selections, “{scenario}” scenario",
-                 caption=caption, columns=["k", "variant", *members, "final reward", "seeds"], rows=rows,
+                 caption=caption, columns=["k", "variant", *headers, "final reward", "seeds"], rows=rows,
                  align="ll" + "r" * (len(members) + 2), row_css=css)
 
 
 def figure6_table(stats: StatsBundle, scenario: str, meta: dict[str, Any]) -> Table | None:
     """Fig. 6 mirror: last-evaluation mean, std and normal-distribution confidence vs thresholds."""
-    f6 = _scenario_rows(stats["figure6"], scenario).sort_values(["variant", "term"])
+    f6 = _scenario_rows(stats["figure6"], scenario).sort_values(["term", "variant"]).reset_index(drop=True)
     if f6.empty:
         return None
     paper = _paper(stats, "6", scenario)
     rows, css = [], []
-    for _, r in f6.iterrows():
+    for i, r in f6.iterrows():
         rows.append([text_cell(term_text(r["term"])), text_cell(r["variant"]), num_cell(r["final_reward"]),
-                     num_cell(r["std"]), pct_cell(r["conf_min"]), pct_cell(r["conf_avg"]), pct_cell(r["conf_max"]),
-                     int_cell(r["n_episodes"])])
+                     num_cell(r["std"]), pct_cell(r["conf_min"]), pct_cell(r["conf_avg"]), pct_cell(r["conf_max"])])
         css.append("")
         term = int(r["term"])
-        if not paper.empty and _paper_value(paper, term, "final_reward") is not None:
+        last_of_term = i + 1 == len(f6) or int(f6["term"].iloc[i + 1]) != term
+        if last_of_term and not paper.empty and _paper_value(paper, term, "final_reward") is not None:
             rows.append([text_cell(str(term)), text_cell("paper (Fig. 6)", "paper")] + [
                 Cell(f(v), {"value": v}, "paper") if v is not None else Cell("–")
                 for f, v in [(fmt, _paper_value(paper, term, "final_reward")), (fmt, _paper_value(paper, term, "std")),
                              (fmt_pct, _paper_value(paper, term, "conf_min")),
                              (fmt_pct, _paper_value(paper, term, "conf_avg")),
-                             (fmt_pct, _paper_value(paper, term, "conf_max"))]] + [Cell("5")])
+                             (fmt_pct, _paper_value(paper, term, "conf_max"))]])
             css.append("paper")
     first = f6.iloc[0]
-    caption = (f"As the paper computes it: mean and std (ddof 0) of the last evaluation point's episodes, and "
-               f"1 − Φ((threshold − mean)/std), the chance that one episode drawn from N(mean, std) beats the "
-               f"min / avg / max member reward ({fmt(first['threshold_min'])} / {fmt(first['threshold_avg'])} / "
-               f"{fmt(first['threshold_max'])}). A statement about single episodes, not about the mean: see the "
-               f"next table. Episodes column: episodes pooled over seeds.")
+    caption = (f"As the paper computes it, from the last curve point: final reward = mean over seeds of that point's "
+               f"episode mean, std = pooled std of its episodes (ddof 0), and 1 − Φ((threshold − mean)/std), the "
+               f"chance that one episode drawn from N(mean, std) beats the min / avg / max member reward "
+               f"({fmt(first['threshold_min'])} / {fmt(first['threshold_avg'])} / {fmt(first['threshold_max'])}). "
+               f"A statement about single episodes, not about the mean: see the next table.")
     return Table(id=f"fig6_{scenario}", title=f"Fig. 6: normal-distribution analysis, “{scenario}” scenario",
                  caption=caption,
-                 columns=["k", "variant", "final reward", "std", "conf. min", "conf. avg", "conf. max", "episodes"],
-                 rows=rows, align="llrrrrrr", row_css=css)
+                 columns=["k", "variant", "final reward", "std", "conf. min", "conf. avg", "conf. max"],
+                 rows=rows, align="llrrrrr", row_css=css)
 
 
 def figure6_sound_table(stats: StatsBundle, scenario: str, meta: dict[str, Any]) -> Table | None:
     """The sound counterpart of Fig. 6: intervals for the mean, over episodes (t) and over seeds (bootstrap)."""
-    f6 = _scenario_rows(stats["figure6"], scenario).sort_values(["variant", "term"])
+    f6 = _scenario_rows(stats["figure6"], scenario).sort_values(["term", "variant"])
     if f6.empty:
         return None
     ci = int(round(100 * float(meta.get("confidence", 0.95))))
@@ -210,14 +240,15 @@ def figure6_sound_table(stats: StatsBundle, scenario: str, meta: dict[str, Any])
              interval_cell(r["mean"], r["t_ci_low"], r["t_ci_high"]),
              interval_cell(r["mean"], r["seed_boot_low"], r["seed_boot_high"]),
              pct_cell(r["p_mean_gt_min"]), pct_cell(r["p_mean_gt_avg"]), pct_cell(r["p_mean_gt_max"]),
-             int_cell(r["n_seeds"])] for _, r in f6.iterrows()]
-    caption = (f"The picker's mean return with a {ci}% Student-t interval over the last evaluation's episodes, and a "
-               f"{ci}% bootstrap interval over seeds (seeds are runs); P(mean > threshold) is the statistics "
-               f"stage's probability that the mean, not one episode, exceeds the min / avg / max member reward.")
+             int_cell(r["n_episodes"]), int_cell(r["n_seeds"])] for _, r in f6.iterrows()]
+    caption = (f"From the final evaluation: the picker's mean return over all seeds' final episodes with a {ci}% "
+               f"Student-t interval over those episodes (within-run noise only), and a {ci}% percentile bootstrap "
+               f"interval over the seeds' final means (across-run uncertainty; seeds are runs). P > threshold is the "
+               f"one-sided t confidence that the mean, not one episode, exceeds the min / avg / max member reward.")
     return Table(id=f"fig6_sound_{scenario}", title=f"Fig. 6, sound version: the mean and its uncertainty, “{scenario}”",
                  caption=caption,
-                 columns=["k", "variant", "mean [t CI]", "mean [seed bootstrap]", "P>min", "P>avg", "P>max", "seeds"],
-                 rows=rows, align="llrrrrrr")
+                 columns=["k", "variant", "mean [t CI]", "mean [seed bootstrap]", "P>min", "P>avg", "P>max",
+                          "episodes", "seeds"], rows=rows, align="llrrrrrrr")
 
 
 METRIC_NAMES = {"iqm": "IQM", "median": "median", "mean": "mean", "optimality_gap": "optimality gap"}
@@ -280,15 +311,17 @@ VERDICT_CSS = {"supported": "ok", "not supported": "bad", "inconclusive": "warn"
 
 def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
     claims = stats["claims"]
-    rows = [[text_cell(r["claim"]), text_cell(r["scenario"]),
+    has_variant = "variant" in claims.columns
+    rows = [[text_cell(r["claim_id"]), text_cell(r["claim"]),
+             text_cell(r["scenario"] + (f" / {r['variant']}" if has_variant and r["variant"] else "")),
              interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
              text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], "")), text_cell(r["detail"])]
             for _, r in claims.iterrows()]
     return Table(id="claims", title="Claims audit",
                  caption=("Each claim of the paper, our measurement with its interval, and the verdict the statistics "
                           "stage derived from them (supported, not supported, or inconclusive at this budget)."),
-                 columns=["claim", "scenario", "measurement [CI]", "verdict", "how it was decided"], rows=rows,
-                 align="p{0.3\\linewidth}lrlp{0.3\\linewidth}")
+                 columns=["id", "claim", "scenario", "measurement [CI]", "verdict", "how it was measured"], rows=rows,
+                 align="lp{0.28\\linewidth}lrlp{0.3\\linewidth}")
 
 
 def runs_table(stats: StatsBundle, kinds: tuple[str, ...], id_: str, title: str) -> Table | None:

@@ -154,6 +154,9 @@ def make_tables(
              ci_low=-40.0, ci_high=30.0, verdict="not supported", detail="no drop measured"),
     ])
     paper = []
+    for member, reward in [("ppo", 2024), ("trpo", 1000), ("sac", 557)]:
+        paper.append(dict(figure="4", scenario="differ", term=np.nan, member=member, quantity="subpolicy_reward",
+                          value=reward))
     for member, env_steps, share in [("ppo", 223000, 0.45), ("trpo", 60000, 0.12), ("sac", 210641, 0.43)]:
         paper += [dict(figure="4", scenario="differ", term=1, member=member, quantity="env_steps", value=env_steps),
                   dict(figure="4", scenario="differ", term=1, member=member, quantity="share", value=share)]
@@ -207,7 +210,7 @@ def write_fixture(
     for name, frame in tables.items():
         frame.to_csv(stats_dir / f"{name}.csv", index=False)
     config = make_config(budget, terms, variants, seeds)
-    meta = {"seeds": list(seeds), "confidence": 0.95, "bootstrap_reps": 200, "seed": 12345,
+    meta = {"seeds": list(seeds), "confidence": 0.95, "bootstrap_reps": 200, "stats_seed": 12345,
             "moving_average": 5, "budget": budget}
     stats_json = stats_dir / "stats.json"
     stats_json.write_text(json.dumps({"metadata": meta,

@@ -1,0 +1,254 @@
+"""The report rendered from fixture tables: contents, numbers, LaTeX fragments, bad input, determinism."""
+
+from __future__ import annotations
+
+import base64
+import re
+import shutil
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from picker.report import run as report_run
+from picker.report.data import ReportError, load_stats
+from picker.report.provenance import collect, git_state, stage_times
+from picker.report.render import budget_statement, latex_escape, render
+from report_fixtures import write_fixture
+
+FIGURES = ["fig2_subpolicy_curves", "fig3_picker_curves", "fig4_selection_differ", "fig5_selection_similar",
+           "fig6_reward_vs_term", "aggregates", "improvement", "profiles", "efficiency", "selection_time"]
+TABLES = ["fig4_selection_differ", "fig5_selection_similar", "fig6_similar", "fig6_sound_similar", "fig6_differ",
+          "fig6_sound_differ", "claims", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
+
+
+class TableParser(HTMLParser):
+    """Collect every <table data-table=...> as rows of (text, attrs) cells, and every <img>."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.tables: dict[str, list[list[tuple[str, dict[str, str]]]]] = {}
+        self.images: list[dict[str, str]] = []
+        self._table: str | None = None
+        self._cell: dict[str, str] | None = None
+        self._text = ""
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = {k: v or "" for k, v in attrs}
+        if tag == "table":
+            self._table = a.get("data-table")
+            self.tables[self._table] = []
+        elif tag == "tr" and self._table is not None:
+            self.tables[self._table].append([])
+        elif tag == "td" and self._table is not None:
+            self._cell, self._text = a, ""
+        elif tag == "img":
+            self.images.append(a)
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag == "td" and self._cell is not None:
+            self.tables[self._table][-1].append((self._text.strip(), self._cell))
+            self._cell = None
+        elif tag == "table":
+            self._table = None
+
+    def handle_data(self, data: str) -> None:
+        if self._cell is not None:
+            self._text += data
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    root = tmp_path_factory.mktemp("report")
+    fx = write_fixture(root, terms=(1, 3, 6), variants=("paper", "smdp"))
+    stats = load_stats(fx["stats_dir"])
+    prov = collect(fx["config_json"], fx["benchmarks"], stats.files, repo=root)
+    paths = render(stats, prov, root / "out", pdf=False)
+    parser = TableParser()
+    parser.feed(paths["html"].read_text())
+    return {**fx, "paths": paths, "html": paths["html"].read_text(), "parsed": parser, "out": root / "out"}
+
+
+def _rows(parsed: TableParser, table: str) -> list[list[tuple[str, dict[str, str]]]]:
+    return [r for r in parsed.tables[table] if r]
+
+
+def test_every_figure_and_table_present(rendered: dict) -> None:
+    parsed = rendered["parsed"]
+    shown = {img.get("data-figure") for img in parsed.images}
+    assert set(FIGURES) <= shown
+    for img in parsed.images:
+        assert img["src"].startswith("data:image/png;base64,"), "figures must be embedded (no network)"
+        assert base64.b64decode(img["src"].split(",", 1)[1])[:8] == b"\x89PNG\r\n\x1a\n"
+    assert set(TABLES) <= set(parsed.tables)
+    for fid in FIGURES:
+        assert (rendered["out"] / "figures" / f"{fid}.pdf").read_bytes()[:5] == b"%PDF-"
+    for tid in TABLES:
+        assert (rendered["out"] / "tables" / f"{tid}.tex").exists()
+    assert "http://" not in rendered["html"].replace("http://www.w3.org", "")  # nothing fetched from a network
+
+
+def test_figure6_numbers_equal_the_table(rendered: dict) -> None:
+    f6 = rendered["tables"]["figure6"]
+    rows = [r for r in _rows(rendered["parsed"], "fig6_similar") if r[1][0] != "paper (Fig. 6)"]
+    ours = f6[f6["scenario"] == "similar"].sort_values(["term", "variant"])
+    assert len(rows) == len(ours)
+    for row, (_, expected) in zip(rows, ours.iterrows()):
+        assert row[0][0] == str(expected["term"]) and row[1][0] == expected["variant"]
+        assert float(row[2][1]["data-value"]) == expected["final_reward"]
+        assert row[2][0] == f"{expected['final_reward']:.1f}"
+        assert float(row[3][1]["data-value"]) == expected["std"]
+        assert row[4][0] == f"{100 * expected['conf_min']:.0f}%"
+    sound = _rows(rendered["parsed"], "fig6_sound_similar")
+    for row, (_, expected) in zip(sound, ours.iterrows()):
+        cell = row[3][1]
+        assert (float(cell["data-value"]), float(cell["data-low"]), float(cell["data-high"])) == (
+            expected["mean"], expected["seed_boot_low"], expected["seed_boot_high"])
+
+
+def test_paper_rows_sit_beside_ours(rendered: dict) -> None:
+    rows = _rows(rendered["parsed"], "fig6_similar")
+    paper_rows = [r for r in rows if r[1][0] == "paper (Fig. 6)"]
+    # The fixture's terms 1, 3, 6 are all in the paper's Figure 6: one paper row each, after our rows of that term.
+    assert [r[0][0] for r in paper_rows] == ["1", "3", "6"]
+    term1 = [r for r in rows if r[0][0] == "1"]
+    assert [r[1][0] for r in term1] == ["paper", "smdp", "paper (Fig. 6)"]
+    assert term1[-1][2][0] == "962.8" and term1[-1][4][0] == "50%"
+    sel = _rows(rendered["parsed"], "fig4_selection_differ")
+    paper4 = [r for r in sel if r[1][0] == "paper (Fig. 4)"]
+    assert [r[0][0] for r in paper4] == ["1", "6"]
+    assert paper4[0][2][0] == "45% · 223,000"
+
+
+def test_selection_and_claims_numbers(rendered: dict) -> None:
+    summary = rendered["tables"]["selection_summary"]
+    want = summary[(summary["scenario"] == "differ") & (summary["phase"] == "train") & (summary["term"] == 6)
+                   & (summary["variant"] == "paper") & (summary["member"] == "ppo")].iloc[0]
+    row = next(r for r in _rows(rendered["parsed"], "fig4_selection_differ") if r[0][0] == "6" and r[1][0] == "paper")
+    cell = row[2][1]
+    assert float(cell["data-value"]) == want["share_mean"]
+    assert float(cell["data-env_steps"]) == want["env_steps_mean"]
+    claims = rendered["tables"]["claims"]
+    rows = _rows(rendered["parsed"], "claims")
+    assert [r[4][0] for r in rows] == list(claims["verdict"])
+    for row, (_, c) in zip(rows, claims.iterrows()):
+        assert float(row[3][1]["data-value"]) == c["measurement"]
+        assert "verdict" in row[4][1]["class"]
+
+
+def test_budget_statement_names_the_budget(rendered: dict, tmp_path: Path) -> None:
+    assert "Small budget." in rendered["html"] and "“quick” budget" in rendered["html"]
+    assert "100,000" in rendered["html"] and "1,000,000" in rendered["html"]
+    config = dict(rendered["config"], budget="paper")
+    assert budget_statement(config) is None
+    assert "“smoke” budget" in budget_statement(dict(config, budget="smoke"))
+
+
+def test_latex_tables_parse(rendered: dict) -> None:
+    for path in sorted((rendered["out"] / "tables").glob("*.tex")):
+        text = path.read_text()
+        spec = re.search(r"\\begin\{tabular\}\{(.*)\}\n", text).group(1)
+        ncols = len(re.findall(r"[lrc]|p\{[^}]*\}", re.sub(r"p\{[^}]*\}", "p{}", spec)))
+        assert r"\toprule" in text and r"\midrule" in text and r"\bottomrule" in text and r"\end{tabular}" in text
+        body = text.split(r"\midrule", 1)[1].split(r"\bottomrule", 1)[0]
+        for line in filter(None, (x.strip() for x in body.splitlines())):
+            assert line.endswith(r"\\"), f"{path.name}: row does not end with \\\\: {line}"
+            assert len(re.findall(r"(?<!\\)&", line)) == ncols - 1, f"{path.name}: wrong cell count in {line}"
+        unescaped = re.sub(r"\\[{}]", "", text)
+        assert unescaped.count("{") == unescaped.count("}"), f"{path.name}: unbalanced braces"
+        assert not re.search(r"(?<!\\)[%#_]", text.split("\n", 1)[1]), f"{path.name}: unescaped special character"
+
+
+def test_latex_escape() -> None:
+    assert latex_escape("a_b & 50% #1 {x} ~ ^") == r"a\_b \& 50\% \#1 \{x\} \textasciitilde{} \textasciicircum{}"
+    assert latex_escape("k=1 ± 2 – “x”") == r"k=1 $\pm$ 2 -- ``x''"
+
+
+@pytest.mark.slow
+def test_rendering_is_deterministic(rendered: dict) -> None:
+    stats = load_stats(rendered["stats_dir"])
+    prov = collect(rendered["config_json"], rendered["benchmarks"], stats.files, repo=rendered["root"])
+    again = render(stats, prov, rendered["root"] / "again", pdf=False)
+    assert again["html"].read_bytes() == rendered["paths"]["html"].read_bytes()
+    assert again["tex"].read_bytes() == rendered["paths"]["tex"].read_bytes()
+
+
+def test_missing_column_names_file_and_column(tmp_path: Path) -> None:
+    fx = write_fixture(tmp_path)
+    path = fx["stats_dir"] / "figure6.csv"
+    pd.read_csv(path).drop(columns=["conf_avg"]).to_csv(path, index=False)
+    with pytest.raises(ReportError, match=r"figure6\.csv: missing columns \['conf_avg'\]"):
+        load_stats(fx["stats_dir"])
+
+
+def test_missing_table_and_bad_verdict(tmp_path: Path) -> None:
+    fx = write_fixture(tmp_path)
+    claims = fx["stats_dir"] / "claims.csv"
+    frame = pd.read_csv(claims)
+    frame.loc[0, "verdict"] = "probably"
+    frame.to_csv(claims, index=False)
+    with pytest.raises(ReportError, match=r"verdict values \['probably'\] unknown; accepted"):
+        load_stats(fx["stats_dir"])
+    claims.unlink()
+    with pytest.raises(ReportError, match=r"claims\.csv is missing"):
+        load_stats(fx["stats_dir"])
+
+
+def test_cli_reports_bad_input_without_traceback(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    code = report_run.main(["--stats-dir", str(tmp_path / "nope"), "--config-json", str(tmp_path / "c.json"),
+                            "--out-dir", str(tmp_path / "out"), "--benchmarks"])
+    assert code == 1
+    assert "nope does not exist" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_stage_times_sum_benchmarks(tmp_path: Path) -> None:
+    fx = write_fixture(tmp_path)
+    times = {s.rule: s for s in stage_times(fx["benchmarks"])}
+    assert times["train_subpolicy"].jobs == 2
+    assert times["train_subpolicy"].wall_s == pytest.approx(120.5 + 600.0)
+    assert times["train_subpolicy"].cpu_h == pytest.approx((118.0 + 590.0) / 3600)
+    bad = tmp_path / "benchmarks" / "x" / "bad.tsv"
+    bad.parent.mkdir(parents=True)
+    bad.write_text("seconds\n1\n")
+    with pytest.raises(ReportError, match=r"bad\.tsv: benchmark file lacks columns \['s', 'cpu_time'\]"):
+        stage_times([bad])
+
+
+def test_git_state_outside_a_repository(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path))
+    assert git_state(tmp_path) == ("unknown", None)
+    monkeypatch.setenv("PATH", str(tmp_path))  # no git binary at all
+    assert git_state(tmp_path) == ("unknown", None)
+
+
+def test_input_hashes_cover_every_input(rendered: dict) -> None:
+    hashed = dict(rendered["paths"] and [(p, d) for p, d in
+                                         collect(rendered["config_json"], rendered["benchmarks"],
+                                                 load_stats(rendered["stats_dir"]).files).inputs])
+    assert str(rendered["config_json"]) in hashed
+    assert str(rendered["stats_dir"] / "figure6.csv") in hashed
+    assert all(str(b) in hashed for b in rendered["benchmarks"])
+    assert all(re.fullmatch(r"[0-9a-f]{64}", d) for d in hashed.values())
+    assert hashed[str(rendered["config_json"])] in rendered["html"]
+
+
+@pytest.mark.latex
+def test_latex_report_compiles(rendered: dict) -> None:
+    if shutil.which("latexmk") is None or shutil.which("pdflatex") is None:
+        pytest.skip("latexmk/pdflatex not installed (apt-get install texlive-latex-recommended "
+                    "texlive-latex-extra latexmk lmodern)")
+    from picker.report.render import compile_pdf
+
+    pdf = rendered["out"] / "report.pdf"
+    compile_pdf(rendered["paths"]["tex"], pdf)
+    data = pdf.read_bytes()
+    assert data[:5] == b"%PDF-"
+    pages = len(re.findall(rb"/Type\s*/Page(?!s)", data))
+    if shutil.which("pdfinfo"):
+        import subprocess
+
+        info = subprocess.run(["pdfinfo", str(pdf)], capture_output=True, text=True, check=True).stdout
+        pages = int(re.search(r"Pages:\s+(\d+)", info).group(1))
+    assert 5 <= pages <= 40, f"unexpected page count {pages}"
