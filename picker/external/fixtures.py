@@ -98,7 +98,11 @@ def _torch_bytes(obj: Any) -> bytes:
 
 
 def as_sb3_1x(source: Path, target: Path) -> None:
-    """Rewrite an SB3 2.x zip as a 1.x zip saved under old gym (spaces pickle ``gym.spaces.box.Box``)."""
+    """Rewrite an SB3 2.x zip as a 1.x zip saved under old gym (spaces pickle ``gym.spaces.box.Box``).
+
+    The policy_kwargs are kept as they are: give the source a dict ``net_arch`` (or none), which
+    means the same in both versions (a list of widths means shared layers in 1.x).
+    """
     with zipfile.ZipFile(source) as archive:
         members = {name: archive.read(name) for name in archive.namelist()}
     data = json.loads(members["data"])

@@ -205,14 +205,19 @@ class _SpacesOnly(gym.Env):
         raise RuntimeError("_SpacesOnly is never stepped")
 
 
-def target_policy_kwargs(algo: str, source_kwargs: dict[str, Any], where: str) -> tuple[dict[str, Any], bool, list[str]]:
-    """SB3 2.x ``policy_kwargs`` for a source's kwargs: (kwargs, shared layers converted?, notes)."""
+def target_policy_kwargs(algo: str, source_kwargs: dict[str, Any], where: str,
+                         sb3_major: int = 1) -> tuple[dict[str, Any], bool, list[str]]:
+    """SB3 2.x ``policy_kwargs`` for a source's kwargs: (kwargs, shared layers converted?, notes).
+
+    Only SB3 1.x reads a ``net_arch`` list as shared layers (``[64, 64, {pi, vf}]``, or ``[64, 64]``:
+    all shared); SB3 2.x reads ``[64, 64]`` as the same widths for both heads, so 2.x kwargs are kept.
+    """
     from picker.train.networks import LeakyTrunk
 
     notes = [f"dropped policy_kwargs {k!r} (not needed to act)" for k in sorted(set(source_kwargs) - STRUCTURE_KWARGS)]
     kwargs = {k: v for k, v in source_kwargs.items() if k in STRUCTURE_KWARGS}
     converted = False
-    if algo in ("ppo", "trpo") and isinstance(kwargs.get("net_arch"), list):
+    if algo in ("ppo", "trpo") and sb3_major < 2 and isinstance(kwargs.get("net_arch"), list):
         shared, heads = split_net_arch(kwargs["net_arch"])
         heads = {"pi": list((heads or {}).get("pi", [])), "vf": list((heads or {}).get("vf", []))}
         if shared:
@@ -258,7 +263,7 @@ def rebuild(contents: ZipContents, algo: str, observation_space: gym.spaces.Box,
         source_kwargs = resolve_policy_kwargs(override_kwargs)
     else:
         source_kwargs = readable_entry(contents.data, "policy_kwargs", where) or {}
-    kwargs, converted, notes = target_policy_kwargs(algo, dict(source_kwargs), where)
+    kwargs, converted, notes = target_policy_kwargs(algo, dict(source_kwargs), where, contents.major)
     use_sde = bool(contents.data.get("use_sde", False))
     extra: dict[str, Any] = {"buffer_size": 1, "learning_starts": 0} if algo == "sac" else {}
     env = _SpacesOnly(observation_space, action_space)

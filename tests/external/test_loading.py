@@ -112,3 +112,25 @@ def test_wrapper_forms():
 
     with pytest.raises(ExternalError, match="cannot be reproduced by the picker"):
         time_feature_steps(["rl_zoo3.wrappers.ActionSmoothingWrapper"], "entry 0")
+
+
+@pytest.mark.parametrize("algo, net_arch, old", [
+    ("ppo", {"pi": [32], "vf": [16]}, True),   # zoo agents use gSDE
+    ("sac", [32, 32], True),
+    ("ppo", [32, 32], False),                  # in SB3 2.x a list is per head, not shared layers
+])
+def test_gsde_and_custom_net_arch(tmp_path, spec, spaces, observations, algo, net_arch, old):
+    env = spec.make()
+    model = train_tiny(algo, env, 256 if algo == "ppo" else 150, seed=4, use_sde=True,
+                       policy_kwargs={"log_std_init": -2, "net_arch": net_arch})
+    env.close()
+    model.save(tmp_path / "src.zip")
+    source = tmp_path / "src.zip"
+    if old:
+        as_sb3_1x(source, tmp_path / "old.zip")
+        source = tmp_path / "old.zip"
+    summary = import_subpolicy({"name": "m", "algo": algo, "zip": str(source)}, 0, ENV, tmp_path / "out", 1, SEED)
+    assert summary["use_sde"] is True and summary["converted_shared_layers"] is False
+    imported = SubPolicy.from_checkpoint("m", algo, tmp_path / "out" / "policy.zip", spaces[1])
+    expected, _ = model.predict(observations, deterministic=True)
+    np.testing.assert_allclose(np.stack([imported.act(o) for o in observations]), expected, rtol=1e-5, atol=1e-6)
