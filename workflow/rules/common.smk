@@ -116,9 +116,14 @@ def subpolicy_summaries(env=None):
     ]
 
 
+def external_for(env):
+    """External sub-policies usable on ``env``: those naming no env, or naming this one."""
+    return [x for x in EXTERNAL if x.get("env") in (None, env, SPECS[env].id)]
+
+
 def external_summaries(env=None):
     envs = [env] if env else ENVS
-    return [f"{EXTERNAL_DIR}/summary.json".format(env=e, name=x["name"]) for e in envs for x in EXTERNAL]
+    return [f"{EXTERNAL_DIR}/summary.json".format(env=e, name=x["name"]) for e in envs for x in external_for(e)]
 
 
 def scenario_files(env=None):
