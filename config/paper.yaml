@@ -37,3 +37,5 @@ stats:
   reference: best_member     # normalisation reference: best_member | env_spec (envs/<env>.yaml reference_scores)
 
 # external_results: {only: true, runs: [...], scenarios: [...]}  re-analyses published results; see picker/stats/__init__.py
+
+report: {}                   # title: "..." overrides "Picker reproduction on <envs>"; outputs in results/report/

@@ -58,7 +58,8 @@ def _save(fig: plt.Figure, out_dir: Path, fid: str) -> tuple[Path, Path]:
 
 def _band(ax: plt.Axes, frame: pd.DataFrame, x: str, y: str, lo: str, hi: str, label: str, color: Any) -> None:
     frame = frame.sort_values(x)
-    ax.plot(frame[x], frame[y], color=color, label=label, lw=1.8)
+    # Few points (a tiny budget, an imported single evaluation): mark them, a line alone may not show.
+    ax.plot(frame[x], frame[y], color=color, label=label, lw=1.8, marker="o" if len(frame) <= 5 else None, ms=4)
     ax.fill_between(frame[x], frame[lo], frame[hi], color=color, alpha=0.2, lw=0)
 
 

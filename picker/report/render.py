@@ -103,7 +103,8 @@ def budget_statement(config: dict[str, Any]) -> str | None:
                             for a in config.get("subpolicies", {}).get("algos", []) if a in ours.get("subpolicy", {}))
             psub = ", ".join(f"{a.upper()} {paper['subpolicy'][a]['timesteps']:,}"
                              for a in config.get("subpolicies", {}).get("algos", []) if a in paper.get("subpolicy", {}))
-            text = f"on {env}, sub-policies trained for {sub} environment steps (paper budget: {psub})"
+            text = (f"on {env}, sub-policies trained for {sub} environment steps (paper budget: {psub})" if sub
+                    else f"on {env}, no sub-policy trained here (external sub-policies only)")
             if "picker" in ours and "picker" in paper:
                 text += (f" and pickers for {ours['picker']['timesteps']:,} steps "
                          f"(paper budget: {paper['picker']['timesteps']:,})")
@@ -222,7 +223,8 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     for table in tables.values():
         write_text(out / "tables" / f"{table.id}.tex", latex_tabular(table))
 
-    title = f"Picker reproduction on {', '.join(provenance.config.get('envs', []))}"
+    title = ((provenance.config.get("report") or {}).get("title")
+             or f"Picker reproduction on {', '.join(provenance.config.get('envs', []))}")
     bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
     bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
                                                 config_sha=provenance.config_sha256[:16])

@@ -333,10 +333,15 @@ def runs_table(stats: StatsBundle, kinds: tuple[str, ...], id_: str, title: str)
     rows = [[text_cell(r["label"]), text_cell(r["scenario"]), int_cell(r["seed"]),
              Cell(f"{fmt(r['final_mean'])} ± {fmt(r['final_std'])}",
                   {"value": _num(r["final_mean"]), "std": _num(r["final_std"])}),
-             int_cell(r["final_episodes"])] for _, r in runs.sort_values(["label", "seed"]).iterrows()]
+             int_cell(r["final_episodes"]),
+             Cell(f"{fmt(r.get('last_curve_mean'))} ± {fmt(r.get('last_curve_std'))}",
+                  {"value": _num(r.get("last_curve_mean")), "std": _num(r.get("last_curve_std"))})]
+            for _, r in runs.sort_values(["label", "seed"]).iterrows()]
     return Table(id=id_, title=title,
-                 caption="Final deterministic evaluation of each run: mean ± std (ddof 0) over its episodes.",
-                 columns=["run", "scenario", "seed", "final return", "episodes"], rows=rows, align="llrrr")
+                 caption=("Each run: final deterministic evaluation, mean ± std (ddof 0) over its episodes, and the "
+                          "last curve point likewise; – where the run has no such evaluation."),
+                 columns=["run", "scenario", "seed", "final return", "episodes", "last curve point"], rows=rows,
+                 align="llrrrr")
 
 
 def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Table]:

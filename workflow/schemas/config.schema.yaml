@@ -193,7 +193,14 @@ properties:
 
   # --- owned by the report stage (workflow/rules/report.smk) ---
   report:
+    description: the report stage (workflow/rules/report.smk, picker/report/)
     type: object
+    additionalProperties: false
+    properties:
+      title:
+        type: string
+        minLength: 1
+        description: report title (default "Picker reproduction on <envs>")
 
   # --- owned by the external sub-policies stage (workflow/rules/external.smk) ---
   external:
