@@ -97,7 +97,8 @@ profiles.csv
     max(1, highest score) of the scenario; bootstrap interval over seeds.
 efficiency.csv
     Sample-efficiency curves of picker configurations: IQM over seeds of the normalised per-point
-    mean at each ``step`` the seeds share, interval from resampling whole seeds' curves.
+    mean at each ``step`` the seeds share (at most ``stats.efficiency_points``, evenly spaced,
+    first and last included), interval from resampling whole seeds' curves.
 tests.csv
     Each picker configuration against the best member baseline, on the seeds' final means:
     ``test`` welch_t (Welch's t test; ``effect`` = mean difference, ``effect_ci_*`` its Welch

@@ -56,6 +56,7 @@ class Settings:
     moving_average: int = 5
     reference: str = "best_member"           # best_member | env_spec
     profile_points: int = 51
+    efficiency_points: int = 25              # at most this many evenly spaced steps per efficiency curve
     within: float = 0.2                      # claim C1: picker within +-20% of its sub-policies
     even_tolerance: float = 0.2              # claim C2: largest share at most 1/M + this
     greedy_share: float = 0.9                # claim C3: share of the best member above this
@@ -363,6 +364,9 @@ def rliable_tables(c: Collection, s: Settings) -> dict[str, pd.DataFrame]:
             common = sorted(set.intersection(*[{p.step for p in r.curve} for r in curved]))
             if not common:
                 continue
+            if len(common) > s.efficiency_points:  # evenly spaced points, always the first and the last
+                keep = np.unique(np.linspace(0, len(common) - 1, int(s.efficiency_points)).round().astype(int))
+                common = [common[i] for i in keep]
             curves = np.array([[[next(p.mean for p in r.curve if p.step == st) for st in common]] for r in curved])
             iqm, lo, hi = agg.sample_efficiency({label: agg.normalize(curves, rnd, ref)}, s.bootstrap_reps,
                                                 s.confidence, s.seed)[label]

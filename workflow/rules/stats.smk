@@ -9,6 +9,12 @@ STATS_TABLES = [
 STATS_EXTERNAL = config.get("external_results") or {}
 STATS_EXTERNAL_ONLY = bool(STATS_EXTERNAL.get("only"))
 STATS_EXTERNAL_FILES = [entry["path"] for entry in STATS_EXTERNAL.get("runs") or []]
+# Time limit: bootstrap cost grows with configurations x seeds x resamples; measured on one core,
+# one scenario of 15 configurations x 2 seeds x 2000 resamples took ~95 s (rliable, mostly
+# probability of improvement); 4x margin.
+STATS_REPS = int((config.get("stats") or {}).get("bootstrap_reps", 2000))
+STATS_CONFIGS = max(1, len(SCENARIOS)) * (len(VARIANTS) * len(TERMS) * 2 + len(MEMBERS) + 1)
+STATS_RUNTIME = max(10, int(4 * STATS_CONFIGS * STATS_REPS * len(SEEDS) / 2 * 95 / (15 * 2000) / 60) + 1)
 
 
 rule compute_stats:
@@ -27,7 +33,7 @@ rule compute_stats:
         "../envs/picker.yaml"
     threads: 1
     resources:
-        runtime=30,
+        runtime=STATS_RUNTIME,
         mem_mb=4000,
         cpus_per_task=1,
     shell:

@@ -139,6 +139,7 @@ properties:
         enum: [best_member, env_spec]
         default: best_member
       profile_points: {type: integer, minimum: 2, default: 51, description: thresholds of each performance profile}
+      efficiency_points: {type: integer, minimum: 2, default: 25, description: at most this many evenly spaced steps per sample-efficiency curve (first and last included)}
       claims:
         description: bounds of the paper's claims (claims.csv)
         type: object
