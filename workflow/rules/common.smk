@@ -201,6 +201,9 @@ def stats_inputs(wildcards=None):
 
 
 def all_targets():
+    if (config.get("external_results") or {}).get("only"):
+        # re-analysing published runs: statistics and report only, nothing trained or evaluated
+        return [f"{STATS_DIR}/stats.json", f"{REPORT_DIR}/report.html", f"{REPORT_DIR}/report.pdf"]
     targets = [CONFIG_JSON] + subpolicy_summaries()
     for rule_name, files in [
         ("import_subpolicy", external_summaries),
