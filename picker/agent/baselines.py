@@ -18,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from picker.agent.env import PickerError
 from picker.agent.learner import Evaluation, evaluate
@@ -57,8 +58,10 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--seed", required=True, type=int, help="run seed whose final episodes to play")
     parser.add_argument("--final-episodes", type=int, default=50)
     parser.add_argument("--final-seed", type=int, default=2_000_000, help="base; episodes start at final_seed + 1000 * seed")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads (member forwards)")
     parser.add_argument("--out", required=True, help="final.json to write")
     opts = parser.parse_args(argv)
+    torch.set_num_threads(opts.threads)
     eval_seed = final_seed(opts.final_seed, opts.seed)
 
     try:

@@ -124,22 +124,19 @@ class QNetwork(nn.Module):
 
 
 class ReplayMemory:
-    """Ring buffer of decisions ``(obs, action, reward, next_obs, discount)``, stored as torch tensors.
+    """Ring buffer of decisions ``(obs, action, reward, next_obs, discount)``, one float32 tensor row each.
 
     ``discount`` is the factor in front of max_a Q'(next_obs, a) in the TD target: 0 for a
-    terminal transition, else gamma (paper) or gamma^steps (smdp). Writes go through numpy
-    views of the same memory; sampling (uniform, with replacement, as SB3's ReplayBuffer)
-    indexes the tensors directly, so an update costs no copies beyond the batch.
+    terminal transition, else gamma (paper) or gamma^steps (smdp). A row is
+    ``[obs | next_obs | action | reward | discount]``: writes go through a numpy view of the
+    same memory, and sampling (uniform, with replacement, as SB3's ReplayBuffer) is one index
+    operation whose column slices are the batch.
     """
 
     def __init__(self, capacity: int, obs_dim: int) -> None:
-        self.capacity = capacity
-        self.obs = torch.zeros((capacity, obs_dim), dtype=torch.float32)
-        self.next_obs = torch.zeros((capacity, obs_dim), dtype=torch.float32)
-        self.action = torch.zeros((capacity, 1), dtype=torch.int64)
-        self.reward = torch.zeros(capacity, dtype=torch.float32)
-        self.discount = torch.zeros(capacity, dtype=torch.float32)
-        self._np = [t.numpy() for t in (self.obs, self.next_obs, self.action, self.reward, self.discount)]
+        self.capacity, self.obs_dim = capacity, obs_dim
+        self.rows = torch.zeros((capacity, 2 * obs_dim + 3), dtype=torch.float32)
+        self._rows_np = self.rows.numpy()
         self.pos = 0
         self.size = 0
 
@@ -147,19 +144,18 @@ class ReplayMemory:
         return self.size
 
     def add(self, obs: np.ndarray, action: int, reward: float, next_obs: np.ndarray, discount: float) -> None:
-        obs_np, next_np, action_np, reward_np, discount_np = self._np
-        i = self.pos
-        obs_np[i] = obs
-        next_np[i] = next_obs
-        action_np[i, 0] = action
-        reward_np[i] = reward
-        discount_np[i] = discount
-        self.pos = (i + 1) % self.capacity
+        row, d = self._rows_np[self.pos], self.obs_dim
+        row[:d] = obs
+        row[d:2 * d] = next_obs
+        row[2 * d:] = (action, reward, discount)
+        self.pos = (self.pos + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
     def sample(self, batch_size: int, rng: np.random.Generator) -> tuple[torch.Tensor, ...]:
-        index = torch.from_numpy(rng.integers(0, self.size, size=batch_size))
-        return (self.obs[index], self.action[index], self.reward[index], self.next_obs[index], self.discount[index])
+        """``(obs (B, d), action (B, 1) int64, reward (B,), next_obs (B, d), discount (B,))``."""
+        batch = self.rows[torch.from_numpy(rng.integers(0, self.size, size=batch_size))]
+        d = self.obs_dim
+        return (batch[:, :d], batch[:, 2 * d:2 * d + 1].long(), batch[:, 2 * d + 1], batch[:, d:2 * d], batch[:, 2 * d + 2])
 
 
 def epsilon(decisions: int, args: PickerArgs) -> float:
@@ -279,7 +275,7 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
     qnet = QNetwork(obs_dim, n_actions, args.hidden)
     target = QNetwork(obs_dim, n_actions, args.hidden)
     target.load_state_dict(qnet.state_dict())
-    optimizer = torch.optim.AdamW(qnet.parameters(), lr=args.learning_rate, amsgrad=True)
+    optimizer = torch.optim.AdamW(qnet.parameters(), lr=args.learning_rate, amsgrad=True, foreach=True)
     params, target_params = list(qnet.parameters()), list(target.parameters())
     memory = ReplayMemory(args.buffer_size, obs_dim)
     choose = greedy_chooser(qnet)

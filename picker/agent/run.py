@@ -122,6 +122,7 @@ def main(argv: list[str]) -> int:
     opts = parser.parse_args(argv)
 
     started = time.perf_counter()
+    torch.set_num_threads(opts.threads)
     try:
         spec = load_spec(opts.env)
         budget = spec.budget(opts.budget).get("picker")
