@@ -73,6 +73,20 @@ def _grid(n: int, max_cols: int = 3, height: float = 3.0) -> tuple[plt.Figure, n
     return fig, axes
 
 
+def _figure_legend(fig: plt.Figure, axes: np.ndarray, title: str | None = None) -> None:
+    """One legend below all panels (collected from every panel, duplicates dropped), so none hides data."""
+    seen: dict[str, Any] = {}
+    for ax in np.ravel(axes):
+        handles, labels = ax.get_legend_handles_labels()
+        for handle, label in zip(handles, labels):
+            seen.setdefault(label, handle)
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+    if seen:
+        fig.legend(list(seen.values()), list(seen), loc="outside lower center", ncol=min(6, len(seen)),
+                   fontsize=8, title=title, frameon=False)
+
+
 def _ci(meta: dict[str, Any]) -> int:
     return int(round(100 * float(meta.get("confidence", 0.95))))
 
@@ -118,7 +132,7 @@ def fig3_picker_curves(stats: StatsBundle, out: Path) -> Figure | None:
                                      ("threshold_max", "-.", "max")]:
                 ax.axhline(float(ref[col].iloc[0]), color="0.3", ls=style, lw=1, label=f"{name} member")
         ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps", ylabel="return")
-        ax.legend(fontsize=7, ncol=2)
+    _figure_legend(fig, axes)
     caption = (f"Picker return over training for each picking term k (Fig. 3): greedy evaluation, mean over seeds with "
                f"a {_ci(stats.metadata)}% interval across seeds, moving average "
                f"{stats.metadata.get('moving_average', '?')}; grey lines are the min / avg / max final return of the "
@@ -154,7 +168,7 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
         ax.set_xticks(np.arange(len(terms)), [f"k={t}" for t in terms])
         ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=f"{scenario} / {variant}")
         ax.yaxis.set_major_formatter(matplotlib.ticker.PercentFormatter(1.0))
-        ax.legend(title="member", fontsize=8)
+    _figure_legend(fig, axes, title="member")
     caption = (f"Selection shares, “{scenario}” scenario (Fig. {figure}): fraction of environment steps each member "
                f"controlled during {phase}, mean over seeds with {_ci(stats.metadata)}% intervals across seeds; "
                f"R is the final reward (last evaluation point).")
@@ -189,7 +203,7 @@ def fig6_reward_vs_term(stats: StatsBundle, out: Path) -> Figure | None:
             if not p.empty:
                 ax.plot(p["term"], p["value"], "x", color="black", ms=7, label="paper (Fig. 6)")
         ax.set(title=scenario, xlabel="picking term k", ylabel="final return")
-        ax.legend(fontsize=7, ncol=2)
+    _figure_legend(fig, axes)
     caption = (f"Final reward against picking term (Fig. 6 extended): mean of the last evaluation, whiskers a "
                f"{_ci(stats.metadata)}% t interval over its episodes, band a {_ci(stats.metadata)}% bootstrap "
                f"interval over seeds; crosses are the paper's single-run values.")
@@ -255,7 +269,7 @@ def fig_profiles(stats: StatsBundle, out: Path) -> Figure | None:
         for (label, g), color in zip(group.groupby("label", sort=False), sns.color_palette("husl", group["label"].nunique())):
             _band(ax, g, "tau", "fraction", "ci_low", "ci_high", label, color)
         ax.set(title=scenario, xlabel="normalised score τ", ylabel="fraction of runs > τ", ylim=(0, 1.02))
-        ax.legend(fontsize=6, ncol=2)
+    _figure_legend(fig, axes)
     caption = (f"Performance profiles: fraction of runs scoring above τ, with {_ci(stats.metadata)}% bootstrap bands "
                f"over runs (rliable).")
     pdf, png = _save(fig, out, "profiles")
@@ -275,7 +289,7 @@ def fig_efficiency(stats: StatsBundle, out: Path) -> Figure | None:
         for term, g in group.groupby("term", sort=True):
             _band(ax, g, "step", "iqm", "ci_low", "ci_high", f"k={int(term)}", palette[int(term)])
         ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps", ylabel="IQM normalised score")
-        ax.legend(fontsize=7, ncol=2)
+    _figure_legend(fig, axes)
     caption = (f"Sample efficiency: IQM of normalised evaluation scores over runs at each training step, with "
                f"{_ci(stats.metadata)}% bootstrap bands over runs.")
     pdf, png = _save(fig, out, "efficiency")
@@ -297,7 +311,7 @@ def fig_selection_time(stats: StatsBundle, out: Path) -> Figure | None:
             first = seed == group["seed"].iloc[0]
             ax.plot(g["step"], g["share"], color=palette[member], lw=1.2, alpha=0.8, label=member if first else None)
         ax.set(title=f"{scenario}/{variant}/k={int(term)}", xlabel="env steps", ylabel="share", ylim=(0, 1))
-        ax.legend(fontsize=6)
+    _figure_legend(fig, axes, title="member")
     caption = ("Selection shares over training time: cumulative share of environment steps per member, "
                "one line per seed (no averaging).")
     pdf, png = _save(fig, out, "selection_time")
