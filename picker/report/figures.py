@@ -106,7 +106,7 @@ def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:
         ax.legend(title="network", fontsize=8)
     w = stats.metadata.get("moving_average", "?")
     n = int(curves["n_seeds"].max())
-    caption = (f"Sub-policy learning curves (Fig. 2): deterministic evaluation return, mean over {n} seed(s) with a "
+    caption = (f"Deterministic evaluation return, mean over {n} seed(s) with a "
                f"{_ci(stats.metadata)}% interval across seeds, moving average over {w} evaluation points.")
     pdf, png = _save(fig, out, "fig2_subpolicy_curves")
     return Figure("fig2_subpolicy_curves", "Fig. 2: sub-policy learning curves", caption, pdf, png)
@@ -133,7 +133,7 @@ def fig3_picker_curves(stats: StatsBundle, out: Path) -> Figure | None:
                 ax.axhline(float(ref[col].iloc[0]), color="0.3", ls=style, lw=1, label=f"{name} member")
         ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps", ylabel="return")
     _figure_legend(fig, axes)
-    caption = (f"Picker return over training for each picking term k (Fig. 3): greedy evaluation, mean over seeds with "
+    caption = (f"Greedy evaluation return of the picker for each picking term k, mean over seeds with "
                f"a {_ci(stats.metadata)}% interval across seeds, moving average "
                f"{stats.metadata.get('moving_average', '?')}; grey lines are the min / avg / max final return of the "
                f"scenario's member sub-policies.")
@@ -169,7 +169,7 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
         ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=f"{scenario} / {variant}")
         ax.yaxis.set_major_formatter(matplotlib.ticker.PercentFormatter(1.0))
     _figure_legend(fig, axes, title="member")
-    caption = (f"Selection shares, “{scenario}” scenario (Fig. {figure}): fraction of environment steps each member "
+    caption = (f"Fraction of environment steps each member "
                f"controlled during {phase}, mean over seeds with {_ci(stats.metadata)}% intervals across seeds; "
                f"R is the final reward (last evaluation point).")
     fid = f"fig{figure}_selection_{scenario}"
@@ -204,9 +204,10 @@ def fig6_reward_vs_term(stats: StatsBundle, out: Path) -> Figure | None:
                 ax.plot(p["term"], p["value"], "x", color="black", ms=7, label="paper (Fig. 6)")
         ax.set(title=scenario, xlabel="picking term k", ylabel="final return")
     _figure_legend(fig, axes)
-    caption = (f"Final reward against picking term (Fig. 6 extended): mean of the last evaluation, whiskers a "
-               f"{_ci(stats.metadata)}% t interval over its episodes, band a {_ci(stats.metadata)}% bootstrap "
-               f"interval over seeds; crosses are the paper's single-run values.")
+    caption = (f"Mean return of the final evaluation over all seeds' episodes, whiskers a "
+               f"{_ci(stats.metadata)}% t interval over those episodes, band a {_ci(stats.metadata)}% bootstrap "
+               f"interval over seeds; grey lines the min / avg / max member reward; crosses the paper's single-run "
+               f"values (the mean of its last 5-episode evaluation point).")
     pdf, png = _save(fig, out, "fig6_reward_vs_term")
     return Figure("fig6_reward_vs_term", "Fig. 6: final reward against picking term", caption, pdf, png)
 
