@@ -72,7 +72,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         # C1: ratio of the picker's mean to the sub-policies' average reward, t interval over seeds, every term
         if rewards:
             base = float(np.mean(list(rewards.values())))
-            parts, worst, lo_env, hi_env = [], (np.nan, 0.0), np.inf, -np.inf
+            parts, worst, los, his = [], (np.nan, 0.0), [], []
             for term, values in sorted(by_term.items()):
                 # relative to |base| so that negative returns (e.g. Pendulum) keep the claim's direction
                 ratio = 1 + (np.asarray(values) - base) / abs(base)
@@ -81,7 +81,11 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                 parts.append(combine(inside))
                 if abs(ratio.mean() - 1) >= abs(worst[1] - 1) or np.isnan(worst[0]):
                     worst = (term, float(ratio.mean()))
-                lo_env, hi_env = min(lo_env, lo), max(hi_env, hi)
+                los.append(lo)
+                his.append(hi)
+            # envelope over terms; NaN (not +-inf) when no term has an interval (e.g. one seed)
+            lo_env = float(np.nanmin(los)) if np.isfinite(los).any() else np.nan
+            hi_env = float(np.nanmax(his)) if np.isfinite(his).any() else np.nan
             rows.append(_row("C1", env, scenario, variant, worst[1], lo_env, hi_env, combine(parts),
                              f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}, per term t interval over "
                              f"seeds; worst term k{worst[0]}; interval is the envelope over terms; bounds "
