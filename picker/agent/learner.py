@@ -158,6 +158,14 @@ class ReplayMemory:
         return (batch[:, :d], batch[:, 2 * d:2 * d + 1].long(), batch[:, 2 * d + 1], batch[:, d:2 * d], batch[:, 2 * d + 2])
 
 
+def make_optimizer(qnet: QNetwork, learning_rate: float) -> torch.optim.Optimizer:
+    """AdamW with amsgrad (the original code's); the fused CPU kernel when torch has one (same maths, ~0.2 ms faster)."""
+    try:
+        return torch.optim.AdamW(qnet.parameters(), lr=learning_rate, amsgrad=True, fused=True)
+    except (RuntimeError, TypeError):  # torch < 2.4 has no fused CPU AdamW
+        return torch.optim.AdamW(qnet.parameters(), lr=learning_rate, amsgrad=True, foreach=True)
+
+
 def epsilon(decisions: int, args: PickerArgs) -> float:
     """Exploration probability before decision number ``decisions`` (0-based): end + (start-end) exp(-d/decay)."""
     return args.eps_end + (args.eps_start - args.eps_end) * math.exp(-decisions / args.eps_decay)
@@ -275,7 +283,7 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
     qnet = QNetwork(obs_dim, n_actions, args.hidden)
     target = QNetwork(obs_dim, n_actions, args.hidden)
     target.load_state_dict(qnet.state_dict())
-    optimizer = torch.optim.AdamW(qnet.parameters(), lr=args.learning_rate, amsgrad=True, foreach=True)
+    optimizer = make_optimizer(qnet, args.learning_rate)
     params, target_params = list(qnet.parameters()), list(target.parameters())
     memory = ReplayMemory(args.buffer_size, obs_dim)
     choose = greedy_chooser(qnet)

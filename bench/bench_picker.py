@@ -1,0 +1,147 @@
+"""Picker speed on one core: raw env steps/s, picker training env-steps/s at k=1 and k=6, and a naive baseline.
+
+Run: ``python bench/bench_picker.py [--env AntBulletEnv-v0] [--steps 4000]``. Prints one table:
+
+* ``raw env``: random actions (pre-drawn), ``env.step`` only.
+* ``member + env``: one sub-policy's torch forward (``SubPolicy.act``) + ``env.step``: the rate of
+  every evaluation and baseline.
+* ``picker k=K``: :func:`picker.agent.learner.train` (one TD update and one soft update every decision,
+  as the paper), env steps/s of training, after the memory holds a batch (the first ``batch_size``
+  decisions are run first as warm-up and not timed).
+* ``naive k=K``: SB3's ``DQN`` over the same ``PickerEnv`` whose members call ``model.predict``, with
+  the same schedule (train_freq 1, gradient_steps 1, tau 0.005 every step, batch 128, 128-128 net).
+
+Ratios: picker / raw (targets: >= 0.25 at k=1, >= 0.6 at k=6) and picker / naive (target >= 1.5).
+Times are this process's CPU time (``time.process_time``; torch runs one thread), so other jobs on a
+shared machine slow the wall clock but not the numbers; ``--clock wall`` uses ``time.perf_counter``.
+Sub-policies are untrained SB3 models (PPO, TRPO, SAC; MlpPolicy): speed does not depend on their weights.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import torch
+
+from picker.agent.env import PickerEnv
+from picker.agent.learner import PickerArgs, train
+from picker.envspec import load_spec
+from picker.subpolicy import SubPolicy, algo_class
+
+
+#: the clock every measurement uses (set from --clock in main)
+CLOCK: Callable[[], float] = time.process_time
+
+
+class PredictMember:
+    """A member that acts through ``model.predict`` (the naive path: numpy/torch conversions, checks, unscaling)."""
+
+    def __init__(self, name: str, model: Any) -> None:
+        self.name, self.model = name, model
+        self.policy = model.policy
+        self.action_space = model.action_space
+        self.time_feature = None
+
+    def act(self, obs: np.ndarray, t: int = 0) -> np.ndarray:
+        return self.model.predict(obs, deterministic=True)[0]
+
+
+def raw_rate(spec, steps: int, seed: int = 0) -> float:
+    env = spec.make(seed=seed)
+    actions = np.random.default_rng(seed).uniform(env.action_space.low, env.action_space.high,
+                                                  (steps, *env.action_space.shape)).astype(np.float32)
+    start = CLOCK()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+    return steps / (CLOCK() - start)
+
+
+def member_rate(spec, member: SubPolicy, steps: int, seed: int = 0) -> float:
+    env = spec.make()
+    obs, _ = env.reset(seed=seed)
+    start = CLOCK()
+    for t in range(steps):
+        obs, _, terminated, truncated, _ = env.step(member.act(obs, t))
+        if terminated or truncated:
+            obs, _ = env.reset()
+    return steps / (CLOCK() - start)
+
+
+def picker_rate(spec, members: list, term: int, steps: int, threads: int) -> float:
+    """Training env-steps/s with updates every decision, warm-up (first batch of decisions) excluded."""
+    args = PickerArgs(term=term, timesteps=steps, eval_every=10 * steps, eval_episodes=1, threads=threads)
+    warm = PickerArgs(term=term, timesteps=args.batch_size * term, eval_every=10 * steps, eval_episodes=1,
+                      threads=threads)
+    runs = []
+    for run_args in (warm, args):
+        env, eval_env = PickerEnv(spec.make(), members, term), PickerEnv(spec.make(), members, term)
+        start = CLOCK()
+        result = train(env, eval_env, run_args)
+        runs.append((result.env_steps, CLOCK() - start))
+    # same seed: the full run begins with the warm-up run's decisions and both end with one greedy
+    # evaluation episode, so the difference is the part that updates every decision
+    (warm_steps, warm_s), (full_steps, full_s) = runs
+    return (full_steps - warm_steps) / (full_s - warm_s)
+
+
+def naive_rate(spec, models: dict[str, Any], term: int, steps: int) -> float:
+    from stable_baselines3 import DQN
+
+    env = PickerEnv(spec.make(), [PredictMember(n, m) for n, m in models.items()], term)
+    model = DQN("MlpPolicy", env, learning_rate=1e-4, buffer_size=10_000, batch_size=128, gamma=0.99, tau=0.005,
+                target_update_interval=1, train_freq=1, gradient_steps=1, learning_starts=128,
+                exploration_fraction=0.1, policy_kwargs={"net_arch": [128, 128], "optimizer_class": torch.optim.AdamW,
+                                                         "optimizer_kwargs": {"amsgrad": True}},
+                seed=0, device="cpu")
+    model.learn(total_timesteps=128)  # warm-up to the first update, as for the picker
+    decisions = max(1, steps // term)
+    start = CLOCK()
+    model.learn(total_timesteps=decisions, reset_num_timesteps=False)
+    elapsed = CLOCK() - start
+    return decisions * term / elapsed
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="AntBulletEnv-v0")
+    parser.add_argument("--steps", type=int, default=4000, help="timed env steps per measurement (k=6 uses 3x)")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--clock", choices=["cpu", "wall"], default="cpu", help="process CPU time or wall time")
+    opts = parser.parse_args()
+    global CLOCK
+    CLOCK = time.process_time if opts.clock == "cpu" else time.perf_counter
+    torch.set_num_threads(opts.threads)
+    spec = load_spec(opts.env)
+    probe = spec.make()
+    models = {algo: algo_class(algo)("MlpPolicy", probe, seed=0, device="cpu") for algo in ("ppo", "trpo", "sac")}
+    members = [SubPolicy(name, model.policy, probe.action_space) for name, model in models.items()]
+
+    rows: list[tuple[str, float]] = [("raw env", raw_rate(spec, opts.steps))]
+    rows.append(("member + env (ppo forward)", member_rate(spec, members[0], opts.steps)))
+    rates = {}
+    for term in (1, 6):
+        steps = opts.steps * (3 if term > 1 else 1)
+        rates[("picker", term)] = picker_rate(spec, members, term, steps, opts.threads)
+        rates[("naive", term)] = naive_rate(spec, models, term, steps)
+        rows += [(f"picker k={term}", rates[("picker", term)]), (f"naive SB3 DQN k={term}", rates[("naive", term)])]
+    raw = rows[0][1]
+    print(f"{opts.env}, one process, torch threads {opts.threads}, {opts.clock} clock")
+    print(f"{'measurement':<30}{'env steps/s':>12}{'/ raw':>8}")
+    for name, rate in rows:
+        print(f"{name:<30}{rate:>12.0f}{rate / raw:>8.2f}")
+    for term, target in ((1, 0.25), (6, 0.6)):
+        ratio = rates[("picker", term)] / raw
+        print(f"picker k={term} / raw env: {ratio:.2f} (target >= {target}) {'ok' if ratio >= target else 'MISSED'}")
+    for term in (1, 6):
+        ratio = rates[("picker", term)] / rates[("naive", term)]
+        print(f"picker k={term} / naive SB3 DQN k={term}: {ratio:.2f}x (target >= 1.5) {'ok' if ratio >= 1.5 else 'MISSED'}")
+
+
+if __name__ == "__main__":
+    main()
