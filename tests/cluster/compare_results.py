@@ -7,7 +7,8 @@ Both roots are project roots holding ``results/``. Compared, file by file, under
 
 - ``*.csv`` byte for byte; if the bytes differ, the table is parsed and compared again with
   wall-time columns dropped (a column whose name is a timing name, see :func:`is_timing_key`);
-- ``*.json`` as parsed values with timing keys dropped at every depth;
+- ``*.json`` as parsed values with timing keys dropped at every depth, each run's absolute
+  project root in a string read as ``<root>`` (``results/config.json`` records file paths);
 - ``*.npz`` array by array: same names, dtypes, shapes and exactly equal values.
 
 Model files (``*.zip``, ``*.pt``) are not compared: zip archives embed file times. Their effect is
@@ -107,10 +108,15 @@ def _first_line_difference(raw_a: bytes, raw_b: bytes) -> str:
     return f"line counts {len(lines_a)} != {len(lines_b)}"
 
 
-def compare_json(a: Path, b: Path, dropped: set[str]) -> str | None:
-    """None if the JSON documents are equal once timing keys are dropped."""
-    value_a = strip_timing(json.loads(a.read_text()), dropped)
-    value_b = strip_timing(json.loads(b.read_text()), dropped)
+def compare_json(a: Path, b: Path, dropped: set[str], roots: tuple[Path, Path] | None = None) -> str | None:
+    """None if the JSON documents are equal once timing keys are dropped and each run's own
+    absolute project root (``roots``) in a string reads ``<root>``: where a run lives is not a result."""
+    text_a, text_b = a.read_text(), b.read_text()
+    if roots:
+        text_a = text_a.replace(json.dumps(str(roots[0].resolve()))[1:-1], "<root>")
+        text_b = text_b.replace(json.dumps(str(roots[1].resolve()))[1:-1], "<root>")
+    value_a = strip_timing(json.loads(text_a), dropped)
+    value_b = strip_timing(json.loads(text_b), dropped)
     return first_difference(value_a, value_b)
 
 
@@ -172,7 +178,7 @@ def compare_runs(first: Path, second: Path) -> Comparison:
         if kind == "csv":
             diff = compare_csv(a, b, dropped)
         elif kind == "json":
-            diff = compare_json(a, b, dropped)
+            diff = compare_json(a, b, dropped, (first, second))
         else:
             diff = compare_npz(a, b)
         out.compared += 1

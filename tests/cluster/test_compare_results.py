@@ -70,3 +70,12 @@ def test_cli_exit_codes(tmp_path: Path) -> None:
     assert json.loads((tmp_path / "c.json").read_text())["ok"] is True
     assert compare_results.main([str(first), str(second)]) == 1
     assert compare_results.main([str(first), str(tmp_path / "nowhere")]) == 2
+
+
+def test_own_root_paths_are_normalised_but_other_paths_are_not(tmp_path: Path) -> None:
+    first, second = make_run(tmp_path / "a"), make_run(tmp_path / "b")
+    for root in (first, second):
+        (root / "results" / "config.json").write_text(json.dumps({"constraints": {"path": f"{root.resolve()}/c.txt"}}))
+    assert compare_results.compare_runs(first, second).ok
+    (second / "results" / "config.json").write_text(json.dumps({"constraints": {"path": "/elsewhere/c.txt"}}))
+    assert not compare_results.compare_runs(first, second).ok
