@@ -89,7 +89,7 @@ def main(argv: list[str]) -> int:
             "config": config,
             "sha256": config_sha256(config),
             "versions": package_versions(),
-            "constraints": {"path": str(constraints), "sha256": sha256_file(constraints),
+            "constraints": {"path": constraints.name, "sha256": sha256_file(constraints),
                             "pins": [l for l in constraints.read_text().splitlines() if l and not l.startswith("#")]}
             if constraints.is_file() else None,
         })

@@ -17,5 +17,6 @@ rule resolved_config:
     resources:
         runtime=5,
         mem_mb=500,
+        cpus_per_task=1,
     shell:
         "python -m picker check-config --json {params.config:q} --out {output} > {log} 2>&1"
