@@ -14,7 +14,9 @@ Run: ``python bench/bench_picker.py [--env AntBulletEnv-v0] [--steps 4000]``. Pr
 Ratios: picker / raw (targets: >= 0.25 at k=1, >= 0.6 at k=6) and picker / naive (target >= 1.5).
 Times are this process's CPU time (``time.process_time``; torch runs one thread), so other jobs on a
 shared machine slow the wall clock but not the numbers; ``--clock wall`` uses ``time.perf_counter``.
-Sub-policies are untrained SB3 models (PPO, TRPO, SAC; MlpPolicy): speed does not depend on their weights.
+Sub-policies are untrained SB3 models (PPO, TRPO, SAC; MlpPolicy) whose action heads are redrawn from
+N(0, 1): speed does not depend on the weights, but episode length does (untrained heads output ~0 and
+the ant falls after 20 steps, so every term would be cut short), and these run 500-1000-step episodes.
 """
 
 from __future__ import annotations
@@ -81,11 +83,10 @@ def picker_rate(spec, members: list, term: int, steps: int, threads: int) -> flo
     runs = []
     for run_args in (warm, args):
         env, eval_env = PickerEnv(spec.make(), members, term), PickerEnv(spec.make(), members, term)
-        start = CLOCK()
-        result = train(env, eval_env, run_args)
-        runs.append((result.env_steps, CLOCK() - start))
-    # same seed: the full run begins with the warm-up run's decisions and both end with one greedy
-    # evaluation episode, so the difference is the part that updates every decision
+        result = train(env, eval_env, run_args, clock=CLOCK)
+        runs.append((result.env_steps, result.train_seconds))
+    # same seed: the full run begins with the warm-up run's decisions, so the difference is the part
+    # that updates every decision (train_seconds excludes the evaluations)
     (warm_steps, warm_s), (full_steps, full_s) = runs
     return (full_steps - warm_steps) / (full_s - warm_s)
 
@@ -120,6 +121,12 @@ def main() -> None:
     spec = load_spec(opts.env)
     probe = spec.make()
     models = {algo: algo_class(algo)("MlpPolicy", probe, seed=0, device="cpu") for algo in ("ppo", "trpo", "sac")}
+    torch.manual_seed(0)
+    for model in models.values():
+        head = model.policy.action_net if hasattr(model.policy, "action_net") else model.policy.actor.mu
+        with torch.no_grad():
+            head.weight.normal_(0.0, 1.0)
+            head.bias.zero_()
     members = [SubPolicy(name, model.policy, probe.action_space) for name, model in models.items()]
 
     rows: list[tuple[str, float]] = [("raw env", raw_rate(spec, opts.steps))]

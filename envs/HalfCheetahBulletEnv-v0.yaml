@@ -43,7 +43,7 @@ budgets:
       ppo: {timesteps: 100000, checkpoint_every: 20000}
       trpo: {timesteps: 100000, checkpoint_every: 20000}
       sac: {timesteps: 15000, checkpoint_every: 5000}
-    picker: {timesteps: 20000, eval_every: 5000}
+    picker: {timesteps: 20000, eval_every: 10000}   # ~1 min a job at k=1 (bench_picker.py); 50 final episodes dominate
   paper:
     subpolicy:
       ppo: {timesteps: 1000000, checkpoint_every: 20000}

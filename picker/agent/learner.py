@@ -118,9 +118,15 @@ class QNetwork(nn.Module):
             width = size
         layers.append(nn.Linear(width, n_actions))
         self.net = nn.Sequential(*layers)
+        self._linears = [layer for layer in layers if isinstance(layer, nn.Linear)]
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return self.net(obs)
+        # the same maths as self.net(obs), without a module call per layer (~15% of a batch-1 forward)
+        x = obs
+        for layer in self._linears[:-1]:
+            x = F.relu(F.linear(x, layer.weight, layer.bias))
+        last = self._linears[-1]
+        return F.linear(x, last.weight, last.bias)
 
 
 class ReplayMemory:
@@ -266,8 +272,12 @@ def _selection_rows(phase: str, step: int, names: list[str], decisions: np.ndarr
 
 
 def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
-          log: Callable[[str], None] = lambda message: None) -> TrainResult:
-    """Train a picker on ``env`` (a :class:`PickerEnv` with ``term == args.term``), evaluating on ``eval_env``."""
+          log: Callable[[str], None] = lambda message: None,
+          clock: Callable[[], float] = time.perf_counter) -> TrainResult:
+    """Train a picker on ``env`` (a :class:`PickerEnv` with ``term == args.term``), evaluating on ``eval_env``.
+
+    ``clock`` times training and evaluations separately (``time.process_time`` in bench/ on a shared machine).
+    """
     args.check()
     if env.term != args.term or eval_env.term != args.term:
         raise PickerError(f"PickerEnv terms {env.term}/{eval_env.term} differ from args.term {args.term}")
@@ -292,9 +302,9 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
     env.reset_counts()
 
     def run_evaluation() -> None:
-        started = time.perf_counter()
+        started = clock()
         ev = evaluate(eval_env, choose, args.eval_episodes, args.eval_seed, args.observe)
-        result.eval_seconds += time.perf_counter() - started
+        result.eval_seconds += clock() - started
         result.curve_steps.append(env_steps)
         result.curve_decisions.append(decisions)
         result.curve_returns.append(ev.returns)
@@ -306,7 +316,7 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
             f"selections {dict(zip(env.names, ev.env_steps.tolist()))}")
 
     # ---- training loop: one decision = one transition = one TD update + one soft update ----
-    started = time.perf_counter()
+    started = clock()
     obs, _ = env.reset(seed=args.seed)
     q_obs = obs  # what the Q-network sees: the current obs, or the episode's first (observe="reset")
     env_steps = decisions = 0
@@ -347,7 +357,7 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
     if not result.curve_steps or result.curve_steps[-1] != env_steps:
         run_evaluation()  # the curve always ends at the last training step, with its train block
     result.env_steps, result.decisions = env_steps, decisions
-    result.train_seconds = time.perf_counter() - started - result.eval_seconds
+    result.train_seconds = clock() - started - result.eval_seconds
     return result
 
 

@@ -56,6 +56,13 @@ def test_update_clips_gradient_values():
     assert qnet.net[0].weight.flatten().tolist() == pytest.approx([1.05, 2.0 - 0.06])
 
 
+def test_qnetwork_forward_is_its_sequential():
+    net = QNetwork(obs_dim=3, n_actions=2)
+    x = torch.randn(5, 3)
+    torch.testing.assert_close(net(x), net.net(x))
+    assert list(net.state_dict()) == ["net.0.weight", "net.0.bias", "net.2.weight", "net.2.bias", "net.4.weight", "net.4.bias"]
+
+
 def test_soft_update():
     qnet, target = _linear_qnet([1.0, 2.0]), _linear_qnet([0.0, 0.0])
     soft_update(list(target.parameters()), list(qnet.parameters()), 0.005)
