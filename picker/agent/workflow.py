@@ -8,9 +8,10 @@ resources functions, each called with the job's ``wildcards``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
+from picker.agent.scenario import ScenarioError
 from picker.envspec import EnvSpec
 
 #: Picker training env-steps/s on one core, torch 1 thread, AntBulletEnv-v0 (bench/bench_picker.py),
@@ -37,6 +38,10 @@ class PickerStage:
         budget: config ``budget``.
         evaluation: config ``evaluation`` (episodes, final_episodes).
         subpolicy_summaries, external_summaries: common.smk's target lists, by env.
+        external_names: names of the configured external sub-policies (config ``external.subpolicies``).
+
+    Construction checks what the schema cannot (see :meth:`check`), so a bad scenario fails when
+    the DAG is built, before any job runs.
     """
 
     scenarios: dict[str, dict[str, Any]]
@@ -47,6 +52,26 @@ class PickerStage:
     evaluation: dict[str, Any]
     subpolicy_summaries: Callable[[str], list[str]]
     external_summaries: Callable[[str], list[str]]
+    external_names: list[str] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.check()
+
+    def check(self) -> None:
+        """Raise :class:`ScenarioError` for a differ scenario whose fractions do not match the algos,
+        a similar/differ scenario without algos, or a fixed scenario naming an unconfigured external member."""
+        for name, spec in self.scenarios.items():
+            where = f"config scenarios.{name}"
+            if spec["rule"] in ("similar", "differ") and not self.algos:
+                raise ScenarioError(f"{where}: rule {spec['rule']!r} picks among trained algos, but subpolicies.algos is empty")
+            if spec["rule"] == "differ" and len(spec["fractions"]) != len(self.algos) - 1:
+                raise ScenarioError(f"{where}: fractions {spec['fractions']} must have len(subpolicies.algos) - 1 = "
+                                    f"{len(self.algos) - 1} entries (one per algo after the leading one)")
+            if spec["rule"] == "fixed":
+                missing = [m for m in spec["members"] if m not in self.external_names]
+                if missing:
+                    raise ScenarioError(f"{where}: members {missing} are not configured external sub-policies; "
+                                        f"external.subpolicies names: {self.external_names}")
 
     # ---- scenarios ----
     def scenario_summaries(self, wildcards: Any) -> list[str]:

@@ -44,3 +44,22 @@ def test_bad_values_are_named(config, path, value, match):
     node[path[-1]] = value
     with pytest.raises(ConfigError, match=match.replace("/", "/")):
         check_config(bad)
+
+
+def _stage(scenarios: dict, algos: list[str], external: list[str] | None = None):
+    from picker.agent.workflow import PickerStage
+
+    return PickerStage(scenarios=scenarios, algos=algos, variants={}, specs={}, budget="smoke", evaluation={},
+                       subpolicy_summaries=list, external_summaries=list, external_names=external or [])
+
+
+def test_dag_time_checks_of_scenarios():
+    from picker.agent.scenario import ScenarioError
+
+    _stage({"d": {"rule": "differ", "fractions": [0.5, 0.25]}}, ["ppo", "trpo", "sac"])
+    with pytest.raises(ScenarioError, match=r"scenarios.d: fractions \[0.5\] must have .* = 2 entries"):
+        _stage({"d": {"rule": "differ", "fractions": [0.5]}}, ["ppo", "trpo", "sac"])
+    with pytest.raises(ScenarioError, match=r"members \['zoo-sac'\] are not configured .* \['zoo-ppo'\]"):
+        _stage({"f": {"rule": "fixed", "members": ["zoo-ppo", "zoo-sac"]}}, [], ["zoo-ppo"])
+    with pytest.raises(ScenarioError, match="subpolicies.algos is empty"):
+        _stage({"s": {"rule": "similar"}}, [])

@@ -13,6 +13,7 @@ PICKER_STAGE = PickerStage(
     evaluation=EVAL,
     subpolicy_summaries=subpolicy_summaries,
     external_summaries=external_summaries,
+    external_names=[e["name"] for e in EXTERNAL],
 )
 
 
