@@ -145,6 +145,10 @@ def main() -> None:
     for term, target in ((1, 0.25), (6, 0.6)):
         ratio = rates[("picker", term)] / raw
         print(f"picker k={term} / raw env: {ratio:.2f} (target >= {target}) {'ok' if ratio >= target else 'MISSED'}")
+    member = rows[1][1]
+    for term in (1, 6):
+        print(f"picker k={term} / (member + env): {rates[('picker', term)] / member:.2f} "
+              "(the same dynamics: walking members make env steps costlier than random actions)")
     for term in (1, 6):
         ratio = rates[("picker", term)] / rates[("naive", term)]
         print(f"picker k={term} / naive SB3 DQN k={term}: {ratio:.2f}x (target >= 1.5) {'ok' if ratio >= 1.5 else 'MISSED'}")
