@@ -151,3 +151,26 @@ def test_train_rejects_term_mismatch():
     env, eval_env = _picker([-1.0, 1.0], term=3)
     with pytest.raises(PickerError, match="differ from args.term"):
         train(env, eval_env, PickerArgs(term=1))
+
+
+def test_observe_reset_feeds_the_episodes_first_observation():
+    from picker.agent.learner import evaluate
+
+    env, _ = _picker([-1.0, 1.0], term=5)
+    seen: list[np.ndarray] = []
+
+    def choose(obs: np.ndarray) -> int:
+        seen.append(obs.copy())
+        return 0
+
+    evaluate(env, choose, episodes=2, seed=11, observe="reset")
+    assert len(seen) == 8  # 20-step episodes, 4 decisions each
+    first = env.reset(seed=11)[0]
+    for obs in seen[:4]:
+        np.testing.assert_array_equal(obs, first)
+    for obs in seen[5:]:
+        np.testing.assert_array_equal(obs, seen[4])  # the second episode's first observation
+    assert not np.array_equal(seen[4], first)
+    seen.clear()
+    evaluate(env, choose, episodes=1, seed=11, observe="current")
+    assert not np.array_equal(seen[1], seen[0])
