@@ -5,6 +5,8 @@ Run: ``python bench/bench_picker.py [--env AntBulletEnv-v0] [--steps 4000]``. Pr
 * ``raw env``: random actions (pre-drawn), ``env.step`` only.
 * ``member + env``: one sub-policy's torch forward (``SubPolicy.act``) + ``env.step``: the rate of
   every evaluation and baseline.
+* ``random picker k=K``: the same ``PickerEnv`` picking uniformly at random, no learning: the floor
+  the learner adds to.
 * ``picker k=K``: :func:`picker.agent.learner.train` (one TD update and one soft update every decision,
   as the paper), env steps/s of training, after the memory holds a batch (the first ``batch_size``
   decisions are run first as warm-up and not timed).
@@ -75,20 +77,52 @@ def member_rate(spec, member: SubPolicy, steps: int, seed: int = 0) -> float:
     return steps / (CLOCK() - start)
 
 
-def picker_rate(spec, members: list, term: int, steps: int, threads: int) -> float:
-    """Training env-steps/s with updates every decision, warm-up (first batch of decisions) excluded."""
+class TimedPickerEnv(PickerEnv):
+    """PickerEnv that adds the time of every step (env steps + member forwards) to ``seconds``."""
+
+    seconds = 0.0
+
+    def step(self, action: int):
+        start = CLOCK()
+        out = super().step(action)
+        self.seconds += CLOCK() - start
+        return out
+
+
+def random_picker_rate(spec, members: list, term: int, steps: int, seed: int = 0) -> float:
+    """PickerEnv with uniformly random picks and no learning: the picker's env + member cost at this term."""
+    env = PickerEnv(spec.make(), members, term)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    done_steps = 0
+    start = CLOCK()
+    while done_steps < steps:
+        _, _, terminated, truncated, info = env.step(int(rng.integers(len(members))))
+        done_steps += info["steps"]
+        if terminated or truncated:
+            env.reset()
+    return done_steps / (CLOCK() - start)
+
+
+def picker_rate(spec, members: list, term: int, steps: int, threads: int) -> tuple[float, float, float]:
+    """Training env-steps/s with updates every decision, warm-up (first batch of decisions) excluded.
+
+    Also returns the learner's cost per decision and the PickerEnv's (env + member) cost per env step
+    in the same run, in ms: the run's own dynamics, so the split does not depend on which members it picked.
+    """
     args = PickerArgs(term=term, timesteps=steps, eval_every=10 * steps, eval_episodes=1, threads=threads)
     warm = PickerArgs(term=term, timesteps=args.batch_size * term, eval_every=10 * steps, eval_episodes=1,
                       threads=threads)
     runs = []
     for run_args in (warm, args):
-        env, eval_env = PickerEnv(spec.make(), members, term), PickerEnv(spec.make(), members, term)
+        env, eval_env = TimedPickerEnv(spec.make(), members, term), PickerEnv(spec.make(), members, term)
         result = train(env, eval_env, run_args, clock=CLOCK)
-        runs.append((result.env_steps, result.train_seconds))
+        runs.append((result.env_steps, result.decisions, result.train_seconds, env.seconds))
     # same seed: the full run begins with the warm-up run's decisions, so the difference is the part
     # that updates every decision (train_seconds excludes the evaluations)
-    (warm_steps, warm_s), (full_steps, full_s) = runs
-    return (full_steps - warm_steps) / (full_s - warm_s)
+    (warm_steps, warm_dec, warm_s, warm_env), (full_steps, full_dec, full_s, full_env) = runs
+    steps_d, dec_d, sec_d, env_d = full_steps - warm_steps, full_dec - warm_dec, full_s - warm_s, full_env - warm_env
+    return steps_d / sec_d, 1e3 * (sec_d - env_d) / dec_d, 1e3 * env_d / steps_d
 
 
 def naive_rate(spec, models: dict[str, Any], term: int, steps: int) -> float:
@@ -132,9 +166,13 @@ def main() -> None:
     rows: list[tuple[str, float]] = [("raw env", raw_rate(spec, opts.steps))]
     rows.append(("member + env (ppo forward)", member_rate(spec, members[0], opts.steps)))
     rates = {}
+    split: dict[int, tuple[float, float]] = {}
     for term in (1, 6):
         steps = opts.steps * (3 if term > 1 else 1)
-        rates[("picker", term)] = picker_rate(spec, members, term, steps, opts.threads)
+        rates[("random", term)] = random_picker_rate(spec, members, term, steps)
+        rows.append((f"random picker k={term} (no learning)", rates[("random", term)]))
+        rates[("picker", term)], learner_ms, env_ms = picker_rate(spec, members, term, steps, opts.threads)
+        split[term] = (learner_ms, env_ms)
         rates[("naive", term)] = naive_rate(spec, models, term, steps)
         rows += [(f"picker k={term}", rates[("picker", term)]), (f"naive SB3 DQN k={term}", rates[("naive", term)])]
     raw = rows[0][1]
@@ -145,10 +183,14 @@ def main() -> None:
     for term, target in ((1, 0.25), (6, 0.6)):
         ratio = rates[("picker", term)] / raw
         print(f"picker k={term} / raw env: {ratio:.2f} (target >= {target}) {'ok' if ratio >= target else 'MISSED'}")
-    member = rows[1][1]
+    for term, (learner_ms, env_ms) in split.items():
+        predicted = term / (term * env_ms + learner_ms) / (1 / env_ms)
+        print(f"picker k={term}: learner {learner_ms:.3f} ms a decision, env + member {env_ms:.3f} ms a step "
+              f"(random-action env step {1e3 / raw:.3f} ms); training / (env + member) rate {predicted:.2f}")
     for term in (1, 6):
-        print(f"picker k={term} / (member + env): {rates[('picker', term)] / member:.2f} "
-              "(the same dynamics: walking members make env steps costlier than random actions)")
+        print(f"picker k={term} / random picker k={term}: {rates[('picker', term)] / rates[('random', term)]:.2f} "
+              "(same env, members and PickerEnv; the difference is the learner: walking members make env "
+              "steps costlier than random actions)")
     for term in (1, 6):
         ratio = rates[("picker", term)] / rates[("naive", term)]
         print(f"picker k={term} / naive SB3 DQN k={term}: {ratio:.2f}x (target >= 1.5) {'ok' if ratio >= 1.5 else 'MISSED'}")
