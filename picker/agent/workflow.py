@@ -13,17 +13,8 @@ from typing import Any
 
 from picker.agent.scenario import ScenarioError
 from picker.envspec import EnvSpec
+from picker.resources import EVAL_FPS, picker_train_fps, runtime_minutes
 
-#: Picker training env-steps/s on one core, torch 1 thread, AntBulletEnv-v0 (bench/bench_picker.py),
-#: keyed by the smallest term they apply to; conservative (the machine is shared while the DAG runs).
-PICKER_TRAIN_FPS = {1: 500, 3: 900, 6: 1100}
-#: Evaluation (member forward + env step), steps/s.
-PICKER_EVAL_FPS = 1300
-
-
-def runtime_minutes(seconds: float, margin: float = 2.0, floor: int = 5) -> int:
-    """Time limit in minutes: expected seconds times ``margin``, at least ``floor`` (as common.smk's)."""
-    return max(floor, int(margin * seconds / 60) + 1)
 
 
 @dataclass
@@ -105,13 +96,13 @@ class PickerStage:
         spec = self.specs[wildcards.env]
         budget = spec.budget(self.budget)["picker"]
         term = int(wildcards.term)
-        fps = PICKER_TRAIN_FPS[max(k for k in PICKER_TRAIN_FPS if k <= term)]
+        fps = picker_train_fps(term)
         n_evals = -(-budget["timesteps"] // budget["eval_every"])
         eval_steps = (n_evals * self.evaluation["episodes"] + self.evaluation["final_episodes"]) * spec.max_episode_steps
-        return runtime_minutes(budget["timesteps"] / fps + eval_steps / PICKER_EVAL_FPS)
+        return runtime_minutes(budget["timesteps"] / fps + eval_steps / EVAL_FPS)
 
     # ---- baselines ----
     def baseline_runtime(self, wildcards: Any) -> int:
         """Minutes: the final evaluation's episodes at the evaluation rate, times 2."""
         steps = self.evaluation["final_episodes"] * self.specs[wildcards.env].max_episode_steps
-        return runtime_minutes(steps / PICKER_EVAL_FPS)
+        return runtime_minutes(steps / EVAL_FPS)

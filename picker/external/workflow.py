@@ -13,9 +13,8 @@ from typing import Any
 
 from picker.envspec import EnvSpec
 from picker.external.sources import parse_entry
+from picker.resources import EVAL_FPS, runtime_minutes
 
-#: Evaluation env-steps/s of a sub-policy (forward + env step), one core (bench/bench_train.py).
-EVAL_FPS = 1200
 
 
 @dataclass
@@ -53,6 +52,6 @@ class ExternalStage:
         return "" if self.tolerance is None else f"--tolerance {float(self.tolerance)}"
 
     def runtime(self, wildcards: Any) -> int:
-        """Minutes: the evaluation episodes at EVAL_FPS plus a minute of loading, times 2, at least 5."""
+        """Minutes: the evaluation episodes at EVAL_FPS plus a minute of loading (picker.resources limits)."""
         seconds = int(self.evaluation["episodes"]) * self.specs[wildcards.env].max_episode_steps / EVAL_FPS + 60
-        return max(5, int(2 * seconds / 60) + 1)
+        return runtime_minutes(seconds)

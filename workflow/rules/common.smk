@@ -81,29 +81,8 @@ def bench_path(rule_name, pattern):
 
 
 # ---- resources: runtime (minutes) from the budget and throughput measured on one core ----
-# Every rule's sbatch limits (--time = runtime, --mem = mem_mb, --cpus-per-task = threads) come
-# from here or from its stage's helpers, so that smoke, default and paper scale all get limits
-# that fit. Throughput: AntBulletEnv-v0 (the heaviest env here; Pendulum and the other pybullet
-# envs step faster), one dedicated core, torch 1 thread. Sources: bench/bench_train.py and
-# bench/bench_picker.py, and shared/paper/NOTES.md's uncontended measurements (PPO ~830 fps,
-# TRPO ~930, SAC 100-120, SAC 77 with the other core busy; member forward + env step ~1,450/s).
-# On a node shared with other jobs throughput drops (bench_picker at load 10 on 2 cores: raw env
-# 767 steps/s instead of ~2,200): the margin covers a node about half as fast as measured.
-#: Training env steps per second by algorithm, learning plus SB3's own overhead.
-TRAIN_FPS = {"ppo": 800, "trpo": 900, "sac": 90}
-#: Evaluation env steps per second: deterministic policy forward + env step.
-EVAL_FPS = 1200
-#: Seconds of start-up every job pays: interpreter, torch/SB3/pybullet imports, env creation
-#: (smoke jobs measured 5-10 s of wall time beyond training and evaluation under load).
-STARTUP_S = 30
-#: Time limit = expected seconds x RUNTIME_MARGIN, at least RUNTIME_FLOOR minutes.
-RUNTIME_MARGIN = 2.0
-RUNTIME_FLOOR = 5
-
-
-def runtime_minutes(seconds, margin=RUNTIME_MARGIN, floor=RUNTIME_FLOOR):
-    """sbatch-style time limit: (``STARTUP_S`` + expected seconds) times ``margin``, in whole minutes, at least ``floor``."""
-    return max(floor, int(margin * (STARTUP_S + seconds) / 60) + 1)
+# The throughput numbers and the limit formula live in picker/resources.py (one source for all stages).
+from picker.resources import EVAL_FPS, TRAIN_FPS, runtime_minutes
 
 
 def train_budget(wildcards):

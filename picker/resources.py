@@ -1,0 +1,39 @@
+"""Throughput measured on one core, and the job time limits derived from it.
+
+Every rule's sbatch limits (``--time`` = runtime, ``--mem`` = mem_mb, ``--cpus-per-task`` = threads)
+come from these numbers, so smoke, default and paper scale all get limits that fit. One source
+for every stage (workflow/rules/common.smk, picker/agent/workflow.py, picker/external/workflow.py).
+
+Throughput: AntBulletEnv-v0 (the heaviest env here; Pendulum and the other pybullet envs step
+faster), one dedicated core, torch 1 thread. Sources: bench/bench_train.py, bench/bench_picker.py
+and shared/paper/NOTES.md's uncontended measurements (PPO ~830 fps, TRPO ~930, SAC 100-120, SAC 77
+with the other core busy; member forward + env step ~1,450/s). On a node shared with other jobs
+throughput drops (bench_picker at load 10 on 2 cores: raw env 767 steps/s instead of ~2,200):
+the margin covers a node about half as fast as measured.
+"""
+
+from __future__ import annotations
+
+#: Training env steps per second by algorithm, learning plus SB3's own overhead.
+TRAIN_FPS = {"ppo": 800, "trpo": 900, "sac": 90}
+#: Evaluation env steps per second: deterministic policy forward + env step.
+EVAL_FPS = 1200
+#: Picker training env steps per second, keyed by the smallest picking term they apply to
+#: (one TD update per decision, so longer terms run faster; bench/bench_picker.py).
+PICKER_TRAIN_FPS = {1: 500, 3: 900, 6: 1100}
+#: Seconds of start-up every job pays: interpreter, torch/SB3/pybullet imports, env creation
+#: (smoke jobs measured 5-10 s of wall time beyond training and evaluation under load).
+STARTUP_S = 30
+#: Time limit = (start-up + expected seconds) x RUNTIME_MARGIN, at least RUNTIME_FLOOR minutes.
+RUNTIME_MARGIN = 2.0
+RUNTIME_FLOOR = 5
+
+
+def runtime_minutes(seconds: float, margin: float = RUNTIME_MARGIN, floor: int = RUNTIME_FLOOR) -> int:
+    """sbatch-style time limit: (``STARTUP_S`` + expected seconds) times ``margin``, in whole minutes, at least ``floor``."""
+    return max(floor, int(margin * (STARTUP_S + seconds) / 60) + 1)
+
+
+def picker_train_fps(term: int) -> int:
+    """Expected picker training env steps/s at picking term ``term``."""
+    return PICKER_TRAIN_FPS[max(k for k in PICKER_TRAIN_FPS if k <= term)]
