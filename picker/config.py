@@ -54,6 +54,14 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
                 spec.preset(config["subpolicies"].get("preset", "paper"), algo)
         except SpecError as exc:
             raise ConfigError(f"{source}: {exc}") from exc
+    from picker.agent.scenario import ScenarioError
+    from picker.agent.workflow import check_scenarios
+
+    try:
+        check_scenarios(config.get("scenarios") or {}, list(config["subpolicies"]["algos"]),
+                        [e["name"] for e in (config.get("external") or {}).get("subpolicies", [])])
+    except ScenarioError as exc:
+        raise ConfigError(f"{source}: {exc}") from exc
     return config
 
 

@@ -17,6 +17,23 @@ from picker.resources import EVAL_FPS, picker_train_fps, runtime_minutes
 
 
 
+def check_scenarios(scenarios: dict[str, dict[str, Any]], algos: list[str], external_names: list[str]) -> None:
+    """Raise :class:`ScenarioError` for a differ scenario whose fractions do not match the algos,
+    a similar/differ scenario without algos, or a fixed scenario naming an unconfigured external member."""
+    for name, spec in scenarios.items():
+        where = f"config scenarios.{name}"
+        if spec["rule"] in ("similar", "differ") and not algos:
+            raise ScenarioError(f"{where}: rule {spec['rule']!r} picks among trained algos, but subpolicies.algos is empty")
+        if spec["rule"] == "differ" and len(spec["fractions"]) != len(algos) - 1:
+            raise ScenarioError(f"{where}: fractions {spec['fractions']} must have len(subpolicies.algos) - 1 = "
+                                f"{len(algos) - 1} entries (one per algo after the leading one)")
+        if spec["rule"] == "fixed":
+            missing = [m for m in spec["members"] if m not in external_names]
+            if missing:
+                raise ScenarioError(f"{where}: members {missing} are not configured external sub-policies; "
+                                    f"external.subpolicies names: {external_names}")
+
+
 @dataclass
 class PickerStage:
     """The config values the three stages read, and the per-job functions of their rules.
@@ -49,20 +66,8 @@ class PickerStage:
         self.check()
 
     def check(self) -> None:
-        """Raise :class:`ScenarioError` for a differ scenario whose fractions do not match the algos,
-        a similar/differ scenario without algos, or a fixed scenario naming an unconfigured external member."""
-        for name, spec in self.scenarios.items():
-            where = f"config scenarios.{name}"
-            if spec["rule"] in ("similar", "differ") and not self.algos:
-                raise ScenarioError(f"{where}: rule {spec['rule']!r} picks among trained algos, but subpolicies.algos is empty")
-            if spec["rule"] == "differ" and len(spec["fractions"]) != len(self.algos) - 1:
-                raise ScenarioError(f"{where}: fractions {spec['fractions']} must have len(subpolicies.algos) - 1 = "
-                                    f"{len(self.algos) - 1} entries (one per algo after the leading one)")
-            if spec["rule"] == "fixed":
-                missing = [m for m in spec["members"] if m not in self.external_names]
-                if missing:
-                    raise ScenarioError(f"{where}: members {missing} are not configured external sub-policies; "
-                                        f"external.subpolicies names: {self.external_names}")
+        """See :func:`check_scenarios`."""
+        check_scenarios(self.scenarios, self.algos, self.external_names)
 
     # ---- scenarios ----
     def scenario_summaries(self, wildcards: Any) -> list[str]:

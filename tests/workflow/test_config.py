@@ -36,8 +36,10 @@ def test_shipped_configs_are_valid(path):
         (lambda c: c["picker"].update(terms=[0, 6]), r"picker\.terms\.0: 0 is less than the minimum of 1"),
         (lambda c: c["evaluation"].update(episodes=0), r"evaluation\.episodes: 0 is less than the minimum of 1"),
         (lambda c: c.update(threads=0), r"threads: 0 is less than the minimum of 1"),
+        (lambda c: c["scenarios"]["differ"].update(fractions=[0.5]), r"scenarios\.differ: fractions \[0\.5\] must have .* = 2 entries"),
+        (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["nobody"]}), r"members \['nobody'\] are not configured external sub-policies"),
     ],
-    ids=["algo", "arch", "env", "seeds", "budget", "term", "episodes", "threads"],
+    ids=["algo", "arch", "env", "seeds", "budget", "term", "episodes", "threads", "fractions", "fixed-member"],
 )
 def test_bad_values_are_named(mutate, expected):
     config = copy.deepcopy(load())
