@@ -38,11 +38,11 @@ budgets:
       trpo: {timesteps: 2048, checkpoint_every: 1024}
       sac: {timesteps: 400, checkpoint_every: 200}
     picker: {timesteps: 2000, eval_every: 1000}
-  quick:
+  quick:   # sized so that config/config.yaml's whole DAG fits 45 minutes on 2 cores
     subpolicy:
-      ppo: {timesteps: 100000, checkpoint_every: 20000}
-      trpo: {timesteps: 100000, checkpoint_every: 20000}
-      sac: {timesteps: 15000, checkpoint_every: 5000}
+      ppo: {timesteps: 80000, checkpoint_every: 20000}
+      trpo: {timesteps: 80000, checkpoint_every: 20000}
+      sac: {timesteps: 12000, checkpoint_every: 4000}
     picker: {timesteps: 20000, eval_every: 10000}   # ~1 min a job at k=1 (bench_picker.py); 50 final episodes dominate
   paper:
     subpolicy:

@@ -90,6 +90,27 @@ def train_budget(wildcards):
     return SPECS[wildcards.env].budget(BUDGET)["subpolicy"][wildcards.algo]
 
 
+def train_timesteps(wildcards):
+    return int(train_budget(wildcards)["timesteps"])
+
+
+def train_checkpoint_every(wildcards):
+    return int(train_budget(wildcards)["checkpoint_every"])
+
+
+def picker_budget(wildcards):
+    """The env spec's ``budgets.<budget>.picker``: ``{timesteps, eval_every}`` (env steps)."""
+    return SPECS[wildcards.env].budget(BUDGET)["picker"]
+
+
+def picker_timesteps(wildcards):
+    return int(picker_budget(wildcards)["timesteps"])
+
+
+def picker_eval_every(wildcards):
+    return int(picker_budget(wildcards)["eval_every"])
+
+
 def train_seconds(wildcards):
     """Expected seconds of one sub-policy job: its training steps at TRAIN_FPS plus every checkpoint's
     ``evaluation.episodes`` full-length episodes at EVAL_FPS."""

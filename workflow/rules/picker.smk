@@ -17,6 +17,9 @@ rule train_picker:
     params:
         out=PICKER_DIR,
         budget=BUDGET,
+        # the budget's values, not just its name: editing envs/<env>.yaml reruns what it changes
+        timesteps=picker_timesteps,
+        eval_every=picker_eval_every,
         update_rule=PICKER_STAGE.update,
         observe=PICKER_STAGE.observe,
         episodes=EVAL["episodes"],
@@ -37,6 +40,7 @@ rule train_picker:
     shell:
         "python -m picker pick --env {wildcards.env} --scenario {input.scenario} --term {wildcards.term}"
         " --update {params.update_rule} --observe {params.observe} --seed {wildcards.seed} --budget {params.budget}"
+        " --timesteps {params.timesteps} --eval-every {params.eval_every}"
         " --eval-episodes {params.episodes} --eval-seed {params.eval_seed}"
         " --final-episodes {params.final_episodes} --final-seed {params.final_seed}"
         " --threads {threads} --out {params.out} > {log} 2>&1"

@@ -11,6 +11,9 @@ rule train_subpolicy:
         out=SUBPOLICY_DIR,
         preset=PRESET,
         budget=BUDGET,
+        # the budget's values, not just its name: editing envs/<env>.yaml reruns what it changes
+        timesteps=train_timesteps,
+        every=train_checkpoint_every,
         episodes=EVAL["episodes"],
         eval_seed=EVAL.get("seed", 1000000),
     log:
@@ -27,5 +30,6 @@ rule train_subpolicy:
     shell:
         "python -m picker train --env {wildcards.env} --algo {wildcards.algo} --arch {wildcards.arch}"
         " --seed {wildcards.seed} --out {params.out} --preset {params.preset} --budget {params.budget}"
+        " --timesteps {params.timesteps} --checkpoint-every {params.every}"
         " --eval-episodes {params.episodes} --eval-seed {params.eval_seed} --threads {threads}"
         " > {log} 2>&1"
