@@ -59,7 +59,8 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
 
     try:
         check_scenarios(config.get("scenarios") or {}, list(config["subpolicies"]["algos"]),
-                        [e["name"] for e in (config.get("external") or {}).get("subpolicies", [])])
+                        [e["name"] for e in (config.get("external") or {}).get("subpolicies", [])],
+                        archs=list(config["subpolicies"]["archs"]), seeds=[int(s) for s in config["seeds"]])
     except ScenarioError as exc:
         raise ConfigError(f"{source}: {exc}") from exc
     return config

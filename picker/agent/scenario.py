@@ -7,7 +7,13 @@ Rules (config ``scenarios: {name: {rule: ..., ...}}``):
 * ``differ`` (paper Fig. 4, ``fractions: [f_1, ..]``): the algorithm with the highest best return
   contributes its best checkpoint (return ``lead``); the others, in descending order of their best,
   contribute the checkpoint closest to ``f_i * lead``.
-* ``fixed`` (``members: [names]``): external sub-policies, each with a one-checkpoint summary.
+* ``fixed`` (``members: [refs]``): each member named in the config. A reference is either the
+  name of an external sub-policy (its summary holds one checkpoint) or a trained run
+  ``"{algo}-{arch}/seed{seed}"`` with an optional selector: ``@best`` (default: the checkpoint
+  with the highest mean, earliest on ties), ``@final`` (the last checkpoint) or ``@<step>`` (the
+  checkpoint saved at that env step). The member's name is the reference with ``/`` replaced
+  by ``-`` (``ppo-mlp/seed0@final`` -> ``ppo-mlp-seed0@final``; :func:`member_name`), so that it
+  is one path component in ``baselines/{scenario}/member-{member}/...``.
 
 Ties are broken by (algo, arch, seed, step) order so the choice is deterministic.
 Output: ``results/{env}/scenarios/{scenario}.json`` (docs/results-layout.md).
@@ -16,7 +22,9 @@ Output: ``results/{env}/scenarios/{scenario}.json`` (docs/results-layout.md).
 from __future__ import annotations
 
 import argparse
+import re
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +37,74 @@ RULES = ("similar", "differ", "fixed")
 
 class ScenarioError(ValueError):
     """A scenario that cannot be built; the message names the input and what is accepted."""
+
+
+#: A trained-run reference of a fixed scenario: ``{algo}-{arch}/seed{seed}[@best|@final|@<step>]``.
+TRAINED_REF = re.compile(r"^(?P<algo>[^-/@]+)-(?P<arch>[^/@]+)/seed(?P<seed>\d+)(?:@(?P<select>[^/@]*))?$")
+REF_SYNTAX = "an external sub-policy name, or '{algo}-{arch}/seed{seed}' with optional '@best' (default), '@final' or '@<step>'"
+
+
+@dataclass(frozen=True)
+class MemberRef:
+    """One ``members`` entry of a fixed scenario, parsed.
+
+    Attributes:
+        given: the string in the config.
+        name: the member's name in scenario.json, selections, reports and the ``member`` wildcard
+            (:func:`member_name`).
+        source: ``trained`` (a run of the sub-policy stage) or ``external`` (``external.subpolicies``).
+        algo, arch, seed: the trained run (None for external members).
+        select: which checkpoint of a trained run: ``best``, ``final`` or a step (int); None for external.
+    """
+
+    given: str
+    name: str
+    source: str
+    algo: str | None = None
+    arch: str | None = None
+    seed: int | None = None
+    select: str | int | None = None
+
+    @property
+    def key(self) -> tuple:
+        """What the reference points to: two references with one key are the same checkpoint."""
+        return (self.source, self.algo, self.arch, self.seed, self.select) if self.source == "trained" else (self.source, self.given)
+
+
+def member_name(given: str) -> str:
+    """The member name of a ``members`` entry: ``/`` becomes ``-`` (``ppo-mlp/seed0`` -> ``ppo-mlp-seed0``),
+    so that the name is one path component and a Snakemake ``member`` wildcard value."""
+    return given.replace("/", "-")
+
+
+def parse_member(given: str, where: str = "members") -> MemberRef:
+    """Parse a fixed scenario's member reference (syntax check only; see ``check_scenarios`` for the config).
+
+    Raises :class:`ScenarioError` naming ``where`` for a string that looks like a trained reference
+    (contains ``/`` or ``@``) but does not follow ``{algo}-{arch}/seed{seed}[@best|@final|@<step>]``.
+    """
+    if "/" not in given and "@" not in given:
+        return MemberRef(given=given, name=given, source="external")
+    match = TRAINED_REF.match(given)
+    if not match:
+        raise ScenarioError(f"{where}: {given!r} is not a member reference; accepted: {REF_SYNTAX}")
+    raw = match["select"]
+    if raw is None or raw == "best":
+        select: str | int = "best"
+    elif raw == "final":
+        select = "final"
+    elif raw.isdigit():
+        select = int(raw)
+    else:
+        raise ScenarioError(f"{where}: {given!r} has selector '@{raw}'; accepted: '@best' (default), '@final' "
+                            f"or '@<step>' (a checkpoint step, digits)")
+    return MemberRef(given=given, name=member_name(given), source="trained", algo=match["algo"],
+                     arch=match["arch"], seed=int(match["seed"]), select=select)
+
+
+def member_names(members: list[str]) -> list[str]:
+    """The member names of a fixed scenario's ``members`` (for the ``member`` wildcard and target lists)."""
+    return [member_name(m) for m in members]
 
 
 def _checkpoint_returns(summary_path: Path, step: int) -> list[float]:
@@ -120,18 +196,67 @@ def build_differ(records: list[dict[str, Any]], algos: list[str], fractions: lis
     return lead["mean"], sorted(members, key=lambda m: order[m["name"]])
 
 
+def summary_ref(path: str | Path) -> str:
+    """The member reference a summary answers to: ``{algo}-{arch}/seed{seed}`` for a trained run
+    (``.../subpolicies/{algo}-{arch}/seed{seed}/summary.json``), else the external name (its folder)."""
+    path = Path(path)
+    if path.parent.parent.parent.name == "subpolicies" and re.fullmatch(r"seed\d+", path.parent.name):
+        return f"{path.parent.parent.name}/{path.parent.name}"
+    return path.parent.name
+
+
+def _select_checkpoint(records: list[dict[str, Any]], ref: MemberRef, path: Path) -> dict[str, Any]:
+    """The checkpoint of one trained run that ``ref.select`` names (best | final | a step)."""
+    if ref.select == "best":
+        return _best(records)
+    if ref.select == "final":
+        return max(records, key=lambda r: r["step"])
+    chosen = [r for r in records if r["step"] == ref.select]
+    if not chosen:
+        raise ScenarioError(f"fixed scenario member {ref.given!r}: {path} has no checkpoint at step {ref.select}; "
+                            f"available steps: {sorted(r['step'] for r in records)} (or '@best', '@final')")
+    return chosen[0]
+
+
 def build_fixed(summary_paths: list[str | Path], names: list[str]) -> list[dict[str, Any]]:
-    """One member per external name; its summary is ``.../external/<name>/summary.json``."""
-    by_name = {Path(p).parent.name: Path(p) for p in summary_paths}
+    """One member per reference in ``names`` (see :func:`parse_member`), in the order given.
+
+    ``summary_paths`` must hold each member's summary: ``.../external/<name>/summary.json`` (one
+    checkpoint) for an external member, ``.../subpolicies/{algo}-{arch}/seed{seed}/summary.json`` for a
+    trained one, whose checkpoint is chosen by the reference's selector. Every member record gets
+    ``name`` (:func:`member_name`), ``ref`` (the string given), ``select`` (best | final | step; null
+    for external members) and ``target`` (null: nothing was chosen by closeness to a return).
+    """
+    by_ref = {summary_ref(p): Path(p) for p in summary_paths}
     members = []
-    for name in names:
-        if name not in by_name:
-            raise ScenarioError(f"fixed scenario names member {name!r}, which has no external summary; "
-                                f"available: {sorted(by_name)}")
-        records = candidates([by_name[name]], source="external", name=name)
-        if len(records) != 1:
-            raise ScenarioError(f"{by_name[name]}: an external summary must hold exactly one checkpoint, it holds {len(records)}")
-        members.append(dict(records[0], name=name))
+    for given in names:
+        ref = parse_member(given, where="fixed scenario member")
+        lookup = given if ref.source == "external" else f"{ref.algo}-{ref.arch}/seed{ref.seed}"
+        if lookup not in by_ref:
+            kind = "external" if ref.source == "external" else "trained sub-policy"
+            raise ScenarioError(f"fixed scenario names member {given!r}, which has no {kind} summary; "
+                                f"available: {sorted(by_ref)}")
+        path = by_ref[lookup]
+        if ref.source == "external":
+            records = candidates([path], source="external", name=given)
+            if len(records) != 1:
+                raise ScenarioError(f"{path}: an external summary must hold exactly one checkpoint, it holds {len(records)}")
+            chosen = records[0]
+        else:
+            records = candidates([path], source="trained")
+            found = (records[0]["algo"], records[0]["arch"], records[0]["seed"])
+            if found != (ref.algo, ref.arch, ref.seed):
+                raise ScenarioError(f"{path}: holds algo/arch/seed {found}, but its folder says {lookup!r}; "
+                                    f"the sub-policy stage writes them alike (docs/results-layout.md)")
+            chosen = _select_checkpoint(records, ref, path)
+        members.append(dict(chosen, name=ref.name, ref=given,
+                            select=ref.select if ref.source == "trained" else None, target=None))
+    seen: dict[tuple[str, int], str] = {}
+    for m in members:
+        other = seen.setdefault((m["summary"], m["step"]), m["name"])
+        if other != m["name"]:
+            print(f"warning: members {other!r} and {m['name']!r} are the same checkpoint ({m['summary']}, "
+                  f"step {m['step']})", file=sys.stderr)
     return members
 
 
@@ -157,10 +282,12 @@ def main(argv: list[str]) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--name", required=True, help="scenario name (config key)")
     parser.add_argument("--rule", required=True, choices=RULES)
-    parser.add_argument("--summaries", nargs="+", required=True, help="sub-policy (or external) summary.json files")
+    parser.add_argument("--summaries", nargs="+", required=True,
+                        help="sub-policy and/or external summary.json files (fixed: those of its members)")
     parser.add_argument("--algos", nargs="*", default=[], help="member algorithms (similar, differ)")
     parser.add_argument("--fractions", nargs="*", type=float, default=[], help="differ: fractions of the lead's return")
-    parser.add_argument("--members", nargs="*", default=[], help="fixed: external sub-policy names")
+    parser.add_argument("--members", nargs="*", default=[],
+                        help="fixed: member references (external names, '{algo}-{arch}/seed{seed}[@best|@final|@<step>]')")
     parser.add_argument("--out", required=True, help="scenario JSON to write")
     args = parser.parse_args(argv)
     try:

@@ -7,19 +7,33 @@ resources functions, each called with the job's ``wildcards``.
 
 from __future__ import annotations
 
+import shlex
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from picker.agent.scenario import ScenarioError
+from picker.agent.scenario import ScenarioError, parse_member, summary_ref
 from picker.envspec import EnvSpec
 from picker.resources import EVAL_FPS, picker_train_fps, runtime_minutes
 
 
 
-def check_scenarios(scenarios: dict[str, dict[str, Any]], algos: list[str], external_names: list[str]) -> None:
-    """Raise :class:`ScenarioError` for a differ scenario whose fractions do not match the algos,
-    a similar/differ scenario without algos, or a fixed scenario naming an unconfigured external member."""
+def check_scenarios(scenarios: dict[str, dict[str, Any]], algos: list[str], external_names: list[str],
+                    archs: list[str] | tuple[str, ...] = (), seeds: list[int] | tuple[int, ...] = ()) -> None:
+    """Raise :class:`ScenarioError` for what the schema cannot see, before any job.
+
+    Args:
+        scenarios: config ``scenarios``.
+        algos, archs, seeds: config ``subpolicies.algos``, ``subpolicies.archs``, ``seeds``: the trained runs
+            a fixed scenario's ``{algo}-{arch}/seed{seed}`` member may name.
+        external_names: names in config ``external.subpolicies``.
+
+    Rejected: a differ scenario whose fractions do not match the algos, a similar/differ scenario without
+    algos, and a fixed scenario member that is not a reference (:func:`picker.agent.scenario.parse_member`),
+    names an unconfigured external sub-policy or a run that is not trained (algo, arch or seed not
+    configured), or repeats another member (same checkpoint reference, or same member name).
+    Whether an ``@<step>`` checkpoint exists is only known once the run is trained: build_scenario checks it.
+    """
     for name, spec in scenarios.items():
         where = f"config scenarios.{name}"
         if spec["rule"] in ("similar", "differ") and not algos:
@@ -28,10 +42,30 @@ def check_scenarios(scenarios: dict[str, dict[str, Any]], algos: list[str], exte
             raise ScenarioError(f"{where}: fractions {spec['fractions']} must have len(subpolicies.algos) - 1 = "
                                 f"{len(algos) - 1} entries (one per algo after the leading one)")
         if spec["rule"] == "fixed":
-            missing = [m for m in spec["members"] if m not in external_names]
+            refs = [parse_member(str(m), where=f"{where}.members[{i}]") for i, m in enumerate(spec["members"])]
+            missing = [r.given for r in refs if r.source == "external" and r.given not in external_names]
             if missing:
                 raise ScenarioError(f"{where}: members {missing} are not configured external sub-policies; "
-                                    f"external.subpolicies names: {external_names}")
+                                    f"external.subpolicies names: {external_names} (a trained run is "
+                                    f"'{{algo}}-{{arch}}/seed{{seed}}[@best|@final|@<step>]')")
+            for i, ref in enumerate(refs):
+                if ref.source != "trained":
+                    continue
+                for what, value, accepted, key in (("algo", ref.algo, list(algos), "subpolicies.algos"),
+                                                   ("arch", ref.arch, list(archs), "subpolicies.archs"),
+                                                   ("seed", ref.seed, [int(s) for s in seeds], "seeds")):
+                    if value not in accepted:
+                        raise ScenarioError(f"{where}.members[{i}]: {ref.given!r} names {what} {value!r}, which is "
+                                            f"not trained by this config; {key}: {accepted}")
+            by_key: dict[tuple, str] = {}
+            by_name: dict[str, str] = {}
+            for ref in refs:
+                if by_key.setdefault(ref.key, ref.given) != ref.given:
+                    raise ScenarioError(f"{where}: members {by_key[ref.key]!r} and {ref.given!r} name the same "
+                                        f"checkpoint; list it once")
+                if by_name.setdefault(ref.name, ref.given) != ref.given:
+                    raise ScenarioError(f"{where}: members {by_name[ref.name]!r} and {ref.given!r} get the same member "
+                                        f"name {ref.name!r} ('/' becomes '-'); rename the external sub-policy")
 
 
 @dataclass
@@ -47,6 +81,7 @@ class PickerStage:
         evaluation: config ``evaluation`` (episodes, final_episodes).
         subpolicy_summaries, external_summaries: common.smk's target lists, by env.
         external_names: names of the configured external sub-policies (config ``external.subpolicies``).
+        archs, seeds: config ``subpolicies.archs`` and ``seeds`` (trained runs a fixed scenario may name).
 
     Construction checks what the schema cannot (see :meth:`check`), so a bad scenario fails when
     the DAG is built, before any job runs.
@@ -61,20 +96,39 @@ class PickerStage:
     subpolicy_summaries: Callable[[str], list[str]]
     external_summaries: Callable[[str], list[str]]
     external_names: list[str] = field(default_factory=list)
+    archs: list[str] = field(default_factory=list)
+    seeds: list[int] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.check()
 
     def check(self) -> None:
         """See :func:`check_scenarios`."""
-        check_scenarios(self.scenarios, self.algos, self.external_names)
+        check_scenarios(self.scenarios, self.algos, self.external_names, self.archs, self.seeds)
 
     # ---- scenarios ----
     def scenario_summaries(self, wildcards: Any) -> list[str]:
-        """Summaries a scenario chooses from: trained sub-policies, or the external ones for ``fixed``."""
-        if self.scenarios[wildcards.scenario]["rule"] == "fixed":
-            return self.external_summaries(wildcards.env)
-        return self.subpolicy_summaries(wildcards.env)
+        """Summaries a scenario chooses from: every trained sub-policy's for similar/differ; for ``fixed``,
+        exactly its members' (trained runs from ``subpolicy_summaries``, external ones from
+        ``external_summaries``), in member order.
+
+        Raises :class:`ScenarioError` if a member has no summary for ``wildcards.env`` (an external
+        sub-policy configured for another env)."""
+        spec = self.scenarios[wildcards.scenario]
+        if spec["rule"] != "fixed":
+            return self.subpolicy_summaries(wildcards.env)
+        available = {summary_ref(p): p for p in self.subpolicy_summaries(wildcards.env)}
+        available.update({summary_ref(p): p for p in self.external_summaries(wildcards.env)})
+        out = []
+        for given in spec["members"]:
+            ref = parse_member(given, where=f"config scenarios.{wildcards.scenario}.members")
+            lookup = given if ref.source == "external" else f"{ref.algo}-{ref.arch}/seed{ref.seed}"
+            if lookup not in available:
+                raise ScenarioError(f"config scenarios.{wildcards.scenario}: member {given!r} has no summary for env "
+                                    f"{wildcards.env!r}; available there: {sorted(available)}")
+            if available[lookup] not in out:
+                out.append(available[lookup])
+        return out
 
     def scenario_rule(self, wildcards: Any) -> str:
         return self.scenarios[wildcards.scenario]["rule"]
@@ -83,7 +137,7 @@ class PickerStage:
         """Command-line options of the scenario's rule, from config ``scenarios.<name>``."""
         spec = self.scenarios[wildcards.scenario]
         if spec["rule"] == "fixed":
-            return "--members " + " ".join(spec["members"])
+            return "--members " + " ".join(shlex.quote(str(m)) for m in spec["members"])
         args = "--algos " + " ".join(self.algos)
         if spec["rule"] == "differ":
             args += " --fractions " + " ".join(str(float(f)) for f in spec["fractions"])

@@ -1,5 +1,6 @@
 # Scenario stage: one job per (env, scenario) choosing each member's checkpoint by the
-# scenario's rule (similar | differ | fixed); see picker/agent/scenario.py.
+# scenario's rule (similar | differ | fixed); see picker/agent/scenario.py. A fixed scenario's
+# input is exactly its members' summaries (trained runs and/or external sub-policies).
 
 from picker.agent.workflow import PickerStage
 
@@ -14,6 +15,8 @@ PICKER_STAGE = PickerStage(
     subpolicy_summaries=subpolicy_summaries,
     external_summaries=external_summaries,
     external_names=[e["name"] for e in EXTERNAL],
+    archs=ARCHS,
+    seeds=SEEDS,
 )
 
 

@@ -69,7 +69,7 @@ properties:
       required: [rule]
       properties:
         rule:
-          description: "similar: one checkpoint per algo near the lowest best return; differ: best of the leading algo, the others near fractions of it; fixed: external sub-policies by name"
+          description: "similar: one checkpoint per algo near the lowest best return; differ: best of the leading algo, the others near fractions of it; fixed: the listed members (external and/or trained runs)"
           type: string
           enum: [similar, differ, fixed]
         fractions:
@@ -78,7 +78,7 @@ properties:
           items: {type: number}
           minItems: 1
         members:
-          description: "fixed: names of external sub-policies (results/{env}/external/{name}/summary.json)"
+          description: "fixed: members, each an external sub-policy name (results/{env}/external/{name}/summary.json) or a trained run '{algo}-{arch}/seed{seed}' with optional '@best' (default), '@final' or '@<step>'; member name: the string with '/' -> '-'"
           type: array
           items: {type: string}
           minItems: 1
