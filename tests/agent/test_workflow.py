@@ -7,6 +7,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+from picker.agent.scenario import ScenarioError
+from picker.agent.workflow import PickerStage
+
 ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 
@@ -24,3 +29,38 @@ def test_smoke_dag_has_every_picker_stage_job(tmp_path):
     assert counts["evaluate_member"] == "12"
     assert counts["evaluate_random_picker"] == "8"
     assert counts["evaluate_random_actions"] == "2"
+
+
+# ---- fixed scenarios mixing trained runs and external sub-policies ----
+class _Wildcards:
+    def __init__(self, **values: str) -> None:
+        self.__dict__.update(values)
+
+
+def _mixed_stage(members: list[str]) -> PickerStage:
+    trained = [f"results/{{env}}/subpolicies/{a}-{r}/seed{s}/summary.json" for a in ("ppo", "sac") for r in ("mlp",)
+               for s in (0, 1)]
+    return PickerStage(scenarios={"mix": {"rule": "fixed", "members": members}}, algos=["ppo", "sac"], variants={},
+                       specs={}, budget="smoke", evaluation={},
+                       subpolicy_summaries=lambda env: [p.format(env=env) for p in trained],
+                       external_summaries=lambda env: [f"results/{env}/external/sac-zoo/summary.json"],
+                       external_names=["sac-zoo"], archs=["mlp"], seeds=[0, 1])
+
+
+def test_fixed_scenario_inputs_are_exactly_its_members_summaries():
+    stage = _mixed_stage(["sac-zoo", "ppo-mlp/seed1@final", "ppo-mlp/seed1@2000", "sac-mlp/seed0"])
+    wildcards = _Wildcards(env="Pendulum-v1", scenario="mix")
+    assert stage.scenario_summaries(wildcards) == [
+        "results/Pendulum-v1/external/sac-zoo/summary.json",
+        "results/Pendulum-v1/subpolicies/ppo-mlp/seed1/summary.json",
+        "results/Pendulum-v1/subpolicies/sac-mlp/seed0/summary.json",
+    ]
+    assert stage.scenario_args(wildcards) == "--members sac-zoo ppo-mlp/seed1@final ppo-mlp/seed1@2000 sac-mlp/seed0"
+
+
+def test_fixed_scenario_member_missing_on_this_env_is_named():
+    stage = _mixed_stage(["sac-zoo", "ppo-mlp/seed0"])
+    stage.external_summaries = lambda env: []  # sac-zoo configured for another env only
+    with pytest.raises(ScenarioError, match=r"member 'sac-zoo' has no summary for env 'Pendulum-v1'; available there: "
+                                            r"\['ppo-mlp/seed0', 'ppo-mlp/seed1', 'sac-mlp/seed0', 'sac-mlp/seed1'\]"):
+        stage.scenario_summaries(_Wildcards(env="Pendulum-v1", scenario="mix"))

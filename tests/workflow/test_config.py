@@ -38,14 +38,37 @@ def test_shipped_configs_are_valid(path):
         (lambda c: c.update(threads=0), r"threads: 0 is less than the minimum of 1"),
         (lambda c: c["scenarios"]["differ"].update(fractions=[0.5]), r"scenarios\.differ: fractions \[0\.5\] must have .* = 2 entries"),
         (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["nobody"]}), r"members \['nobody'\] are not configured external sub-policies"),
+        (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["a2c-mlp/seed0"]}),
+         r"scenarios\.mine\.members\[0\]: 'a2c-mlp/seed0' names algo 'a2c', which is not trained by this config; subpolicies\.algos: \['ppo', 'trpo', 'sac'\]"),
+        (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed0", "sac-cnn/seed1"]}),
+         r"scenarios\.mine\.members\[1\]: 'sac-cnn/seed1' names arch 'cnn', .*; subpolicies\.archs: \['mlp', 'leaky'\]"),
+        (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed7@final"]}),
+         r"'ppo-mlp/seed7@final' names seed 7, which is not trained by this config; seeds: \[0, 1\]"),
+        (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed0@latest"]}),
+         r"scenarios\.mine\.members\[0\]: 'ppo-mlp/seed0@latest' has selector '@latest'; accepted: '@best' \(default\), '@final' or '@<step>'"),
+        (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed0", "ppo-mlp/seed0@best"]}),
+         r"scenarios\.mine: members 'ppo-mlp/seed0' and 'ppo-mlp/seed0@best' name the same checkpoint"),
+        (lambda c: c.update(external={"subpolicies": [{"name": "ppo-mlp-seed0", "algo": "ppo", "zip": "x.zip"}]})
+         or c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp-seed0", "ppo-mlp/seed0"]}),
+         r"members 'ppo-mlp-seed0' and 'ppo-mlp/seed0' get the same member name 'ppo-mlp-seed0'"),
     ],
-    ids=["algo", "arch", "env", "seeds", "budget", "term", "episodes", "threads", "fractions", "fixed-member"],
+    ids=["algo", "arch", "env", "seeds", "budget", "term", "episodes", "threads", "fractions", "fixed-member",
+         "fixed-trained-algo", "fixed-trained-arch", "fixed-trained-seed", "fixed-selector", "fixed-duplicate",
+         "fixed-name-clash"],
 )
 def test_bad_values_are_named(mutate, expected):
     config = copy.deepcopy(load())
     mutate(config)
     with pytest.raises(ConfigError, match=expected):
         check_config(config)
+
+
+def test_fixed_scenario_may_mix_trained_and_external_members():
+    config = copy.deepcopy(load())
+    config["external"] = {"subpolicies": [{"name": "sac-zoo", "algo": "sac", "zip": "x.zip"}]}
+    config["scenarios"]["mix"] = {"rule": "fixed", "members": ["ppo-mlp/seed0", "sac-zoo", "trpo-leaky/seed1@final",
+                                                               "ppo-mlp/seed1@40000"]}
+    check_config(config)
 
 
 def test_non_positive_budget_in_env_spec_is_named(tmp_path, monkeypatch):
