@@ -64,3 +64,25 @@ def test_fixed_scenario_member_missing_on_this_env_is_named():
     with pytest.raises(ScenarioError, match=r"member 'sac-zoo' has no summary for env 'Pendulum-v1'; available there: "
                                             r"\['ppo-mlp/seed0', 'ppo-mlp/seed1', 'sac-mlp/seed0', 'sac-mlp/seed1'\]"):
         stage.scenario_summaries(_Wildcards(env="Pendulum-v1", scenario="mix"))
+
+
+@pytest.mark.xfail(strict=True, reason="needs workflow/rules/common.smk's scenario_members() to return "
+                   "picker.agent.scenario.member_names(...) (requested from the integrator); remove this mark then")
+def test_mixed_fixed_scenario_in_the_dag_uses_safe_member_names(tmp_path):
+    import yaml
+
+    config = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    config["scenarios"] = {"mix": {"rule": "fixed", "members": ["ppo-mlp/seed0", "trpo-leaky/seed1@final"]}}
+    (tmp_path / "mix.yaml").write_text(yaml.safe_dump(config))
+    (tmp_path / "report").symlink_to(ROOT / "report")
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "-d", str(tmp_path),
+                          "--configfile", str(tmp_path / "mix.yaml"), "-n", "-p"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr + out.stdout
+    scenario_cmd = next(line for line in out.stdout.splitlines() if "picker scenario --name mix" in line)
+    assert scenario_cmd.split("--summaries ")[1].split(" --out")[0].split() == [
+        "results/Pendulum-v1/subpolicies/ppo-mlp/seed0/summary.json",
+        "results/Pendulum-v1/subpolicies/trpo-leaky/seed1/summary.json",
+    ]
+    members = set(re.findall(r"baselines/mix/member-([^ ]+)/seed\d+/final\.json", out.stdout))
+    assert members == {"ppo-mlp-seed0", "trpo-leaky-seed1@final"}  # one path component each
