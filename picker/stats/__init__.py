@@ -129,6 +129,16 @@ paper.csv
     possible (shares from the counts; Figure 6 confidences from the printed mean and std; these
     match the printed percent except term 3 min, 64.50% printed 64%, within the rounding of the
     printed mean 1024.3).
+imports.csv
+    One row per imported (external) sub-policy, ``results/{env}/external/{name}/summary.json``, sorted by
+    (env, name); header only when there is none. ``env``, ``name``, ``algo``, ``source`` (the zip or zoo
+    folder it came from), ``source_sha256`` (of the model zip), ``sb3_version`` (SB3 version that saved the
+    source; empty if unknown), ``measured_mean``/``measured_std`` = the re-evaluation's mean and std (ddof=0)
+    over its ``episodes`` deterministic episodes (the summary's ``final`` and ``eval_episodes``),
+    ``expected_return`` and ``tolerance`` (absolute, return units) as configured, ``within_tolerance`` =
+    ``|measured_mean - expected_return| <= tolerance`` as the import stage decided it (empty without an
+    expected return). Values are the summaries' own; a summary whose verdict contradicts its numbers is
+    refused.
 
 External results
 ----------------

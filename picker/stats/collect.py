@@ -30,11 +30,15 @@ KINDS = ("subpolicy", "external", "picker", "member", "random_picker", "random_a
 
 @dataclass
 class Collection:
-    """Everything read: runs, scenario records (env -> scenario -> record) and the files read."""
+    """Everything read: runs, scenario records (env -> scenario -> record), imports and the files read.
+
+    ``imports``: one record per external sub-policy summary (:func:`import_record`), the rows of imports.csv.
+    """
 
     runs: list[Run] = field(default_factory=list)
     scenarios: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
     files: list[str] = field(default_factory=list)
+    imports: list[dict[str, Any]] = field(default_factory=list)
 
 
 def label_of(kind: str, scenario: str = "", variant: str = "", term: int | None = None, member: str = "",
@@ -63,6 +67,53 @@ def classify(path: str | Path) -> tuple[str, dict[str, str]] | None:
         if match:
             return kind, match.groupdict()
     return None
+
+
+def _finite_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and bool(np.isfinite(value))
+
+
+def import_record(path: str | Path, env: str, name: str, summary: dict[str, Any]) -> dict[str, Any]:
+    """One row of imports.csv from an external sub-policy's ``summary.json`` (docs/results-layout.md).
+
+    ``measured_mean``/``measured_std`` are the summary's ``final.mean``/``final.std`` (ddof=0 over the
+    ``eval_episodes`` deterministic episodes of the re-evaluation); ``expected_return``, ``tolerance``
+    (absolute, return units) and ``within_tolerance`` are copied as the import stage wrote them (None when
+    no expected return was configured). A summary whose verdict disagrees with its own numbers
+    (``|measured_mean - expected_return| <= tolerance``) is refused: the report would flag the wrong import.
+    """
+    if summary.get("name", name) != name:
+        raise IngestError(path, f"summary name {summary.get('name')!r} differs from the folder name {name!r}")
+    missing = [k for k in ("algo", "source", "source_sha256", "sb3_version", "final", "eval_episodes",
+                           "expected_return", "tolerance", "within_tolerance") if k not in summary]
+    if missing:
+        raise IngestError(path, f"external summary lacks {missing}; written by `python -m picker import` "
+                                f"(fields in docs/results-layout.md, External sub-policies)")
+    final = summary["final"]
+    if not isinstance(final, dict) or not all(_finite_number(final.get(k)) for k in ("mean", "std")):
+        raise IngestError(path, f"'final' is {final!r}; expected {{step, mean, std}} with finite mean and std")
+    episodes = summary["eval_episodes"]
+    if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes <= 0:
+        raise IngestError(path, f"eval_episodes {episodes!r}: expected a positive integer")
+    expected, tolerance, within = summary["expected_return"], summary["tolerance"], summary["within_tolerance"]
+    if expected is None:
+        if within is not None:
+            raise IngestError(path, f"within_tolerance is {within!r} but expected_return is null; accepted: null")
+    else:
+        if not _finite_number(expected) or not _finite_number(tolerance) or tolerance < 0:
+            raise IngestError(path, f"expected_return {expected!r} / tolerance {tolerance!r}: expected finite numbers, "
+                                    f"tolerance >= 0")
+        if not isinstance(within, bool):
+            raise IngestError(path, f"within_tolerance {within!r}: expected true or false with an expected_return")
+        if within != (abs(float(final["mean"]) - float(expected)) <= float(tolerance)):
+            raise IngestError(path, f"within_tolerance {within} contradicts |final.mean {final['mean']} - "
+                                    f"expected_return {expected}| <= tolerance {tolerance}")
+    return {"env": env, "name": name, "algo": str(summary["algo"]), "source": str(summary["source"]),
+            "source_sha256": str(summary["source_sha256"]),
+            "sb3_version": None if summary["sb3_version"] is None else str(summary["sb3_version"]),
+            "measured_mean": float(final["mean"]), "measured_std": float(final["std"]), "episodes": episodes,
+            "expected_return": None if expected is None else float(expected),
+            "tolerance": None if tolerance is None else float(tolerance), "within_tolerance": within}
 
 
 def _scenario_member(collection: Collection, env: str, scenario: str, member: str) -> dict[str, Any]:
@@ -102,6 +153,7 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
             run = Run("pipeline", env, kind, label_of(kind, algo=w["algo"], arch=w["arch"]),
                       algo=w["algo"], arch=w["arch"], seed=int(w["seed"]), curve=curve)
         else:
+            collection.imports.append(import_record(path, env, w["name"], summary))
             run = Run("pipeline", env, kind, label_of(kind, name=w["name"]), member=w["name"],
                       algo=str(summary.get("algo", "")), arch=str(summary.get("arch", "")), curve=curve)
         collection.runs.append(run)

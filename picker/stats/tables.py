@@ -43,6 +43,8 @@ COLUMNS: dict[str, list[str]] = {
     "claims": ["claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail", "env",
                "variant"],
     "paper": ["figure", "scenario", "term", "member", "quantity", "value", "recomputed"],
+    "imports": ["env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
+                "episodes", "expected_return", "tolerance", "within_tolerance"],
 }
 
 
@@ -405,6 +407,16 @@ def tests_table(c: Collection, s: Settings) -> pd.DataFrame:
         for _, idx in frame.groupby(["env", "scenario", "variant", "baseline", "test"]).groups.items():
             frame.loc[idx, "p_holm"] = significance.holm(frame.loc[idx, "p_value"].to_numpy(float))
     return frame
+
+
+# ---------------- imported (external) sub-policies ----------------
+def imports_table(c: Collection) -> pd.DataFrame:
+    """One row per imported sub-policy, sorted by (env, name): its provenance and re-evaluation vs expectation.
+
+    The values are the external summaries' own (:func:`picker.stats.collect.import_record`); header only
+    when the pipeline imported nothing.
+    """
+    return _frame("imports", sorted(c.imports, key=lambda r: (r["env"], r["name"])))
 
 
 # ---------------- the paper's own numbers ----------------

@@ -34,10 +34,41 @@ def write_final(folder: Path, returns: list[float], selections: dict | None = No
     (folder / "final.json").write_text(json.dumps(record))
 
 
-def make_results(root: Path, seeds=(0, 1), terms=(1, 6), scenario: str = "similar") -> list[Path]:
-    """Write sub-policies, a scenario, pickers, baselines and config.json; return the listed files."""
+#: Imported sub-policies for ``make_results(..., externals=EXTERNALS)``: name -> (algo, episode returns,
+#: expected_return, tolerance). zoo-sac: mean -150, expected -160 +- 20 (within); old-ppo: mean -500,
+#: expected -200 +- 100 (off by 300: outside); plain-td3: no expected return.
+EXTERNALS = {"zoo-sac": ("sac", [-152.0, -148.0, -150.0, -146.0, -154.0], -160.0, 20.0),
+             "old-ppo": ("ppo", [-510.0, -490.0, -500.0, -505.0, -495.0], -200.0, 100.0),
+             "plain-td3": ("td3", [-300.0, -310.0, -290.0, -305.0, -295.0], None, None)}
+
+
+def write_external(res: Path, name: str, algo: str, returns: list[float], expected: float | None,
+                   tolerance: float | None) -> Path:
+    """results/{env}/external/{name}/: evaluations.npz/csv (one point, step 0) and summary.json as the import writes."""
+    d = res / ENV / "external" / name
+    write_curve(d, [0], np.array([returns]))
+    mean, std = float(np.mean(returns)), float(np.std(returns))
+    stats = {"step": 0, "mean": mean, "std": std}
+    within = None if expected is None else bool(abs(mean - expected) <= tolerance)
+    summary = {"name": name, "env": ENV, "algo": algo, "arch": "external", "seed": None, "time_feature": None,
+               "checkpoints": [{"step": 0, "path": str(d / "policy.zip"), "normalization": None, **stats}],
+               "best": stats, "final": stats, "source": f"/models/{name}.zip", "source_kind": "zip",
+               "source_sha256": f"{sum(map(ord, name)):064x}", "files": {}, "sha256_verified": [],
+               "sb3_version": "1.8.0" if algo == "ppo" else "2.3.2", "converted_shared_layers": False,
+               "policy_kwargs": {}, "use_sde": False, "notes": [], "expected_return": expected,
+               "tolerance": tolerance, "within_tolerance": within, "eval_episodes": len(returns),
+               "eval_seed": 1000000, "wall_s": 1.0, "versions": {}}
+    (d / "summary.json").write_text(json.dumps(summary))
+    return d / "summary.json"
+
+
+def make_results(root: Path, seeds=(0, 1), terms=(1, 6), scenario: str = "similar",
+                 externals: dict | None = None) -> list[Path]:
+    """Write sub-policies, a scenario, pickers, baselines, external sub-policies and config.json; return the listed files."""
     res = root / "results"
     files: list[Path] = []
+    for name, (algo, returns, expected, tolerance) in (externals or {}).items():
+        files.append(write_external(res, name, algo, returns, expected, tolerance))
     for algo, level in MEMBERS.items():
         for seed in seeds:
             d = res / ENV / "subpolicies" / f"{algo}-mlp" / f"seed{seed}"
@@ -83,7 +114,8 @@ def make_results(root: Path, seeds=(0, 1), terms=(1, 6), scenario: str = "simila
               "evaluation": {"episodes": 3, "final_episodes": 5},
               "scenarios": {scenario: {"rule": scenario}},
               "picker": {"terms": list(terms), "variants": {"paper": {"update": "paper", "observe": "current"}}},
-              "stats": {"confidence": 0.95, "bootstrap_reps": 50, "seed": 7, "moving_average": 5}}
+              "stats": {"confidence": 0.95, "bootstrap_reps": 50, "seed": 7, "moving_average": 5},
+              "external": {"subpolicies": [{"name": n, "algo": e[0]} for n, e in (externals or {}).items()]}}
     (res / "config.json").write_text(json.dumps({"config": config, "sha256": "x", "versions": {}}))
     return files
 

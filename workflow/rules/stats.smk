@@ -3,7 +3,7 @@
 
 STATS_TABLES = [
     "episodes", "evaluations", "runs", "curves", "selection_summary", "selections", "figure6",
-    "aggregates", "improvement", "profiles", "efficiency", "tests", "claims", "paper",
+    "aggregates", "improvement", "profiles", "efficiency", "tests", "claims", "paper", "imports",
 ]
 # external_results (config): runs in foreign layouts; with `only: true` nothing of the pipeline is read.
 STATS_EXTERNAL = config.get("external_results") or {}
