@@ -43,17 +43,22 @@ REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
               "effect", "effect_size", "effect_ci_low", "effect_ci_high", "n_a", "n_b"),
     "claims": ("claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail"),
     "paper": ("figure", "scenario", "term", "member", "quantity", "value"),
+    "imports": ("env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
+                "episodes", "expected_return", "tolerance", "within_tolerance"),
 }
 
 #: tables that may be absent or empty (a config without that stage); all others must have rows.
-OPTIONAL_TABLES = frozenset({"paper", "tests", "profiles", "efficiency", "improvement", "selections"})
+OPTIONAL_TABLES = frozenset({"paper", "tests", "profiles", "efficiency", "improvement", "selections", "imports"})
 
 VERDICTS = ("supported", "not supported", "inconclusive")
 
 #: columns read as text even when every value looks numeric (keys, not quantities).
 TEXT_COLUMNS = ("env", "kind", "label", "scenario", "variant", "algo", "arch", "member", "phase", "metric",
                 "normalization", "baseline", "test", "claim_id", "claim", "verdict", "detail", "figure",
-                "quantity", "source")
+                "quantity", "source", "name", "source_sha256", "sb3_version")
+
+#: how imports.csv spells ``within_tolerance`` (pandas writes True/False, empty without an expected return).
+WITHIN_TOLERANCE = {"True": True, "true": True, "False": False, "false": False}
 
 
 @dataclass
@@ -85,7 +90,22 @@ def _read_table(path: Path, name: str) -> pd.DataFrame:
             frame[col] = frame[col].fillna("")
     if "term" in frame.columns:
         frame["term"] = pd.to_numeric(frame["term"], errors="coerce").astype("Int64")
+    if name == "imports":
+        frame["within_tolerance"] = pd.Series([_within_tolerance(path, v) for v in frame["within_tolerance"]],
+                                              index=frame.index, dtype=object)
     return frame
+
+
+def _within_tolerance(path: Path, value: Any) -> bool | None:
+    """imports.csv's verdict as True / False / None (no expected return); anything else is a ReportError."""
+    if isinstance(value, bool):
+        return value
+    if is_missing(value):
+        return None
+    if str(value) in WITHIN_TOLERANCE:
+        return WITHIN_TOLERANCE[str(value)]
+    raise ReportError(f"{path}: within_tolerance value {value!r} unknown; accepted: True, False or empty "
+                      f"(no expected_return configured)")
 
 
 def load_stats(stats_dir: str | Path) -> StatsBundle:

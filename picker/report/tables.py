@@ -344,6 +344,77 @@ def runs_table(stats: StatsBundle, kinds: tuple[str, ...], id_: str, title: str)
                  align="llrrrr")
 
 
+def _within(value: Any) -> bool | None:
+    """imports.csv's within_tolerance as True / False / None (no expected return), numpy bools included."""
+    return None if is_missing(value) else bool(value)
+
+
+def _tolerance_text(row: pd.Series) -> str:
+    """"measured X, expected Y ± tol": the numbers behind an import's verdict, as imports.csv gives them."""
+    return f"measured {fmt(row['measured_mean'])}, expected {fmt(row['expected_return'])} ± {fmt(row['tolerance'])}"
+
+
+def import_warnings(stats: StatsBundle) -> list[str]:
+    """One sentence per imported sub-policy whose re-evaluation is outside its tolerance (within_tolerance False)."""
+    imports = stats["imports"]
+    return [f"{r['name']} ({r['algo']}, {r['env']}): {_tolerance_text(r)} over {fmt_int(r['episodes'])} episodes. "
+            f"The imported policy does not perform as its source says; check the source, its observation "
+            f"normalisation and time feature before trusting results built on it."
+            for _, r in imports.iterrows() if _within(r["within_tolerance"]) is False]
+
+
+def _import_keys(imports: pd.DataFrame, r: pd.Series) -> list[Cell]:
+    """The cells naming an import: its env (only when several envs imported) and name."""
+    several = imports["env"].nunique() > 1
+    return ([text_cell(r["env"])] if several else []) + [text_cell(r["name"])]
+
+
+def imports_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """Imported sub-policies: re-evaluated return against the expected return ± tolerance; None without imports."""
+    imports = stats["imports"]
+    if imports.empty:
+        return None
+    rows, css = [], []
+    for _, r in imports.iterrows():
+        within = _within(r["within_tolerance"])
+        if within is None:
+            check = Cell("not checked (no expected return)")
+        elif within:
+            check = Cell("within tolerance", {"within": 1.0}, "verdict ok")
+        else:
+            check = Cell("OUTSIDE tolerance", {"within": 0.0}, "verdict bad")  # the numbers: the row, and the box above
+        expected = (Cell("–") if is_missing(r["expected_return"]) else
+                    Cell(f"{fmt(r['expected_return'])} ± {fmt(r['tolerance'])}",
+                         {"value": _num(r["expected_return"]), "tolerance": _num(r["tolerance"])}))
+        rows.append([*_import_keys(imports, r), text_cell(r["algo"]),
+                     Cell(f"{fmt(r['measured_mean'])} ± {fmt(r['measured_std'])}",
+                          {"value": _num(r["measured_mean"]), "std": _num(r["measured_std"])}),
+                     int_cell(r["episodes"]), expected, check])
+        css.append("warn" if within is False else "")
+    keys = ["env", "name"] if imports["env"].nunique() > 1 else ["name"]
+    return Table(id="imports", title="Imported sub-policies: re-evaluation against the expected return",
+                 caption=("Sub-policies trained elsewhere, converted and re-evaluated here: measured return = mean ± std "
+                          "(ddof 0) over the deterministic re-evaluation episodes; expected = the configured return ± "
+                          "its absolute tolerance. OUTSIDE tolerance (row in bold) marks an import whose measured mean "
+                          "differs from the expected return by more than the tolerance."),
+                 columns=[*keys, "algo", "measured return", "episodes", "expected", "check"], rows=rows,
+                 align="l" * len(keys) + "lrrrl", row_css=css)
+
+
+def imports_sources_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """Where each imported sub-policy came from: SB3 version, model-zip sha256 and source; None without imports."""
+    imports = stats["imports"]
+    if imports.empty:
+        return None
+    rows = [[*_import_keys(imports, r), text_cell(r["sb3_version"] or "unknown"),
+             text_cell(str(r["source_sha256"])[:16]), text_cell(r["source"])] for _, r in imports.iterrows()]
+    keys = ["env", "name"] if imports["env"].nunique() > 1 else ["name"]
+    return Table(id="imports_sources", title="Imported sub-policies: sources",
+                 caption=("SB3: the stable-baselines3 version that saved the source; sha256: the first 16 hex digits "
+                          "of the model zip's (all 64 in results/stats/imports.csv); source: the zip or rl-zoo folder."),
+                 columns=[*keys, "SB3", "sha256", "source"], rows=rows, align="l" * (len(keys) + 3))
+
+
 def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Table]:
     """Every table of the report by id. ``scenarios`` maps role (differ, similar) to a configured scenario name."""
     meta = stats.metadata
@@ -358,5 +429,6 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
             tests_table(stats, meta),
             runs_table(stats, ("subpolicy", "external"), "subpolicy_runs", "Sub-policies: final evaluation per run"),
             runs_table(stats, ("member", "random_picker", "random_actions"), "baseline_runs",
-                       "Baselines: members alone, random pickers, random actions")]
+                       "Baselines: members alone, random pickers, random actions"),
+            imports_table(stats, meta), imports_sources_table(stats, meta)]
     return {t.id: t for t in out if t is not None}

@@ -21,6 +21,22 @@ ALGOS = ("ppo", "trpo", "sac")
 ARCHS = ("mlp", "leaky")
 SCENARIOS = ("similar", "differ")
 
+#: imports.csv rows for ``make_tables(imports=IMPORTS)``, as the stats stage writes them from external summaries:
+#: zoo-sac within its tolerance (2410 vs 2500 +- 150), old-ppo outside (1800.4 vs 2600 +- 200), plain-td3 unchecked.
+IMPORTS_COLUMNS = ("env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
+                   "episodes", "expected_return", "tolerance", "within_tolerance")
+IMPORTS = (
+    dict(env=ENV, name="old-ppo", algo="ppo", source="/models/old_ppo/ppo-AntBulletEnv-v0.zip",
+         source_sha256="ab" * 32, sb3_version="1.8.0", measured_mean=1800.4, measured_std=95.5, episodes=10,
+         expected_return=2600.0, tolerance=200.0, within_tolerance=False),
+    dict(env=ENV, name="plain-td3", algo="td3", source="/models/td3.zip", source_sha256="cd" * 32,
+         sb3_version="2.3.2", measured_mean=1500.0, measured_std=40.0, episodes=10, expected_return=None,
+         tolerance=None, within_tolerance=None),
+    dict(env=ENV, name="zoo-sac", algo="sac", source="/zoo/sac/AntBulletEnv-v0_1", source_sha256="ef" * 32,
+         sb3_version="2.3.2", measured_mean=2410.0, measured_std=120.75, episodes=10, expected_return=2500.0,
+         tolerance=150.0, within_tolerance=True),
+)
+
 
 def _band(rng: np.random.Generator, centre: float, spread: float) -> tuple[float, float]:
     half = abs(rng.normal(spread, spread / 4)) + 1e-3
@@ -33,8 +49,12 @@ def make_tables(
     seeds: tuple[int, ...] = (0, 1),
     budget: str = "quick",
     seed: int = 0,
+    imports: tuple[dict[str, Any], ...] = (),
 ) -> dict[str, pd.DataFrame]:
-    """Every stats table as a DataFrame, keyed by file stem (``figure6`` -> figure6.csv)."""
+    """Every stats table as a DataFrame, keyed by file stem (``figure6`` -> figure6.csv).
+
+    ``imports``: rows of imports.csv (e.g. :data:`IMPORTS`); by default header only (nothing imported).
+    """
     rng = np.random.default_rng(seed)
     steps = [5000 * (i + 1) for i in range(4)]
     member_means = {"similar": {"ppo": 996.0, "trpo": 963.0, "sac": 983.0},
@@ -180,6 +200,7 @@ def make_tables(
         "aggregates": pd.DataFrame(aggregates), "improvement": pd.DataFrame(improvement),
         "profiles": pd.DataFrame(profiles), "efficiency": pd.DataFrame(efficiency), "tests": pd.DataFrame(tests),
         "claims": claims, "paper": pd.DataFrame(paper),
+        "imports": pd.DataFrame(list(imports), columns=list(IMPORTS_COLUMNS)),
     }
 
 
@@ -201,12 +222,13 @@ def write_fixture(
     variants: tuple[str, ...] = ("paper",),
     seeds: tuple[int, ...] = (0, 1),
     budget: str = "quick",
+    imports: tuple[dict[str, Any], ...] = (),
 ) -> dict[str, Any]:
     """Write stats tables, stats.json, config.json and benchmark TSVs under ``root``; return paths and tables."""
     root = Path(root)
     stats_dir = root / "results" / "stats"
     stats_dir.mkdir(parents=True, exist_ok=True)
-    tables = make_tables(terms, variants, seeds, budget)
+    tables = make_tables(terms, variants, seeds, budget, imports=imports)
     for name, frame in tables.items():
         frame.to_csv(stats_dir / f"{name}.csv", index=False)
     config = make_config(budget, terms, variants, seeds)
