@@ -140,3 +140,24 @@ def test_pdf_shows_the_warning(tmp_path: Path, no_figures: None) -> None:
     flat = " ".join(text.split())
     assert "Outside tolerance. old-ppo (ppo, AntBulletEnv-v0): measured 1800.4, expected 2600.0 ± 200.0" in flat
     assert "OUTSIDE tolerance" in flat and "within tolerance" in flat
+
+
+def test_reads_imports_csv_as_the_stats_stage_writes_it(tmp_path: Path) -> None:
+    """The file contract: summaries -> picker.stats' imports table -> CSV -> the report's verdicts, unchanged."""
+    from picker.stats.collect import Collection, import_record
+    from picker.stats.tables import imports_table
+
+    fx = write_fixture(tmp_path)
+    collection = Collection()
+    for row in IMPORTS:
+        summary = {"name": row["name"], "algo": row["algo"], "source": row["source"],
+                   "source_sha256": row["source_sha256"], "sb3_version": row["sb3_version"],
+                   "final": {"step": 0, "mean": row["measured_mean"], "std": row["measured_std"]},
+                   "eval_episodes": row["episodes"], "expected_return": row["expected_return"],
+                   "tolerance": row["tolerance"], "within_tolerance": row["within_tolerance"]}
+        collection.imports.append(import_record("summary.json", row["env"], row["name"], summary))
+    imports_table(collection).to_csv(fx["stats_dir"] / "imports.csv", index=False)  # as picker.stats.run.write does
+    loaded = load_stats(fx["stats_dir"])["imports"]
+    assert list(loaded["within_tolerance"]) == [r["within_tolerance"] for r in IMPORTS]
+    assert list(loaded["measured_mean"]) == [r["measured_mean"] for r in IMPORTS]
+    assert list(loaded["sb3_version"]) == [r["sb3_version"] for r in IMPORTS]
