@@ -93,3 +93,28 @@ def test_missing_fields_are_named(tmp_path: Path, capsys: pytest.CaptureFixture)
     path.write_text(json.dumps(summary))
     assert _run(tmp_path, files) == 1
     assert "external summary lacks ['source_sha256', 'within_tolerance']" in capsys.readouterr().err
+
+
+def test_a_real_import_summary_becomes_its_row(tmp_path: Path) -> None:
+    """The import stage's own summary.json (a hand-written SB3 1.x zip, 2 Pendulum episodes) -> imports.csv."""
+    import gymnasium as gym
+
+    from picker.external.fixtures import write_shared_1x_zip
+    from picker.external.run import import_subpolicy
+    from picker.stats.collect import collect
+    from picker.stats.tables import imports_table
+
+    env = gym.make("Pendulum-v1")
+    zip_path = tmp_path / "old.zip"
+    write_shared_1x_zip(zip_path, env.observation_space, env.action_space)
+    env.close()
+    out = tmp_path / "results" / "Pendulum-v1" / "external" / "old"
+    # an untrained policy on Pendulum scores far below +100: expected 100 +- 1 must be flagged
+    summary = import_subpolicy({"name": "old", "algo": "ppo", "zip": str(zip_path), "expected_return": 100.0,
+                                "tolerance": 1.0}, 0, "Pendulum-v1", out, episodes=2, eval_seed=1000000)
+    assert summary["within_tolerance"] is False
+    row = imports_table(collect([out / "summary.json"])).iloc[0].to_dict()
+    assert row == {"env": "Pendulum-v1", "name": "old", "algo": "ppo", "source": summary["source"],
+                   "source_sha256": summary["source_sha256"], "sb3_version": summary["sb3_version"],
+                   "measured_mean": summary["final"]["mean"], "measured_std": summary["final"]["std"],
+                   "episodes": 2, "expected_return": 100.0, "tolerance": 1.0, "within_tolerance": False}
