@@ -66,8 +66,6 @@ def test_fixed_scenario_member_missing_on_this_env_is_named():
         stage.scenario_summaries(_Wildcards(env="Pendulum-v1", scenario="mix"))
 
 
-@pytest.mark.xfail(strict=True, reason="needs workflow/rules/common.smk's scenario_members() to return "
-                   "picker.agent.scenario.member_names(...) (requested from the integrator); remove this mark then")
 def test_mixed_fixed_scenario_in_the_dag_uses_safe_member_names(tmp_path):
     import yaml
 

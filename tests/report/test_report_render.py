@@ -139,7 +139,13 @@ def test_selection_and_claims_numbers(rendered: dict) -> None:
 
 def test_budget_statement_names_the_budget(rendered: dict, tmp_path: Path) -> None:
     assert "Small budget." in rendered["html"] and "“quick” budget" in rendered["html"]
-    assert "100,000" in rendered["html"] and "1,000,000" in rendered["html"]
+    # the statement quotes the env spec's own budgets (ours, then the paper's)
+    from picker.envspec import load_spec
+
+    spec = load_spec(rendered["config"]["envs"][0])
+    ppo_quick = spec.budget("quick")["subpolicy"]["ppo"]["timesteps"]
+    ppo_paper = spec.budget("paper")["subpolicy"]["ppo"]["timesteps"]
+    assert f"{ppo_quick:,}" in rendered["html"] and f"{ppo_paper:,}" in rendered["html"]
     config = dict(rendered["config"], budget="paper")
     assert budget_statement(config) is None
     assert "“smoke” budget" in budget_statement(dict(config, budget="smoke"))

@@ -7,6 +7,7 @@ import re
 import sys
 from pathlib import Path
 
+from picker.agent.scenario import member_names
 from picker.config import check_config
 from picker.envspec import load_spec
 
@@ -39,9 +40,9 @@ def _alternatives(values):
 
 
 def scenario_members(scenario):
-    """Member names of a scenario: listed in the config, or one per trained algorithm."""
+    """Member names of a scenario: listed in the config ('/' mapped to '-'), or one per trained algorithm."""
     spec = SCENARIOS[scenario]
-    return list(spec.get("members") or ALGOS)
+    return member_names(spec.get("members") or ALGOS)
 
 
 MEMBERS = sorted({m for s in SCENARIOS for m in scenario_members(s)})
