@@ -2,36 +2,19 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
-from agent_helpers import LineEnv
+from agent_helpers import LineEnv, write_summary  # noqa: F401 - fixtures below use it
 from picker.subpolicy import algo_class
 
 
 @pytest.fixture
 def line_env() -> LineEnv:
     return LineEnv()
-
-
-def write_summary(folder: Path, algo: str, arch: str, seed: int, checkpoints: list[tuple[int, str, float]],
-                  time_feature: int | None = None) -> Path:
-    """summary.json (+ evaluations.npz) as the sub-policy stage writes them; checkpoints: (step, zip, mean)."""
-    folder.mkdir(parents=True, exist_ok=True)
-    records = [{"step": s, "path": p, "normalization": None, "mean": m, "std": 1.0} for s, p, m in checkpoints]
-    best = max(records, key=lambda r: r["mean"])
-    summary = {"env": "Pendulum-v1", "algo": algo, "arch": arch, "seed": seed, "time_feature": time_feature,
-               "checkpoints": records, "best": {k: best[k] for k in ("step", "mean", "std")},
-               "final": {k: records[-1][k] for k in ("step", "mean", "std")}}
-    (folder / "summary.json").write_text(json.dumps(summary))
-    results = np.array([[m - 1.0, m + 1.0] for _, _, m in checkpoints])
-    np.savez(folder / "evaluations.npz", timesteps=np.array([s for s, _, _ in checkpoints]), results=results,
-             ep_lengths=np.full(results.shape, 200))
-    return folder / "summary.json"
 
 
 @pytest.fixture(scope="session")

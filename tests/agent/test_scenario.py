@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from conftest import write_summary
+from agent_helpers import write_summary
 from picker.agent import scenario as sc
 
 

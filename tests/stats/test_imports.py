@@ -11,7 +11,7 @@ import pytest
 
 from picker.stats import run
 
-from conftest import EXTERNALS, make_results
+from stats_fixtures import EXTERNALS, make_results
 
 COLUMNS = ("env,name,algo,source,source_sha256,sb3_version,measured_mean,measured_std,episodes,expected_return,"
            "tolerance,within_tolerance").split(",")

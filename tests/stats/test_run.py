@@ -11,7 +11,7 @@ import pytest
 from picker.stats import run
 from picker.stats.run import TABLES
 
-from conftest import make_results
+from stats_fixtures import make_results
 
 REQUIRED = {  # the columns the report stage reads (never rename or drop)
     "runs": "env,kind,label,scenario,variant,term,algo,arch,member,seed,final_mean,final_std,final_episodes,"
