@@ -40,7 +40,7 @@ def _alternatives(values):
 
 
 def scenario_members(scenario):
-    """Member names of a scenario: listed in the config ('/' mapped to '-'), or one per trained algorithm."""
+    """Member names of a scenario: listed in the config (slashes mapped to dashes), or one per trained algorithm."""
     spec = SCENARIOS[scenario]
     return member_names(spec.get("members") or ALGOS)
 
