@@ -16,7 +16,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
+import torch.nn.functional as F
 from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
+from torch import nn
 
 
 def algo_class(algo: str) -> type:
@@ -79,9 +81,57 @@ class TimeFeature:
         return np.append(obs, np.float32(1.0 - t / self.max_steps)).astype(np.float32)
 
 
+#: Elementwise modules the fast path can replay as functions (module -> function of a tensor).
+_ELEMENTWISE: dict[type, Callable[[nn.Module], Callable[[torch.Tensor], torch.Tensor]]] = {
+    nn.ReLU: lambda m: F.relu,
+    nn.Tanh: lambda m: torch.tanh,
+    nn.LeakyReLU: lambda m: (lambda x, slope=m.negative_slope: F.leaky_relu(x, slope)),
+    nn.ELU: lambda m: (lambda x, alpha=m.alpha: F.elu(x, alpha)),
+    nn.GELU: lambda m: (lambda x, approximate=m.approximate: F.gelu(x, approximate=approximate)),
+    nn.Hardtanh: lambda m: (lambda x, lo=m.min_val, hi=m.max_val: F.hardtanh(x, lo, hi)),
+}
+
+
+def _as_chain(modules: list[nn.Module]) -> list[Callable[[torch.Tensor], torch.Tensor]] | None:
+    """The modules as a flat list of tensor functions, or None if one is not a Linear, an elementwise
+    activation, Flatten or Identity (then the caller keeps the modules' own forward)."""
+    steps: list[Callable[[torch.Tensor], torch.Tensor]] = []
+    for module in modules:
+        leaves = [m for m in module.modules() if not list(m.children())] if list(module.children()) else [module]
+        for leaf in leaves:
+            if isinstance(leaf, nn.Linear):
+                steps.append(lambda x, w=leaf.weight, b=leaf.bias: F.linear(x, w, b))
+            elif type(leaf) in _ELEMENTWISE:
+                steps.append(_ELEMENTWISE[type(leaf)](leaf))
+            elif isinstance(leaf, (nn.Flatten, nn.Identity)):
+                continue  # observations arrive flat, as (1, obs_dim)
+            else:
+                return None
+    return steps
+
+
+def _chained(steps: list[Callable[[torch.Tensor], torch.Tensor]], squash: bool) -> Callable[[torch.Tensor], torch.Tensor]:
+    def forward(obs: torch.Tensor) -> torch.Tensor:
+        for step in steps:
+            obs = step(obs)
+        return torch.tanh(obs) if squash else obs
+
+    return forward
+
+
 def _deterministic_forward(policy: BasePolicy) -> Callable[[torch.Tensor], torch.Tensor]:
-    """The shortest path from an observation batch to the deterministic action (before clipping)."""
+    """The shortest path from an observation batch to the deterministic action (before clipping).
+
+    For the MLP policies used here (flat Box observations) the modules are replayed as plain
+    tensor functions sharing the modules' parameters (no per-module call overhead, ~2x faster);
+    anything else goes through the modules themselves.
+    """
+    flat_box = isinstance(policy.observation_space, gym.spaces.Box) and len(policy.observation_space.shape) == 1
     if isinstance(policy, ActorCriticPolicy):  # PPO, TRPO: the Gaussian's mean
+        steps = _as_chain([policy.pi_features_extractor, policy.mlp_extractor.policy_net, policy.action_net])
+        if flat_box and steps is not None:
+            return _chained(steps, squash=False)
+
         def forward(obs: torch.Tensor) -> torch.Tensor:
             features = policy.extract_features(obs, policy.pi_features_extractor)
             return policy.action_net(policy.mlp_extractor.forward_actor(features))
@@ -89,6 +139,10 @@ def _deterministic_forward(policy: BasePolicy) -> Callable[[torch.Tensor], torch
         return forward
     actor = getattr(policy, "actor", None)
     if actor is not None and hasattr(actor, "get_action_dist_params"):  # SAC: tanh of the mean
+        steps = _as_chain([actor.features_extractor, actor.latent_pi, actor.mu])
+        if flat_box and steps is not None:
+            return _chained(steps, squash=True)
+
         def forward(obs: torch.Tensor) -> torch.Tensor:
             mean, _, _ = actor.get_action_dist_params(obs)
             return torch.tanh(mean)
@@ -121,8 +175,9 @@ class SubPolicy:
         self.policy.set_training_mode(False)
         self._forward = _deterministic_forward(self.policy)
         self._squashed = bool(getattr(self.policy, "squash_output", False))
-        self._low = self.action_space.low.astype(np.float32)
-        self._high = self.action_space.high.astype(np.float32)
+        self._low = torch.as_tensor(self.action_space.low, dtype=torch.float32)
+        self._high = torch.as_tensor(self.action_space.high, dtype=torch.float32)
+        self._half_range = 0.5 * (self._high - self._low)
 
     def preprocess(self, obs: np.ndarray, t: int) -> np.ndarray:
         """The observation this policy was trained on, from the env's observation at step ``t``."""
@@ -138,12 +193,19 @@ class SubPolicy:
 
     @torch.inference_mode()
     def act(self, obs: np.ndarray, t: int = 0) -> np.ndarray:
-        """Deterministic action for one env observation; ``t`` is the step count since reset."""
+        """Deterministic action for one env observation; ``t`` is the step count since reset.
+
+        As SB3's ``predict(deterministic=True)``: a squashed (SAC) action is mapped from [-1, 1]
+        onto the action space's bounds, any other is clipped to them (done in torch: numpy's
+        ``clip`` costs more than the network on arrays this small).
+        """
         x = torch.from_numpy(self.preprocess(obs, t)).unsqueeze(0)
-        action = self._forward(x)[0].numpy()
+        action = self._forward(x)[0]
         if self._squashed:
-            return self._low + 0.5 * (action + 1.0) * (self._high - self._low)
-        return np.clip(action, self._low, self._high)
+            action = self._low + (action + 1.0) * self._half_range
+        else:
+            action = torch.clamp(action, self._low, self._high)
+        return action.numpy()
 
     @classmethod
     def from_checkpoint(cls, name: str, algo: str, path: str | Path, action_space: gym.spaces.Box,

@@ -57,10 +57,10 @@ def test_same_seed_same_weights_and_returns(tmp_path, algo):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["ppo", "sac"])
-def test_subpolicy_forward_matches_model_predict(tmp_path, algo):
+@pytest.mark.parametrize("algo, arch", [("ppo", "leaky"), ("ppo", "mlp"), ("trpo", "leaky"), ("sac", "leaky"), ("sac", "mlp")])
+def test_subpolicy_forward_matches_model_predict(tmp_path, algo, arch):
     """The picker's direct torch path gives exactly SB3's deterministic predict."""
-    _, summary = tiny_run(tmp_path, algo, arch="leaky")
+    _, summary = tiny_run(tmp_path, algo, arch=arch)
     checkpoint = summary["checkpoints"][-1]
     model = algo_class(algo).load(checkpoint["path"], device="cpu")
     env = load_spec("Pendulum-v1").make()
