@@ -126,12 +126,6 @@ def train_runtime(wildcards):
     return runtime_minutes(train_seconds(wildcards))
 
 
-def evaluation_runtime(episodes, env):
-    """Time limit (minutes) of a job that runs ``episodes`` full-length evaluation episodes of ``env``
-    (e.g. a baseline's final evaluation: ``evaluation_runtime(EVAL["final_episodes"], wildcards.env)``)."""
-    return runtime_minutes(int(episodes) * SPECS[env].max_episode_steps / EVAL_FPS)
-
-
 # ---- targets, stage by stage ----
 def subpolicy_summaries(env=None):
     envs = [env] if env else ENVS
