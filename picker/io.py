@@ -69,6 +69,33 @@ def write_text(path: str | os.PathLike, text: str) -> None:
         tmp.write_text(text)
 
 
+def write_evaluations(out: str | os.PathLike, timesteps: Any, results: Any, lengths: Any, **extra: Any) -> None:
+    """``out/evaluations.npz`` in SB3's EvalCallback layout and the tidy ``out/evaluations.csv``.
+
+    Args:
+        timesteps: (n_eval,) environment steps of training at each evaluation.
+        results: (n_eval, n_episodes) episode returns.
+        lengths: (n_eval, n_episodes) episode lengths.
+        extra: further (n_eval,) arrays stored in the npz only (e.g. a picker's ``decisions``).
+
+    The CSV has columns ``step,eval_index,episode,return,length``, one row per episode
+    (docs/results-layout.md); every stage writes its curves through here.
+    """
+    out = Path(out)
+    timesteps = np.asarray(timesteps, np.int64)
+    results = np.asarray(results, np.float64)
+    lengths = np.asarray(lengths, np.int64)
+    with atomic_path(out / "evaluations.npz") as tmp:
+        with open(tmp, "wb") as handle:
+            np.savez(handle, timesteps=timesteps, results=results, ep_lengths=lengths,
+                     **{k: np.asarray(v, np.int64) for k, v in extra.items()})
+    rows = ["step,eval_index,episode,return,length"]
+    for index, step in enumerate(timesteps):
+        for episode, (ret, length) in enumerate(zip(results[index], lengths[index])):
+            rows.append(f"{int(step)},{index},{episode},{float(ret)!r},{int(length)}")
+    write_text(out / "evaluations.csv", "\n".join(rows) + "\n")
+
+
 def sha256_file(path: str | os.PathLike, chunk: int = 1 << 20) -> str:
     """Hex sha256 of a file's bytes (read in chunks: checkpoints can be large)."""
     digest = hashlib.sha256()

@@ -23,7 +23,7 @@ from picker.agent.env import PickerEnv, PickerError
 from picker.agent.learner import (OBSERVES, UPDATES, Evaluation, PickerArgs, TrainResult, args_dict, evaluate,
                                   greedy_chooser, train)
 from picker.envspec import EnvSpec, SpecError, load_spec
-from picker.io import atomic_path, package_versions, read_json, write_json, write_text
+from picker.io import atomic_path, package_versions, read_json, write_evaluations, write_json, write_text
 from picker.subpolicy import SubPolicy
 
 
@@ -77,20 +77,8 @@ def final_record(ev: Evaluation, names: list[str], eval_seed: int, selections: b
 
 def write_curve(out: Path, result: TrainResult) -> None:
     """``evaluations.npz`` (SB3 EvalCallback layout + ``decisions``) and the tidy ``evaluations.csv``."""
-    timesteps = np.asarray(result.curve_steps, dtype=np.int64)
-    results = np.asarray(result.curve_returns, dtype=np.float64)
-    lengths = np.asarray(result.curve_lengths, dtype=np.int64)
-    with atomic_path(out / "evaluations.npz") as tmp:
-        with open(tmp, "wb") as handle:
-            np.savez(handle, timesteps=timesteps, results=results, ep_lengths=lengths,
-                     decisions=np.asarray(result.curve_decisions, dtype=np.int64))
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["step", "eval_index", "episode", "return", "length"])
-    for i, step in enumerate(timesteps):
-        for j in range(results.shape[1]):
-            writer.writerow([int(step), i, j, repr(float(results[i, j])), int(lengths[i, j])])
-    write_text(out / "evaluations.csv", buffer.getvalue())
+    write_evaluations(out, result.curve_steps, result.curve_returns, result.curve_lengths,
+                      decisions=result.curve_decisions)
 
 
 def write_selections(out: Path, rows: list[dict[str, Any]]) -> None:

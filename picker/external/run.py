@@ -35,7 +35,7 @@ from picker.external.sb3zip import ZipFormatError, declared_space, read_zip, reb
 from picker.external.safe_pickle import normalization_from_vecnormalize
 from picker.external.sources import (ExternalError, check_files, parse_entry, resolve_zoo,
                                      time_feature_steps)
-from picker.io import atomic_path, package_versions, write_json
+from picker.io import atomic_path, package_versions, write_evaluations, write_json
 from picker.subpolicy import ObsNormalization, SubPolicy
 
 
@@ -90,18 +90,6 @@ def evaluate(policy: SubPolicy, spec: EnvSpec, episodes: int, eval_seed: int) ->
     return returns, lengths
 
 
-def write_evaluations(out: Path, returns: list[float], lengths: list[int]) -> None:
-    """``evaluations.npz`` (one evaluation at step 0) and the tidy ``evaluations.csv``."""
-    with atomic_path(out / "evaluations.npz") as tmp:
-        with open(tmp, "wb") as handle:
-            np.savez(handle, timesteps=np.zeros(1, np.int64), results=np.asarray([returns], np.float64),
-                     ep_lengths=np.asarray([lengths], np.int64))
-    rows = ["step,eval_index,episode,return,length"]
-    rows += [f"0,0,{i},{r!r},{n}" for i, (r, n) in enumerate(zip(returns, lengths))]
-    with atomic_path(out / "evaluations.csv") as tmp:
-        tmp.write_text("\n".join(rows) + "\n")
-
-
 def import_subpolicy(raw_entry: dict[str, Any], index: int, env_name: str, out: Path, episodes: int,
                      eval_seed: int, default_tolerance: float | None = None) -> dict[str, Any]:
     """Verify, convert and re-evaluate one external sub-policy; write and return its summary."""
@@ -154,7 +142,7 @@ def import_subpolicy(raw_entry: dict[str, Any], index: int, env_name: str, out: 
     policy = SubPolicy.from_checkpoint(entry.name, entry.algo, policy_path, action_space,
                                        normalization=norm_path, time_feature=time_feature)
     returns, lengths = evaluate(policy, spec, episodes, eval_seed)
-    write_evaluations(out, returns, lengths)
+    write_evaluations(out, [0], [returns], [lengths])  # one evaluation, at step 0
     mean, std = float(np.mean(returns)), float(np.std(returns))
     within = None if entry.expected_return is None else bool(abs(mean - entry.expected_return) <= entry.tolerance)
     stats = {"step": 0, "mean": mean, "std": std}

@@ -13,8 +13,6 @@ summary. The layout is in docs/results-layout.md.
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import json
 import sys
 import time
@@ -30,7 +28,7 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize, sync_envs_normalization
 
 from picker.envspec import ALGOS, ARCHS, EnvSpec, load_spec, resolve
-from picker.io import atomic_path, package_versions, write_json, write_text
+from picker.io import atomic_path, package_versions, write_evaluations, write_json
 from picker.subpolicy import ObsNormalization, algo_class
 from picker.train.networks import policy_kwargs
 
@@ -163,24 +161,9 @@ class CheckpointEvaluation(BaseCallback):
         self.checkpoints.append({"step": step, "path": str(path), "normalization": str(normalization) if normalization else None,
                                  "mean": float(np.mean(returns)), "std": float(np.std(returns))})
         self.eval_seconds += time.monotonic() - started
-        write_curve(self.out, self.timesteps, self.results, self.lengths)
+        write_evaluations(self.out, self.timesteps, self.results, self.lengths)
         print(f"[eval] step {step}: return {np.mean(returns):.1f} +- {np.std(returns):.1f} "
               f"over {self.episodes} episodes", flush=True)
-
-
-def write_curve(out: Path, timesteps: list[int], results: list[list[float]], lengths: list[list[int]]) -> None:
-    """``evaluations.npz`` (SB3 EvalCallback layout) and the tidy ``evaluations.csv``."""
-    with atomic_path(out / "evaluations.npz") as tmp:
-        with open(tmp, "wb") as handle:
-            np.savez(handle, timesteps=np.asarray(timesteps, np.int64), results=np.asarray(results, np.float64),
-                     ep_lengths=np.asarray(lengths, np.int64))
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(["step", "eval_index", "episode", "return", "length"])
-    for index, (step, rets, lens) in enumerate(zip(timesteps, results, lengths)):
-        for episode, (ret, length) in enumerate(zip(rets, lens)):
-            writer.writerow([step, index, episode, repr(float(ret)), length])
-    write_text(out / "evaluations.csv", buffer.getvalue())
 
 
 def train(args: TrainArgs) -> dict[str, Any]:
