@@ -213,12 +213,14 @@ def greedy_chooser(qnet: QNetwork) -> Callable[[np.ndarray], int]:
 
 @dataclass
 class Evaluation:
-    """Episodes of one evaluation. ``returns``/``lengths``: (episodes,); counts: (n_members,)."""
+    """Episodes of one evaluation. ``returns``/``lengths``: (episodes,); counts: (n_members,);
+    ``episode_env_steps``: (episodes, n_members), each episode's env steps per member (rows sum to ``lengths``)."""
 
     returns: np.ndarray
     lengths: np.ndarray
     decisions: np.ndarray
     env_steps: np.ndarray
+    episode_env_steps: np.ndarray | None = None
 
 
 def evaluate(env: PickerEnv, choose: Callable[[np.ndarray], int], episodes: int, seed: int,
@@ -230,6 +232,7 @@ def evaluate(env: PickerEnv, choose: Callable[[np.ndarray], int], episodes: int,
     returns = np.zeros(episodes, dtype=np.float64)
     lengths = np.zeros(episodes, dtype=np.int64)
     decisions = np.zeros(len(env.members), dtype=np.int64)
+    per_episode = np.zeros((episodes, len(env.members)), dtype=np.int64)
     env.reset_counts()
     for episode in range(episodes):
         obs, _ = env.reset(seed=seed if episode == 0 else None)
@@ -241,8 +244,9 @@ def evaluate(env: PickerEnv, choose: Callable[[np.ndarray], int], episodes: int,
             obs, reward, terminated, truncated, info = env.step(action)
             returns[episode] += reward
             lengths[episode] += info["steps"]
+            per_episode[episode, action] += info["steps"]
             done = terminated or truncated
-    return Evaluation(returns, lengths, decisions, env.reset_counts())
+    return Evaluation(returns, lengths, decisions, env.reset_counts(), per_episode)
 
 
 @dataclass

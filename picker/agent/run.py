@@ -72,6 +72,11 @@ def final_record(ev: Evaluation, names: list[str], eval_seed: int, selections: b
     if selections:
         record["selections"] = {name: int(n) for name, n in zip(names, ev.env_steps)}
         record["decisions"] = {name: int(n) for name, n in zip(names, ev.decisions)}
+        if ev.episode_env_steps is not None:
+            # per-episode shares are independent samples (one greedy policy, fresh episodes): the within-run
+            # evidence for the selection claims; training counts of correlated decisions are not
+            record["episode_selections"] = [{name: int(n) for name, n in zip(names, row)}
+                                            for row in ev.episode_env_steps]
     return record
 
 

@@ -1,21 +1,41 @@
-"""The paper's claims, each judged from an interval (see ``picker/stats/__init__.py``, claims.csv).
+"""The paper's claims, each judged from intervals at two levels of evidence (claims.csv).
 
-Verdict rule, for every claim: the claim names a side of a bound. ``supported`` if the whole
-interval lies on the claim's side, ``not supported`` if the whole interval lies on the other
-side, else ``inconclusive`` (also when there is no interval: one seed, or the run is missing).
-Intervals are across seeds (Student t), so with 2 seeds they are wide (t_{0.975,1} = 12.7).
+Verdict rule, for every claim and level: the claim names a side of a bound. ``supported`` if the
+whole interval lies on the claim's side, ``not supported`` if the whole interval lies on the other
+side, else ``inconclusive`` (also when there is no interval). A claim over several terms is supported
+only if every term is, not supported if any term is.
+
+Levels (:mod:`.evidence`): *across runs* (seeds as samples, t intervals) and *within run* (the
+episodes of the final evaluations, or a published last curve point's mean/std/n; says nothing about
+seed-to-seed variation). Each (claim, env, scenario, variant) has one ``headline`` row: across runs
+wherever every configuration it uses has >= 2 seeds, within run otherwise.
+
+Selection claims (C2, C3) are measured on two quantities: the *greedy share* (the final greedy
+evaluation: what the trained picker chooses) and the *training share* (all training decisions, the
+paper's Figure 4 quantity, which includes epsilon-greedy exploration). The headline uses the greedy
+share wherever the source has one: at small budgets exploration dominates the training share. At the
+paper's 500k steps the two nearly agree. Training counts have no within-run interval: consecutive
+decisions are correlated, so they are not independent samples.
+
+Beside every inconclusive verdict, ``n_needed`` is the number of seeds (across runs) or episodes
+(within run) at which an interval of the observed spread would clear the bound
+(:func:`.evidence.n_needed`); ``needed`` says it in words, or why no affordable number would.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from picker.stats import paper, significance
 from picker.stats.collect import Collection
-from picker.stats.tables import Settings, best_member, final_mean, per_seed_shares, run_score, scenario_rewards
+from picker.stats.evidence import ACROSS, WITHIN, Sample, half_width, interval, n_needed, welch, welch_half_width
+from picker.stats.ingest import Run
+from picker.stats.tables import COLUMNS, Settings, per_seed_shares, run_score, scenario_rewards
 
 CLAIMS = {
     "C1": "The picker's return is within +-20% of its sub-policies' returns",
@@ -24,6 +44,10 @@ CLAIMS = {
     "C4": "With picking terms 3 to 9 the picker beats the best sub-policy when sub-policies are similar",
     "C5": "A picking term that is too long (> 10 steps) hurts the picker's return",
 }
+GREEDY, TRAINING = "greedy share", "training share"
+ONE_RUN = "one run: says nothing about seed-to-seed variation"
+NO_TRAIN_INTERVAL = ("no honest within-run interval from training counts: consecutive decisions share state and "
+                     "Q-network, so they are not independent samples")
 
 
 def side_verdict(low: float, high: float, bound: float, above: bool) -> str:
@@ -46,117 +70,364 @@ def combine(verdicts: list[str]) -> str:
     return "inconclusive"
 
 
-def _row(cid: str, env: str, scenario: str, variant: str, measurement: float, lo: float, hi: float, verdict: str,
-         detail: str) -> dict[str, Any]:
-    return {"claim_id": cid, "claim": CLAIMS[cid], "scenario": scenario, "measurement": measurement, "ci_low": lo,
-            "ci_high": hi, "verdict": verdict, "detail": detail, "env": env, "variant": variant}
+@dataclass(frozen=True)
+class Bound:
+    """The side a claim names: ``above`` low, ``below`` high, or ``within`` [low, high]."""
+
+    kind: str
+    low: float = math.nan
+    high: float = math.nan
+
+    def verdict(self, lo: float, hi: float) -> str:
+        if self.kind == "above":
+            return side_verdict(lo, hi, self.low, True)
+        if self.kind == "below":
+            return side_verdict(lo, hi, self.high, False)
+        return combine([side_verdict(lo, hi, self.low, True), side_verdict(lo, hi, self.high, False)])
+
+    def margin(self, estimate: float) -> tuple[float, bool]:
+        """(distance from ``estimate`` to the bound that would decide it, whether it is on the claim's side)."""
+        if self.kind == "above":
+            return abs(estimate - self.low), estimate > self.low
+        if self.kind == "below":
+            return abs(estimate - self.high), estimate < self.high
+        if self.low < estimate < self.high:
+            return min(estimate - self.low, self.high - estimate), True
+        return (self.low - estimate if estimate <= self.low else estimate - self.high), False
 
 
+@dataclass(frozen=True)
+class Part:
+    """One part of a claim at one level (a picking term, or the claim's single comparison)."""
+
+    label: str
+    estimate: float
+    lo: float
+    hi: float
+    n: int
+    verdict: str
+    margin: float
+    favourable: bool
+    needed: int | None
+    has_spread: bool
+
+
+def judge(label: str, estimate: float, lo: float, hi: float, n: int, bound: Bound,
+          half_at: Callable[[int], float] | None, max_n: int) -> Part:
+    """A part's verdict and the n at which an interval of its observed spread (``half_at(n)``) would decide it."""
+    margin, favourable = bound.margin(estimate)
+    has_spread = half_at is not None and np.isfinite(half_at(max(n, 2)))
+    needed = n_needed(margin, half_at, max_n) if has_spread else None
+    return Part(label, float(estimate), float(lo), float(hi), int(n), bound.verdict(lo, hi), float(margin),
+                bool(favourable), needed, bool(has_spread))
+
+
+def what_decides(parts: list[Part], unit: str, max_n: int) -> tuple[float, str]:
+    """(n_needed, words) beside an inconclusive claim: when the claim would be decided at the observed spread.
+
+    A claim is not supported as soon as one part is, so a part on the wrong side decides it at its own n;
+    otherwise every part must clear its bound, at the largest n among them.
+    """
+    verdict = combine([p.verdict for p in parts])
+    if verdict != "inconclusive":
+        return math.nan, ""
+    if not parts:
+        return math.nan, "no data for this claim"
+    if not all(p.has_spread for p in parts):
+        if unit == "seeds":
+            return math.nan, "one run per configuration: no spread across seeds to extrapolate from; needs >= 2 seeds"
+        return math.nan, "no spread over episodes recorded: the source gives no per-episode spread for this quantity"
+    against = [p for p in parts if not p.favourable]
+    if against:
+        deciding = [p for p in against if p.needed is not None]
+        if deciding:
+            n = min(p.needed for p in deciding)
+            return float(n), f"{n} {unit} would decide it (not supported) at the observed spread"
+        closest = min(against, key=lambda p: p.margin)
+        return math.nan, (f"no affordable number of {unit} (<= {max_n}) decides this; the effect is within "
+                          f"{closest.margin:.3g} of the bound ({closest.label})")
+    if all(p.needed is not None for p in parts):
+        n = max(p.needed for p in parts)
+        return float(n), f"{n} {unit} would decide it (supported) at the observed spread"
+    closest = min((p for p in parts if p.needed is None), key=lambda p: p.margin)
+    return math.nan, (f"no affordable number of {unit} (<= {max_n}) decides this; the effect is within "
+                      f"{closest.margin:.3g} of the bound ({closest.label})")
+
+
+# ---------------- samples of a configuration's runs ----------------
+def run_sample(run: Run) -> Sample | None:
+    """A run's episodes: its final evaluation, else its last curve point (mean, std ddof 0, n); None if neither."""
+    if run.final_returns is not None:
+        return Sample.of(run.final_returns)
+    if run.curve and run.curve[-1].n_episodes:
+        p = run.curve[-1]
+        return Sample.of(p.returns) if p.returns is not None else Sample.from_point(p.mean, p.std, int(p.n_episodes))
+    return None
+
+
+def within_sample(runs: list[Run]) -> Sample | None:
+    """The episodes of ``runs`` pooled (one run: its own episodes); None if no run has episodes."""
+    samples = [s for s in (run_sample(r) for r in runs) if s is not None]
+    return Sample.pooled(samples) if samples else None
+
+
+def score_quantity(runs: list[Run]) -> str:
+    return "final return" if all(r.final_returns is not None for r in runs) else "last curve point return"
+
+
+def random_decision_fraction(decisions: float) -> float:
+    """Expected fraction of ``decisions`` training decisions drawn at random by the learner's epsilon schedule."""
+    from picker.agent.learner import PickerArgs, epsilon
+
+    d = int(decisions)
+    if d <= 0:
+        return math.nan
+    args = PickerArgs()
+    return float(np.mean([epsilon(i, args) for i in range(d)]))
+
+
+def training_decisions(run: Run) -> float:
+    """All training decisions of a picker run (its last cumulative training block); NaN if not recorded."""
+    if run.selections is None:
+        return math.nan
+    train = run.selections[run.selections.phase == "train"]
+    if train.empty:
+        return math.nan
+    steps = train["step"].fillna(-1)
+    return float(train[steps == steps.max()]["decisions"].sum(min_count=1))
+
+
+@dataclass
+class _Rows:
+    rows: list[dict[str, Any]]
+    s: Settings
+
+    def add(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
+            measurement: float, lo: float, hi: float, detail: str, note: str = "") -> None:
+        env, scenario, variant = key
+        unit = "seeds" if level == ACROSS else "episodes"
+        max_n = self.s.affordable_seeds if level == ACROSS else self.s.affordable_episodes
+        needed_n, needed = what_decides(parts, unit, max_n)
+        if note and not parts:
+            needed = note
+        elif note:
+            needed = f"{note}; {needed}" if needed else note
+        self.rows.append({"claim_id": cid, "claim": CLAIMS[cid], "scenario": scenario, "measurement": measurement,
+                          "ci_low": lo, "ci_high": hi, "verdict": combine([p.verdict for p in parts]),
+                          "detail": detail, "env": env, "variant": variant, "level": level, "quantity": quantity,
+                          "n": min((p.n for p in parts), default=0), "unit": unit, "headline": False,
+                          "n_needed": needed_n, "needed": needed})
+
+
+def _one_sample_part(label: str, sample: Sample | None, bound: Bound, s: Settings, level: str) -> list[Part]:
+    if sample is None:
+        return []
+    lo, hi = interval(sample, s.confidence)
+    max_n = s.affordable_seeds if level == ACROSS else s.affordable_episodes
+    return [judge(label, sample.mean, lo, hi, sample.n, bound,
+                  lambda n, sd=sample.sd: half_width(sd, n, s.confidence), max_n)]
+
+
+def _two_sample_part(label: str, a: Sample | None, b: Sample | None, ref: float | None, bound: Bound, s: Settings,
+                     level: str) -> list[Part]:
+    """a - b (Welch), or a - ref (t interval) when there is no sample b but a constant reference."""
+    if a is None:
+        return []
+    max_n = s.affordable_seeds if level == ACROSS else s.affordable_episodes
+    if b is None:
+        if ref is None:
+            return []
+        return _one_sample_part(label, a.affine(ref), bound, s, level)
+    diff, lo, hi = welch(a, b, s.confidence)
+    return [judge(label, diff, lo, hi, min(a.n, b.n), bound,
+                  lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, s.confidence), max_n)]
+
+
+def _envelope(parts: list[Part]) -> tuple[float, float]:
+    los = [p.lo for p in parts if np.isfinite(p.lo)]
+    his = [p.hi for p in parts if np.isfinite(p.hi)]
+    return (min(los) if los else math.nan), (max(his) if his else math.nan)
+
+
+# ---------------- the table ----------------
 def _rule(c: Collection, env: str, scenario: str, scenario_rules: dict[str, str]) -> str:
     record = c.scenarios.get(env, {}).get(scenario) or {}
     return str(record.get("rule") or scenario_rules.get(scenario) or scenario)
 
 
+def _member_runs(c: Collection, env: str, scenario: str) -> dict[str, list[Run]]:
+    out: dict[str, list[Run]] = {}
+    for run in c.runs:
+        if run.kind == "member" and run.env == env and run.scenario == scenario and run.final_returns is not None:
+            out.setdefault(run.member, []).append(run)
+    return out
+
+
+def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, runs: list[Run],
+                 shares: pd.DataFrame, member: str | None, bound: Bound, what: str) -> None:
+    """C2 / C3 rows: the share of ``member`` (None: the member with the largest mean share) at ``term``,
+    on the greedy final evaluation and on training, across runs and within run."""
+    env, scenario, variant = key
+    s = rows.s
+    mine = shares[(shares.env == env) & (shares.scenario == scenario) & (shares.variant == variant)
+                  & (shares.term == term)] if not shares.empty else shares
+    decisions = [d for d in (training_decisions(r) for r in runs) if np.isfinite(d) and d > 0]
+    exploring = float(np.mean([random_decision_fraction(d) for d in decisions])) if decisions else math.nan
+    phases = [(q, p) for q, p in ((GREEDY, "final"), (TRAINING, "train"))
+              if not mine.empty and (mine.phase == p).any()]
+    if not phases:
+        for level in (ACROSS, WITHIN):
+            rows.add(cid, key, level, TRAINING, [], math.nan, math.nan, math.nan,
+                     f"no selection counts at term {term}", note="no selection counts in this source")
+        return
+    for quantity, phase in phases:
+        sh = mine[mine.phase == phase]
+        mean_share = sh.groupby("member")["share"].mean()
+        top = member if member is not None else str(mean_share.idxmax())
+        values = sh[sh.member == top]["share"].dropna().to_numpy()
+        why = (f"the greedy evaluation's share is what the trained picker chooses; the training share mixes in "
+               f"epsilon-greedy exploration ({exploring:.0%} of these runs' training decisions were drawn at random)"
+               if np.isfinite(exploring) else "the greedy evaluation's share is what the trained picker chooses")
+        base = (f"{'share of the final greedy evaluation' if phase == 'final' else 'share of all training'} env "
+                f"steps of {top}{what} at term {term}; bound {bound.kind} "
+                f"{bound.low if bound.kind == 'above' else bound.high:.3f}")
+        if phase == "final":
+            base += f"; {why}"
+        # across runs: one share per seed
+        parts = _one_sample_part(f"k{term}", Sample.of(values), bound, s, ACROSS) if values.size else []
+        rows.add(cid, key, ACROSS, quantity, parts, float(values.mean()) if values.size else math.nan,
+                 parts[0].lo if parts else math.nan, parts[0].hi if parts else math.nan,
+                 f"{base}; t interval over {values.size} seeds")
+        # within run: greedy per-episode shares; none for training counts
+        if phase == "train":
+            rows.add(cid, key, WITHIN, quantity, [], float(values.mean()) if values.size else math.nan, math.nan,
+                     math.nan, f"{base}; no interval", note=NO_TRAIN_INTERVAL)
+            continue
+        episodes = [r.final_episode_selections for r in runs if r.final_episode_selections is not None
+                    and top in r.final_episode_selections.columns]
+        if episodes:
+            frame = pd.concat(episodes, ignore_index=True).fillna(0)
+            totals = frame.sum(axis=1).to_numpy(np.float64)
+            per_episode = frame[top].to_numpy(np.float64)[totals > 0] / totals[totals > 0]
+            parts = _one_sample_part(f"k{term}", Sample.of(per_episode), bound, s, WITHIN)
+            rows.add(cid, key, WITHIN, quantity, parts, parts[0].estimate, parts[0].lo, parts[0].hi,
+                     f"{base}; t interval over {per_episode.size} final-evaluation episodes of {len(episodes)} run(s) "
+                     f"pooled (each episode's share is one sample)")
+        else:
+            rows.add(cid, key, WITHIN, quantity, [], float(values.mean()) if values.size else math.nan, math.nan,
+                     math.nan, f"{base}; no per-episode selections recorded",
+                     note="no per-episode selections in this source")
+
+
 def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: dict[str, str]) -> pd.DataFrame:
-    """One row per claim and (env, scenario, variant) it applies to."""
-    rows: list[dict[str, Any]] = []
-    pickers: dict[tuple[str, str, str], dict[int, list[float]]] = {}
+    """One row per claim, (env, scenario, variant), level and quantity; ``headline`` marks the row each verdict rests on."""
+    rows = _Rows([], s)
+    pickers: dict[tuple[str, str, str], dict[int, list[Run]]] = {}
     for run in c.runs:
         if run.kind == "picker" and np.isfinite(run_score(run)):
-            pickers.setdefault((run.env, run.scenario, run.variant), {}).setdefault(run.term, []).append(run_score(run))
+            pickers.setdefault((run.env, run.scenario, run.variant), {}).setdefault(int(run.term), []).append(run)
     shares = per_seed_shares(selections)
-    shares = shares[shares.phase == "train"] if not shares.empty else shares
-    for (env, scenario, variant), by_term in sorted(pickers.items()):
+    for key, by_term in sorted(pickers.items()):
+        env, scenario, variant = key
+        first = len(rows.rows)
         rule = _rule(c, env, scenario, scenario_rules)
         rewards = scenario_rewards(c, env, scenario)
-        # C1: ratio of the picker's mean to the sub-policies' average reward, t interval over seeds, every term
+        terms = sorted(by_term)
+        quantity = score_quantity([r for t in terms for r in by_term[t]])
+
+        # C1: 1 + (picker - base) / |base| within [1 - w, 1 + w] at every term
         if rewards:
             base = float(np.mean(list(rewards.values())))
-            parts, worst, los, his = [], (np.nan, 0.0), [], []
-            for term, values in sorted(by_term.items()):
-                # relative to |base| so that negative returns (e.g. Pendulum) keep the claim's direction
-                ratio = 1 + (np.asarray(values) - base) / abs(base)
-                lo, hi = paper.t_interval(ratio, s.confidence)
-                inside = [side_verdict(lo, hi, 1 - s.within, True), side_verdict(lo, hi, 1 + s.within, False)]
-                parts.append(combine(inside))
-                if abs(ratio.mean() - 1) >= abs(worst[1] - 1) or np.isnan(worst[0]):
-                    worst = (term, float(ratio.mean()))
-                los.append(lo)
-                his.append(hi)
-            # envelope over terms; NaN (not +-inf) when no term has an interval (e.g. one seed)
-            lo_env = float(np.nanmin(los)) if np.isfinite(los).any() else np.nan
-            hi_env = float(np.nanmax(his)) if np.isfinite(his).any() else np.nan
-            rows.append(_row("C1", env, scenario, variant, worst[1], lo_env, hi_env, combine(parts),
-                             f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}, per term t interval over "
-                             f"seeds; worst term k{worst[0]}; interval is the envelope over terms; bounds "
-                             f"[{1 - s.within:g}, {1 + s.within:g}]; terms {sorted(by_term)}"))
-        # C2: term 1 largest train share <= 1/M + tolerance
-        sh = shares[(shares.env == env) & (shares.scenario == scenario) & (shares.variant == variant)
-                    & (shares.term == 1)] if not shares.empty else shares
+            bound = Bound("within", 1 - s.within, 1 + s.within)
+            for level in (ACROSS, WITHIN):
+                parts = []
+                for term in terms:
+                    runs = by_term[term]
+                    sample = Sample.of([run_score(r) for r in runs]) if level == ACROSS else within_sample(runs)
+                    if sample is not None:
+                        ratio = sample.affine(base, 1 / abs(base))  # relative to |base|: negative returns keep direction
+                        parts += _one_sample_part(f"k{term}", Sample(1 + ratio.mean, ratio.sd, ratio.n), bound, s, level)
+                worst = max(parts, key=lambda p: abs(p.estimate - 1)) if parts else None
+                lo, hi = _envelope(parts)
+                rows.add("C1", key, level, quantity, parts, worst.estimate if worst else math.nan, lo, hi,
+                         f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}; per term a t "
+                         f"interval over {'seeds' if level == ACROSS else 'episodes'}; worst term "
+                         f"{worst.label if worst else '-'}; interval is the envelope over terms; bounds "
+                         f"[{1 - s.within:g}, {1 + s.within:g}]; terms {terms}")
+
+        # C2: term 1, the largest share at most 1/M + tolerance
         if 1 in by_term:
-            if sh.empty:
-                rows.append(_row("C2", env, scenario, variant, np.nan, np.nan, np.nan, "inconclusive",
-                                 "no selection counts for term 1"))
-            else:
-                n_members = sh.member.nunique()
-                mean_share = sh.groupby("member")["share"].mean()
-                top = str(mean_share.idxmax())
-                lo, hi = paper.t_interval(sh[sh.member == top]["share"].to_numpy(), s.confidence)
-                bound = 1 / n_members + s.even_tolerance
-                rows.append(_row("C2", env, scenario, variant, float(mean_share.max()), lo, hi,
-                                 side_verdict(lo, hi, bound, False),
-                                 f"largest training share ({top}) over {len(sh[sh.member == top])} seeds, t interval; "
-                                 f"nearly even means at most 1/{n_members} + {s.even_tolerance:g} = {bound:.3f}"))
-        # C3: differ scenarios, term 6: share of the best member > greedy_share
+            members = rewards or {}
+            n_members = len(members) or int(shares[(shares.env == env) & (shares.scenario == scenario)].member.nunique()
+                                             if not shares.empty else 0)
+            if n_members:
+                bound = Bound("below", high=1 / n_members + s.even_tolerance)
+                _share_claim(rows, "C2", key, 1, by_term[1], shares, None, bound,
+                             f" (the member with the largest mean share; nearly even means at most 1/{n_members} + "
+                             f"{s.even_tolerance:g})")
+
+        # C3: differ scenarios, term 6: share of the best member above greedy_share
         if rule == "differ" and 6 in by_term and rewards:
             best = max(rewards, key=rewards.get)
-            sh6 = shares[(shares.env == env) & (shares.scenario == scenario) & (shares.variant == variant)
-                         & (shares.term == 6) & (shares.member == best)] if not shares.empty else shares
-            if sh6.empty:
-                rows.append(_row("C3", env, scenario, variant, np.nan, np.nan, np.nan, "inconclusive",
-                                 f"no selection counts of the best member {best} at term 6"))
-            else:
-                v = sh6["share"].to_numpy()
-                lo, hi = paper.t_interval(v, s.confidence)
-                rows.append(_row("C3", env, scenario, variant, float(v.mean()), lo, hi,
-                                 side_verdict(lo, hi, s.greedy_share, True),
-                                 f"training share of the best member {best} (scenario reward {rewards[best]:.1f}) over "
-                                 f"{v.size} seeds, t interval; bound {s.greedy_share:g}"))
-        # C4: similar scenarios, terms in range beat the best member (Welch interval of the difference)
+            _share_claim(rows, "C3", key, 6, by_term[6], shares, best, Bound("above", low=s.greedy_share),
+                         f" (the best member, scenario reward {rewards[best]:.1f})")
+
+        # C4: similar scenarios, every term in the synergy range beats the best member
         low_t, high_t = s.synergy_terms
-        terms = [t for t in sorted(by_term) if low_t <= t <= high_t]
-        if rule == "similar" and terms:
-            name, b = best_member(c, env, scenario)
-            parts, diffs, los, his = [], [], [], []
-            for t in terms:
-                a = by_term[t]
-                if name:
-                    res = significance.welch_test(a, b, s.confidence)
-                    diff, (lo, hi) = res.effect, res.effect_ci
-                elif rewards:
-                    ref = max(rewards.values())
-                    diff = float(np.mean(a)) - ref
-                    lo, hi = (x - ref for x in paper.t_interval(a, s.confidence))
+        mid_terms = [t for t in terms if low_t <= t <= high_t]
+        if rule == "similar" and mid_terms:
+            member_runs = _member_runs(c, env, scenario)
+            name = (max(sorted(member_runs), key=lambda m: np.mean([run_score(r) for r in member_runs[m]]))
+                    if member_runs else "")
+            ref = max(rewards.values()) if rewards else None
+            if name or ref is not None:
+                against = (f"the best member baseline {name} (Welch interval)" if name
+                           else f"the best scenario member's reward {ref:.1f} (a constant; t interval of the picker)")
+                for level in (ACROSS, WITHIN):
+                    parts = []
+                    for t in mid_terms:
+                        if level == ACROSS:
+                            a = Sample.of([run_score(r) for r in by_term[t]])
+                            b = Sample.of([run_score(r) for r in member_runs[name]]) if name else None
+                        else:
+                            a = within_sample(by_term[t])
+                            b = within_sample(member_runs[name]) if name else None
+                        parts += _two_sample_part(f"k{t}", a, b, ref, Bound("above", low=0.0), s, level)
+                    smallest = min(parts, key=lambda p: p.estimate) if parts else None
+                    rows.add("C4", key, level, quantity, parts, smallest.estimate if smallest else math.nan,
+                             smallest.lo if smallest else math.nan, smallest.hi if smallest else math.nan,
+                             f"picker minus {against}, over {'seeds' if level == ACROSS else 'episodes'}; terms "
+                             f"{mid_terms}; reported: the smallest difference ({smallest.label if smallest else '-'}); "
+                             f"supported only if every term's interval is above 0")
+
+        # C5: runs of long terms minus runs of terms in the synergy range, below 0
+        long_terms = [t for t in terms if t > s.long_term]
+        if long_terms and mid_terms:
+            long_runs = [r for t in long_terms for r in by_term[t]]
+            mid_runs = [r for t in mid_terms for r in by_term[t]]
+            for level in (ACROSS, WITHIN):
+                if level == ACROSS:
+                    a, b = Sample.of([run_score(r) for r in long_runs]), Sample.of([run_score(r) for r in mid_runs])
                 else:
-                    continue
-                parts.append(side_verdict(lo, hi, 0.0, True))
-                diffs.append(diff), los.append(lo), his.append(hi)
-            if diffs:
-                i = int(np.argmin(diffs))
-                against = (f"best member baseline {name} ({len(b)} seeds), Welch interval" if name
-                           else "best scenario member reward (constant), t interval of the picker")
-                rows.append(_row("C4", env, scenario, variant, diffs[i], los[i], his[i], combine(parts),
-                                 f"picker final mean minus {against}; terms {terms}; reported: the smallest "
-                                 f"difference (k{terms[i]}); supported only if every term's interval is above 0"))
-        # C5: long terms (> long_term) vs terms in the synergy range, per-seed averages, Welch interval
-        long_terms = [t for t in by_term if t > s.long_term]
-        if long_terms and terms:
-            mid = [v for t in terms for v in by_term[t]]
-            long = [v for t in long_terms for v in by_term[t]]
-            res = significance.welch_test(long, mid, s.confidence)
-            rows.append(_row("C5", env, scenario, variant, res.effect, res.effect_ci[0], res.effect_ci[1],
-                             side_verdict(res.effect_ci[0], res.effect_ci[1], 0.0, False),
-                             f"mean final return of runs with terms {sorted(long_terms)} minus runs with terms "
-                             f"{terms} (each run = one seed of one term), Welch interval; supported if below 0"))
-    return pd.DataFrame(rows, columns=["claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict",
-                                       "detail", "env", "variant"])
+                    a, b = within_sample(long_runs), within_sample(mid_runs)
+                parts = _two_sample_part("long - mid", a, b, None, Bound("below", high=0.0), s, level)
+                rows.add("C5", key, level, quantity, parts, parts[0].estimate if parts else math.nan,
+                         parts[0].lo if parts else math.nan, parts[0].hi if parts else math.nan,
+                         f"mean return of runs with terms {long_terms} minus runs with terms {mid_terms}, Welch "
+                         f"interval over {'runs (each one seed of one term)' if level == ACROSS else 'their episodes pooled'}"
+                         f"; supported if below 0")
+
+        # headline: across runs where every configuration has >= 2 seeds; greedy share where the source has one
+        min_seeds = min(len(v) for v in by_term.values())
+        level = ACROSS if min_seeds >= 2 else WITHIN
+        mine = rows.rows[first:]
+        for cid in dict.fromkeys(r["claim_id"] for r in mine):
+            candidates = [r for r in mine if r["claim_id"] == cid and r["level"] == level]
+            greedy = [r for r in candidates if r["quantity"] == GREEDY and r["n"] > 0]
+            chosen = greedy or [r for r in candidates if r["quantity"] != GREEDY] or candidates
+            chosen[0]["headline"] = True
+            if level == WITHIN:
+                chosen[0]["detail"] += f"; headline at the within-run level: {ONE_RUN}"
+    frame = pd.DataFrame(rows.rows, columns=COLUMNS["claims"])
+    frame["headline"] = frame["headline"].astype(bool)
+    return frame

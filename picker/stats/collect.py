@@ -158,7 +158,7 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
                       algo=str(summary.get("algo", "")), arch=str(summary.get("arch", "")), curve=curve)
         collection.runs.append(run)
         return
-    returns, lengths, _ = ingest.read_final_json(path)
+    returns, lengths, record = ingest.read_final_json(path)
     term = int(w["term"]) if "term" in w else None
     scenario = w.get("scenario", "")
     run = Run("pipeline", env, kind, "", scenario=scenario, variant=w.get("variant", ""), term=term,
@@ -167,6 +167,7 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
     if kind == "picker":
         run.curve = ingest.read_curve(path.parent)
         run.selections = ingest.read_selections_csv(path.parent / "selections.csv")
+        run.final_episode_selections = ingest.episode_selections(path, record, returns.size)
     collection.runs.append(run)
 
 
@@ -178,13 +179,17 @@ def _fill_member_algos(collection: Collection) -> None:
 
 
 def discover(results: str | Path, config: dict[str, Any]) -> list[Path]:
-    """The existing result files of the configured envs, seeds, algos, archs, scenarios, variants and terms."""
+    """The existing result files of the configured envs, seeds, algos, archs, scenarios, variants and terms.
+
+    Sub-policies are matched against ``seeds``; pickers and baselines against ``picker.seeds`` (default ``seeds``).
+    """
     results = Path(results)
-    seeds = {str(s) for s in config.get("seeds", [])}
-    sub = config.get("subpolicies", {})
     picker = config.get("picker", {})
+    sub = config.get("subpolicies", {})
+    subpolicy_seeds = {str(s) for s in config.get("seeds", [])}
+    run_seeds = {str(s) for s in (picker.get("seeds") or config.get("seeds", []))}
     allowed = {
-        "env": set(config.get("envs", [])), "seed": seeds, "algo": set(sub.get("algos", [])),
+        "env": set(config.get("envs", [])), "algo": set(sub.get("algos", [])),
         "arch": set(sub.get("archs", [])), "scenario": set((config.get("scenarios") or {})),
         "variant": set((picker.get("variants") or {"paper": {}})), "term": {str(t) for t in picker.get("terms", [])},
         "name": {e["name"] for e in ((config.get("external") or {}).get("subpolicies") or [])},
@@ -192,7 +197,10 @@ def discover(results: str | Path, config: dict[str, Any]) -> list[Path]:
     found = []
     for path in sorted(results.glob("**/*.json")):
         c = classify(path.relative_to(results))
-        if c and all(v in allowed[k] for k, v in c[1].items() if k != "member"):
+        if not c:
+            continue
+        seeds = subpolicy_seeds if c[0] == "subpolicy" else run_seeds
+        if all((v in seeds) if k == "seed" else (v in allowed[k]) for k, v in c[1].items() if k != "member"):
             found.append(path)
     return found
 

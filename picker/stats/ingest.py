@@ -75,6 +75,8 @@ class Run:
     final_lengths: np.ndarray | None = None
     #: rows phase,step,member,decisions,env_steps (pickers only)
     selections: pd.DataFrame | None = None
+    #: (final episodes, members) env steps per member in each final-evaluation episode (pickers; None if not recorded)
+    final_episode_selections: pd.DataFrame | None = None
 
     def keys(self) -> dict[str, Any]:
         """The identifying columns shared by every table."""
@@ -248,6 +250,24 @@ def read_final_json(path: str | Path) -> tuple[np.ndarray, np.ndarray | None, di
             raise IngestError(path, f"'lengths' has {lengths.size} entries but 'returns' has {returns.size}")
         lengths = lengths.astype(np.int64)
     return returns, lengths, record
+
+
+def episode_selections(path: str | Path, record: dict[str, Any], n_episodes: int) -> pd.DataFrame | None:
+    """``final.json``'s ``episode_selections`` (one {member: env steps} per episode) as a (episodes, members)
+    frame; None when the record has none (written before it was recorded, or by a baseline without selections)."""
+    rows = record.get("episode_selections")
+    if rows is None:
+        return None
+    if not isinstance(rows, list) or len(rows) != n_episodes or not all(isinstance(r, dict) for r in rows):
+        raise IngestError(path, f"'episode_selections' must be a list of {n_episodes} {{member: env steps}} objects "
+                                f"(one per episode of 'returns')")
+    frame = pd.DataFrame(rows)
+    if frame.isna().any().any() or list(frame.columns) != list(rows[0]):
+        raise IngestError(path, "'episode_selections' rows must all name the same members")
+    values = frame.to_numpy(dtype=np.float64)
+    if not np.all(np.isfinite(values)) or (values < 0).any():
+        raise IngestError(path, "'episode_selections' has a negative or non-finite count")
+    return frame.astype(np.int64)
 
 
 def read_selections_csv(path: str | Path) -> pd.DataFrame:

@@ -93,7 +93,8 @@ def compute(config: dict[str, Any], files: list[str | Path], base: str | Path = 
         "confidence": s.confidence, "bootstrap_reps": s.bootstrap_reps, "stats_seed": s.seed,
         "moving_average": s.moving_average, "reference": s.reference, "budget": config.get("budget"),
         "claims_settings": {"within": s.within, "even_tolerance": s.even_tolerance, "greedy_share": s.greedy_share,
-                            "synergy_terms": list(s.synergy_terms), "long_term": s.long_term},
+                            "synergy_terms": list(s.synergy_terms), "long_term": s.long_term,
+                            "affordable_seeds": s.affordable_seeds, "affordable_episodes": s.affordable_episodes},
         "n_runs": len(collection.runs), "files": collection.files,
     }])
     return out

@@ -41,7 +41,7 @@ COLUMNS: dict[str, list[str]] = {
     "tests": ["env", "scenario", "label", "variant", "term", "baseline", "test", "statistic", "p_value", "p_holm",
               "effect", "effect_size", "effect_ci_low", "effect_ci_high", "n_a", "n_b"],
     "claims": ["claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail", "env",
-               "variant"],
+               "variant", "level", "quantity", "n", "unit", "headline", "n_needed", "needed"],
     "paper": ["figure", "scenario", "term", "member", "quantity", "value", "recomputed"],
     "imports": ["env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
                 "episodes", "expected_return", "tolerance", "within_tolerance"],
@@ -64,6 +64,8 @@ class Settings:
     greedy_share: float = 0.9                # claim C3: share of the best member above this
     synergy_terms: tuple[int, int] = (3, 9)  # claim C4: terms in this closed range
     long_term: int = 10                      # claim C5: terms above this are "too long"
+    affordable_seeds: int = 50               # claims: "seeds it would take" beyond this are not affordable
+    affordable_episodes: int = 1000          # claims: likewise for episodes at the within-run level
     reference_scores: dict[str, dict[str, float]] = field(default_factory=dict)  # env -> {random, expert}
 
     @classmethod

@@ -174,3 +174,20 @@ def test_observe_reset_feeds_the_episodes_first_observation():
     seen.clear()
     evaluate(env, choose, episodes=1, seed=11, observe="current")
     assert not np.array_equal(seen[1], seen[0])
+
+
+def test_evaluation_records_each_episodes_selections():
+    """final.json's episode_selections: per episode and member env steps, summing to the episode and the totals."""
+    from picker.agent.learner import evaluate
+    from picker.agent.run import final_record
+
+    env, _ = _picker([-1.0, 1.0], term=3)
+    picks = iter([0, 1, 1, 0, 0, 0, 0] + [1] * 7)  # episode 0: 7 decisions (20 steps, k=3), then all member 1
+
+    ev = evaluate(env, lambda obs: next(picks), episodes=2, seed=3)
+    assert ev.episode_env_steps.shape == (2, 2)
+    np.testing.assert_array_equal(ev.episode_env_steps.sum(axis=1), ev.lengths)
+    np.testing.assert_array_equal(ev.episode_env_steps.sum(axis=0), ev.env_steps)
+    np.testing.assert_array_equal(ev.episode_env_steps, [[14, 6], [0, 20]])  # steps 3+3 and the last 2 of 20
+    record = final_record(ev, env.names, 3)
+    assert record["episode_selections"] == [{"m0": 14, "m1": 6}, {"m0": 0, "m1": 20}]

@@ -126,6 +126,13 @@ def test_one_seed_gives_tables_with_honest_gaps(tmp_path: Path) -> None:
     assert curves.ci_low.isna().all() and (curves.n_seeds == 1).all()  # no spread estimate from one seed
     claims = pd.read_csv(tmp_path / "stats" / "claims.csv")
     assert set(claims.claim_id) == {"C1", "C2", "C4", "C5"}
-    assert (claims[claims.claim_id.isin(["C1", "C4", "C5"])].verdict == "inconclusive").all()
+    returns = claims[claims.claim_id.isin(["C1", "C4", "C5"])]
+    across, within = returns[returns.level == "across runs"], returns[returns.level == "within run"]
+    # C1, C4 compare configurations of one seed each: no spread across seeds, so no interval and no verdict
+    assert (across[across.claim_id != "C5"].verdict == "inconclusive").all()
+    assert across[across.claim_id != "C5"].ci_low.isna().all()
+    # within the run, the final episodes give every one of them an interval and a verdict
+    assert within.ci_low.notna().all() and within.ci_high.notna().all() and within.measurement.notna().all()
+    assert (claims[claims.headline].level == "within run").all()  # one seed: the headline rests on episodes
     agg = pd.read_csv(tmp_path / "stats" / "aggregates.csv")
     assert (agg.ci_low == agg.estimate).all() and (agg.n_runs == 1).all()

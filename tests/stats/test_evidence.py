@@ -1,0 +1,162 @@
+"""Evidence levels and the runs it would take: hand-computed fixtures a reader can check on paper.
+
+t quantiles used below (two-sided 95%): t_{0.975,2} = 4.303, t_{0.975,3} = 3.182, t_{0.975,4} = 2.776,
+t_{0.975,6} = 2.447, t_{0.975,7} = 2.365, t_{0.975,14} = 2.145, t_{0.975,16} = 2.120, t_{0.975,17} = 2.110.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from picker.stats import claims
+from picker.stats.collect import Collection
+from picker.stats.evidence import (Sample, half_width, interval, n_needed, welch, welch_half_width)
+from picker.stats.ingest import CurvePoint, Run
+from picker.stats.tables import Settings, selections_table
+
+
+# ---------------- evidence.py ----------------
+def test_within_run_interval_from_a_published_point() -> None:
+    # mean 10, std 4 (ddof 0) over 5 episodes: s = 4 sqrt(5/4) = 4.472, s / sqrt(5) = 2.000, half = 2.776 * 2
+    s = Sample.from_point(10.0, 4.0, 5)
+    assert s.sd == pytest.approx(4 * math.sqrt(5 / 4))
+    lo, hi = interval(s)
+    assert (lo, hi) == pytest.approx((10 - 2.776 * 2, 10 + 2.776 * 2), abs=1e-3)
+    # the same numbers from the episodes themselves, and pooled from two halves
+    values = np.array([1.0, 2.0, 4.0, 7.0])
+    whole = Sample.of(values)
+    assert Sample.from_point(values.mean(), values.std(), 4).sd == pytest.approx(whole.sd)
+    pooled = Sample.pooled([Sample.of(values[:1]), Sample.of(values[1:])])
+    assert (pooled.mean, pooled.sd, pooled.n) == pytest.approx((whole.mean, whole.sd, whole.n))
+    assert math.isnan(interval(Sample.of([5.0]))[0])  # one value: no spread, no interval
+
+
+def test_welch_interval_by_hand() -> None:
+    # means 10 and 7, s = 2 and 2, n = 4 and 4: se = sqrt(1 + 1) = 1.414, df = 2^2 / (1/3 + 1/3) = 6
+    diff, lo, hi = welch(Sample(10.0, 2.0, 4), Sample(7.0, 2.0, 4))
+    assert diff == 3.0
+    assert (lo, hi) == pytest.approx((3 - 2.447 * math.sqrt(2), 3 + 2.447 * math.sqrt(2)), abs=2e-3)
+
+
+def test_seeds_needed_one_sample_by_hand() -> None:
+    # effect 1 from the bound, s = 2: n = 17 gives 2.120 * 2 / sqrt(17) = 1.028 >= 1, n = 18 gives 0.995 < 1
+    assert half_width(2.0, 17) == pytest.approx(2.120 * 2 / math.sqrt(17), abs=1e-3)
+    assert n_needed(1.0, lambda n: half_width(2.0, n), 1000) == 18
+    assert n_needed(1.0, lambda n: half_width(2.0, n), 17) is None  # not affordable below 18
+    assert n_needed(0.0, lambda n: half_width(2.0, n), 1000) is None  # on the bound: never decided
+
+
+def test_seeds_needed_two_samples_by_hand() -> None:
+    # s_a = s_b = 2, effect 2, n per sample: df = 2 (n - 1); n = 8: 2.145 * sqrt(8/8) = 2.145 >= 2;
+    # n = 9: t_16 = 2.120, 2.120 * sqrt(8/9) = 1.999 < 2
+    assert welch_half_width(2.0, 2.0, 8) == pytest.approx(2.145, abs=1e-3)
+    assert n_needed(2.0, lambda n: welch_half_width(2.0, 2.0, n), 100) == 9
+
+
+# ---------------- claims.py on a hand-made collection ----------------
+def _run(term: int, seed: int, final: list[float], greedy: dict[str, float], train: dict[str, float],
+         episodes: list[dict[str, int]] | None = None, scenario: str = "differ") -> Run:
+    """A picker run with final returns, selection shares (of 1000 greedy / 6000 training env steps)."""
+    rows = [{"phase": "train", "step": 6000.0, "member": m, "decisions": f * 6000 / term, "env_steps": f * 6000}
+            for m, f in train.items()]
+    rows += [{"phase": "final", "step": 6000.0, "member": m, "decisions": f * 1000 / term, "env_steps": f * 1000}
+             for m, f in greedy.items()]
+    run = Run("pipeline", "Ant", "picker", f"{scenario}/paper/k{term}", scenario=scenario, variant="paper", term=term,
+              seed=seed, final_returns=np.array(final), selections=pd.DataFrame(rows))
+    run.final_episode_selections = pd.DataFrame(episodes) if episodes else None
+    return run
+
+
+def _differ(n_seeds: int = 3) -> Collection:
+    c = Collection()
+    c.scenarios["Ant"] = {"differ": {"name": "differ", "rule": "differ", "members": [
+        {"name": "a", "mean": 1000.0}, {"name": "b", "mean": 500.0}, {"name": "c", "mean": 250.0}]}}
+    greedy = [0.95, 0.97, 0.99]
+    train = [0.6, 0.7, 0.8]
+    for seed in range(n_seeds):
+        g, t = greedy[seed], train[seed]
+        # 4 greedy episodes of 250 steps each (seeds 0 and 1 only): a's share 1.0, .96, .92, .92 / .98, .94, .90, .90
+        episodes = [{"a": 250 - 10 * min(e, 2) - 5 * seed, "b": 10 * min(e, 2) + 5 * seed, "c": 0}
+                    for e in range(4)] if seed < 2 else None
+        c.runs.append(_run(6, seed, [1000.0 + seed, 990.0, 1010.0], {"a": g, "b": 1 - g, "c": 0.0},
+                           {"a": t, "b": (1 - t) / 2, "c": (1 - t) / 2}, episodes))
+        c.runs.append(_run(1, seed, [900.0, 910.0 + seed, 890.0], {"a": 0.5, "b": 0.3, "c": 0.2},
+                           {"a": 0.4, "b": 0.3, "c": 0.3}))
+    return c
+
+
+def _claims(c: Collection) -> pd.DataFrame:
+    sel = selections_table(c.runs)
+    return claims.claims_table(c, sel, Settings(), {"differ": "differ"})
+
+
+def test_c3_greedy_share_across_runs_by_hand() -> None:
+    table = _claims(_differ())
+    c3 = table[table.claim_id == "C3"].set_index(["level", "quantity"])
+    # greedy shares 0.95, 0.97, 0.99: mean 0.97, s = 0.02, half = 4.303 * 0.02 / sqrt(3) = 0.0497 -> above 0.9
+    row = c3.loc[("across runs", "greedy share")]
+    assert row.measurement == pytest.approx(0.97)
+    assert (row.ci_low, row.ci_high) == pytest.approx((0.97 - 0.04969, 0.97 + 0.04969), abs=1e-4)
+    assert row.verdict == "supported" and bool(row.headline) and row.n == 3
+    # training shares 0.6, 0.7, 0.8: half = 4.303 * 0.1 / sqrt(3) = 0.248 -> [0.452, 0.948] straddles 0.9;
+    # at n = 4: 3.182 * 0.1 / 2 = 0.159 < 0.2 = |0.7 - 0.9|, so 4 seeds would decide it (not supported)
+    row = c3.loc[("across runs", "training share")]
+    assert row.verdict == "inconclusive" and not bool(row.headline)
+    assert row.n_needed == 4 and "4 seeds would decide it (not supported)" in row.needed
+    # training counts get no within-run interval; greedy episodes do
+    row = c3.loc[("within run", "training share")]
+    assert math.isnan(row.ci_low) and "not independent samples" in row.needed
+    row = c3.loc[("within run", "greedy share")]
+    shares = np.array([1.0, .96, .92, .92, .98, .94, .90, .90])  # the recorded episodes of the two runs, pooled
+    half = 2.365 * shares.std(ddof=1) / math.sqrt(8)  # t_{0.975,7} = 2.365
+    assert row.n == 8 and row.measurement == pytest.approx(shares.mean())
+    assert (row.ci_low, row.ci_high) == pytest.approx((shares.mean() - half, shares.mean() + half), abs=1e-3)
+    assert "epsilon-greedy exploration" in c3.loc[("across runs", "greedy share")].detail
+
+
+def test_headline_is_within_run_with_one_seed() -> None:
+    table = _claims(_differ(n_seeds=1))
+    head = table[table.headline]
+    assert set(head.level) == {"within run"}
+    assert head.groupby("claim_id").size().max() == 1  # one headline per claim
+    c1 = table[(table.claim_id == "C1")].set_index("level")
+    assert math.isnan(c1.loc["across runs", "ci_low"]) and "needs >= 2 seeds" in c1.loc["across runs", "needed"]
+    assert np.isfinite(c1.loc["within run", "ci_low"]) and "seed-to-seed" in c1.loc["within run", "detail"]
+
+
+def test_what_decides_a_claim_over_terms() -> None:
+    bound = claims.Bound("above", low=0.0)
+    sd = 10.0
+    parts = [claims.judge(f"k{t}", est, est - 30, est + 30, 3, bound, lambda n: half_width(sd, n), 50)
+             for t, est in ((3, 5.0), (6, 20.0))]
+    # every part on the claim's side: decided when the slowest one clears its bound (est 5 needs more runs)
+    n, words = claims.what_decides(parts, "seeds", 50)
+    assert n == max(p.needed for p in parts) == parts[0].needed and "(supported)" in words
+    # a part on the wrong side decides the claim alone, at its own n
+    against = claims.judge("k9", -20.0, -50.0, 10.0, 3, bound, lambda n: half_width(sd, n), 50)
+    n, words = claims.what_decides(parts + [against], "seeds", 50)
+    assert n == against.needed and "(not supported)" in words
+    # an effect on the bound: no affordable number decides it
+    flat = claims.judge("k12", 0.01, -30.0, 30.0, 3, bound, lambda n: half_width(sd, n), 50)
+    n, words = claims.what_decides([flat], "seeds", 50)
+    assert math.isnan(n) and "no affordable number of seeds (<= 50)" in words and "within 0.01" in words
+
+
+def test_paper_published_point_c1_within_run_by_hand() -> None:
+    """differ k6: 2031.1 +- 6.5 (ddof 0, 5 episodes) against the members' average (2024 + 1000 + 557) / 3 = 1193.67."""
+    c = Collection()
+    c.scenarios["Ant"] = {"differ": {"name": "differ", "rule": "differ", "members": [
+        {"name": "ppo", "mean": 2024.0}, {"name": "trpo", "mean": 1000.0}, {"name": "sac", "mean": 557.0}]}}
+    c.runs.append(Run("paper", "Ant", "picker", "differ/original/k6", scenario="differ", variant="original", term=6,
+                      seed=0, curve=[CurvePoint(200_000, 0, 2031.1, 6.5, 5)]))
+    table = claims.claims_table(c, selections_table(c.runs), Settings(), {})
+    row = table[(table.claim_id == "C1") & (table.level == "within run")].iloc[0]
+    base = (2024 + 1000 + 557) / 3
+    half = 2.776 * 6.5 * math.sqrt(5 / 4) / math.sqrt(5) / base
+    assert row.measurement == pytest.approx(1 + (2031.1 - base) / base)
+    assert (row.ci_low, row.ci_high) == pytest.approx((row.measurement - half, row.measurement + half), abs=1e-4)
+    assert row.verdict == "not supported" and bool(row.headline)  # 1.70 is far above 1.2
