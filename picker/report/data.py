@@ -41,7 +41,8 @@ REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
     "efficiency": ("env", "scenario", "label", "variant", "term", "step", "iqm", "ci_low", "ci_high"),
     "tests": ("env", "scenario", "label", "variant", "term", "baseline", "test", "statistic", "p_value", "p_holm",
               "effect", "effect_size", "effect_ci_low", "effect_ci_high", "n_a", "n_b"),
-    "claims": ("claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail"),
+    "claims": ("claim_id", "claim", "scenario", "variant", "measurement", "ci_low", "ci_high", "verdict", "detail",
+               "level", "quantity", "n", "unit", "headline", "n_needed", "needed"),
     "paper": ("figure", "scenario", "term", "member", "quantity", "value"),
     "imports": ("env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
                 "episodes", "expected_return", "tolerance", "within_tolerance"),
@@ -55,7 +56,7 @@ VERDICTS = ("supported", "not supported", "inconclusive")
 #: columns read as text even when every value looks numeric (keys, not quantities).
 TEXT_COLUMNS = ("env", "kind", "label", "scenario", "variant", "algo", "arch", "member", "phase", "metric",
                 "normalization", "baseline", "test", "claim_id", "claim", "verdict", "detail", "figure",
-                "quantity", "source", "name", "source_sha256", "sb3_version")
+                "quantity", "source", "name", "source_sha256", "sb3_version", "level", "unit", "needed")
 
 #: how imports.csv spells ``within_tolerance`` (pandas writes True/False, empty without an expected return).
 WITHIN_TOLERANCE = {"True": True, "true": True, "False": False, "false": False}
@@ -90,6 +91,8 @@ def _read_table(path: Path, name: str) -> pd.DataFrame:
             frame[col] = frame[col].fillna("")
     if "term" in frame.columns:
         frame["term"] = pd.to_numeric(frame["term"], errors="coerce").astype("Int64")
+    if name == "claims":
+        frame["headline"] = frame["headline"].map(lambda v: str(v) in ("True", "true", "1"))
     if name == "imports":
         frame["within_tolerance"] = pd.Series([_within_tolerance(path, v) for v in frame["within_tolerance"]],
                                               index=frame.index, dtype=object)

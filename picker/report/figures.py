@@ -188,12 +188,17 @@ def fig6_reward_vs_term(stats: StatsBundle, out: Path) -> Figure | None:
         group = f6[f6["scenario"] == scenario]
         for (variant, g), color in zip(group.groupby("variant", sort=False), sns.color_palette("colorblind")):
             g = g.sort_values("term")
-            ax.plot(g["term"], g["mean"], "o-", color=color, label=f"{variant}: mean")
-            ax.fill_between(g["term"].astype(float), g["seed_boot_low"], g["seed_boot_high"], color=color, alpha=0.2,
-                            lw=0, label=f"{variant}: seed bootstrap CI")
-            ax.errorbar(g["term"], g["mean"], yerr=np.clip(np.vstack([g["mean"] - g["t_ci_low"],
+            terms = g["term"].astype(float)
+            if g["mean"].notna().any():
+                ax.plot(terms, g["mean"], "o-", color=color, label=f"{variant}: mean")
+                ax.fill_between(terms, g["seed_boot_low"], g["seed_boot_high"], color=color, alpha=0.2,
+                                lw=0, label=f"{variant}: seed bootstrap CI")
+                ax.errorbar(terms, g["mean"], yerr=np.clip(np.vstack([g["mean"] - g["t_ci_low"],
                                                                       g["t_ci_high"] - g["mean"]]), 0, None),
-                        fmt="none", color=color, capsize=3, lw=1)
+                            fmt="none", color=color, capsize=3, lw=1)
+            else:  # a source with curves only (no final evaluation): its last curve point, as the paper plotted
+                ax.plot(terms, g["final_reward"], "s-", color=color, label=f"{variant}: last curve point")
+        ax.set_xticks(sorted({int(t) for t in group["term"].dropna()}))
         for col, style, name in [("threshold_min", ":", "min"), ("threshold_avg", "--", "avg"),
                                  ("threshold_max", "-.", "max")]:
             ax.axhline(float(group[col].iloc[0]), color="0.3", ls=style, lw=1, label=f"{name} member")
@@ -204,7 +209,8 @@ def fig6_reward_vs_term(stats: StatsBundle, out: Path) -> Figure | None:
                 ax.plot(p["term"], p["value"], "x", color="black", ms=7, label="paper (Fig. 6)")
         ax.set(title=scenario, xlabel="picking term k", ylabel="final return")
     _figure_legend(fig, axes)
-    caption = (f"Mean return of the final evaluation over all seeds' episodes, whiskers a "
+    caption = (f"Mean return of the final evaluation over all seeds' episodes (squares: the last curve point, for "
+               f"sources without a final evaluation), whiskers a "
                f"{_ci(stats.metadata)}% t interval over those episodes, band a {_ci(stats.metadata)}% bootstrap "
                f"interval over seeds; grey lines the min / avg / max member reward; crosses the paper's single-run "
                f"values (the mean of its last 5-episode evaluation point).")

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import jinja2
+import pandas as pd
 
 from picker.io import atomic_path, write_text
 from picker.report.data import ReportError, StatsBundle, is_missing
@@ -87,12 +88,19 @@ def scenario_roles(config: dict[str, Any], stats: StatsBundle) -> dict[str, str]
     return roles
 
 
+def reanalysis(config: dict[str, Any]) -> bool:
+    """Whether the statistics came from ``external_results`` alone (nothing trained here)."""
+    return bool((config.get("external_results") or {}).get("only"))
+
+
 def budget_statement(config: dict[str, Any]) -> str | None:
-    """Words for the top of a report built below the paper's budget; None at the paper's budget."""
+    """Words for the top of a report built below the paper's budget; None at the paper's budget or for a
+    re-analysis of published results (their budget is the source's, not ours)."""
     budget = str(config.get("budget", "?"))
-    if budget == "paper":
+    if budget == "paper" or reanalysis(config):
         return None
     seeds = config.get("seeds", [])
+    picker_seeds = (config.get("picker") or {}).get("seeds") or seeds
     parts = []
     try:
         from picker.envspec import load_spec
@@ -113,8 +121,41 @@ def budget_statement(config: dict[str, Any]) -> str | None:
     except Exception as exc:  # the statement must still be made when a spec cannot be read
         parts.append(f"(budget details unavailable: {exc})")
     return (f"This report was built at the “{budget}” budget, not the paper's: " + "; ".join(parts)
-            + f"; {len(seeds)} seed(s). Its numbers show what this budget measures; they do not reproduce "
+            + f"; {len(seeds)} sub-policy seed(s), {len(picker_seeds)} picker seed(s). Its numbers show what this "
+            f"budget measures; they do not reproduce "
             f"the paper's results, and verdicts below are at this budget.")
+
+
+def _terms_text(values: Any) -> str:
+    return ", ".join(str(int(t)) for t in sorted({int(t) for t in values if not is_missing(t)})) or "–"
+
+
+def facts(config: dict[str, Any], stats: StatsBundle, provenance: Provenance) -> list[tuple[str, str]]:
+    """The chips under the title: what the numbers below rest on. A re-analysis describes its source
+    (its runs, seeds per configuration, steps and terms, from the statistics tables), not the config's training."""
+    meta = stats.metadata
+    common = [("confidence", str(meta.get("confidence", (config.get("stats") or {}).get("confidence", "?")))),
+              ("bootstrap reps", str(meta.get("bootstrap_reps", "?"))),
+              ("moving average", str(meta.get("moving_average", "?")))]
+    if reanalysis(config):
+        runs = stats["runs"]
+        pickers = runs[runs["kind"] == "picker"]
+        per_config = runs.groupby(["source", "label"]).size() if not runs.empty else pd.Series(dtype=int)
+        curves = stats["curves"]
+        last_step = int(curves["step"].max()) if not curves.empty else None
+        return [("re-analysis of", ", ".join(sorted(set(runs["source"]))) or "–"),
+                ("runs", f"{len(runs)} ({int(per_config.max()) if len(per_config) else 0} per configuration)"),
+                ("source steps", f"{last_step:,} at the last curve point" if last_step is not None else "–"),
+                ("picking terms", _terms_text(pickers["term"])),
+                ("variants", ", ".join(sorted(set(pickers["variant"]))) or "–"), *common,
+                ("re-analysis CPU", f"{provenance.total_cpu_h:.2f} h")]
+    picker = config.get("picker") or {}
+    return [("budget", str(config.get("budget", "?"))),
+            ("sub-policy seeds", ", ".join(str(x) for x in config.get("seeds", []))),
+            ("picker seeds", ", ".join(str(x) for x in (picker.get("seeds") or config.get("seeds", [])))),
+            ("picking terms", ", ".join(str(t) for t in picker.get("terms", []))),
+            ("variants", ", ".join(picker.get("variants") or {"paper": 1})), *common,
+            ("total CPU", f"{provenance.total_cpu_h:.2f} h")]
 
 
 # ---- LaTeX ----
@@ -143,7 +184,7 @@ def latex_tabular(table: Table) -> str:
         cells = [latex_escape(c.text) for c in row]
         if paper:
             cells = [rf"\textit{{{c}}}" if c else c for c in cells]
-        elif i < len(table.row_css) and table.row_css[i] == "warn":
+        elif i < len(table.row_css) and table.row_css[i] in ("warn", "headline"):
             cells = [rf"\textbf{{{c}}}" if c else c for c in cells]
         lines.append(" & ".join(cells) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}", ""]
@@ -205,7 +246,7 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
     return [
         Section("claims", "Claims audit",
                 "Each claim the paper makes, tested on this run's statistics. Verdicts come from the statistics stage, "
-                "not from text written in advance.", pick("claims")),
+                "not from text written in advance.", pick("claims", "claims_levels")),
         *imports,
         Section("mirrors", "Mirrors of the paper's figures",
                 "Figures 2 to 6 of the paper, recomputed here, with the paper's own numbers beside ours where it "
@@ -234,12 +275,15 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     for table in tables.values():
         write_text(out / "tables" / f"{table.id}.tex", latex_tabular(table))
 
+    envs = ", ".join(provenance.config.get("envs", []))
     title = ((provenance.config.get("report") or {}).get("title")
-             or f"Picker reproduction on {', '.join(provenance.config.get('envs', []))}")
+             or (f"Re-analysis of published picker results on {envs}" if reanalysis(provenance.config)
+                 else f"Picker reproduction on {envs}"))
     bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
     bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
                                                 config_sha=provenance.config_sha256[:16])
-    context = dict(title=title, budget=budget_statement(provenance.config), sections=sections, prov=provenance,
+    context = dict(title=title, budget=budget_statement(provenance.config),
+                   facts=facts(provenance.config, stats, provenance), sections=sections, prov=provenance,
                    meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables))
 
     html_env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates), autoescape=True,

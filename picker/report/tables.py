@@ -309,19 +309,66 @@ def tests_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
 VERDICT_CSS = {"supported": "ok", "not supported": "bad", "inconclusive": "warn"}
 
 
+ONE_RUN = "one run: says nothing about seed-to-seed variation"
+
+
+def _evidence_text(r: pd.Series) -> str:
+    """"across runs · greedy share · 5 seeds": the level, the quantity and the samples behind a claims row."""
+    n = _num(r["n"])
+    count = f"{round(n)} {r['unit']}" if not math.isnan(n) and n > 0 else f"no {r['unit']}"
+    return f"{r['level']} · {r['quantity']} · {count}"
+
+
+def _claim_scenario(r: pd.Series) -> Cell:
+    return text_cell(r["scenario"] + (f" / {r['variant']}" if r.get("variant") else ""))
+
+
 def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
+    """The headline verdict of every claim: one row per (claim, scenario, variant), at the level it rests on."""
     claims = stats["claims"]
-    has_variant = "variant" in claims.columns
-    rows = [[text_cell(r["claim_id"]), text_cell(r["claim"]),
-             text_cell(r["scenario"] + (f" / {r['variant']}" if has_variant and r["variant"] else "")),
-             interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
-             text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], "")), text_cell(r["detail"])]
-            for _, r in claims.iterrows()]
+    head = claims[claims["headline"]]
+    rows = []
+    for _, r in head.iterrows():
+        evidence = _evidence_text(r) + (f" ({ONE_RUN})" if r["level"] == "within run" else "")
+        rows.append([text_cell(r["claim_id"]), text_cell(r["claim"]), _claim_scenario(r), text_cell(evidence),
+                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
+                     text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], "")),
+                     Cell(r["needed"] or "–", {"n_needed": _num(r["n_needed"])}), text_cell(r["detail"])])
     return Table(id="claims", title="Claims audit",
-                 caption=("Each claim of the paper, our measurement with its interval, and the verdict the statistics "
-                          "stage derived from them (supported, not supported, or inconclusive at this budget)."),
-                 columns=["id", "claim", "scenario", "measurement [CI]", "verdict", "how it was measured"], rows=rows,
-                 align="lp{0.28\\linewidth}lrlp{0.3\\linewidth}")
+                 caption=("The headline verdict of each claim of the paper: our measurement with its interval and the "
+                          "verdict the statistics stage derived from them. Evidence: across runs (seeds as samples) "
+                          "wherever every configuration has at least 2 seeds, else within run (the episodes of the "
+                          "final evaluation). Selection claims use the final greedy evaluation's share where the source "
+                          "has one. Beside an inconclusive verdict: the seeds (or episodes) at which an interval of the "
+                          "observed spread would decide it."),
+                 columns=["id", "claim", "scenario", "evidence", "measurement [CI]", "verdict", "what would decide it",
+                          "how it was measured"], rows=rows,
+                 align="lp{0.16\\linewidth}lp{0.12\\linewidth}rlp{0.14\\linewidth}p{0.24\\linewidth}")
+
+
+def claims_levels_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """Every claim at every level of evidence and on every quantity measured (claims.csv, all rows)."""
+    claims = stats["claims"]
+    if claims.empty:
+        return None
+    rows, css = [], []
+    for _, r in claims.iterrows():
+        n = _num(r["n"])
+        rows.append([text_cell(r["claim_id"]), _claim_scenario(r), text_cell(r["level"]), text_cell(r["quantity"]),
+                     Cell(f"{round(n)} {r['unit']}" if not math.isnan(n) else "–", {"n": n}),
+                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
+                     text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], "")),
+                     Cell(r["needed"] or "–", {"n_needed": _num(r["n_needed"])})])
+        css.append("headline" if r["headline"] else "")
+    return Table(id="claims_levels", title="Claims at every level of evidence",
+                 caption=("Each claim across runs (one number per seed, t interval over seeds) and within run (the "
+                          "episodes of the final evaluations pooled, or a published last curve point's mean, std and n; "
+                          "it says nothing about seed-to-seed variation), and for C2/C3 on the greedy evaluation's and "
+                          "the training's selection share. Each level has its own verdict under the same rule; the row "
+                          "the headline rests on is marked."),
+                 columns=["id", "scenario", "level", "quantity", "n", "measurement [CI]", "verdict",
+                          "what would decide it"], rows=rows,
+                 align="lllllrlp{0.3\\linewidth}", row_css=css)
 
 
 def runs_table(stats: StatsBundle, kinds: tuple[str, ...], id_: str, title: str) -> Table | None:
@@ -425,7 +472,7 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
         out.append(selection_table(stats, scenarios["similar"], "5", meta))
     for scenario in dict.fromkeys(stats["figure6"]["scenario"]):
         out += [figure6_table(stats, scenario, meta), figure6_sound_table(stats, scenario, meta)]
-    out += [claims_table(stats, meta), aggregates_table(stats, meta), improvement_table(stats, meta),
+    out += [claims_table(stats, meta), claims_levels_table(stats, meta), aggregates_table(stats, meta), improvement_table(stats, meta),
             tests_table(stats, meta),
             runs_table(stats, ("subpolicy", "external"), "subpolicy_runs", "Sub-policies: final evaluation per run"),
             runs_table(stats, ("member", "random_picker", "random_actions"), "baseline_runs",

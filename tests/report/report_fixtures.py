@@ -161,17 +161,28 @@ def make_tables(
                                    variant="", term="", metric="iqm", estimate=mu / tmax, ci_low=mu / tmax - 0.02,
                                    ci_high=mu / tmax + 0.02, n_runs=len(seeds), normalization="best_member"))
 
+    def claim(cid: str, text: str, scenario: str, level: str, quantity: str, measurement: float, lo: float,
+              hi: float, n: int, verdict: str, headline: bool, n_needed: float = np.nan, needed: str = "") -> dict:
+        return dict(claim_id=cid, claim=text, scenario=scenario, variant="paper", measurement=measurement, ci_low=lo,
+                    ci_high=hi, verdict=verdict, detail=f"{cid} measured {quantity} {level}", env=ENV, level=level,
+                    quantity=quantity, n=n, unit="seeds" if level == "across runs" else "episodes", headline=headline,
+                    n_needed=n_needed, needed=needed)
+
     claims = pd.DataFrame([
-        dict(claim_id="within20", claim="Picker reward within +-20% of its sub-policies", scenario="similar",
-             measurement=0.03, ci_low=-0.05, ci_high=0.08, verdict="supported", detail="all terms within band"),
-        dict(claim_id="k1_even", claim="k=1 picks nearly evenly", scenario="differ", measurement=0.34,
-             ci_low=0.29, ci_high=0.39, verdict="supported", detail="max share 34%"),
-        dict(claim_id="k6_greedy", claim="k=6 picks the best sub-policy > 90% when they differ", scenario="differ",
-             measurement=0.92, ci_low=0.85, ci_high=0.97, verdict="inconclusive", detail="interval straddles 90%"),
-        dict(claim_id="synergy", claim="k in 3..9 beats the best sub-policy when similar", scenario="similar",
-             measurement=12.0, ci_low=-30.0, ci_high=50.0, verdict="inconclusive", detail="interval contains 0"),
-        dict(claim_id="long_hurts", claim="k too long hurts", scenario="similar", measurement=-5.0,
-             ci_low=-40.0, ci_high=30.0, verdict="not supported", detail="no drop measured"),
+        claim("C1", "Picker reward within +-20% of its sub-policies", "similar", "across runs", "final return", 1.03,
+              0.95, 1.08, 3, "supported", True),
+        claim("C1", "Picker reward within +-20% of its sub-policies", "similar", "within run", "final return", 1.03,
+              1.01, 1.05, 30, "supported", False),
+        claim("C2", "k=1 picks nearly evenly", "differ", "across runs", "greedy share", 0.34, 0.29, 0.39, 3,
+              "supported", True),
+        claim("C2", "k=1 picks nearly evenly", "differ", "within run", "training share", 0.36, np.nan, np.nan, 0,
+              "inconclusive", False, needed="no honest within-run interval from training counts"),
+        claim("C3", "k=6 picks the best sub-policy > 90% when they differ", "differ", "across runs", "greedy share",
+              0.92, 0.85, 0.97, 3, "inconclusive", True, 9.0, "9 seeds would decide it (supported) at the observed spread"),
+        claim("C4", "k in 3..9 beats the best sub-policy when similar", "similar", "across runs", "final return", 12.0,
+              -30.0, 50.0, 3, "inconclusive", True, np.nan,
+              "no affordable number of seeds (<= 50) decides this; the effect is within 12 of the bound (k3)"),
+        claim("C5", "k too long hurts", "similar", "across runs", "final return", 5.0, 1.0, 9.0, 3, "not supported", True),
     ])
     paper = []
     for member, reward in [("ppo", 2024), ("trpo", 1000), ("sac", 557)]:

@@ -20,7 +20,7 @@ from report_fixtures import write_fixture
 FIGURES = ["fig2_subpolicy_curves", "fig3_picker_curves", "fig4_selection_differ", "fig5_selection_similar",
            "fig6_reward_vs_term", "aggregates", "improvement", "profiles", "efficiency", "selection_time"]
 TABLES = ["fig4_selection_differ", "fig5_selection_similar", "fig6_similar", "fig6_sound_similar", "fig6_differ",
-          "fig6_sound_differ", "claims", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
+          "fig6_sound_differ", "claims", "claims_levels", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
 
 
 class TableParser(HTMLParser):
@@ -130,11 +130,17 @@ def test_selection_and_claims_numbers(rendered: dict) -> None:
     assert float(cell["data-value"]) == want["share_mean"]
     assert float(cell["data-env_steps"]) == want["env_steps_mean"]
     claims = rendered["tables"]["claims"]
-    rows = _rows(rendered["parsed"], "claims")
-    assert [r[4][0] for r in rows] == list(claims["verdict"])
-    for row, (_, c) in zip(rows, claims.iterrows()):
-        assert float(row[3][1]["data-value"]) == c["measurement"]
-        assert "verdict" in row[4][1]["class"]
+    head = claims[claims["headline"].astype(str) == "True"]
+    rows = _rows(rendered["parsed"], "claims")  # the headline table: one row per claim, the level it rests on
+    assert len(rows) == len(head) < len(claims)
+    assert [r[5][0] for r in rows] == list(head["verdict"])
+    for row, (_, c) in zip(rows, head.iterrows()):
+        assert float(row[4][1]["data-value"]) == c["measurement"]
+        assert "verdict" in row[5][1]["class"]
+        assert row[3][0].startswith(c["level"])
+        assert row[6][0] == (c["needed"] if isinstance(c["needed"], str) and c["needed"] else "–")
+    levels = _rows(rendered["parsed"], "claims_levels")  # every row, both levels
+    assert [(r[0][0], r[2][0], r[3][0]) for r in levels] == list(zip(claims.claim_id, claims.level, claims.quantity))
 
 
 def test_budget_statement_names_the_budget(rendered: dict, tmp_path: Path) -> None:
