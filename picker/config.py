@@ -66,6 +66,11 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
     return config
 
 
+def picker_seeds(config: dict[str, Any]) -> list[int]:
+    """Run seeds of the pickers and their baselines: ``picker.seeds``, else the sub-policy ``seeds``."""
+    return [int(s) for s in ((config.get("picker") or {}).get("seeds") or config["seeds"])]
+
+
 def config_sha256(config: dict[str, Any]) -> str:
     """sha256 of the config's canonical JSON (sorted keys), as recorded in outputs."""
     return hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()

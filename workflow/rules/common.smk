@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from picker.agent.scenario import member_names
-from picker.config import check_config
+from picker.config import check_config, picker_seeds
 from picker.envspec import load_spec
 
 
@@ -22,7 +22,9 @@ PY = "python -m picker"  # for messages; rules spell the command out
 ENVS = config["envs"]
 SPECS = {name: load_spec(name) for name in ENVS}
 BUDGET = config["budget"]
-SEEDS = [int(s) for s in config["seeds"]]
+SEEDS = [int(s) for s in config["seeds"]]  # sub-policy training seeds
+# picker and baseline run seeds (picker.seeds, default: the sub-policy seeds)
+PICKER_SEEDS = picker_seeds(config)
 THREADS = int(config.get("threads", 1))
 ALGOS = list(config["subpolicies"]["algos"])
 ARCHS = list(config["subpolicies"]["archs"])
@@ -52,7 +54,7 @@ wildcard_constraints:
     env=_alternatives(ENVS),
     algo=_alternatives(ALGOS),
     arch=_alternatives(ARCHS),
-    seed=_alternatives(SEEDS),
+    seed=_alternatives(sorted(set(SEEDS) | set(PICKER_SEEDS))),
     scenario=_alternatives(SCENARIOS),
     variant=_alternatives(VARIANTS),
     term=_alternatives(TERMS),
@@ -161,7 +163,7 @@ def picker_finals(env=None):
         for s in SCENARIOS
         for v in VARIANTS
         for k in TERMS
-        for d in SEEDS
+        for d in PICKER_SEEDS
     ]
 
 
@@ -171,10 +173,10 @@ def baseline_finals(env=None):
     for e in envs:
         for s in SCENARIOS:
             out += [f"{MEMBER_DIR}/final.json".format(env=e, scenario=s, member=m, seed=d)
-                    for m in scenario_members(s) for d in SEEDS]
+                    for m in scenario_members(s) for d in PICKER_SEEDS]
             out += [f"{RANDOM_PICKER_DIR}/final.json".format(env=e, scenario=s, term=k, seed=d)
-                    for k in TERMS for d in SEEDS]
-        out += [f"{RANDOM_ACTIONS_DIR}/final.json".format(env=e, seed=d) for d in SEEDS]
+                    for k in TERMS for d in PICKER_SEEDS]
+        out += [f"{RANDOM_ACTIONS_DIR}/final.json".format(env=e, seed=d) for d in PICKER_SEEDS]
     return out
 
 

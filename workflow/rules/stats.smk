@@ -14,7 +14,7 @@ STATS_EXTERNAL_FILES = [entry["path"] for entry in STATS_EXTERNAL.get("runs") or
 # probability of improvement); 4x margin.
 STATS_REPS = int((config.get("stats") or {}).get("bootstrap_reps", 2000))
 STATS_CONFIGS = max(1, len(SCENARIOS)) * (len(VARIANTS) * len(TERMS) * 2 + len(MEMBERS) + 1)
-STATS_RUNTIME = max(10, int(4 * STATS_CONFIGS * STATS_REPS * len(SEEDS) / 2 * 95 / (15 * 2000) / 60) + 1)
+STATS_RUNTIME = max(10, int(4 * STATS_CONFIGS * STATS_REPS * len(PICKER_SEEDS) / 2 * 95 / (15 * 2000) / 60) + 1)
 
 
 rule compute_stats:

@@ -18,7 +18,7 @@ properties:
     type: string
     enum: [smoke, quick, paper]
   seeds:
-    description: training seeds of sub-policies and pickers; evaluation seeds start at 1,000,000
+    description: training seeds of the sub-policies (and of the pickers unless picker.seeds is given); evaluation seeds start at 1,000,000
     type: array
     items: {type: integer, minimum: 0, maximum: 99999}
     minItems: 1
@@ -93,6 +93,12 @@ properties:
     additionalProperties: false
     required: [terms]
     properties:
+      seeds:
+        description: "run seeds of the pickers and of their baselines (runs, for every statistic across runs); default: the top-level seeds. Picker claims are about picker runs, so they may need more seeds than the sub-policies"
+        type: array
+        items: {type: integer, minimum: 0, maximum: 99999}
+        minItems: 1
+        uniqueItems: true
       terms:
         description: picking terms k (environment steps each decision holds its sub-policy); paper 1, 3, 6, 9, 12, 15
         type: array
@@ -150,6 +156,8 @@ properties:
           greedy_share: {type: number, minimum: 0, maximum: 1, default: 0.9, description: "C3: term-6 share of the best member above this"}
           synergy_terms: {type: array, items: {type: integer, minimum: 1}, minItems: 2, maxItems: 2, default: [3, 9], description: "C4: closed range of terms"}
           long_term: {type: integer, minimum: 1, default: 10, description: "C5: terms above this are too long"}
+          affordable_seeds: {type: integer, minimum: 2, default: 50, description: "beside an inconclusive verdict: seeds it would take, up to this many (more: 'no affordable number')"}
+          affordable_episodes: {type: integer, minimum: 2, default: 1000, description: "likewise for episodes at the within-run level"}
   external_results:
     description: results from outside the pipeline (original Picker CSVs, SB3 / zoo evaluations.npz, ...)
     type: [object, "null"]
