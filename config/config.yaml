@@ -1,10 +1,14 @@
 # picker-bench default configuration: a quick but complete run of the whole DAG
-# (every algorithm, both networks, two seeds, every picking term) within 45 minutes on 2 cores.
+# (every algorithm, both networks, every picking term) within ~45 minutes on 2 cores.
 # Budgets (steps per sub-policy / picker) are named in each env spec: envs/<env>.yaml -> budgets.quick.
+# Sized from measured costs (one core each, 2 jobs at a time): the 12 sub-policies ~2,400 job-seconds;
+# per picker seed, 12 pickers (2 scenarios x 6 terms; k=1 ~66 s, k=6 ~36 s) ~520 s and its 19 baselines
+# ~160 s. The claims are about picker runs, so the compute left after the sub-policies goes to picker
+# seeds (4) rather than to final episodes (10, was 50) or more sub-policy seeds.
 
 envs: [AntBulletEnv-v0]
 budget: quick                # smoke | quick | paper, looked up in every env spec
-seeds: [0, 1]                # training seeds of sub-policies and pickers (runs, for every statistic)
+seeds: [0, 1]                # training seeds of the sub-policies (runs of Figure 2)
 threads: 1                   # torch threads per job; run jobs in parallel instead
 
 subpolicies:
@@ -14,7 +18,7 @@ subpolicies:
 
 evaluation:
   episodes: 10               # deterministic episodes per checkpoint and per picker curve point
-  final_episodes: 50         # final evaluation of every picker and baseline
+  final_episodes: 10         # final evaluation of every picker and baseline (the within-run evidence)
   seed: 1000000              # reset seed of every curve evaluation's first episode (same episodes at every point)
   final_seed: 2000000        # final evaluation of run seed s starts at final_seed + 1000 * s
 
@@ -23,6 +27,7 @@ scenarios:
   differ: {rule: differ, fractions: [0.5, 0.275]} # best of one algo, others near these fractions of it
 
 picker:
+  seeds: [0, 1, 2, 3]        # run seeds of the pickers and their baselines: the runs of every claim across runs
   terms: [1, 3, 6, 9, 12, 15]
   variants:
     paper: {update: paper, observe: current}

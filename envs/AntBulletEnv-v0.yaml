@@ -43,7 +43,7 @@ budgets:
       ppo: {timesteps: 80000, checkpoint_every: 20000}
       trpo: {timesteps: 80000, checkpoint_every: 20000}
       sac: {timesteps: 12000, checkpoint_every: 4000}
-    picker: {timesteps: 20000, eval_every: 10000}   # ~1 min a job at k=1 (bench_picker.py); 50 final episodes dominate
+    picker: {timesteps: 20000, eval_every: 10000}   # measured: k=1 ~44 s of training, k=6 ~17 s; each 10-episode evaluation ~6 s
   paper:
     subpolicy:
       ppo: {timesteps: 1000000, checkpoint_every: 20000}

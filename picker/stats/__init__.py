@@ -9,7 +9,8 @@ NaN as null). Nothing downstream recomputes a statistic.
 
 Modules: :mod:`.paper` (moving average, selection ratios, normal confidence, t intervals),
 :mod:`.aggregate` (rliable), :mod:`.significance` (Welch, Mann-Whitney, Holm, effect sizes),
-:mod:`.ingest` (adapters), :mod:`.collect` (finding runs), :mod:`.tables`, :mod:`.claims`.
+:mod:`.ingest` (adapters), :mod:`.collect` (finding runs), :mod:`.tables`, :mod:`.claims`,
+:mod:`.evidence` (levels of evidence, the seeds it would take).
 
 Conventions
 -----------
@@ -108,20 +109,33 @@ tests.csv
     over the picking terms of one (env, scenario, variant, baseline, test). With 2 vs 2 seeds the
     smallest possible Mann-Whitney p is 1/3: it cannot reject at 5%.
 claims.csv
-    One row per paper claim and (env, scenario, variant) it applies to: ``claim_id``, ``claim``,
-    ``measurement``, ``ci_low/high``, ``verdict``, ``detail`` (how it was measured), ``env``,
-    ``variant``. Verdict rule (:mod:`.claims`): supported if the whole interval is on the claim's
-    side of its bound, not supported if the whole interval is on the other side, else
-    inconclusive (also with no interval, e.g. one seed); a claim over several terms is supported
-    only if every term is, not supported if any term is. Intervals are t intervals across seeds.
+    One row per paper claim, (env, scenario, variant) it applies to, ``level`` of evidence and
+    ``quantity`` measured (:mod:`.claims`, :mod:`.evidence`): ``claim_id``, ``claim``, ``measurement``,
+    ``ci_low/high``, ``verdict``, ``detail`` (how it was measured), ``env``, ``variant``, ``level``
+    ("across runs": one number per seed, t interval over seeds; "within run": the episodes of the final
+    evaluations, pooled over seeds, or a curve-only source's last point from its mean, std and n; it says
+    nothing about seed-to-seed variation), ``quantity`` (final return | last curve point return | greedy
+    share | training share), ``n`` and ``unit`` (seeds or episodes behind the interval; per term, the
+    smallest), ``headline`` (the row the claim's verdict rests on: across runs where every configuration
+    has >= 2 seeds, else within run; for C2/C3 the greedy share where the source has one),
+    ``n_needed`` and ``needed`` (beside an inconclusive verdict: the seeds or episodes at which an
+    interval of the observed spread would clear the bound, ``t_{1-a/2,n-1} s / sqrt(n)`` below the
+    distance to the bound, Welch's form for differences; or why no affordable number, up to
+    ``stats.claims.affordable_seeds`` / ``affordable_episodes``, would). Verdict rule: supported if the
+    whole interval is on the claim's side of its bound, not supported if the whole interval is on the
+    other side, else inconclusive (also with no interval, e.g. one seed); a claim over several terms is
+    supported only if every term is, not supported if any term is.
     C1 picker within +-``within`` (20%) of its sub-policies: per term 1 + (score - base) / |base|
     with base = average member reward, bounds [0.8, 1.2]; measurement = the term furthest from 1,
-    interval = the envelope over terms. C2 term 1 picks nearly evenly: the largest mean training
-    share <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 training share of the best member
-    > ``greedy_share`` (0.9). C4 (similar scenarios) each term in ``synergy_terms`` (3..9): picker
-    minus best member baseline (Welch interval) > 0; measurement = the smallest difference.
-    C5 too long a term hurts: runs of terms > ``long_term`` (10) minus runs of terms in 3..9, Welch
-    interval < 0.
+    interval = the envelope over terms. C2 term 1 picks nearly evenly: the largest mean share
+    <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by scenario
+    reward) > ``greedy_share`` (0.9). Shares: of the final greedy evaluation's env steps (within run:
+    each episode's share is one sample, from final.json ``episode_selections``) and of all training
+    env steps (the paper's Figure 4 quantity; within run it has no interval, consecutive training
+    decisions being correlated). C4 (similar scenarios) each term in ``synergy_terms`` (3..9): picker
+    minus best member baseline (Welch interval) > 0, or minus the best member's reward (a constant)
+    without baselines; measurement = the smallest difference. C5 too long a term hurts: runs of terms
+    > ``long_term`` (10) minus runs of terms in 3..9, Welch interval < 0.
 paper.csv
     The paper's own numbers: ``figure`` (4, 5, 6), ``scenario``, ``term``, ``member``,
     ``quantity`` (subpolicy_reward, env_steps, share, final_reward, std, conf_min/avg/max; shares

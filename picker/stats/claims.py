@@ -265,8 +265,9 @@ def _member_runs(c: Collection, env: str, scenario: str) -> dict[str, list[Run]]
 
 def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, runs: list[Run],
                  shares: pd.DataFrame, member: str | None, bound: Bound, what: str) -> None:
-    """C2 / C3 rows: the share of ``member`` (None: the member with the largest mean share) at ``term``,
-    on the greedy final evaluation and on training, across runs and within run."""
+    """C2 / C3 rows: the share of ``member`` at ``term`` (None: of each run's most-picked member, whichever it
+    is), on the greedy final evaluation and on training, across runs (one share per seed) and within run
+    (one share per final-evaluation episode)."""
     env, scenario, variant = key
     s = rows.s
     mine = shares[(shares.env == env) & (shares.scenario == scenario) & (shares.variant == variant)
@@ -281,10 +282,16 @@ def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, ru
                      f"no selection counts at term {term}", note="no selection counts in this source")
         return
     for quantity, phase in phases:
-        sh = mine[mine.phase == phase]
-        mean_share = sh.groupby("member")["share"].mean()
-        top = member if member is not None else str(mean_share.idxmax())
-        values = sh[sh.member == top]["share"].dropna().to_numpy()
+        sh = mine[mine.phase == phase].dropna(subset=["share"])
+        # each run's share of the named member, or (C2) of the member that run picked most: evenness is per run
+        if member is not None:
+            tops = {seed: member for seed in sh.seed.unique()}
+        else:
+            tops = {seed: str(g.loc[g["share"].idxmax(), "member"]) for seed, g in sh.groupby("seed")}
+        values = np.array([float(g[g.member == tops[seed]]["share"].sum()) for seed, g in sh.groupby("seed")])
+        named = sorted(set(tops.values()))
+        top = member if member is not None else (
+            "each run's most-picked member (" + ", ".join(f"{m} in {list(tops.values()).count(m)}" for m in named) + ")")
         why = (f"the greedy evaluation's share is what the trained picker chooses; the training share mixes in "
                f"epsilon-greedy exploration ({exploring:.0%} of these runs' training decisions were drawn at random)"
                if np.isfinite(exploring) else "the greedy evaluation's share is what the trained picker chooses")
@@ -303,12 +310,12 @@ def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, ru
             rows.add(cid, key, WITHIN, quantity, [], float(values.mean()) if values.size else math.nan, math.nan,
                      math.nan, f"{base}; no interval", note=NO_TRAIN_INTERVAL)
             continue
-        episodes = [r.final_episode_selections for r in runs if r.final_episode_selections is not None
-                    and top in r.final_episode_selections.columns]
+        episodes = [(r.final_episode_selections, tops[r.seed]) for r in runs if r.final_episode_selections is not None
+                    and r.seed in tops and tops[r.seed] in r.final_episode_selections.columns]
         if episodes:
-            frame = pd.concat(episodes, ignore_index=True).fillna(0)
-            totals = frame.sum(axis=1).to_numpy(np.float64)
-            per_episode = frame[top].to_numpy(np.float64)[totals > 0] / totals[totals > 0]
+            per_episode = np.concatenate([
+                (frame[who].to_numpy(np.float64) / frame.sum(axis=1).to_numpy(np.float64))[frame.sum(axis=1) > 0]
+                for frame, who in episodes])
             parts = _one_sample_part(f"k{term}", Sample.of(per_episode), bound, s, WITHIN)
             rows.add(cid, key, WITHIN, quantity, parts, parts[0].estimate, parts[0].lo, parts[0].hi,
                      f"{base}; t interval over {per_episode.size} final-evaluation episodes of {len(episodes)} run(s) "
@@ -363,8 +370,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             if n_members:
                 bound = Bound("below", high=1 / n_members + s.even_tolerance)
                 _share_claim(rows, "C2", key, 1, by_term[1], shares, None, bound,
-                             f" (the member with the largest mean share; nearly even means at most 1/{n_members} + "
-                             f"{s.even_tolerance:g})")
+                             f"; nearly even means at most 1/{n_members} + {s.even_tolerance:g}")
 
         # C3: differ scenarios, term 6: share of the best member above greedy_share
         if rule == "differ" and 6 in by_term and rewards:

@@ -84,3 +84,26 @@ def test_mixed_fixed_scenario_in_the_dag_uses_safe_member_names(tmp_path):
     ]
     members = set(re.findall(r"baselines/mix/member-([^ ]+)/seed\d+/final\.json", out.stdout))
     assert members == {"ppo-mlp-seed0", "trpo-leaky-seed1@final"}  # one path component each
+
+
+def test_picker_seeds_run_the_pickers_and_baselines_not_the_subpolicies(tmp_path):
+    """picker.seeds [3, 4, 5] with sub-policy seeds [0, 1]: sub-policies train on 0/1, pickers and baselines on 3-5."""
+    import yaml
+
+    config = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    config["seeds"] = [0, 1]
+    config["picker"]["seeds"] = [3, 4, 5]
+    (tmp_path / "seeds.yaml").write_text(yaml.safe_dump(config))
+    (tmp_path / "report").symlink_to(ROOT / "report")
+    out = subprocess.run([str(SNAKEMAKE), "-s", str(ROOT / "Snakefile"), "-d", str(tmp_path), "--configfile",
+                          str(tmp_path / "seeds.yaml"), "-n", "-p"], capture_output=True, text=True, cwd=ROOT,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr + out.stdout
+    seeds = lambda pattern: set(re.findall(pattern, out.stdout))  # noqa: E731
+    assert seeds(r"subpolicies/[^/ ]+/seed(\d+)/summary\.json") == {"0", "1"}
+    assert seeds(r"pickers/[^ ]+/seed(\d+)/final\.json") == {"3", "4", "5"}
+    assert seeds(r"baselines/[^ ]+/seed(\d+)/final\.json") == {"3", "4", "5"}
+    counts = dict(re.findall(r"^(\w+)\s+(\d+)$", out.stdout, re.M))
+    n_terms, n_variants = len(config["picker"]["terms"]), len(config["picker"]["variants"])
+    assert counts["train_picker"] == str(2 * n_variants * n_terms * 3)  # 2 scenarios x variants x terms x 3 seeds
+    assert counts["train_subpolicy"] == str(len(config["subpolicies"]["algos"]) * len(config["subpolicies"]["archs"]) * 2)

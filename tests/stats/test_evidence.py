@@ -160,3 +160,19 @@ def test_paper_published_point_c1_within_run_by_hand() -> None:
     assert row.measurement == pytest.approx(1 + (2031.1 - base) / base)
     assert (row.ci_low, row.ci_high) == pytest.approx((row.measurement - half, row.measurement + half), abs=1e-4)
     assert row.verdict == "not supported" and bool(row.headline)  # 1.70 is far above 1.2
+
+
+def test_c2_evenness_is_judged_per_run_on_its_most_picked_member() -> None:
+    """Seeds that each favour a different member are not "even": C2 takes each run's own largest share."""
+    c = _differ()
+    c.runs = [r for r in c.runs if r.term == 6]
+    favourites = [{"a": 0.9, "b": 0.05, "c": 0.05}, {"a": 0.1, "b": 0.8, "c": 0.1}, {"a": 0.05, "b": 0.1, "c": 0.85}]
+    for seed, greedy in enumerate(favourites):
+        c.runs.append(_run(1, seed, [900.0, 910.0 + seed, 890.0], greedy, {"a": 0.4, "b": 0.3, "c": 0.3}))
+    row = _claims(c).set_index(["claim_id", "level", "quantity"]).loc[("C2", "across runs", "greedy share")]
+    # shares 0.9, 0.8, 0.85 (a mean share per member would be 0.35 / 0.32 / 0.33: "even")
+    assert row.measurement == pytest.approx(0.85)
+    half = 4.303 * 0.05 / math.sqrt(3)
+    assert (row.ci_low, row.ci_high) == pytest.approx((0.85 - half, 0.85 + half), abs=1e-3)
+    assert row.verdict == "not supported"  # the whole interval is above 1/3 + 0.2
+    assert "a in 1, b in 1, c in 1" in row.detail

@@ -32,6 +32,8 @@ def test_shipped_configs_are_valid(path):
         (lambda c: c["subpolicies"].update(archs=["cnn"]), r"subpolicies\.archs\.0: 'cnn' is not one of .*'mlp', 'leaky'"),
         (lambda c: c.update(envs=["Walker-v9"]), r"'Walker-v9', which has no spec in envs/; known environments: AntBulletEnv-v0, .*Pendulum-v1"),
         (lambda c: c.update(seeds=[]), r"seeds: \[\] should be non-empty"),
+        (lambda c: c["picker"].update(seeds=[0, -1]), r"picker\.seeds\.1: -1 is less than the minimum of 0"),
+        (lambda c: c["picker"].update(seeds=[2, 2]), r"picker\.seeds: \[2, 2\] has non-unique elements"),
         (lambda c: c.update(budget="huge"), r"budget: 'huge' is not one of .*'smoke', 'quick', 'paper'"),
         (lambda c: c["picker"].update(terms=[0, 6]), r"picker\.terms\.0: 0 is less than the minimum of 1"),
         (lambda c: c["evaluation"].update(episodes=0), r"evaluation\.episodes: 0 is less than the minimum of 1"),
@@ -52,7 +54,7 @@ def test_shipped_configs_are_valid(path):
          or c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp-seed0", "ppo-mlp/seed0"]}),
          r"members 'ppo-mlp-seed0' and 'ppo-mlp/seed0' get the same member name 'ppo-mlp-seed0'"),
     ],
-    ids=["algo", "arch", "env", "seeds", "budget", "term", "episodes", "threads", "fractions", "fixed-member",
+    ids=["algo", "arch", "env", "seeds", "picker-seeds-negative", "picker-seeds-repeated", "budget", "term", "episodes", "threads", "fractions", "fixed-member",
          "fixed-trained-algo", "fixed-trained-arch", "fixed-trained-seed", "fixed-selector", "fixed-duplicate",
          "fixed-name-clash"],
 )
