@@ -3,6 +3,8 @@
 
 from snakemake.utils import min_version, validate
 
+from picker.config import check_config, coerce_config
+
 min_version("9.0")
 
 
@@ -13,6 +15,11 @@ if not workflow.overwrite_configfiles:
     configfile: "config/config.yaml"
 
 
+# --config values arrive as strings inside lists and mappings: type them as the schema says first,
+# then check everything (schema, env specs, budgets, scenarios) with errors that name the key, the
+# value and what is accepted, before any job (picker/config.py); validate() then fills the schema's defaults.
+coerce_config(config)
+check_config(config)
 validate(config, "workflow/schemas/config.schema.yaml")
 
 

@@ -29,6 +29,60 @@ def _where(error: jsonschema.ValidationError) -> str:
     return ".".join(str(p) for p in error.absolute_path) or "<top level>"
 
 
+_SCALARS = {"integer": int, "number": float, "boolean": bool}
+
+
+def _coerce_scalar(value: str, types: list[str]) -> Any:
+    """A ``--config`` string as the first scalar type the schema allows that it parses as; else unchanged."""
+    import re
+
+    text = value.strip()
+    for kind in types:
+        if kind == "integer" and re.fullmatch(r"[+-]?\d+", text):
+            return int(text)
+        if kind == "number":
+            try:
+                return int(text) if re.fullmatch(r"[+-]?\d+", text) else float(text)
+            except ValueError:
+                continue
+        if kind == "boolean" and text.lower() in ("true", "false"):
+            return text.lower() == "true"
+        if kind == "null" and text.lower() in ("null", "~", "none"):
+            return None
+    return value
+
+
+def coerce_config(config: Any, schema: dict[str, Any] | None = None) -> Any:
+    """Numbers, booleans and nulls inside ``--config`` values as the schema types them, in place.
+
+    Snakemake parses a nested ``--config`` value with YAML's BaseLoader, so ``seeds='[0,1,2]'`` arrives as
+    ``['0', '1', '2']`` and the schema would then refuse ``'0'`` as not an integer, hiding the real problem.
+    A string is converted only where the schema expects a number, boolean or null and the string
+    parses as one; everything else is left for the schema to judge (and name).
+    """
+    if schema is None:
+        schema = yaml.safe_load(SCHEMA_PATH.read_text())
+    types = schema.get("type", [])
+    types = [types] if isinstance(types, str) else list(types)
+    if isinstance(config, dict):
+        props = schema.get("properties", {})
+        extra = schema.get("additionalProperties")
+        for key, value in list(config.items()):
+            sub = props.get(key, extra if isinstance(extra, dict) else None)
+            if sub is not None:
+                config[key] = coerce_config(value, sub)
+        return config
+    if isinstance(config, list):
+        items = schema.get("items")
+        if isinstance(items, dict):
+            for i, value in enumerate(config):
+                config[i] = coerce_config(value, items)
+        return config
+    if isinstance(config, str) and "string" not in types:
+        return _coerce_scalar(config, [t for t in types if t in (*_SCALARS, "null")])
+    return config
+
+
 def check_config(config: dict[str, Any], source: str = "config") -> dict[str, Any]:
     """Validate ``config`` (schema, env names, budgets); return it unchanged or raise ConfigError."""
     schema = yaml.safe_load(SCHEMA_PATH.read_text())

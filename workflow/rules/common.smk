@@ -8,12 +8,9 @@ import sys
 from pathlib import Path
 
 from picker.agent.scenario import member_names
-from picker.config import check_config, picker_seeds
+from picker.config import picker_seeds
 from picker.envspec import load_spec
 
-
-# Fails here, before any job, with a message naming the bad key and what is accepted.
-check_config(config)
 
 # Rules call `python -m picker ...`; put this interpreter first on PATH so that `python` is the
 # one that runs Snakemake (a venv need not be activated), here and in cluster jobs.
