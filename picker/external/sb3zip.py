@@ -25,6 +25,7 @@ import io
 import json
 import re
 import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -73,14 +74,47 @@ class ZipContents:
         return int(match.group(1)) if match else 2
 
 
+def _check_complete(path: Path, archive: zipfile.ZipFile) -> None:
+    """Refuse a zip whose end-of-archive record is not at the end of the file: truncated (a copy or download
+    cut short) or with data appended. A truncated SB3 zip would otherwise open as the archive stored inside
+    it (policy.pth is itself a zip) and be reported as lacking 'data'."""
+    size = path.stat().st_size
+    with open(path, "rb") as handle:
+        try:
+            record = zipfile._EndRecData(handle)  # what ZipFile itself found: (..., comment, location)
+        except (OSError, AttributeError):  # pragma: no cover - private helper gone in a future Python
+            return
+    if record is None:
+        return
+    end = record[zipfile._ECD_LOCATION] + zipfile.sizeEndCentDir + len(record[zipfile._ECD_COMMENT])
+    if end != size:
+        raise ZipFormatError(f"{path}: truncated or damaged zip: its end-of-archive record ends at byte {end:,} but "
+                             f"the file has {size:,} bytes; copy or download the file again")
+
+
 def read_zip(path: str | Path) -> ZipContents:
-    """Read ``data``, the version and ``policy.pth`` of an SB3 zip (no pickle is executed)."""
+    """Read ``data``, the version and ``policy.pth`` of an SB3 zip (no pickle is executed).
+
+    Every unusable file is refused with one line naming it: missing, not a zip, truncated, an entry
+    whose CRC-32 fails, no ``data``/``policy.pth``, ``data`` not JSON, ``policy.pth`` not plain tensors.
+    """
     path = Path(path)
+    if not path.is_file():
+        raise ZipFormatError(f"{path}: missing file; expected an SB3 model zip")
     try:
         archive = zipfile.ZipFile(path)
     except zipfile.BadZipFile as exc:
-        raise ZipFormatError(f"{path}: not a zip file ({exc}); expected an SB3 model zip") from exc
+        raise ZipFormatError(f"{path}: not a zip file, or a truncated one (no end-of-archive record: {exc}); "
+                             f"expected an SB3 model zip") from exc
     with archive:
+        _check_complete(path, archive)
+        try:
+            damaged = archive.testzip()  # reads every entry, checking its CRC-32
+        except (zipfile.BadZipFile, zlib.error, EOFError, OSError) as exc:
+            raise ZipFormatError(f"{path}: damaged zip ({exc}); copy or download the file again") from exc
+        if damaged is not None:
+            raise ZipFormatError(f"{path}: entry {damaged!r} fails its CRC-32 check (the file is corrupt); "
+                                 f"copy or download it again")
         names = set(archive.namelist())
         for needed in ("data", "policy.pth"):
             if needed not in names:
