@@ -101,7 +101,7 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
             raise ConfigError(f"{source}: envs contains {name!r}, which has no spec in envs/; known environments: {', '.join(known)}")
         try:
             spec = load_spec(name)
-            budget = spec.budget(config["budget"])
+            budget = spec.budget(config["budget"], config.get("budgets"))
             for algo in config["subpolicies"]["algos"]:
                 if algo not in budget.get("subpolicy", {}):
                     raise SpecError(f"{spec.path}: budgets.{config['budget']}.subpolicy has no {algo!r}")
@@ -123,6 +123,11 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
 def picker_seeds(config: dict[str, Any]) -> list[int]:
     """Run seeds of the pickers and their baselines: ``picker.seeds``, else the sub-policy ``seeds``."""
     return [int(s) for s in ((config.get("picker") or {}).get("seeds") or config["seeds"])]
+
+
+def budget_overrides(config: dict[str, Any]) -> dict[str, Any]:
+    """The config's ``budgets`` section (step counts that replace the env specs' for this run), or {}."""
+    return dict(config.get("budgets") or {})
 
 
 def config_sha256(config: dict[str, Any]) -> str:

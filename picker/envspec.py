@@ -7,6 +7,7 @@ environment to picker-bench means adding one such file (see README, "Adding an e
 
 from __future__ import annotations
 
+import copy
 import importlib
 import os
 from dataclasses import dataclass, field
@@ -68,10 +69,23 @@ class EnvSpec:
             "wrappers": list(raw.get("wrappers", [])),
         }
 
-    def budget(self, budget: str) -> dict[str, Any]:
+    def budget(self, budget: str, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+        """``budgets.<budget>`` of this spec, with a config's ``budgets`` section merged over it (a copy).
+
+        ``overrides``: ``{picker: {timesteps, eval_every}, subpolicy: {<algo>: {timesteps, checkpoint_every}}}``,
+        any subset; one run's change of step counts without editing the spec.
+        """
         if budget not in self.budgets:
             raise SpecError(f"{self.path}: budget {budget!r} unknown; known: {sorted(self.budgets)}")
-        return self.budgets[budget]
+        return merge(self.budgets[budget], overrides or {})
+
+
+def merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    """A copy of ``base`` with ``override`` merged in, mapping by mapping."""
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        out[key] = merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
 
 
 def resolve(dotted: str) -> Any:

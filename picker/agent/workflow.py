@@ -82,6 +82,7 @@ class PickerStage:
         subpolicy_summaries, external_summaries: common.smk's target lists, by env.
         external_names: names of the configured external sub-policies (config ``external.subpolicies``).
         archs, seeds: config ``subpolicies.archs`` and ``seeds`` (trained runs a fixed scenario may name).
+        budget_overrides: config ``budgets`` (merged over each spec's budget).
 
     Construction checks what the schema cannot (see :meth:`check`), so a bad scenario fails when
     the DAG is built, before any job runs.
@@ -98,6 +99,7 @@ class PickerStage:
     external_names: list[str] = field(default_factory=list)
     archs: list[str] = field(default_factory=list)
     seeds: list[int] = field(default_factory=list)
+    budget_overrides: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.check()
@@ -153,7 +155,7 @@ class PickerStage:
     def picker_runtime(self, wildcards: Any) -> int:
         """Minutes: training at the measured rate of its term, curve and final evaluations, times 2."""
         spec = self.specs[wildcards.env]
-        budget = spec.budget(self.budget)["picker"]
+        budget = spec.budget(self.budget, self.budget_overrides)["picker"]
         term = int(wildcards.term)
         fps = picker_train_fps(term)
         n_evals = -(-budget["timesteps"] // budget["eval_every"])

@@ -107,7 +107,7 @@ def budget_statement(config: dict[str, Any]) -> str | None:
 
         for env in config.get("envs", []):
             spec = load_spec(env)
-            ours, paper = spec.budget(budget), spec.budget("paper")
+            ours, paper = spec.budget(budget, config.get("budgets")), spec.budget("paper")
             sub = ", ".join(f"{a.upper()} {ours['subpolicy'][a]['timesteps']:,}"
                             for a in config.get("subpolicies", {}).get("algos", []) if a in ours.get("subpolicy", {}))
             psub = ", ".join(f"{a.upper()} {paper['subpolicy'][a]['timesteps']:,}"
@@ -120,7 +120,8 @@ def budget_statement(config: dict[str, Any]) -> str | None:
             parts.append(text)
     except Exception as exc:  # the statement must still be made when a spec cannot be read
         parts.append(f"(budget details unavailable: {exc})")
-    return (f"This report was built at the “{budget}” budget, not the paper's: " + "; ".join(parts)
+    overridden = " (step counts overridden by the config's budgets section)" if config.get("budgets") else ""
+    return (f"This report was built at the “{budget}” budget{overridden}, not the paper's: " + "; ".join(parts)
             + f"; {len(seeds)} sub-policy seed(s), {len(picker_seeds)} picker seed(s). Its numbers show what this "
             f"budget measures; they do not reproduce "
             f"the paper's results, and verdicts below are at this budget.")

@@ -93,3 +93,34 @@ def test_readme_override_example_dry_runs_with_three_seeds() -> None:
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", out.stdout, re.M))
     assert counts["train_subpolicy"] == str(3 * 2 * 3)  # 3 algos x 2 networks x 3 seeds
     assert counts["train_picker"] == str(2 * 6 * 3)  # 2 scenarios x 6 terms x 3 picker seeds
+
+
+def test_budget_overrides_reach_the_jobs_and_the_banner() -> None:
+    """`budgets:` replaces the env spec's step counts for one run: in every job's command and in the report."""
+    out = subprocess.run([str(SNAKEMAKE), "-n", "--nolock", "-p", "--configfile", str(ROOT / "config" / "smoke.yaml"),
+                          "--config", "budgets={picker: {timesteps: 3000}, subpolicy: {sac: {timesteps: 600}}}"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
+    commands = [line for line in out.stdout.splitlines() if "python -m picker" in line]
+    picks = [c for c in commands if "picker pick " in c]
+    sacs = [c for c in commands if "picker train " in c and "--algo sac" in c]
+    ppos = [c for c in commands if "picker train " in c and "--algo ppo" in c]
+    assert picks and all("--timesteps 3000 " in c for c in picks)
+    assert sacs and all("--timesteps 600 " in c for c in sacs)
+    from picker.envspec import load_spec
+
+    ppo_steps = load_spec("Pendulum-v1").budget("smoke")["subpolicy"]["ppo"]["timesteps"]
+    assert ppos and all(f"--timesteps {ppo_steps} " in c for c in ppos)  # what the section does not name stays
+
+
+def test_budget_override_in_the_banner_and_refused_when_bad() -> None:
+    from picker.report.render import budget_statement
+
+    config = overridden("budgets={picker: {timesteps: 60000}}")
+    check_config(config)
+    text = budget_statement(config)
+    assert "pickers for 60,000 steps" in text and "overridden by the config's budgets section" in text
+    with pytest.raises(ConfigError, match=r"budgets\.picker\.timesteps: 0 is less than the minimum of 1"):
+        check_config(overridden("budgets={picker: {timesteps: 0}}"))
+    with pytest.raises(ConfigError, match=r"budgets\.subpolicy: 'a2c' is not one of"):
+        check_config(overridden("budgets={subpolicy: {a2c: {timesteps: 10}}}"))

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from picker.agent.scenario import member_names
-from picker.config import picker_seeds
+from picker.config import budget_overrides, picker_seeds
 from picker.envspec import load_spec
 
 
@@ -19,6 +19,7 @@ PY = "python -m picker"  # for messages; rules spell the command out
 ENVS = config["envs"]
 SPECS = {name: load_spec(name) for name in ENVS}
 BUDGET = config["budget"]
+BUDGET_OVERRIDES = budget_overrides(config)  # config `budgets:`, merged over every env spec's budget
 SEEDS = [int(s) for s in config["seeds"]]  # sub-policy training seeds
 # picker and baseline run seeds (picker.seeds, default: the sub-policy seeds)
 PICKER_SEEDS = picker_seeds(config)
@@ -87,7 +88,7 @@ from picker.resources import EVAL_FPS, TRAIN_FPS, runtime_minutes
 
 def train_budget(wildcards):
     """The env spec's ``budgets.<budget>.subpolicy.<algo>``: ``{timesteps, checkpoint_every}``."""
-    return SPECS[wildcards.env].budget(BUDGET)["subpolicy"][wildcards.algo]
+    return SPECS[wildcards.env].budget(BUDGET, BUDGET_OVERRIDES)["subpolicy"][wildcards.algo]
 
 
 def train_timesteps(wildcards):
@@ -100,7 +101,7 @@ def train_checkpoint_every(wildcards):
 
 def picker_budget(wildcards):
     """The env spec's ``budgets.<budget>.picker``: ``{timesteps, eval_every}`` (env steps)."""
-    return SPECS[wildcards.env].budget(BUDGET)["picker"]
+    return SPECS[wildcards.env].budget(BUDGET, BUDGET_OVERRIDES)["picker"]
 
 
 def picker_timesteps(wildcards):

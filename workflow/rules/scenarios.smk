@@ -11,6 +11,7 @@ PICKER_STAGE = PickerStage(
     variants=VARIANTS,
     specs=SPECS,
     budget=BUDGET,
+    budget_overrides=BUDGET_OVERRIDES,
     evaluation=EVAL,
     subpolicy_summaries=subpolicy_summaries,
     external_summaries=external_summaries,

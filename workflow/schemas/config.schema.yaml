@@ -23,6 +23,27 @@ properties:
     items: {type: integer, minimum: 0, maximum: 99999}
     minItems: 1
     uniqueItems: true
+  budgets:
+    description: "step counts that replace the env specs' budgets.<budget> for this run, in every env (e.g. {picker: {timesteps: 60000}}); recorded in results/config.json and named in the report's banner"
+    type: object
+    additionalProperties: false
+    properties:
+      picker:
+        type: object
+        additionalProperties: false
+        properties:
+          timesteps: {type: integer, minimum: 1, description: picker training env steps}
+          eval_every: {type: integer, minimum: 1, description: env steps between greedy curve evaluations}
+      subpolicy:
+        type: object
+        additionalProperties: false
+        propertyNames: {enum: [ppo, trpo, sac]}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            timesteps: {type: integer, minimum: 1, description: sub-policy training env steps}
+            checkpoint_every: {type: integer, minimum: 1, description: env steps between saved and evaluated checkpoints}
   threads:
     description: torch threads per job
     type: integer
