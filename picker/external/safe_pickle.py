@@ -86,8 +86,18 @@ class RestrictedUnpickler(pickle.Unpickler):
 
 def load_vecnormalize(path: str | Path) -> Record:
     """The pickled ``VecNormalize`` of ``path`` as an inert :class:`Record` (``obs_rms``, ``clip_obs``, ...)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: missing file; expected a pickled VecNormalize (vecnormalize.pkl)")
     with open(path, "rb") as handle:
-        obj = RestrictedUnpickler(handle, str(path)).load()
+        try:
+            obj = RestrictedUnpickler(handle, str(path)).load()
+        except pickle.UnpicklingError as exc:
+            if str(exc).startswith(str(path)):
+                raise ValueError(str(exc)) from exc
+            raise ValueError(f"{path}: not a pickle, or a truncated one ({exc}); expected a pickled VecNormalize") from exc
+        except (EOFError, ValueError, TypeError, IndexError, KeyError, AttributeError) as exc:
+            raise ValueError(f"{path}: truncated or not a VecNormalize pickle ({type(exc).__name__}: {exc})") from exc
     if not isinstance(obj, Record) or not obj._origin.endswith("VecNormalize"):
         raise ValueError(f"{path}: expected a pickled VecNormalize, found {obj!r}")
     return obj

@@ -130,6 +130,9 @@ def read_zip(path: str | Path) -> ZipContents:
             raise ZipFormatError(f"{path}: policy.pth is not a plain state dict of tensors ({exc})") from exc
     if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
         raise ZipFormatError(f"{path}: policy.pth holds {type(state).__name__}, expected a state dict of tensors")
+    if version != "unknown" and not re.match(r"[12]\.", version):
+        raise ZipFormatError(f"{path}: saved by stable-baselines3 {version}, which this importer cannot read; "
+                             f"accepted: SB3 1.x and 2.x zips")
     return ZipContents(path, version, data, dict(state))
 
 

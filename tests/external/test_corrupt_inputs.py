@@ -1,9 +1,10 @@
-"""A corrupt or unreadable model zip is refused in one line that names the file and what is wrong."""
+"""A corrupt or unreadable input (model zip, vecnormalize.pkl, result files) is refused in one line naming the file."""
 
 from __future__ import annotations
 
 import io
 import json
+import pickle
 import zipfile
 from pathlib import Path
 
@@ -77,3 +78,61 @@ def test_bad_crc_in_any_entry(tmp_path: Path, entry: str, needle: bytes | None) 
     with pytest.raises(ZipFormatError) as exc:
         read_zip(path)
     assert f"entry {entry!r} fails its CRC-32 check" in _one_line(exc, path)
+
+
+def test_sb3_version_it_cannot_read(tmp_path: Path) -> None:
+    path = write_zip(tmp_path / "model.zip")
+    with zipfile.ZipFile(path) as src:
+        entries = {n: src.read(n) for n in src.namelist()}
+    entries["_stable_baselines3_version"] = b"3.0.0a1"
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, raw in entries.items():
+            archive.writestr(name, raw)
+    with pytest.raises(ZipFormatError) as exc:
+        read_zip(path)
+    assert "saved by stable-baselines3 3.0.0a1, which this importer cannot read; accepted: SB3 1.x and 2.x" in \
+        _one_line(exc, path)
+
+
+@pytest.mark.parametrize("content, expected", [
+    (b"this is not a pickle", "not a pickle"),
+    (pickle.dumps({"obs_rms": None})[:-5], "truncated"),
+    (pickle.dumps({"obs_rms": None}), "expected a pickled VecNormalize, found"),
+], ids=["text", "truncated", "a-dict"])
+def test_vecnormalize_that_is_not_one(tmp_path: Path, content: bytes, expected: str) -> None:
+    from picker.external.safe_pickle import load_vecnormalize
+
+    path = tmp_path / "vecnormalize.pkl"
+    path.write_bytes(content)
+    with pytest.raises(ValueError) as exc:
+        load_vecnormalize(path)
+    assert expected in _one_line(exc, path)
+    with pytest.raises(ValueError) as exc:
+        load_vecnormalize(tmp_path / "gone.pkl")
+    assert "missing file" in _one_line(exc, tmp_path / "gone.pkl")
+
+
+def test_unreadable_result_files_for_external_results(tmp_path: Path) -> None:
+    """An evaluations.npz that is not one, a truncated one, a ragged result CSV and a missing file."""
+    from picker.stats.ingest import IngestError, read_evaluations_npz, read_picker_curve_csv
+
+    npz = tmp_path / "evaluations.npz"
+    npz.write_text("timesteps,results\n")
+    with pytest.raises(IngestError) as exc:
+        read_evaluations_npz(npz)
+    assert "not a readable .npz" in _one_line(exc, npz)
+    import numpy as np
+
+    np.savez(npz, timesteps=np.arange(3), results=np.ones((3, 2)))
+    npz.write_bytes(npz.read_bytes()[:-40])
+    with pytest.raises(IngestError) as exc:
+        read_evaluations_npz(npz)
+    assert "not a readable .npz" in _one_line(exc, npz)
+    csv = tmp_path / "k6.csv"
+    csv.write_text("index,mean,std\n2,900,100\n4,1026.0\n")
+    with pytest.raises(IngestError) as exc:
+        read_picker_curve_csv(csv)
+    assert "ragged rows: line 3 has 2 fields" in _one_line(exc, csv)
+    with pytest.raises(IngestError) as exc:
+        read_picker_curve_csv(tmp_path / "gone.csv")
+    assert "missing file" in _one_line(exc, tmp_path / "gone.csv")
