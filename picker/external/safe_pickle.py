@@ -94,7 +94,7 @@ def load_vecnormalize(path: str | Path) -> Record:
             obj = RestrictedUnpickler(handle, str(path)).load()
         except pickle.UnpicklingError as exc:
             if str(exc).startswith(str(path)):
-                raise ValueError(str(exc)) from exc
+                raise  # the restricted unpickler's own refusal, which names the file and the global
             raise ValueError(f"{path}: not a pickle, or a truncated one ({exc}); expected a pickled VecNormalize") from exc
         except (EOFError, ValueError, TypeError, IndexError, KeyError, AttributeError) as exc:
             raise ValueError(f"{path}: truncated or not a VecNormalize pickle ({type(exc).__name__}: {exc})") from exc
