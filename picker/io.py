@@ -119,3 +119,26 @@ def package_versions(names: tuple[str, ...] = (
         except metadata.PackageNotFoundError:
             versions[name] = "missing"
     return versions
+
+
+#: File a diverged run leaves in its run folder (not a rule output, so a failed job does not delete it).
+FAILED_JSON = "failed.json"
+
+
+class Divergence(ValueError):
+    """A run whose losses, actions, observations or returns became NaN or infinite.
+
+    ``quantity`` names what diverged, ``step`` the training env step where it was seen, ``value`` what it was.
+    """
+
+    def __init__(self, quantity: str, step: int, value: Any) -> None:
+        super().__init__(f"diverged: {quantity} is {value} at training env step {step}")
+        self.quantity, self.step, self.value = quantity, int(step), str(value)
+
+
+def write_failure(out: str | os.PathLike, run: str, kind: str, exc: Divergence) -> Path:
+    """Record a diverged run in ``out/failed.json``: the DAG leaves it out on the next run and the report lists it."""
+    path = Path(out) / FAILED_JSON
+    write_json(path, {"run": run, "kind": kind, "quantity": exc.quantity, "step": exc.step, "value": exc.value,
+                      "message": f"{run}: {exc}"})
+    return path

@@ -39,6 +39,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from picker.agent.env import PickerEnv, PickerError
+from picker.io import Divergence
 
 UPDATES = ("paper", "smdp")
 OBSERVES = ("current", "reset")
@@ -308,6 +309,8 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
     def run_evaluation() -> None:
         started = clock()
         ev = evaluate(eval_env, choose, args.eval_episodes, args.eval_seed, args.observe)
+        if not np.all(np.isfinite(ev.returns)):
+            raise Divergence("a greedy evaluation return", env_steps, ev.returns[~np.isfinite(ev.returns)][0])
         result.eval_seconds += clock() - started
         result.curve_steps.append(env_steps)
         result.curve_decisions.append(decisions)
@@ -334,6 +337,8 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
         decisions += 1
         decision_counts[action] += 1
         env_steps += info["steps"]
+        if not math.isfinite(reward):
+            raise Divergence("the reward of a decision", env_steps, reward)
 
         if args.update == "paper":
             stored_reward, discount = reward, args.gamma
@@ -344,6 +349,8 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
 
         if len(memory) >= args.batch_size:
             loss = td_update(qnet, target, optimizer, memory.sample(args.batch_size, rng), args.grad_clip_value)
+            if not torch.isfinite(loss):
+                raise Divergence("the TD loss", env_steps, float(loss))
             if decisions % 1000 == 0:
                 result.losses.append(float(loss))
         soft_update(target_params, params, args.tau)

@@ -23,7 +23,8 @@ from picker.agent.env import PickerEnv, PickerError
 from picker.agent.learner import (OBSERVES, UPDATES, Evaluation, PickerArgs, TrainResult, args_dict, evaluate,
                                   greedy_chooser, train)
 from picker.envspec import EnvSpec, SpecError, load_spec
-from picker.io import atomic_path, package_versions, read_json, write_evaluations, write_json, write_text
+from picker.io import (Divergence, atomic_path, package_versions, read_json, write_evaluations, write_failure,
+                       write_json, write_text)
 from picker.subpolicy import SubPolicy
 
 
@@ -136,7 +137,13 @@ def main(argv: list[str]) -> int:
 
     print(f"picker {opts.env} {scenario['name']} k={args.term} update={args.update} observe={args.observe} "
           f"seed={args.seed}: {args.timesteps} env steps, members {env.names}", flush=True)
-    result = train(env, eval_env, args, log=lambda message: print(message, flush=True))
+    run_name = f"picker {opts.env} {scenario['name']} k={args.term} {args.update}/{args.observe} seed={args.seed}"
+    try:
+        result = train(env, eval_env, args, log=lambda message: print(message, flush=True))
+    except Divergence as exc:
+        record = write_failure(opts.out, run_name, "picker", exc)
+        print(f"error: {run_name}: {exc} (recorded in {record})", file=sys.stderr)
+        return 1
 
     eval_seed = final_seed(opts.final_seed, opts.seed)
     t0 = time.perf_counter()

@@ -46,17 +46,20 @@ REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
     "paper": ("figure", "scenario", "term", "member", "quantity", "value"),
     "imports": ("env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
                 "episodes", "expected_return", "tolerance", "within_tolerance"),
+    "failed": ("env", "kind", "run", "quantity", "step", "value", "message"),
 }
 
 #: tables that may be absent or empty (a config without that stage); all others must have rows.
-OPTIONAL_TABLES = frozenset({"paper", "tests", "profiles", "efficiency", "improvement", "selections", "imports"})
+OPTIONAL_TABLES = frozenset({"paper", "tests", "profiles", "efficiency", "improvement", "selections", "imports",
+                             "failed"})
 
 VERDICTS = ("supported", "not supported", "inconclusive")
 
 #: columns read as text even when every value looks numeric (keys, not quantities).
 TEXT_COLUMNS = ("env", "kind", "label", "scenario", "variant", "algo", "arch", "member", "phase", "metric",
                 "normalization", "baseline", "test", "claim_id", "claim", "verdict", "detail", "figure",
-                "quantity", "source", "name", "source_sha256", "sb3_version", "level", "unit", "needed")
+                "quantity", "source", "name", "source_sha256", "sb3_version", "level", "unit", "needed", "run",
+                "message", "value")
 
 #: how imports.csv spells ``within_tolerance`` (pandas writes True/False, empty without an expected return).
 WITHIN_TOLERANCE = {"True": True, "true": True, "False": False, "false": False}

@@ -24,7 +24,7 @@ from picker.io import atomic_path, write_text
 from picker.report.data import ReportError, StatsBundle, is_missing
 from picker.report.figures import Figure, build_figures
 from picker.report.provenance import Provenance
-from picker.report.tables import Table, build_tables, import_warnings
+from picker.report.tables import Table, build_tables, failed_warnings, import_warnings
 
 TEMPLATES = Path(__file__).resolve().parent.parent.parent / "report" / "templates"
 
@@ -73,6 +73,7 @@ class Section:
     intro: str
     items: list[Figure | Table]
     warnings: list[str] = field(default_factory=list)
+    warning_label: str = "Outside tolerance."
 
 
 def scenario_roles(config: dict[str, Any], stats: StatsBundle) -> dict[str, str]:
@@ -244,7 +245,13 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
                         "source reports, where the config gives one.", pick("imports", "imports_sources"),
                         import_warnings(stats))]
                if "imports" in tables else [])
+    failed = ([Section("failed", "Runs that diverged",
+                       "Runs that stopped because a number became NaN or infinite. They are not silently dropped: "
+                       "each is listed here, and every statistic of this report is computed without it.",
+                       pick("failed_runs"), failed_warnings(stats), "Diverged.")]
+              if "failed_runs" in tables else [])
     return [
+        *failed,
         Section("claims", "Claims audit",
                 "Each claim the paper makes, tested on this run's statistics. Verdicts come from the statistics stage, "
                 "not from text written in advance.", pick("claims", "claims_levels")),

@@ -462,6 +462,25 @@ def imports_sources_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | N
                  columns=[*keys, "SB3", "sha256", "source"], rows=rows, align="l" * (len(keys) + 3))
 
 
+def failed_warnings(stats: StatsBundle) -> list[str]:
+    """One sentence per run that diverged (failed.csv): it is missing from every statistic of this report."""
+    return [f"{r['message']}. This run is left out of every statistic below; delete its failed.json to retry it."
+            for _, r in stats["failed"].iterrows()]
+
+
+def failed_runs_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    failed = stats["failed"]
+    if failed.empty:
+        return None
+    rows = [[text_cell(r["kind"]), text_cell(r["run"]), text_cell(r["quantity"]), int_cell(r["step"]),
+             text_cell(r["value"])] for _, r in failed.iterrows()]
+    return Table(id="failed_runs", title="Runs that diverged",
+                 caption=("Runs whose rewards, actions, observations, losses, parameters or returns became NaN or "
+                          "infinite: the job stopped at that training step and recorded it in failed.json."),
+                 columns=["kind", "run", "what diverged", "training step", "value"], rows=rows, align="llp{0.3\\linewidth}rl",
+                 row_css=["warn"] * len(rows))
+
+
 def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Table]:
     """Every table of the report by id. ``scenarios`` maps role (differ, similar) to a configured scenario name."""
     meta = stats.metadata
@@ -477,5 +496,5 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
             runs_table(stats, ("subpolicy", "external"), "subpolicy_runs", "Sub-policies: final evaluation per run"),
             runs_table(stats, ("member", "random_picker", "random_actions"), "baseline_runs",
                        "Baselines: members alone, random pickers, random actions"),
-            imports_table(stats, meta), imports_sources_table(stats, meta)]
+            imports_table(stats, meta), imports_sources_table(stats, meta), failed_runs_table(stats, meta)]
     return {t.id: t for t in out if t is not None}

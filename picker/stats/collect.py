@@ -22,6 +22,7 @@ PATTERNS: list[tuple[str, re.Pattern[str]]] = [
     ("random_actions", re.compile(r"(?P<env>[^/]+)/baselines/random-actions/seed(?P<seed>\d+)/final\.json$")),
     ("member", re.compile(r"(?P<env>[^/]+)/baselines/(?P<scenario>[^/]+)/member-(?P<member>[^/]+)/seed(?P<seed>\d+)/final\.json$")),
     ("random_picker", re.compile(r"(?P<env>[^/]+)/baselines/(?P<scenario>[^/]+)/random/k(?P<term>\d+)/seed(?P<seed>\d+)/final\.json$")),
+    ("failed", re.compile(r"(?P<env>[^/]+)/(?:subpolicies|pickers)/.+/failed\.json$")),
 ]
 
 EXTERNAL_FORMATS = ("npz", "tidy_csv", "picker_curve", "picker_selections", "final_json")
@@ -39,6 +40,8 @@ class Collection:
     scenarios: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
     files: list[str] = field(default_factory=list)
     imports: list[dict[str, Any]] = field(default_factory=list)
+    #: one record per diverged run (its failed.json): the rows of failed.csv
+    failed: list[dict[str, Any]] = field(default_factory=list)
 
 
 def label_of(kind: str, scenario: str = "", variant: str = "", term: int | None = None, member: str = "",
@@ -135,6 +138,16 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
         raise IngestError(path, f"missing file (listed as a {kind} output)")
     collection.files.append(str(path))
     env = w["env"]
+    if kind == "failed":
+        record = ingest.read_json(path)
+        missing = [k for k in ("run", "kind", "quantity", "step", "message") if not isinstance(record, dict) or k not in record]
+        if missing:
+            raise IngestError(path, f"a failed-run record needs {missing} (written by a diverged job)")
+        collection.failed.append({"env": env, "kind": str(record["kind"]), "run": str(record["run"]),
+                                  "quantity": str(record["quantity"]), "step": int(record["step"]),
+                                  "value": str(record.get("value", "")), "message": str(record["message"]),
+                                  "path": str(path)})
+        return
     if kind == "scenario":
         record = ingest.read_json(path)
         if not isinstance(record, dict) or not isinstance(record.get("members"), list):
@@ -200,7 +213,7 @@ def discover(results: str | Path, config: dict[str, Any]) -> list[Path]:
         if not c:
             continue
         seeds = subpolicy_seeds if c[0] == "subpolicy" else run_seeds
-        if all((v in seeds) if k == "seed" else (v in allowed[k]) for k, v in c[1].items() if k != "member"):
+        if all((v in seeds) if k == "seed" else (v in allowed[k]) for k, v in c[1].items() if k in allowed or k == "seed"):
             found.append(path)
     return found
 

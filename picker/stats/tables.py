@@ -45,6 +45,7 @@ COLUMNS: dict[str, list[str]] = {
     "paper": ["figure", "scenario", "term", "member", "quantity", "value", "recomputed"],
     "imports": ["env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
                 "episodes", "expected_return", "tolerance", "within_tolerance"],
+    "failed": ["env", "kind", "run", "quantity", "step", "value", "message", "path"],
 }
 
 
@@ -419,6 +420,12 @@ def imports_table(c: Collection) -> pd.DataFrame:
     when the pipeline imported nothing.
     """
     return _frame("imports", sorted(c.imports, key=lambda r: (r["env"], r["name"])))
+
+
+# ---------------- runs that diverged ----------------
+def failed_table(c: Collection) -> pd.DataFrame:
+    """One row per diverged run (its ``failed.json``), sorted by path; header only when none failed."""
+    return _frame("failed", sorted(c.failed, key=lambda r: r["path"]))
 
 
 # ---------------- the paper's own numbers ----------------

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -22,13 +23,13 @@ from typing import Any
 
 import numpy as np
 import torch
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize, sync_envs_normalization
 
 from picker.envspec import ALGOS, ARCHS, EnvSpec, load_spec, resolve
-from picker.io import atomic_path, package_versions, write_evaluations, write_json
+from picker.io import Divergence, atomic_path, package_versions, write_evaluations, write_failure, write_json
 from picker.subpolicy import ObsNormalization, algo_class
 from picker.train.networks import policy_kwargs
 
@@ -98,6 +99,31 @@ def make_envs(spec: EnvSpec, preset: dict[str, Any], seed: int) -> tuple[VecEnv,
     return train_env, eval_env
 
 
+class DivergenceCheck(BaseCallback):
+    """Stop a run whose rewards, actions, observations, losses or parameters become NaN or infinite.
+
+    Raises :class:`picker.io.Divergence` naming the quantity and the training step, before SB3 would fail
+    somewhere less telling (a NaN distribution parameter) or, worse, go on training on NaN.
+    """
+
+    def _on_step(self) -> bool:
+        for key in ("rewards", "actions", "new_obs"):
+            value = self.locals.get(key)
+            if isinstance(value, np.ndarray) and not np.all(np.isfinite(value)):
+                raise Divergence(f"the {key.replace('new_obs', 'observations')}", self.num_timesteps,
+                                 value[~np.isfinite(value)][0])
+        return True
+
+    def _on_rollout_start(self) -> None:
+        # after every update: SB3's last losses and the policy's parameters
+        for key, value in self.model.logger.name_to_value.items():
+            if "loss" in key and isinstance(value, (int, float)) and not np.isfinite(value):
+                raise Divergence(f"the logged {key}", self.num_timesteps, value)
+        for name, param in self.model.policy.named_parameters():
+            if not torch.isfinite(param).all():
+                raise Divergence(f"policy parameter {name}", self.num_timesteps, "not finite")
+
+
 class CheckpointEvaluation(BaseCallback):
     """Save and evaluate the model every ``every`` steps; write the curve after each evaluation.
 
@@ -155,6 +181,8 @@ class CheckpointEvaluation(BaseCallback):
         self.eval_env.seed(self.eval_seed)
         returns, lengths = evaluate_policy(self.model, self.eval_env, n_eval_episodes=self.episodes,
                                            deterministic=True, return_episode_rewards=True, warn=False)
+        if not np.all(np.isfinite(returns)):
+            raise Divergence("a checkpoint evaluation return", step, [r for r in returns if not np.isfinite(r)][0])
         self.timesteps.append(step)
         self.results.append([float(r) for r in returns])
         self.lengths.append([int(n) for n in lengths])
@@ -195,7 +223,19 @@ def train(args: TrainArgs) -> dict[str, Any]:
     print(f"[train] {args.env} {args.algo}-{args.arch} seed {args.seed}: {timesteps} steps, "
           f"checkpoint every {every}, preset {args.preset}, {args.threads} thread(s)", flush=True)
     started = time.monotonic()
-    model.learn(total_timesteps=timesteps, callback=callback)
+    try:
+        model.learn(total_timesteps=timesteps, callback=CallbackList([DivergenceCheck(), callback]))
+    except ValueError as exc:
+        # a NaN parameter inside SB3's update loop surfaces as torch.distributions' argument check
+        broken = [name for name, p in model.policy.named_parameters() if not torch.isfinite(p).all()]
+        if broken:
+            raise Divergence(f"policy parameter {broken[0]} (during an update)", model.num_timesteps,
+                             "not finite") from exc
+        found = re.match(r"Expected parameter (\w+) .* but found invalid values", str(exc), re.S)
+        if found:  # finite but degenerate parameters, e.g. a standard deviation of exactly 0
+            raise Divergence(f"the action distribution's {found.group(1)} (during an update)", model.num_timesteps,
+                             "invalid (NaN, infinite or out of range)") from exc
+        raise
     callback.checkpoint()
     wall = time.monotonic() - started
     train_seconds = wall - callback.eval_seconds
@@ -246,6 +286,11 @@ def main(argv: list[str]) -> int:
     args = parse_args(argv)
     try:
         train(args)
+    except Divergence as exc:
+        run = f"sub-policy {args.env} {args.algo}-{args.arch} seed {args.seed}"
+        record = write_failure(args.out, run, "subpolicy", exc)
+        print(f"error: {run}: {exc} (recorded in {record})", file=sys.stderr)
+        return 1
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

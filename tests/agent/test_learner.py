@@ -191,3 +191,13 @@ def test_evaluation_records_each_episodes_selections():
     np.testing.assert_array_equal(ev.episode_env_steps, [[14, 6], [0, 20]])  # steps 3+3 and the last 2 of 20
     record = final_record(ev, env.names, 3)
     assert record["episode_selections"] == [{"m0": 14, "m1": 6}, {"m0": 0, "m1": 20}]
+
+
+def test_diverging_learning_rate_fails_the_picker_run():
+    from picker.io import Divergence
+
+    env, eval_env = _picker([-1.0, 1.0], term=1)
+    args = PickerArgs(timesteps=2000, eval_every=1000, eval_episodes=1, seed=0, learning_rate=1e38, batch_size=16)
+    with pytest.raises(Divergence, match=r"diverged: the TD loss is (nan|inf) at training env step \d+") as exc:
+        train(env, eval_env, args)
+    assert 16 <= exc.value.step < 2000

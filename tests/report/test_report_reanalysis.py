@@ -64,3 +64,23 @@ def test_reanalysis_report_describes_its_source(reanalysed: dict) -> None:
     assert facts["source steps"] == "200,000 at the last curve point"
     assert "seeds" not in " ".join(facts)  # the config's training seeds say nothing about this source
     assert "one run: says nothing about seed-to-seed variation" in html
+
+
+def test_failed_runs_are_listed_not_dropped(tmp_path: Path) -> None:
+    """A run's failed.json reaches failed.csv and a boxed warning in the report."""
+    from report_fixtures import write_fixture
+
+    fx = write_fixture(tmp_path)
+    pd.DataFrame([{"env": "Pendulum-v1", "kind": "picker", "run": "picker Pendulum-v1 differ k=6 paper/current seed=1",
+                   "quantity": "the TD loss", "step": 1234, "value": "nan",
+                   "message": "picker Pendulum-v1 differ k=6 paper/current seed=1: diverged: the TD loss is nan at "
+                              "training env step 1234", "path": "results/x/failed.json"}]).to_csv(
+        fx["stats_dir"] / "failed.csv", index=False)
+    stats = load_stats(fx["stats_dir"])
+    prov = collect(fx["config_json"], fx["benchmarks"], stats.files, repo=tmp_path)
+    html = render(stats, prov, tmp_path / "out", pdf=False)["html"].read_text()
+    assert 'data-warning="failed"' in html and "<strong>Diverged.</strong>" in html
+    assert "the TD loss is nan at training env step 1234" in html and 'data-table="failed_runs"' in html
+    (fx["stats_dir"] / "failed.csv").unlink()  # no failures: no section
+    stats = load_stats(fx["stats_dir"])
+    assert 'data-warning="failed"' not in render(stats, prov, tmp_path / "out2", pdf=False)["html"].read_text()

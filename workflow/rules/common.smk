@@ -9,6 +9,7 @@ from pathlib import Path
 
 from picker.agent.scenario import member_names
 from picker.config import budget_overrides, picker_seeds
+from picker.io import FAILED_JSON
 from picker.envspec import load_spec
 
 
@@ -127,15 +128,31 @@ def train_runtime(wildcards):
 
 
 # ---- targets, stage by stage ----
-def subpolicy_summaries(env=None):
+# A run that diverged left results/.../failed.json (picker/io.py): the DAG leaves it out from then on
+# (delete the file to retry it), and the stats stage reads the record so that the report lists it.
+def subpolicy_dirs(env=None):
     envs = [env] if env else ENVS
-    return [
-        f"{SUBPOLICY_DIR}/summary.json".format(env=e, algo=a, arch=r, seed=s)
-        for e in envs
-        for a in ALGOS
-        for r in ARCHS
-        for s in SEEDS
-    ]
+    return [SUBPOLICY_DIR.format(env=e, algo=a, arch=r, seed=s) for e in envs for a in ALGOS for r in ARCHS
+            for s in SEEDS]
+
+
+def picker_dirs(env=None):
+    envs = [env] if env else ENVS
+    return [PICKER_DIR.format(env=e, scenario=s, variant=v, term=k, seed=d) for e in envs for s in SCENARIOS
+            for v in VARIANTS for k in TERMS for d in PICKER_SEEDS]
+
+
+def failed(folder):
+    return os.path.isfile(os.path.join(folder, FAILED_JSON))
+
+
+def failed_records():
+    """The failed.json of every configured run that diverged."""
+    return [os.path.join(d, FAILED_JSON) for d in subpolicy_dirs() + picker_dirs() if failed(d)]
+
+
+def subpolicy_summaries(env=None):
+    return [f"{d}/summary.json" for d in subpolicy_dirs(env) if not failed(d)]
 
 
 def external_for(env):
@@ -154,15 +171,7 @@ def scenario_files(env=None):
 
 
 def picker_finals(env=None):
-    envs = [env] if env else ENVS
-    return [
-        f"{PICKER_DIR}/final.json".format(env=e, scenario=s, variant=v, term=k, seed=d)
-        for e in envs
-        for s in SCENARIOS
-        for v in VARIANTS
-        for k in TERMS
-        for d in PICKER_SEEDS
-    ]
+    return [f"{d}/final.json" for d in picker_dirs(env) if not failed(d)]
 
 
 def baseline_finals(env=None):
@@ -185,7 +194,7 @@ def has_rule(name):
 
 def stats_inputs(wildcards=None):
     """Every evaluation output the stats stage reads, by kind."""
-    inputs = {"config": CONFIG_JSON, "subpolicies": subpolicy_summaries()}
+    inputs = {"config": CONFIG_JSON, "subpolicies": subpolicy_summaries(), "failed": failed_records()}
     if has_rule("import_subpolicy"):
         inputs["external"] = external_summaries()
     if has_rule("train_picker"):

@@ -1,10 +1,7 @@
 # stats stage: every evaluation output -> the tidy tables of results/stats/ (picker/stats/__init__.py
 # documents their columns). The command reads exactly the files given as inputs.
 
-STATS_TABLES = [
-    "episodes", "evaluations", "runs", "curves", "selection_summary", "selections", "figure6",
-    "aggregates", "improvement", "profiles", "efficiency", "tests", "claims", "paper", "imports",
-]
+from picker.stats.run import TABLES as STATS_TABLES  # the tables the stats command writes
 # external_results (config): runs in foreign layouts; with `only: true` nothing of the pipeline is read.
 STATS_EXTERNAL = config.get("external_results") or {}
 STATS_EXTERNAL_ONLY = bool(STATS_EXTERNAL.get("only"))
