@@ -38,7 +38,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"unknown command {name!r}; known: {', '.join(COMMANDS)}\n\n{usage()}", file=sys.stderr)
         return 2
     module = importlib.import_module(COMMANDS[name][0])
-    return int(module.main(rest) or 0)
+    from picker.io import CorruptFile
+
+    try:
+        return int(module.main(rest) or 0)
+    except CorruptFile as exc:  # a damaged intermediate file: one line naming it, not a traceback
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

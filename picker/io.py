@@ -60,8 +60,17 @@ def write_json(path: str | os.PathLike, data: Any) -> None:
         tmp.write_text(json.dumps(data, indent=2, sort_keys=False, default=_json_default) + "\n")
 
 
+class CorruptFile(ValueError):
+    """An input file that exists but cannot be read as what it should be (truncated, damaged, wrong format)."""
+
+
 def read_json(path: str | os.PathLike) -> Any:
-    return json.loads(Path(path).read_text())
+    """Parse a JSON file; a truncated or damaged one raises :class:`CorruptFile` naming it."""
+    try:
+        return json.loads(Path(path).read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise CorruptFile(f"{path}: not valid JSON, truncated or damaged ({exc}); delete it and rerun the "
+                          f"step that writes it") from exc
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:

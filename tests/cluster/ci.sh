@@ -102,21 +102,9 @@ fi
 say "SLURM up in $(since "$t0") s: $(sinfo -h -o '%P %D node(s) %c CPUs %m MB %t' | head -n 1)"
 
 # ---- 3. a separate working copy, then the SLURM run ----
-rm -rf "$WC"
-mkdir -p "$WC"
-tree_files() {  # NUL-separated files of the tree as the local run saw it, without any run output
-    if git -C "$ROOT" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
-        git -C "$ROOT" ls-files -z --cached --others --exclude-standard
-    else
-        (cd "$ROOT" && find . -type f -not -path './.git/*' -print0 | sed -z 's|^\./||')
-    fi | while IFS= read -r -d '' f; do
-        case "$f" in results/*|logs/*|benchmarks/*|.snakemake/*|.venv/*|*/__pycache__/*) continue ;; esac
-        [ -f "$ROOT/$f" ] && printf '%s\0' "$f"
-    done
-}
-tree_files | (cd "$ROOT" && tar --null -T - -cf -) | tar -C "$WC" -xf -
-# The same interpreter environment: a project .venv is reused by path, not copied.
-[ -d "$ROOT/.venv" ] && ln -s "$ROOT/.venv" "$WC/.venv"
+# shellcheck source=tree.sh
+source "$HERE/tree.sh"
+copy_tree "$ROOT" "$WC"
 ctld_log="$STATE/log/slurmctld.log"
 ctld_before="$(wc -l <"$ctld_log" 2>/dev/null || echo 0)"
 say "SLURM run: $CONFIG in $WC"
