@@ -111,7 +111,7 @@ def read_evaluations_npz(path: str | Path) -> list[CurvePoint]:
         with np.load(path, allow_pickle=False) as data:
             arrays = {k: np.asarray(data[k]) for k in data.files}
     except Exception as exc:  # zip / format errors come in many types
-        raise IngestError(path, f"not a readable .npz ({type(exc).__name__}: {exc})") from exc
+        raise IngestError(path, f"not a readable .npz, truncated or damaged ({type(exc).__name__}: {exc})") from exc
     for key in ("timesteps", "results"):
         if key not in arrays:
             raise IngestError(path, f"missing array {key!r}; found {sorted(arrays)}; expected timesteps, results[, ep_lengths]")
