@@ -333,7 +333,7 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
         rows.append([text_cell(r["claim_id"]), text_cell(r["claim"]), _claim_scenario(r), text_cell(evidence),
                      interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
                      text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], "")),
-                     Cell(r["needed"] or "–", {"n_needed": _num(r["n_needed"])}), text_cell(r["detail"])])
+                     Cell(r["needed"] or "–", {"n_needed": _num(r["n_needed"])})])
     return Table(id="claims", title="Claims audit",
                  caption=("The headline verdict of each claim of the paper: our measurement with its interval and the "
                           "verdict the statistics stage derived from them. Evidence: across runs (seeds as samples) "
@@ -341,9 +341,19 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
                           "final evaluation). Selection claims use the final greedy evaluation's share where the source "
                           "has one. Beside an inconclusive verdict: the seeds (or episodes) at which an interval of the "
                           "observed spread would decide it."),
-                 columns=["id", "claim", "scenario", "evidence", "measurement [CI]", "verdict", "what would decide it",
-                          "how it was measured"], rows=rows,
-                 align="lp{0.16\\linewidth}lp{0.12\\linewidth}rlp{0.14\\linewidth}p{0.24\\linewidth}")
+                 columns=["id", "claim", "scenario", "evidence", "measurement [CI]", "verdict", "what would decide it"],
+                 rows=rows, align="lp{0.22\\linewidth}lp{0.16\\linewidth}rlp{0.2\\linewidth}")
+
+
+def claims_method_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """How each headline verdict was measured (claims.csv ``detail``), beside the headline table."""
+    head = stats["claims"][stats["claims"]["headline"]]
+    if head.empty:
+        return None
+    rows = [[text_cell(r["claim_id"]), _claim_scenario(r), text_cell(r["detail"])] for _, r in head.iterrows()]
+    return Table(id="claims_method", title="How each headline verdict was measured",
+                 caption="The quantity, the bound and the interval behind each row of the claims audit.",
+                 columns=["id", "scenario", "how it was measured"], rows=rows, align="llp{0.75\\linewidth}")
 
 
 def claims_levels_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
@@ -491,7 +501,8 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
         out.append(selection_table(stats, scenarios["similar"], "5", meta))
     for scenario in dict.fromkeys(stats["figure6"]["scenario"]):
         out += [figure6_table(stats, scenario, meta), figure6_sound_table(stats, scenario, meta)]
-    out += [claims_table(stats, meta), claims_levels_table(stats, meta), aggregates_table(stats, meta), improvement_table(stats, meta),
+    out += [claims_table(stats, meta), claims_levels_table(stats, meta), claims_method_table(stats, meta),
+            aggregates_table(stats, meta), improvement_table(stats, meta),
             tests_table(stats, meta),
             runs_table(stats, ("subpolicy", "external"), "subpolicy_runs", "Sub-policies: final evaluation per run"),
             runs_table(stats, ("member", "random_picker", "random_actions"), "baseline_runs",

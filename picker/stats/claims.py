@@ -203,9 +203,9 @@ class _Rows:
     s: Settings
 
     def add(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
-            measurement: float, lo: float, hi: float, detail: str, note: str = "") -> None:
+            measurement: float, lo: float, hi: float, detail: str, note: str = "", runs_unit: str = "seeds") -> None:
         env, scenario, variant = key
-        unit = "seeds" if level == ACROSS else "episodes"
+        unit = runs_unit if level == ACROSS else "episodes"
         max_n = self.s.affordable_seeds if level == ACROSS else self.s.affordable_episodes
         needed_n, needed = what_decides(parts, unit, max_n)
         if note and not parts:
@@ -421,7 +421,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                          parts[0].lo if parts else math.nan, parts[0].hi if parts else math.nan,
                          f"mean return of runs with terms {long_terms} minus runs with terms {mid_terms}, Welch "
                          f"interval over {'runs (each one seed of one term)' if level == ACROSS else 'their episodes pooled'}"
-                         f"; supported if below 0")
+                         f"; supported if below 0", runs_unit="runs")
 
         # headline: across runs where every configuration has >= 2 seeds; greedy share where the source has one
         min_seeds = min(len(v) for v in by_term.values())
