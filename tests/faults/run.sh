@@ -31,11 +31,11 @@ if ! smk "$REF" -n --quiet 2>&1 | grep -q "Nothing to be done"; then
     smk "$REF" --cores 2 >"$WORK/reference.log" 2>&1 || { tail -n 30 "$WORK/reference.log"; fail "reference run"; }
 fi
 
-start_dag() {  # start_dag DIR LOG [args]: the smoke DAG in its own session; prints its session id
+start_dag() {  # start_dag DIR LOG [args]: the smoke DAG in its own session; DAG_PID = its pid = session id
     local dir="$1" log="$2"
     shift 2
     (cd "$dir" && exec setsid "$SNAKEMAKE" --configfile "$CONFIG" --cores 2 "$@" >"$log" 2>&1) &
-    echo $!
+    DAG_PID=$!
 }
 wait_for() {  # wait_for SECONDS COMMAND...: poll every 0.2 s until COMMAND succeeds
     local deadline=$(( $(date +%s) + $1 ))
@@ -47,33 +47,37 @@ wait_for() {  # wait_for SECONDS COMMAND...: poll every 0.2 s until COMMAND succ
 }
 finished_at_least() { [ "$(grep -c "Finished job" "$1" 2>/dev/null || true)" -ge "$2" ]; }
 job_counts() {  # job_counts DIR: "rule count" lines of a dry run
-    smk "$1" -n --quiet rules 2>/dev/null | awk '/^[a-z_]+ +[0-9]+$/ && $1 != "total" {print $1, $2}' | sort
+    smk "$1" -n --quiet rules 2>/dev/null | awk '/^[a-z_]+ +[0-9]+$/ && $1 != "total" {print $1, $2}' | sort -u
 }
 
 # ---- 1. kill the whole DAG, unlock, rerun ----
 wc="$WORK/kill-dag"
 copy_tree "$ROOT" "$wc"
-sid="$(start_dag "$wc" "$WORK/kill-dag.1.log")"
+start_dag "$wc" "$WORK/kill-dag.1.log"
+sid="$DAG_PID"
 wait_for 900 finished_at_least "$WORK/kill-dag.1.log" 25 || fail "the DAG did not get 25 jobs done in 15 min"
 running="$(pgrep -s "$sid" -f "python -m picker" | wc -l || true)"
 pkill -KILL -s "$sid" || true
 wait "$sid" 2>/dev/null || true
+wait_for 60 bash -c "! pgrep -s $sid >/dev/null" || fail "processes of the killed DAG are still alive"
 done_before="$(grep -c "Finished job" "$WORK/kill-dag.1.log" || true)"
 say "1. killed the whole DAG (session $sid) after $done_before finished jobs, with $running job(s) running"
 smk "$wc" --unlock >/dev/null 2>&1
 smk "$wc" --cores 2 >"$WORK/kill-dag.2.log" 2>&1 || { tail -n 30 "$WORK/kill-dag.2.log"; fail "rerun after the kill"; }
 "$PYTHON" "$ROOT/tests/cluster/compare_results.py" "$REF" "$wc" >"$WORK/kill-dag.compare.log" \
     || { tail -n 30 "$WORK/kill-dag.compare.log"; fail "results after kill + unlock + rerun differ from the reference"; }
-say "1. PASS: after --unlock and a rerun, $(tail -n 1 "$WORK/kill-dag.compare.log")"
+say "1. PASS: after --unlock and a rerun, $(grep -m1 identical "$WORK/kill-dag.compare.log")"
 
 # ---- 2. kill one running job; the rerun redoes it and what depends on it ----
 wc2="$WORK/kill-job"
 copy_tree "$ROOT" "$wc2"
 target="picker pick --env Pendulum-v1 --scenario results/Pendulum-v1/scenarios/differ.json --term 6 --update smdp .* --seed 1 "
-sid="$(start_dag "$wc2" "$WORK/kill-job.1.log" --keep-going)"
+start_dag "$wc2" "$WORK/kill-job.1.log" --keep-going
+sid="$DAG_PID"
 wait_for 900 pgrep -s "$sid" -f "$target" >/dev/null || fail "the target picker job never started"
 pkill -KILL -s "$sid" -f "$target"
-wait "$sid" 2>/dev/null && fail "the run with a killed job reported success" || true
+if wait "$sid"; then fail "the run with a killed job reported success"; fi
+grep -q "Error in rule train_picker" "$WORK/kill-job.1.log" || fail "Snakemake did not report the killed job"
 expected=$'all 1\ncompute_stats 1\nrender_report 1\ntrain_picker 1'
 got="$(job_counts "$wc2")"
 [ "$got" = "$expected" ] || fail "after killing one picker job the rerun would run: $(echo "$got" | tr '\n' ' '); expected: $(echo "$expected" | tr '\n' ' ')"
@@ -81,7 +85,7 @@ say "2. killed one picker job (differ smdp k6 seed 1); the rerun redoes exactly:
 smk "$wc2" --cores 2 >"$WORK/kill-job.2.log" 2>&1 || { tail -n 30 "$WORK/kill-job.2.log"; fail "rerun after the killed job"; }
 "$PYTHON" "$ROOT/tests/cluster/compare_results.py" "$REF" "$wc2" >"$WORK/kill-job.compare.log" \
     || { tail -n 30 "$WORK/kill-job.compare.log"; fail "results after the killed job differ from the reference"; }
-say "2. PASS: $(tail -n 1 "$WORK/kill-job.compare.log")"
+say "2. PASS: $(grep -m1 identical "$WORK/kill-job.compare.log")"
 
 # ---- 3. truncated intermediate outputs are refused by their consumers ----
 npz="results/Pendulum-v1/pickers/similar/paper/k1/seed0/evaluations.npz"
@@ -99,6 +103,6 @@ if smk "$wc2" --cores 2 >"$WORK/truncated-summary.log" 2>&1; then
 fi
 grep -rq "$summary: not valid JSON, truncated or damaged" "$wc2/logs/build_scenario" \
     || { grep -r "" "$wc2/logs/build_scenario" | tail -n 20; fail "build_scenario did not name the truncated $summary"; }
-say "3. PASS: truncated $summary refused: $(grep -rhm1 "not valid JSON" "$wc2/logs/build_scenario")"
+say "3. PASS: truncated $summary refused: $(grep -rhm1 "not valid JSON" "$wc2/logs/build_scenario" | head -n 1)"
 rm -rf "$wc" "$wc2"
 say "PASS: every fault case"
