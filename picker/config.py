@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -29,13 +30,11 @@ def _where(error: jsonschema.ValidationError) -> str:
     return ".".join(str(p) for p in error.absolute_path) or "<top level>"
 
 
-_SCALARS = {"integer": int, "number": float, "boolean": bool}
+_SCALARS = ("integer", "number", "boolean", "null")  # the schema types a --config string may be coerced to
 
 
 def _coerce_scalar(value: str, types: list[str]) -> Any:
     """A ``--config`` string as the first scalar type the schema allows that it parses as; else unchanged."""
-    import re
-
     text = value.strip()
     for kind in types:
         if kind == "integer" and re.fullmatch(r"[+-]?\d+", text):
@@ -79,7 +78,7 @@ def coerce_config(config: Any, schema: dict[str, Any] | None = None) -> Any:
                 config[i] = coerce_config(value, items)
         return config
     if isinstance(config, str) and "string" not in types:
-        return _coerce_scalar(config, [t for t in types if t in (*_SCALARS, "null")])
+        return _coerce_scalar(config, [t for t in types if t in _SCALARS])
     return config
 
 

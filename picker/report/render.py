@@ -20,6 +20,7 @@ from typing import Any
 import jinja2
 import pandas as pd
 
+from picker.config import picker_seeds
 from picker.io import atomic_path, write_text
 from picker.report.data import ReportError, StatsBundle, is_missing
 from picker.report.figures import Figure, build_figures
@@ -101,7 +102,6 @@ def budget_statement(config: dict[str, Any]) -> str | None:
     if budget == "paper" or reanalysis(config):
         return None
     seeds = config.get("seeds", [])
-    picker_seeds = (config.get("picker") or {}).get("seeds") or seeds
     parts = []
     try:
         from picker.envspec import load_spec
@@ -123,7 +123,7 @@ def budget_statement(config: dict[str, Any]) -> str | None:
         parts.append(f"(budget details unavailable: {exc})")
     overridden = " (step counts overridden by the config's budgets section)" if config.get("budgets") else ""
     return (f"This report was built at the “{budget}” budget{overridden}, not the paper's: " + "; ".join(parts)
-            + f"; {len(seeds)} sub-policy seed(s), {len(picker_seeds)} picker seed(s). Its numbers show what this "
+            + f"; {len(seeds)} sub-policy seed(s), {len(picker_seeds(config))} picker seed(s). Its numbers show what this "
             f"budget measures; they do not reproduce "
             f"the paper's results, and verdicts below are at this budget.")
 
@@ -154,7 +154,7 @@ def facts(config: dict[str, Any], stats: StatsBundle, provenance: Provenance) ->
     picker = config.get("picker") or {}
     return [("budget", str(config.get("budget", "?"))),
             ("sub-policy seeds", ", ".join(str(x) for x in config.get("seeds", []))),
-            ("picker seeds", ", ".join(str(x) for x in (picker.get("seeds") or config.get("seeds", [])))),
+            ("picker seeds", ", ".join(str(x) for x in picker_seeds(config))),
             ("picking terms", ", ".join(str(t) for t in picker.get("terms", []))),
             ("variants", ", ".join(picker.get("variants") or {"paper": 1})), *common,
             ("total CPU", f"{provenance.total_cpu_h:.2f} h")]

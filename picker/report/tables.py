@@ -15,6 +15,7 @@ from typing import Any
 import pandas as pd
 
 from picker.report.data import StatsBundle, is_missing
+from picker.stats.claims import ONE_RUN
 
 
 @dataclass
@@ -307,9 +308,6 @@ def tests_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
 
 
 VERDICT_CSS = {"supported": "ok", "not supported": "bad", "inconclusive": "warn"}
-
-
-ONE_RUN = "one run: says nothing about seed-to-seed variation"
 
 
 def _evidence_text(r: pd.Series) -> str:

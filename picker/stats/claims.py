@@ -35,7 +35,7 @@ import pandas as pd
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS, WITHIN, Sample, half_width, interval, n_needed, welch, welch_half_width
 from picker.stats.ingest import Run
-from picker.stats.tables import COLUMNS, Settings, per_seed_shares, run_score, scenario_rewards
+from picker.stats.tables import COLUMNS, Settings, best_member, per_seed_shares, run_score, scenario_rewards
 
 CLAIMS = {
     "C1": "The picker's return is within +-20% of its sub-policies' returns",
@@ -171,6 +171,16 @@ def within_sample(runs: list[Run]) -> Sample | None:
     return Sample.pooled(samples) if samples else None
 
 
+def level_sample(runs: list[Run], level: str) -> Sample | None:
+    """The sample ``runs`` give at ``level``: one score per run across runs, their pooled episodes within run."""
+    return Sample.of([run_score(r) for r in runs]) if level == ACROSS else within_sample(runs)
+
+
+def affordable(s: Settings, level: str) -> int:
+    """The most seeds (across runs) or episodes (within run) a "what would decide it" may ask for."""
+    return s.affordable_seeds if level == ACROSS else s.affordable_episodes
+
+
 def score_quantity(runs: list[Run]) -> str:
     return "final return" if all(r.final_returns is not None for r in runs) else "last curve point return"
 
@@ -206,8 +216,7 @@ class _Rows:
             measurement: float, lo: float, hi: float, detail: str, note: str = "", runs_unit: str = "seeds") -> None:
         env, scenario, variant = key
         unit = runs_unit if level == ACROSS else "episodes"
-        max_n = self.s.affordable_seeds if level == ACROSS else self.s.affordable_episodes
-        needed_n, needed = what_decides(parts, unit, max_n)
+        needed_n, needed = what_decides(parts, unit, affordable(self.s, level))
         if note and not parts:
             needed = note
         elif note:
@@ -223,9 +232,8 @@ def _one_sample_part(label: str, sample: Sample | None, bound: Bound, s: Setting
     if sample is None:
         return []
     lo, hi = interval(sample, s.confidence)
-    max_n = s.affordable_seeds if level == ACROSS else s.affordable_episodes
     return [judge(label, sample.mean, lo, hi, sample.n, bound,
-                  lambda n, sd=sample.sd: half_width(sd, n, s.confidence), max_n)]
+                  lambda n, sd=sample.sd: half_width(sd, n, s.confidence), affordable(s, level))]
 
 
 def _two_sample_part(label: str, a: Sample | None, b: Sample | None, ref: float | None, bound: Bound, s: Settings,
@@ -233,14 +241,13 @@ def _two_sample_part(label: str, a: Sample | None, b: Sample | None, ref: float 
     """a - b (Welch), or a - ref (t interval) when there is no sample b but a constant reference."""
     if a is None:
         return []
-    max_n = s.affordable_seeds if level == ACROSS else s.affordable_episodes
     if b is None:
         if ref is None:
             return []
         return _one_sample_part(label, a.affine(ref), bound, s, level)
     diff, lo, hi = welch(a, b, s.confidence)
     return [judge(label, diff, lo, hi, min(a.n, b.n), bound,
-                  lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, s.confidence), max_n)]
+                  lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, s.confidence), affordable(s, level))]
 
 
 def _envelope(parts: list[Part]) -> tuple[float, float]:
@@ -349,8 +356,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             for level in (ACROSS, WITHIN):
                 parts = []
                 for term in terms:
-                    runs = by_term[term]
-                    sample = Sample.of([run_score(r) for r in runs]) if level == ACROSS else within_sample(runs)
+                    sample = level_sample(by_term[term], level)
                     if sample is not None:
                         ratio = sample.affine(base, 1 / abs(base))  # relative to |base|: negative returns keep direction
                         parts += _one_sample_part(f"k{term}", Sample(1 + ratio.mean, ratio.sd, ratio.n), bound, s, level)
@@ -383,8 +389,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         mid_terms = [t for t in terms if low_t <= t <= high_t]
         if rule == "similar" and mid_terms:
             member_runs = _member_runs(c, env, scenario)
-            name = (max(sorted(member_runs), key=lambda m: np.mean([run_score(r) for r in member_runs[m]]))
-                    if member_runs else "")
+            name, _ = best_member(c, env, scenario)
             ref = max(rewards.values()) if rewards else None
             if name or ref is not None:
                 against = (f"the best member baseline {name} (Welch interval)" if name
@@ -392,12 +397,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                 for level in (ACROSS, WITHIN):
                     parts = []
                     for t in mid_terms:
-                        if level == ACROSS:
-                            a = Sample.of([run_score(r) for r in by_term[t]])
-                            b = Sample.of([run_score(r) for r in member_runs[name]]) if name else None
-                        else:
-                            a = within_sample(by_term[t])
-                            b = within_sample(member_runs[name]) if name else None
+                        a = level_sample(by_term[t], level)
+                        b = level_sample(member_runs[name], level) if name else None
                         parts += _two_sample_part(f"k{t}", a, b, ref, Bound("above", low=0.0), s, level)
                     smallest = min(parts, key=lambda p: p.estimate) if parts else None
                     rows.add("C4", key, level, quantity, parts, smallest.estimate if smallest else math.nan,
@@ -412,10 +413,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             long_runs = [r for t in long_terms for r in by_term[t]]
             mid_runs = [r for t in mid_terms for r in by_term[t]]
             for level in (ACROSS, WITHIN):
-                if level == ACROSS:
-                    a, b = Sample.of([run_score(r) for r in long_runs]), Sample.of([run_score(r) for r in mid_runs])
-                else:
-                    a, b = within_sample(long_runs), within_sample(mid_runs)
+                a, b = level_sample(long_runs, level), level_sample(mid_runs, level)
                 parts = _two_sample_part("long - mid", a, b, None, Bound("below", high=0.0), s, level)
                 rows.add("C5", key, level, quantity, parts, parts[0].estimate if parts else math.nan,
                          parts[0].lo if parts else math.nan, parts[0].hi if parts else math.nan,
