@@ -29,10 +29,10 @@ envvars:
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/config.smk"
-include: "workflow/rules/train.smk"
-include: "workflow/rules/external.smk"
+include: "workflow/rules/subpolicies.smk"
+include: "workflow/rules/imports.smk"
 include: "workflow/rules/scenarios.smk"
-include: "workflow/rules/picker.smk"
+include: "workflow/rules/pickers.smk"
 include: "workflow/rules/baselines.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/report.smk"

@@ -2,7 +2,7 @@
 
 Run: ``python bench/bench_eval.py [--episodes 10] [--terms 1 6]``. Prints env steps per CPU-second of
 
-* ``sequential``: :func:`picker.agent.learner.evaluate`, what every curve point and final evaluation
+* ``sequential``: :func:`picker.pickers.learner.evaluate`, what every curve point and final evaluation
   runs: one episode after another, one Q forward per decision and one member forward per step;
 * ``lockstep``: the same episodes' count on as many envs at once, stepping together: one batched Q
   forward for every env that needs a decision, one batched forward per member for the envs it drives.
@@ -22,8 +22,8 @@ import time
 import numpy as np
 import torch
 
-from picker.agent.env import PickerEnv
-from picker.agent.learner import QNetwork, evaluate, greedy_chooser
+from picker.pickers.env import PickerEnv
+from picker.pickers.learner import QNetwork, evaluate, greedy_chooser
 from picker.envspec import load_spec
 from picker.subpolicy import SubPolicy, algo_class
 

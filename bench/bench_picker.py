@@ -7,13 +7,13 @@ Run: ``python bench/bench_picker.py [--env AntBulletEnv-v0] [--steps 4000]``. Pr
   every evaluation and baseline.
 * ``random picker k=K``: the same ``PickerEnv`` picking uniformly at random, no learning: the floor
   the learner adds to.
-* ``picker k=K, <update>``: :func:`picker.agent.learner.train` (one TD update and one soft update every
-  decision, as the paper) with the ``reference`` or the ``fused`` TD update (picker/agent/fused.py),
+* ``picker k=K, <update>``: :func:`picker.pickers.learner.train` (one TD update and one soft update every
+  decision, as the paper) with the ``reference`` or the ``fused`` TD update (picker/pickers/fused.py),
   env steps/s of training, after the memory holds a batch (the first ``batch_size`` decisions are
   run first as warm-up and not timed).
 * ``TD update``: ms per update (+ soft update) of each implementation alone, on a full replay
   memory of AntBulletEnv-sized transitions (28-dim observations, 3 members, batch 128).
-* ``greedy evaluation k=K``: :func:`picker.agent.learner.evaluate` with a greedy Q-network: the rate
+* ``greedy evaluation k=K``: :func:`picker.pickers.learner.evaluate` with a greedy Q-network: the rate
   of every curve point and final evaluation. With the training rates it gives, per budget of the
   env spec, the share of a picker job's CPU that its curve evaluations take.
 * ``naive k=K``: SB3's ``DQN`` over the same ``PickerEnv`` whose members call ``model.predict``, with
@@ -39,9 +39,9 @@ from typing import Any
 import numpy as np
 import torch
 
-from picker.agent.env import PickerEnv
-from picker.agent.fused import make_update, random_memory
-from picker.agent.learner import PickerArgs, QNetwork, evaluate, greedy_chooser, train
+from picker.pickers.env import PickerEnv
+from picker.pickers.fused import make_update, random_memory
+from picker.pickers.learner import PickerArgs, QNetwork, evaluate, greedy_chooser, train
 from picker.envspec import load_spec
 from picker.subpolicy import SubPolicy, algo_class
 

@@ -11,13 +11,13 @@ What it measures, all in this one run (ratios are against ``sb3-sac`` runs of th
   includes them, as a real run pays them.
 * **return at equal steps**: the deterministic return over ``--eval-episodes`` episodes at each
   ``--eval-every`` steps, on an evaluation env reset with the same seed every time (as
-  ``python -m picker train``), for every seed of the ``--return-variants``. The spread over seeds
+  ``python -m picker subpolicies``), for every seed of the ``--return-variants``. The spread over seeds
   is the noise a backend's return is judged against.
 
 Variants (all: ``paper`` preset = SB3's SAC defaults, stated in ``SAC_HYPERPARAMS``, 256-256 ReLU
 networks, one env, no normalisation):
 
-* ``sb3-sac``: stable-baselines3's SAC as ``python -m picker train`` builds it (the baseline).
+* ``sb3-sac``: stable-baselines3's SAC as ``python -m picker subpolicies`` builds it (the baseline).
 * ``sb3-sac-fused``: the same, Adam with ``fused=True`` (same update rule, one kernel).
 * ``sb3-sac-compiled``: fused Adam, actor and critics wrapped in ``torch.compile``.
 * ``torch-sac-lean``: :class:`LeanSAC`, SB3's SAC update with the same maths and fewer wasted
@@ -204,7 +204,7 @@ def child(job: dict[str, Any]) -> dict[str, Any]:
     from stable_baselines3.common.evaluation import evaluate_policy
 
     from picker.envspec import load_spec
-    from picker.train.run import make_envs
+    from picker.subpolicies.train import make_envs
 
     torch.set_num_threads(1)
     spec = load_spec(job["env"])
@@ -289,7 +289,7 @@ def main() -> None:
     parser.add_argument("--eval-every", type=int, default=None,
                         help="evaluate every N steps (default: the quick budget's checkpoint_every)")
     parser.add_argument("--eval-episodes", type=int, default=10)
-    parser.add_argument("--eval-seed", type=int, default=1_000_000, help="as python -m picker train")
+    parser.add_argument("--eval-seed", type=int, default=1_000_000, help="as python -m picker subpolicies")
     parser.add_argument("--speed-steps", type=int, default=3000, help="steps of each speed-only run (seed 0)")
     parser.add_argument("--warmup", type=int, default=1000, help="steady-state timing starts at this step")
     parser.add_argument("--return-variants", nargs="*", default=["sb3-sac", "sbx-sac"], choices=VARIANTS)

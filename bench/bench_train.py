@@ -22,8 +22,8 @@ import torch
 
 from picker.envspec import load_spec
 from picker.subpolicy import algo_class
-from picker.train.run import TrainArgs, make_envs, train
-from picker.train.networks import policy_kwargs
+from picker.subpolicies.train import TrainArgs, make_envs, train
+from picker.subpolicies.networks import policy_kwargs
 
 
 def raw_steps_per_second(env_name: str, steps: int) -> float:

@@ -1,7 +1,7 @@
 # The paper's pickers on the paper's own sub-policies (issue 15): no sub-policy is trained.
 # The checkpoints are the ones the paper's code loads, from its public repository
 # yourlucky/Picker-Hierarchical-RL at commit 56cb90afd210671ba39baf398ee60d89105ec5bd (folder
-# 1.sub_policy/), fetched by the DAG's fetch_external jobs into external.cache and verified by
+# 1.sub_policy/), fetched by the DAG's imports_fetch jobs into external.cache and verified by
 # sha256 before anything parses them. The first run needs network access; every later run uses the
 # verified cached copies (a run with the network off succeeds).
 #   snakemake --cores 2 --configfile config/paper-checkpoints.yaml

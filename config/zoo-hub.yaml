@@ -1,5 +1,5 @@
 # Pickers over rl-baselines3-zoo's AntBulletEnv-v0 agents on the Hugging Face Hub (issue 15), one per
-# algorithm the project supports; no sub-policy is trained. The fetch_external jobs download each repo's
+# algorithm the project supports; no sub-policy is trained. The imports_fetch jobs download each repo's
 # <repo name>.zip, config.yml and (where config.yml normalises observations) vec_normalize.pkl with
 # huggingface_hub into its own cache (HF_HUB_CACHE), at the pinned commit; the import reads them as a
 # zoo run folder (TimeFeatureWrapper and VecNormalize statistics from config.yml, the pickle through
@@ -12,7 +12,7 @@
 #   with "hub ... has no revision ...": replace it with the commit shown on the repo's
 #   "Files and versions" page.
 # - sha256: not known here. The first fetch records each file's hash (printed in
-#   logs/fetch_external/<name>.log and kept in results/external-sources/<name>.json) and enforces it
+#   logs/imports_fetch/<name>.log and kept in results/external-sources/<name>.json) and enforces it
 #   from then on; copy them here as `sha256: {model: ..., config: ..., normalization: ...}` to pin
 #   them in the config itself.
 # - expected_return: rl-baselines3-zoo's benchmark.md (ppo 2865.9, sac 3073.1 on the old gym env);

@@ -11,21 +11,24 @@ import sys
 
 #: command -> (module, one-line help). Each module defines ``main(argv: list[str]) -> int``.
 COMMANDS: dict[str, tuple[str, str]] = {
-    "train": ("picker.train.run", "train one sub-policy and evaluate its checkpoints"),
-    "scenario": ("picker.agent.scenario", "choose a scenario's member sub-policies from trained checkpoints"),
-    "pick": ("picker.agent.run", "train and evaluate one picker"),
-    "baseline": ("picker.agent.baselines", "evaluate a member alone, a uniform-random picker, random actions or the oracle"),
-    "fetch": ("picker.external.fetch", "download and verify an external sub-policy named by url: or hub:"),
-    "import": ("picker.external.run", "load, verify and re-evaluate an external sub-policy"),
+    "config": ("picker.config", "validate a config file and its env specs; write the resolved config"),
+    "subpolicies": ("picker.subpolicies.train", "train one sub-policy and evaluate its checkpoints"),
+    "imports": ("picker.imports.cli", "fetch (url:/hub:) or convert and re-evaluate one external sub-policy"),
+    "scenarios": ("picker.scenarios.build", "choose a scenario's member sub-policies from trained checkpoints"),
+    "pickers": ("picker.pickers.train", "train and evaluate one picker"),
+    "baselines": ("picker.baselines.evaluate", "evaluate a member alone, a uniform-random picker, random actions or the oracle"),
     "stats": ("picker.stats.run", "compute the tidy statistics tables from evaluation outputs"),
     "report": ("picker.report.run", "render the HTML and LaTeX report from the statistics tables"),
-    "check-config": ("picker.config", "validate a config file and its env specs"),
 }
+
+#: the commands' names before each stage had one name everywhere (rule, .smk file, package, command)
+RENAMED = {"check-config": "config", "train": "subpolicies", "fetch": "imports fetch", "import": "imports convert",
+           "scenario": "scenarios", "pick": "pickers", "baseline": "baselines"}
 
 
 def usage() -> str:
     lines = ["usage: python -m picker <command> [options]", "", "commands:"]
-    lines += [f"  {name:<13} {help_}" for name, (_, help_) in COMMANDS.items()]
+    lines += [f"  {name:<12} {help_}" for name, (_, help_) in COMMANDS.items()]
     return "\n".join(lines)
 
 
@@ -35,6 +38,9 @@ def main(argv: list[str] | None = None) -> int:
         print(usage())
         return 0
     name, rest = argv[0], argv[1:]
+    if name in RENAMED:
+        print(f"command {name!r} is now {RENAMED[name]!r} (python -m picker {RENAMED[name]} ...)", file=sys.stderr)
+        return 2
     if name not in COMMANDS:
         print(f"unknown command {name!r}; known: {', '.join(COMMANDS)}\n\n{usage()}", file=sys.stderr)
         return 2

@@ -107,9 +107,9 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
                 spec.preset(config["subpolicies"].get("preset", "paper"), algo)
         except SpecError as exc:
             raise ConfigError(f"{source}: {exc}") from exc
-    from picker.agent.scenario import ScenarioError
-    from picker.agent.workflow import check_scenarios
-    from picker.external.sources import ExternalError, check_entries
+    from picker.scenarios.build import ScenarioError
+    from picker.workflow import check_scenarios
+    from picker.imports.sources import ExternalError, check_entries
 
     try:
         check_entries(config.get("external"))  # one source each, pinned url/hub sources; opens no file
@@ -141,7 +141,7 @@ def config_sha256(config: dict[str, Any]) -> str:
 
 
 def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="python -m picker check-config", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m picker config", description=__doc__)
     parser.add_argument("configfile", nargs="?", help="YAML config file")
     parser.add_argument("--json", help="the config as a JSON string (what Snakemake resolved)")
     parser.add_argument("--out", help="write the checked config, its sha256 and package versions here")

@@ -21,7 +21,7 @@ import seaborn as sns  # noqa: E402
 
 from picker.io import atomic_path  # noqa: E402
 from picker.report.data import StatsBundle  # noqa: E402
-from picker.report.tables import METRIC_NAMES, selection_phase  # noqa: E402
+from picker.report.formatting import METRIC_NAMES, selection_phase  # noqa: E402
 
 PNG_DPI = 130
 WIDTH = 9.0  # inches: full text width in the HTML at 130 dpi, shrunk to \linewidth in LaTeX

@@ -116,7 +116,7 @@ def collect(config_json: str | Path, benchmarks: list[Path], inputs: list[Path],
     """Gather provenance; ``inputs`` are hashed (sha256) in the order given."""
     config_json = Path(config_json)
     if not config_json.exists():
-        raise ReportError(f"{config_json} does not exist; it is written by the resolved_config rule "
+        raise ReportError(f"{config_json} does not exist; it is written by the config rule "
                           f"(snakemake results/config.json)")
     resolved = read_json(config_json)
     for key in ("config", "sha256"):

@@ -25,7 +25,7 @@ from picker.io import atomic_path, write_text
 from picker.report.data import ReportError, StatsBundle, is_missing
 from picker.report.figures import Figure, build_figures
 from picker.report.provenance import Provenance
-from picker.report.tables import Table, build_tables, failed_warnings, import_warnings
+from picker.report.formatting import Table, build_tables, failed_warnings, import_warnings
 
 TEMPLATES = Path(__file__).resolve().parent.parent.parent / "report" / "templates"
 

@@ -1,9 +1,9 @@
 """``python -m picker report``: render the HTML and LaTeX report from the statistics tables.
 
-Example (what the ``render_report`` rule runs)::
+Example (what the ``report`` rule runs)::
 
     python -m picker report --stats-dir results/stats --config-json results/config.json \
-        --out-dir results/report --benchmarks benchmarks/train_subpolicy/....tsv ...
+        --out-dir results/report --benchmarks benchmarks/subpolicies/....tsv ...
 """
 
 from __future__ import annotations

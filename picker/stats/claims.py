@@ -192,7 +192,7 @@ def score_quantity(runs: list[Run]) -> str:
 
 def random_decision_fraction(decisions: float) -> float:
     """Expected fraction of ``decisions`` training decisions drawn at random by the learner's epsilon schedule."""
-    from picker.agent.learner import PickerArgs, epsilon
+    from picker.pickers.learner import PickerArgs, epsilon
 
     d = int(decisions)
     if d <= 0:

@@ -93,7 +93,7 @@ def import_record(path: str | Path, env: str, name: str, summary: dict[str, Any]
     missing = [k for k in ("algo", "source", "source_sha256", "sb3_version", "final", "eval_episodes",
                            "expected_return", "tolerance", "within_tolerance") if k not in summary]
     if missing:
-        raise IngestError(path, f"external summary lacks {missing}; written by `python -m picker import` "
+        raise IngestError(path, f"external summary lacks {missing}; written by `python -m picker imports convert` "
                                 f"(fields in docs/results-layout.md, External sub-policies)")
     final = summary["final"]
     if not isinstance(final, dict) or not all(_finite_number(final.get(k)) for k in ("mean", "std")):

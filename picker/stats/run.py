@@ -34,7 +34,7 @@ def load_config(path: str | Path) -> dict[str, Any]:
     """The resolved config from ``results/config.json`` (``{"config": ..., "sha256": ...}``) or a bare config JSON/YAML."""
     path = Path(path)
     if not path.is_file():
-        raise IngestError(path, "missing file (the resolved config, written by the resolved_config rule)")
+        raise IngestError(path, "missing file (the resolved config, written by the config rule)")
     if path.suffix in (".yaml", ".yml"):
         import yaml
 

@@ -27,12 +27,12 @@ sys.path.insert(0, str(ROOT))
 from picker.resources import RUNTIME_MARGIN, STARTUP_S  # noqa: E402
 
 STAGES = [
-    ("sub-policies", {"train_subpolicy", "import_subpolicy", "fetch_external", "resolved_config"}),
-    ("scenarios", {"build_scenario"}),
-    ("pickers + baselines", {"train_picker", "evaluate_member", "evaluate_random_picker", "evaluate_random_actions",
-                             "evaluate_oracle"}),
-    ("stats", {"compute_stats"}),
-    ("report", {"render_report"}),
+    ("sub-policies", {"subpolicies", "imports_convert", "imports_fetch", "config"}),
+    ("scenarios", {"scenarios"}),
+    ("pickers + baselines", {"pickers", "baselines_member", "baselines_random_picker", "baselines_random_actions",
+                             "baselines_oracle"}),
+    ("stats", {"stats"}),
+    ("report", {"report"}),
 ]
 
 

@@ -71,13 +71,13 @@ say "1. PASS: after --unlock and a rerun, $(grep -m1 identical "$WORK/kill-dag.c
 # ---- 2. kill one running job; the rerun redoes it and what depends on it ----
 wc2="$WORK/kill-job"
 copy_tree "$ROOT" "$wc2"
-target="picker pick --env Pendulum-v1 --scenario results/Pendulum-v1/scenarios/differ.json --term 6 --update smdp .* --seed 1 "
+target="picker pickers --env Pendulum-v1 --scenario results/Pendulum-v1/scenarios/differ.json --term 6 --update smdp .* --seed 1 "
 start_dag "$wc2" "$WORK/kill-job.1.log" --keep-going
 sid="$DAG_PID"
 wait_for 900 pgrep -s "$sid" -f "$target" >/dev/null || fail "the target picker job never started"
 pkill -KILL -s "$sid" -f "$target"
 if wait "$sid"; then fail "the run with a killed job reported success"; fi
-grep -q "Error in rule train_picker" "$WORK/kill-job.1.log" || fail "Snakemake did not report the killed job"
+grep -q "Error in rule pickers" "$WORK/kill-job.1.log" || fail "Snakemake did not report the killed job"
 expected=$'all 1\ncompute_stats 1\nrender_report 1\ntrain_picker 1'
 got="$(job_counts "$wc2")"
 [ "$got" = "$expected" ] || fail "after killing one picker job the rerun would run: $(echo "$got" | tr '\n' ' '); expected: $(echo "$expected" | tr '\n' ' ')"
@@ -90,19 +90,19 @@ say "2. PASS: $(grep -m1 identical "$WORK/kill-job.compare.log")"
 # ---- 3. truncated intermediate outputs are refused by their consumers ----
 npz="results/Pendulum-v1/pickers/similar/paper/k1/seed0/evaluations.npz"
 head -c 200 "$wc/$npz" >"$wc/$npz.part" && mv "$wc/$npz.part" "$wc/$npz"
-if smk "$wc" --cores 2 --forcerun compute_stats >"$WORK/truncated-npz.log" 2>&1; then
+if smk "$wc" --cores 2 --forcerun stats >"$WORK/truncated-npz.log" 2>&1; then
     fail "the statistics were computed on a truncated $npz"
 fi
-grep -q "$npz: not a readable .npz" "$wc/logs/compute_stats.log" \
-    || { tail -n 20 "$wc/logs/compute_stats.log"; fail "compute_stats did not name the truncated $npz"; }
-say "3. PASS: truncated $npz refused: $(grep -m1 "not a readable" "$wc/logs/compute_stats.log")"
+grep -q "$npz: not a readable .npz" "$wc/logs/stats.log" \
+    || { tail -n 20 "$wc/logs/stats.log"; fail "stats did not name the truncated $npz"; }
+say "3. PASS: truncated $npz refused: $(grep -m1 "not a readable" "$wc/logs/stats.log")"
 summary="results/Pendulum-v1/subpolicies/ppo-mlp/seed0/summary.json"
 head -c 100 "$wc2/$summary" >"$wc2/$summary.part" && mv "$wc2/$summary.part" "$wc2/$summary"
 if smk "$wc2" --cores 2 >"$WORK/truncated-summary.log" 2>&1; then
     fail "the DAG went on with a truncated $summary"
 fi
-grep -rq "$summary: not valid JSON, truncated or damaged" "$wc2/logs/build_scenario" \
-    || { grep -r "" "$wc2/logs/build_scenario" | tail -n 20; fail "build_scenario did not name the truncated $summary"; }
-say "3. PASS: truncated $summary refused: $(grep -rhm1 "not valid JSON" "$wc2/logs/build_scenario" | head -n 1)"
+grep -rq "$summary: not valid JSON, truncated or damaged" "$wc2/logs/scenarios" \
+    || { grep -r "" "$wc2/logs/scenarios" | tail -n 20; fail "scenarios did not name the truncated $summary"; }
+say "3. PASS: truncated $summary refused: $(grep -rhm1 "not valid JSON" "$wc2/logs/scenarios" | head -n 1)"
 rm -rf "$wc" "$wc2"
 say "PASS: every fault case"

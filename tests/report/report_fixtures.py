@@ -260,10 +260,10 @@ def write_fixture(
                                        "versions": {"stable-baselines3": "2.9.0", "rliable": "1.2.0"}}))
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
     benches = []
-    for rule, name, s, cpu in [("train_subpolicy", "AntBulletEnv-v0/ppo-mlp/seed0", 120.5, 118.0),
-                               ("train_subpolicy", "AntBulletEnv-v0/sac-mlp/seed0", 600.0, 590.0),
-                               ("train_picker", "AntBulletEnv-v0/similar/paper/k1/seed0", 60.0, 58.5),
-                               ("compute_stats", "stats", 10.0, 9.0)]:
+    for rule, name, s, cpu in [("subpolicies", "AntBulletEnv-v0/ppo-mlp/seed0", 120.5, 118.0),
+                               ("subpolicies", "AntBulletEnv-v0/sac-mlp/seed0", 600.0, 590.0),
+                               ("pickers", "AntBulletEnv-v0/similar/paper/k1/seed0", 60.0, 58.5),
+                               ("stats", "stats", 10.0, 9.0)]:
         path = root / "benchmarks" / rule / f"{name}.tsv"
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(header + f"{s}\t0:00:{int(s) % 60:02d}\t100.0\t200.0\t90.0\t95.0\t1.0\t2.0\t50.0\t{cpu}\n")

@@ -234,9 +234,9 @@ def test_cli_reports_bad_input_without_traceback(tmp_path: Path, capsys: pytest.
 def test_stage_times_sum_benchmarks(tmp_path: Path) -> None:
     fx = write_fixture(tmp_path)
     times = {s.rule: s for s in stage_times(fx["benchmarks"])}
-    assert times["train_subpolicy"].jobs == 2
-    assert times["train_subpolicy"].wall_s == pytest.approx(120.5 + 600.0)
-    assert times["train_subpolicy"].cpu_h == pytest.approx((118.0 + 590.0) / 3600)
+    assert times["subpolicies"].jobs == 2
+    assert times["subpolicies"].wall_s == pytest.approx(120.5 + 600.0)
+    assert times["subpolicies"].cpu_h == pytest.approx((118.0 + 590.0) / 3600)
     bad = tmp_path / "benchmarks" / "x" / "bad.tsv"
     bad.parent.mkdir(parents=True)
     bad.write_text("seconds\n1\n")

@@ -115,4 +115,4 @@ def test_snakemake_refuses_a_bad_config_before_any_job(tmp_path):
                             text=True, timeout=300)
     assert result.returncode != 0
     assert "'Nope-v0', which has no spec in envs/; known environments" in result.stdout + result.stderr
-    assert "train_subpolicy" not in result.stdout  # failed at parse time, no job was scheduled
+    assert "subpolicies" not in result.stdout  # failed at parse time, no job was scheduled

@@ -32,7 +32,7 @@ def test_failed_run_is_left_out_and_its_record_is_a_stats_input(tmp_path: Path) 
     folder.mkdir(parents=True)
     (folder / "failed.json").write_text(json.dumps(RECORD))
     after = _dry_run(tmp_path)
-    count = lambda text: int(dict(re.findall(r"^(\w+)\s+(\d+)$", text, re.M))["train_picker"])  # noqa: E731
+    count = lambda text: int(dict(re.findall(r"^(\w+)\s+(\d+)$", text, re.M))["pickers"])  # noqa: E731
     assert count(after) == count(before) - 1
     assert "pickers/differ/smdp/k6/seed1/final.json" in before
     assert "pickers/differ/smdp/k6/seed1/final.json" not in after

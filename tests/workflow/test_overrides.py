@@ -91,8 +91,8 @@ def test_readme_override_example_dry_runs_with_three_seeds() -> None:
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", out.stdout, re.M))
-    assert counts["train_subpolicy"] == str(3 * 2 * 3)  # 3 algos x 2 networks x 3 seeds
-    assert counts["train_picker"] == str(2 * 6 * 3)  # 2 scenarios x 6 terms x 3 picker seeds
+    assert counts["subpolicies"] == str(3 * 2 * 3)  # 3 algos x 2 networks x 3 seeds
+    assert counts["pickers"] == str(2 * 6 * 3)  # 2 scenarios x 6 terms x 3 picker seeds
 
 
 def test_budget_overrides_reach_the_jobs_and_the_banner() -> None:
@@ -102,9 +102,9 @@ def test_budget_overrides_reach_the_jobs_and_the_banner() -> None:
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
     commands = [line for line in out.stdout.splitlines() if "python -m picker" in line]
-    picks = [c for c in commands if "picker pick " in c]
-    sacs = [c for c in commands if "picker train " in c and "--algo sac" in c]
-    ppos = [c for c in commands if "picker train " in c and "--algo ppo" in c]
+    picks = [c for c in commands if "picker pickers " in c]
+    sacs = [c for c in commands if "picker subpolicies " in c and "--algo sac" in c]
+    ppos = [c for c in commands if "picker subpolicies " in c and "--algo ppo" in c]
     assert picks and all("--timesteps 3000 " in c for c in picks)
     assert sacs and all("--timesteps 600 " in c for c in sacs)
     from picker.envspec import load_spec

@@ -112,7 +112,7 @@ def run_inspection(snakefile: Path, configfile: Path | None = None) -> dict[str,
 def test_every_rule_declares_cluster_resources(config: str) -> None:
     described = run_inspection(ROOT / "Snakefile", ROOT / config)
     running = [name for name, rule in described["rules"].items() if rule["runs"]]
-    assert "train_subpolicy" in running, f"the workflow's rules: {sorted(described['rules'])}"
+    assert "subpolicies" in running, f"the workflow's rules: {sorted(described['rules'])}"
     assert missing_declarations(described["rules"]) == []
     assert described["jobs"], f"{config}: the DAG has no job that runs a command"
     assert bad_job_values(described["jobs"]) == []
@@ -124,14 +124,14 @@ def test_limits_come_from_the_expected_seconds() -> None:
 
     jobs = run_inspection(ROOT / "Snakefile", ROOT / "config/paper.yaml")["jobs"]
     timed = [j for j in jobs if j["expected_s"] is not None]
-    assert {j["rule"] for j in timed} >= {"train_subpolicy", "train_picker", "evaluate_member", "evaluate_random_picker"}
+    assert {j["rule"] for j in timed} >= {"subpolicies", "pickers", "baselines_member", "baselines_random_picker"}
     assert [j for j in timed if j["resources"]["runtime"] != runtime_minutes(j["expected_s"])] == []
 
 
 def test_paper_scale_limits_cover_measured_throughput() -> None:
     """At paper scale a 1M-step SAC job must get hours, not the 5-minute floor (measured ~100 fps)."""
     described = run_inspection(ROOT / "Snakefile", ROOT / "config/paper.yaml")
-    sac = [j for j in described["jobs"] if j["rule"] == "train_subpolicy" and j["wildcards"]["algo"] == "sac"]
+    sac = [j for j in described["jobs"] if j["rule"] == "subpolicies" and j["wildcards"]["algo"] == "sac"]
     assert sac, "paper config has no SAC training job"
     # 1e6 steps / 100 fps = 167 min before margin and evaluation.
     assert all(j["resources"]["runtime"] >= 167 for j in sac), [j["resources"] for j in sac]

@@ -1,8 +1,8 @@
 # Baselines stage: what pickers are judged against, on the same final-evaluation episodes as
-# the pickers of the same run seed (picker/agent/baselines.py). Per-job functions: PICKER_STAGE (scenarios.smk).
+# the pickers of the same run seed (picker/baselines/evaluate.py). Per-job functions: PICKER_STAGE (scenarios.smk).
 
 
-rule evaluate_member:
+rule baselines_member:
     input:
         scenario=SCENARIO_JSON,
     output:
@@ -11,9 +11,9 @@ rule evaluate_member:
         final_episodes=EVAL["final_episodes"],
         final_seed=EVAL.get("final_seed", 2000000),
     log:
-        log_path("evaluate_member", "{env}/{scenario}/member-{member}/seed{seed}"),
+        log_path("baselines_member", "{env}/{scenario}/member-{member}/seed{seed}"),
     benchmark:
-        bench_path("evaluate_member", "{env}/{scenario}/member-{member}/seed{seed}")
+        bench_path("baselines_member", "{env}/{scenario}/member-{member}/seed{seed}")
     conda:
         "../envs/picker.yaml"
     threads: 1
@@ -22,12 +22,12 @@ rule evaluate_member:
         mem_mb=1500,
         cpus_per_task=1,
     shell:
-        "python -m picker baseline member --env {wildcards.env} --scenario {input.scenario}"
+        "python -m picker baselines member --env {wildcards.env} --scenario {input.scenario}"
         " --member {wildcards.member} --seed {wildcards.seed} --final-episodes {params.final_episodes}"
         " --final-seed {params.final_seed} --out {output} > {log} 2>&1"
 
 
-rule evaluate_random_picker:
+rule baselines_random_picker:
     input:
         scenario=SCENARIO_JSON,
     output:
@@ -36,9 +36,9 @@ rule evaluate_random_picker:
         final_episodes=EVAL["final_episodes"],
         final_seed=EVAL.get("final_seed", 2000000),
     log:
-        log_path("evaluate_random_picker", "{env}/{scenario}/random/k{term}/seed{seed}"),
+        log_path("baselines_random_picker", "{env}/{scenario}/random/k{term}/seed{seed}"),
     benchmark:
-        bench_path("evaluate_random_picker", "{env}/{scenario}/random/k{term}/seed{seed}")
+        bench_path("baselines_random_picker", "{env}/{scenario}/random/k{term}/seed{seed}")
     conda:
         "../envs/picker.yaml"
     threads: 1
@@ -47,21 +47,21 @@ rule evaluate_random_picker:
         mem_mb=1500,
         cpus_per_task=1,
     shell:
-        "python -m picker baseline random-picker --env {wildcards.env} --scenario {input.scenario}"
+        "python -m picker baselines random-picker --env {wildcards.env} --scenario {input.scenario}"
         " --term {wildcards.term} --seed {wildcards.seed} --final-episodes {params.final_episodes}"
         " --final-seed {params.final_seed} --out {output} > {log} 2>&1"
 
 
-rule evaluate_random_actions:
+rule baselines_random_actions:
     output:
         f"{RANDOM_ACTIONS_DIR}/final.json",
     params:
         final_episodes=EVAL["final_episodes"],
         final_seed=EVAL.get("final_seed", 2000000),
     log:
-        log_path("evaluate_random_actions", "{env}/seed{seed}"),
+        log_path("baselines_random_actions", "{env}/seed{seed}"),
     benchmark:
-        bench_path("evaluate_random_actions", "{env}/seed{seed}")
+        bench_path("baselines_random_actions", "{env}/seed{seed}")
     conda:
         "../envs/picker.yaml"
     threads: 1
@@ -70,13 +70,13 @@ rule evaluate_random_actions:
         mem_mb=1000,
         cpus_per_task=1,
     shell:
-        "python -m picker baseline random-actions --env {wildcards.env} --seed {wildcards.seed}"
+        "python -m picker baselines random-actions --env {wildcards.env} --seed {wildcards.seed}"
         " --final-episodes {params.final_episodes} --final-seed {params.final_seed} --out {output} > {log} 2>&1"
 
 
 # The oracle of a fixed scenario with `oracle: true`: members[i] while the observation's indicator
-# shows condition i (picker/agent/baselines.py), on the same final episodes as the pickers.
-rule evaluate_oracle:
+# shows condition i (picker/baselines/evaluate.py), on the same final episodes as the pickers.
+rule baselines_oracle:
     input:
         scenario=SCENARIO_JSON,
     output:
@@ -85,9 +85,9 @@ rule evaluate_oracle:
         final_episodes=EVAL["final_episodes"],
         final_seed=EVAL.get("final_seed", 2000000),
     log:
-        log_path("evaluate_oracle", "{env}/{scenario}/oracle/seed{seed}"),
+        log_path("baselines_oracle", "{env}/{scenario}/oracle/seed{seed}"),
     benchmark:
-        bench_path("evaluate_oracle", "{env}/{scenario}/oracle/seed{seed}")
+        bench_path("baselines_oracle", "{env}/{scenario}/oracle/seed{seed}")
     conda:
         "../envs/picker.yaml"
     threads: 1
@@ -96,6 +96,6 @@ rule evaluate_oracle:
         mem_mb=1500,
         cpus_per_task=1,
     shell:
-        "python -m picker baseline oracle --env {wildcards.env} --scenario {input.scenario}"
+        "python -m picker baselines oracle --env {wildcards.env} --scenario {input.scenario}"
         " --seed {wildcards.seed} --final-episodes {params.final_episodes}"
         " --final-seed {params.final_seed} --out {output} > {log} 2>&1"

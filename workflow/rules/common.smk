@@ -7,7 +7,7 @@ import re
 import sys
 from pathlib import Path
 
-from picker.agent.scenario import member_names
+from picker.scenarios.build import member_names
 from picker.config import budget_overrides, picker_seeds
 from picker.io import FAILED_JSON
 from picker.envspec import load_spec
@@ -135,13 +135,13 @@ def train_seconds(wildcards):
 
 
 def train_runtime(wildcards):
-    """Time limit (minutes) of rule train_subpolicy."""
+    """Time limit (minutes) of rule subpolicies."""
     return runtime_minutes(train_seconds(wildcards))
 
 
 #: rule -> expected seconds of one of its jobs (wildcards -> float), the same figures its time limit
 #: comes from; each stage registers its rules. tests/cluster/scale_estimate.py sums them into CPU-hours.
-EXPECTED_SECONDS = {"train_subpolicy": train_seconds}
+EXPECTED_SECONDS = {"subpolicies": train_seconds}
 
 
 # ---- targets, stage by stage ----
@@ -220,9 +220,9 @@ def has_rule(name):
 def stats_inputs(wildcards=None):
     """Every evaluation output the stats stage reads, by kind."""
     inputs = {"config": CONFIG_JSON, "subpolicies": subpolicy_summaries(), "failed": failed_records()}
-    if has_rule("import_subpolicy"):
+    if has_rule("imports_convert"):
         inputs["external"] = external_summaries()
-    if has_rule("train_picker"):
+    if has_rule("pickers"):
         inputs["scenarios"] = scenario_files()
         inputs["pickers"] = picker_finals()
         inputs["baselines"] = baseline_finals()
@@ -235,15 +235,15 @@ def all_targets():
         return [f"{STATS_DIR}/stats.json", f"{REPORT_DIR}/report.html", f"{REPORT_DIR}/report.pdf"]
     targets = [CONFIG_JSON] + subpolicy_summaries()
     for rule_name, files in [
-        ("import_subpolicy", external_summaries),
-        ("build_scenario", scenario_files),
-        ("train_picker", picker_finals),
-        ("evaluate_member", baseline_finals),
+        ("imports_convert", external_summaries),
+        ("scenarios", scenario_files),
+        ("pickers", picker_finals),
+        ("baselines_member", baseline_finals),
     ]:
         if has_rule(rule_name):
             targets += files()
-    if has_rule("compute_stats"):
+    if has_rule("stats"):
         targets.append(f"{STATS_DIR}/stats.json")
-    if has_rule("render_report"):
+    if has_rule("report"):
         targets += [f"{REPORT_DIR}/report.html", f"{REPORT_DIR}/report.pdf"]
     return targets

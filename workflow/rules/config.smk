@@ -2,15 +2,15 @@
 # for every later stage, and the stats/report stages' view of what was configured.
 
 
-rule resolved_config:
+rule config:
     output:
         CONFIG_JSON,
     params:
         config=json.dumps(config, sort_keys=True),
     log:
-        "logs/resolved_config.log",
+        "logs/config.log",
     benchmark:
-        "benchmarks/resolved_config.tsv"
+        "benchmarks/config.tsv"
     conda:
         "../envs/picker.yaml"
     threads: 1
@@ -19,4 +19,4 @@ rule resolved_config:
         mem_mb=500,
         cpus_per_task=1,
     shell:
-        "python -m picker check-config --json {params.config:q} --out {output} > {log} 2>&1"
+        "python -m picker config --json {params.config:q} --out {output} > {log} 2>&1"

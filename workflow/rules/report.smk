@@ -1,15 +1,15 @@
 # report stage: the statistics tables -> results/report/ (self-contained HTML, LaTeX bundle, PDF).
 # picker/report/ formats what results/stats/ holds; it recomputes no statistic.
 
-from picker.report.workflow import stage_benchmarks
+from picker.workflow import stage_benchmarks
 
 
-rule render_report:
+rule report:
     input:
         stats=f"{STATS_DIR}/stats.json",
         tables=expand(f"{STATS_DIR}/{{table}}.csv", table=STATS_TABLES),
         config=CONFIG_JSON,
-        benchmarks=stage_benchmarks(workflow.rules, all_targets(), exclude=["all", "render_report"]),
+        benchmarks=stage_benchmarks(workflow.rules, all_targets(), exclude=["all", "report"]),
         templates=["report/templates/report.html.j2", "report/templates/report.tex.j2"],
     output:
         html=report(
@@ -34,9 +34,9 @@ rule render_report:
             labels={"figure": "{name}"},
         ),
     log:
-        "logs/render_report.log",
+        "logs/report.log",
     benchmark:
-        "benchmarks/render_report.tsv"
+        "benchmarks/report.tsv"
     conda:
         "../envs/picker.yaml"
     threads: 1

@@ -1,10 +1,10 @@
 # Scenario stage: one job per (env, scenario) choosing each member's checkpoint by the
-# scenario's rule (similar | differ | fixed); see picker/agent/scenario.py. A fixed scenario's
+# scenario's rule (similar | differ | fixed); see picker/scenarios/build.py. A fixed scenario's
 # input is exactly its members' summaries (trained runs and/or external sub-policies).
 
-from picker.agent.workflow import PickerStage
+from picker.workflow import PickerStage
 
-# Per-job functions of the scenario, picker and baseline rules (picker/agent/workflow.py).
+# Per-job functions of the scenario, picker and baseline rules (picker/workflow.py).
 PICKER_STAGE = PickerStage(
     scenarios=SCENARIOS,
     algos=ALGOS,
@@ -21,15 +21,15 @@ PICKER_STAGE = PickerStage(
     subpolicy_envs=SUBPOLICY_ENVS,
 )
 EXPECTED_SECONDS.update(
-    train_picker=PICKER_STAGE.picker_seconds,
-    evaluate_member=PICKER_STAGE.baseline_seconds,
-    evaluate_random_picker=PICKER_STAGE.baseline_seconds,
-    evaluate_random_actions=PICKER_STAGE.baseline_seconds,
-    evaluate_oracle=PICKER_STAGE.baseline_seconds,
+    pickers=PICKER_STAGE.picker_seconds,
+    baselines_member=PICKER_STAGE.baseline_seconds,
+    baselines_random_picker=PICKER_STAGE.baseline_seconds,
+    baselines_random_actions=PICKER_STAGE.baseline_seconds,
+    baselines_oracle=PICKER_STAGE.baseline_seconds,
 )
 
 
-rule build_scenario:
+rule scenarios:
     input:
         PICKER_STAGE.scenario_summaries,
     output:
@@ -38,9 +38,9 @@ rule build_scenario:
         rule=PICKER_STAGE.scenario_rule,
         args=PICKER_STAGE.scenario_args,
     log:
-        log_path("build_scenario", "{env}/{scenario}"),
+        log_path("scenarios", "{env}/{scenario}"),
     benchmark:
-        bench_path("build_scenario", "{env}/{scenario}")
+        bench_path("scenarios", "{env}/{scenario}")
     conda:
         "../envs/picker.yaml"
     threads: 1
@@ -49,5 +49,5 @@ rule build_scenario:
         mem_mb=500,
         cpus_per_task=1,
     shell:
-        "python -m picker scenario --name {wildcards.scenario} --rule {params.rule} {params.args}"
+        "python -m picker scenarios --name {wildcards.scenario} --rule {params.rule} {params.args}"
         " --summaries {input} --out {output} > {log} 2>&1"

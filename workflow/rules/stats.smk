@@ -14,7 +14,7 @@ STATS_CONFIGS = max(1, len(SCENARIOS)) * (len(VARIANTS) * len(TERMS) * 2 + len(M
 STATS_RUNTIME = max(10, int(4 * STATS_CONFIGS * STATS_REPS * len(PICKER_SEEDS) / 2 * 95 / (15 * 2000) / 60) + 1)
 
 
-rule compute_stats:
+rule stats:
     input:
         unpack(stats_inputs) if not STATS_EXTERNAL_ONLY else [],
         config_json=CONFIG_JSON,
@@ -23,9 +23,9 @@ rule compute_stats:
         json=f"{STATS_DIR}/stats.json",
         tables=expand(f"{STATS_DIR}/{{table}}.csv", table=STATS_TABLES),
     log:
-        "logs/compute_stats.log",
+        "logs/stats.log",
     benchmark:
-        "benchmarks/compute_stats.tsv"
+        "benchmarks/stats.tsv"
     conda:
         "../envs/picker.yaml"
     threads: 1

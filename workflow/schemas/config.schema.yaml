@@ -85,9 +85,9 @@ properties:
       final_seed: {type: integer, minimum: 1000000, default: 2000000, description: final evaluation of run seed s starts at final_seed + 1000 * s}
     required: [episodes, final_episodes]
 
-  # --- owned by the picker stage (workflow/rules/scenarios.smk, picker.smk, baselines.smk) ---
+  # --- owned by the picker stage (workflow/rules/scenarios.smk, pickers.smk, baselines.smk) ---
   scenarios:
-    description: "scenario name -> how its members are chosen (picker/agent/scenario.py); results/{env}/scenarios/{name}.json"
+    description: "scenario name -> how its members are chosen (picker/scenarios/build.py); results/{env}/scenarios/{name}.json"
     type: object
     propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
     additionalProperties:
@@ -141,7 +141,7 @@ properties:
         minItems: 1
         uniqueItems: true
       td_update:
-        description: "how each TD update is computed, with the same maths: reference (autograd + torch.optim), fused (the same kernels by hand, ~3x faster; picker/agent/fused.py), auto (fused if its start-up comparison with the reference passes on the installed torch)"
+        description: "how each TD update is computed, with the same maths: reference (autograd + torch.optim), fused (the same kernels by hand, ~3x faster; picker/pickers/fused.py), auto (fused if its start-up comparison with the reference passes on the installed torch)"
         type: string
         enum: [auto, fused, reference]
         default: auto
@@ -258,10 +258,10 @@ properties:
         minLength: 1
         description: report title (default "Picker reproduction on <envs>")
 
-  # --- owned by the external sub-policies stage (workflow/rules/external.smk) ---
+  # --- owned by the external sub-policies stage (workflow/rules/imports.smk) ---
   external:
     description: >
-      sub-policies trained elsewhere, imported into results/{env}/external/{name}/ (picker/external).
+      sub-policies trained elsewhere, imported into results/{env}/external/{name}/ (picker/imports).
       Only the files named here are opened; an expected sha256 is checked before anything is unpickled.
     type: [object, "null"]
     additionalProperties: false
@@ -279,7 +279,7 @@ properties:
         enum: [require, trust-on-first-use]
         default: require
       subpolicies:
-        description: "each entry names exactly one source: zip, zoo, url or hub (picker/external/sources.py checks it and names the entry)"
+        description: "each entry names exactly one source: zip, zoo, url or hub (picker/imports/sources.py checks it and names the entry)"
         type: array
         items:
           type: object
@@ -296,7 +296,7 @@ properties:
               type: array
               items: {type: [string, object]}
             zoo: {type: string, description: "an rl-baselines3-zoo run folder (<model>, <env id>/config.yml, <env id>/vecnormalize.pkl)"}
-            url: {type: string, description: "an SB3 zip to download (http, https or file URL), verified against sha256 before anything parses it (scheme checked in picker/external/sources.py)"}
+            url: {type: string, description: "an SB3 zip to download (http, https or file URL), verified against sha256 before anything parses it (scheme checked in picker/imports/sources.py)"}
             hub: {type: string, description: "a Hugging Face Hub repo of an rl-baselines3-zoo agent (owner/name, e.g. sb3/ppo-AntBulletEnv-v0)"}
             revision: {type: string, description: "with hub: the repo commit (40 hex digits); a branch or tag only with sha256_policy trust-on-first-use"}
             sha256_policy: {type: string, enum: [require, trust-on-first-use], description: "this entry's policy (default external.sha256_policy)"}

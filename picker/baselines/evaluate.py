@@ -1,0 +1,139 @@
+"""``python -m picker baselines {member,random-picker,random-actions}``: what a picker is judged against.
+
+Every baseline of run seed ``s`` plays the same final-evaluation episodes as the pickers of
+that seed (first reset with ``final_seed + 1000 * s``, then one RNG stream), so differences
+come from the policies, not the episodes.
+
+* ``member``: one scenario member alone, deterministic.
+* ``random-picker``: picks a member uniformly at random (numpy Generator seeded with the run
+  seed) and holds it for ``term`` steps, the picker with no learning.
+* ``random-actions``: uniformly random actions in the env's action box (the "random" score).
+* ``oracle``: on an env whose wrapper alternates conditions and shows the current one as an
+  indicator at the end of the observation (picker/wrappers.py), plays ``members[i]`` while the
+  indicator shows condition ``i``, re-reading it every step: the upper bound of picking by observation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from picker.pickers.env import PickerError
+from picker.pickers.learner import Evaluation, evaluate
+from picker.pickers.train import final_record, final_seed, load_members, make_picker_env
+from picker.envspec import SpecError, load_spec
+from picker.io import write_json
+
+
+def random_actions(env_name: str, episodes: int, seed: int, action_seed: int) -> Evaluation:
+    """Episodes of uniformly random actions; ``seed`` resets the first episode, ``action_seed`` draws actions."""
+    spec = load_spec(env_name)
+    env = spec.make()
+    rng = np.random.default_rng(action_seed)
+    low, high = env.action_space.low, env.action_space.high
+    returns = np.zeros(episodes, dtype=np.float64)
+    lengths = np.zeros(episodes, dtype=np.int64)
+    for episode in range(episodes):
+        env.reset(seed=seed if episode == 0 else None)
+        done = False
+        while not done:
+            _, reward, terminated, truncated, _ = env.step(rng.uniform(low, high).astype(np.float32))
+            returns[episode] += float(reward)
+            lengths[episode] += 1
+            done = terminated or truncated
+    env.close()
+    return Evaluation(returns, lengths, np.zeros(0, np.int64), np.zeros(0, np.int64))
+
+
+def spec_indicators(spec) -> list[list[float]]:
+    """The indicators of the conditions a spec's switching wrapper alternates (its ``conditions`` kwargs).
+
+    Raises :class:`PickerError` naming the spec when none of its wrappers has conditions."""
+    for wrapper in spec.wrappers:
+        conditions = (wrapper.get("kwargs") or {}).get("conditions")
+        if conditions:
+            return [list(map(float, c["indicator"])) for c in conditions]
+    raise PickerError(f"{spec.path}: no wrapper with 'conditions' (each with an 'indicator'); the oracle picks by the "
+                      f"condition indicator, so it needs an env such as envs/AntSwitchingLame-v0.yaml")
+
+
+def oracle_chooser(spec, n_members: int) -> Callable[[np.ndarray], int]:
+    """choose(obs) = the condition the observation's indicator shows; raises PickerError on a condition
+    without a member or an observation whose tail matches no indicator."""
+    from picker.wrappers import condition_of
+
+    indicators = spec_indicators(spec)
+    if len(indicators) != n_members:
+        raise PickerError(f"the oracle plays members[i] in condition i: {spec.name} has {len(indicators)} conditions "
+                          f"but the scenario {n_members} members; list one member per condition, in order")
+
+    def choose(obs: np.ndarray) -> int:
+        condition = condition_of(obs, indicators)
+        if condition is None:
+            raise PickerError(f"observation tail {np.asarray(obs)[-len(indicators[0]):].tolist()} matches no indicator "
+                              f"of {spec.name} ({indicators})")
+        return condition
+
+    return choose
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="python -m picker baselines", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("kind", choices=["member", "random-picker", "random-actions", "oracle"])
+    parser.add_argument("--env", required=True, help="env spec name")
+    parser.add_argument("--scenario", help="scenario JSON (member, random-picker, oracle)")
+    parser.add_argument("--member", help="member name (member)")
+    parser.add_argument("--term", type=int, help="picking term (random-picker)")
+    parser.add_argument("--seed", required=True, type=int, help="run seed whose final episodes to play")
+    parser.add_argument("--final-episodes", type=int, default=50)
+    parser.add_argument("--final-seed", type=int, default=2_000_000, help="base; episodes start at final_seed + 1000 * seed")
+    parser.add_argument("--threads", type=int, default=1, help="torch threads (member forwards)")
+    parser.add_argument("--out", required=True, help="final.json to write")
+    opts = parser.parse_args(argv)
+    torch.set_num_threads(opts.threads)
+    eval_seed = final_seed(opts.final_seed, opts.seed)
+
+    try:
+        if opts.final_episodes < 1:
+            raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
+        if opts.kind == "random-actions":
+            ev = random_actions(opts.env, opts.final_episodes, eval_seed, action_seed=opts.seed)
+            record = final_record(ev, [], eval_seed, selections=False)
+        else:
+            if not opts.scenario:
+                raise PickerError(f"baseline {opts.kind} needs --scenario")
+            spec = load_spec(opts.env)
+            scenario, members = load_members(opts.scenario, spec)
+            names = [m.name for m in members]
+            choose: Callable[[np.ndarray], int]
+            if opts.kind == "member":
+                if opts.member not in names:
+                    raise PickerError(f"--member {opts.member!r} is not in scenario {scenario['name']!r}; members: {names}")
+                index = names.index(opts.member)
+                env = make_picker_env(spec, members, spec.max_episode_steps)  # one decision per episode
+                choose = lambda obs: index  # noqa: E731
+            elif opts.kind == "oracle":
+                choose = oracle_chooser(spec, len(members))
+                env = make_picker_env(spec, members, 1)  # the indicator is read at every step
+            else:
+                if opts.term is None:
+                    raise PickerError("baseline random-picker needs --term")
+                env = make_picker_env(spec, members, opts.term)
+                rng = np.random.default_rng(opts.seed)
+                choose = lambda obs: int(rng.integers(len(names)))  # noqa: E731
+            ev = evaluate(env, choose, opts.final_episodes, eval_seed)
+            record = final_record(ev, names, eval_seed, selections=opts.kind in ("random-picker", "oracle"))
+            env.close()
+    except (PickerError, SpecError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    write_json(Path(opts.out), record)
+    print(f"{opts.kind} {opts.member or ''} {opts.env} seed {opts.seed}: {record['mean']:.2f} +- {record['std']:.2f} "
+          f"over {record['episodes']} episodes from seed {eval_seed}")
+    return 0

@@ -1,0 +1,188 @@
+"""``python -m picker pickers``: train one picker, write its curve, selections, Q-network and final evaluation.
+
+Outputs in ``--out`` (``results/{env}/pickers/{scenario}/{variant}/k{term}/seed{seed}/``, see
+docs/results-layout.md): ``evaluations.npz``/``.csv``, ``selections.csv``, ``final.json``,
+``qnet.pt``, ``summary.json``. The training length and curve interval come from the env
+spec's ``budgets.<budget>.picker`` (``timesteps``, ``eval_every``, both in environment steps).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from picker.pickers.env import PickerEnv, PickerError
+from picker.pickers.learner import (OBSERVES, TD_UPDATES, UPDATES, Evaluation, PickerArgs, TrainResult, args_dict, evaluate,
+                                  greedy_chooser, train)
+from picker.envspec import EnvSpec, SpecError, load_spec
+from picker.io import (Divergence, atomic_path, package_versions, read_json, write_evaluations, write_failure,
+                       write_json, write_text)
+from picker.subpolicy import SubPolicy
+
+
+def final_seed(base: int, run_seed: int) -> int:
+    """Reset seed of the final evaluation's first episode for run seed ``run_seed`` (docs/results-layout.md)."""
+    return int(base) + 1000 * int(run_seed)
+
+
+def load_members(scenario_path: str | Path, spec: EnvSpec) -> tuple[dict[str, Any], list[SubPolicy]]:
+    """The scenario record and its members, loaded against ``spec``'s action space."""
+    path = Path(scenario_path)
+    if not path.is_file():
+        raise PickerError(f"scenario file {path} does not exist; build it with `python -m picker scenarios`")
+    scenario = read_json(path)
+    if not scenario.get("members"):
+        raise PickerError(f"{path}: the scenario has no members")
+    probe = spec.make()
+    try:
+        action_space = probe.action_space
+        members = []
+        for record in scenario["members"]:
+            checkpoint = Path(record["checkpoint"])
+            if not checkpoint.is_file():
+                raise PickerError(f"{path}: member {record.get('name')!r} names checkpoint {checkpoint}, which does not exist")
+            members.append(SubPolicy.from_record(record, action_space))
+    finally:
+        probe.close()
+    return scenario, members
+
+
+def make_picker_env(spec: EnvSpec, members: list[SubPolicy], term: int, gamma: float = 0.99) -> PickerEnv:
+    """A fresh env of ``spec`` (with its wrappers) wrapped in a :class:`PickerEnv`."""
+    return PickerEnv(spec.make(), members, term, gamma)
+
+
+def final_record(ev: Evaluation, names: list[str], eval_seed: int, selections: bool = True) -> dict[str, Any]:
+    """``final.json`` content (docs/results-layout.md): std with ddof=0 over episodes."""
+    record: dict[str, Any] = {
+        "returns": ev.returns.tolist(),
+        "lengths": ev.lengths.tolist(),
+        "mean": float(ev.returns.mean()),
+        "std": float(ev.returns.std(ddof=0)),
+        "episodes": int(ev.returns.size),
+        "eval_seed": int(eval_seed),
+    }
+    if selections:
+        record["selections"] = {name: int(n) for name, n in zip(names, ev.env_steps)}
+        record["decisions"] = {name: int(n) for name, n in zip(names, ev.decisions)}
+        if ev.episode_env_steps is not None:
+            # per-episode shares are independent samples (one greedy policy, fresh episodes): the within-run
+            # evidence for the selection claims; training counts of correlated decisions are not
+            record["episode_selections"] = [{name: int(n) for name, n in zip(names, row)}
+                                            for row in ev.episode_env_steps]
+        if ev.condition_match is not None:
+            # share of each episode's env steps whose member was its condition's (members[i] for condition i)
+            record["condition_match"] = [float(x) for x in ev.condition_match]
+    return record
+
+
+def write_curve(out: Path, result: TrainResult) -> None:
+    """``evaluations.npz`` (SB3 EvalCallback layout + ``decisions``) and the tidy ``evaluations.csv``."""
+    write_evaluations(out, result.curve_steps, result.curve_returns, result.curve_lengths,
+                      decisions=result.curve_decisions)
+
+
+def write_selections(out: Path, rows: list[dict[str, Any]]) -> None:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=["phase", "step", "member", "decisions", "env_steps"], lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    write_text(out / "selections.csv", buffer.getvalue())
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="python -m picker pickers", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", required=True, help="env spec name (envs/<env>.yaml)")
+    parser.add_argument("--scenario", required=True, help="scenario JSON (results/{env}/scenarios/{scenario}.json)")
+    parser.add_argument("--term", required=True, type=int, help="picking term k >= 1 (env steps per decision)")
+    parser.add_argument("--update", default="paper", choices=UPDATES)
+    parser.add_argument("--observe", default="current", choices=OBSERVES)
+    parser.add_argument("--seed", required=True, type=int, help="run seed")
+    parser.add_argument("--budget", required=True, help="budget name; budgets.<name>.picker gives timesteps and eval_every")
+    parser.add_argument("--timesteps", type=int, help="override the budget's training env steps")
+    parser.add_argument("--eval-every", type=int, help="override the budget's curve interval (env steps)")
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--eval-seed", type=int, default=1_000_000)
+    parser.add_argument("--final-episodes", type=int, default=50)
+    parser.add_argument("--final-seed", type=int, default=2_000_000, help="base; the run uses final_seed + 1000 * seed")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--td-update", default="auto", choices=TD_UPDATES,
+                        help="how the TD update is computed, same maths (picker/pickers/fused.py); auto: fused if it "
+                             "matches the reference on this torch")
+    parser.add_argument("--out", required=True, help="output folder")
+    opts = parser.parse_args(argv)
+
+    started = time.perf_counter()
+    torch.set_num_threads(opts.threads)
+    try:
+        spec = load_spec(opts.env)
+        budget = spec.budget(opts.budget).get("picker")
+        if not budget:
+            raise SpecError(f"{spec.path}: budgets.{opts.budget} has no 'picker' entry ({{timesteps, eval_every}})")
+        args = PickerArgs(term=opts.term, update=opts.update, observe=opts.observe, seed=opts.seed,
+                          timesteps=opts.timesteps or int(budget["timesteps"]),
+                          eval_every=opts.eval_every or int(budget["eval_every"]),
+                          eval_episodes=opts.eval_episodes, eval_seed=opts.eval_seed, threads=opts.threads,
+                          td_update=opts.td_update).check()
+        if opts.final_episodes < 1:
+            raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
+        scenario, members = load_members(opts.scenario, spec)
+        env = make_picker_env(spec, members, args.term, args.gamma)
+        eval_env = make_picker_env(spec, members, args.term, args.gamma)
+    except (PickerError, SpecError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+
+    print(f"picker {opts.env} {scenario['name']} k={args.term} update={args.update} observe={args.observe} "
+          f"seed={args.seed}: {args.timesteps} env steps, members {env.names}", flush=True)
+    run_name = f"picker {opts.env} {scenario['name']} k={args.term} {args.update}/{args.observe} seed={args.seed}"
+    try:
+        result = train(env, eval_env, args, log=lambda message: print(message, flush=True))
+    except Divergence as exc:
+        record = write_failure(opts.out, run_name, "picker", exc)
+        print(f"error: {run_name}: {exc} (recorded in {record})", file=sys.stderr)
+        return 1
+
+    eval_seed = final_seed(opts.final_seed, opts.seed)
+    t0 = time.perf_counter()
+    final = evaluate(eval_env, greedy_chooser(result.qnet), opts.final_episodes, eval_seed, args.observe)
+    final_seconds = time.perf_counter() - t0
+    print(f"final ({opts.final_episodes} episodes from seed {eval_seed}): {final.returns.mean():.2f} +- "
+          f"{final.returns.std():.2f}, selections {dict(zip(env.names, final.env_steps.tolist()))}", flush=True)
+
+    out = Path(opts.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_curve(out, result)
+    rows = result.selections + [{"phase": "final", "step": result.env_steps, "member": name, "decisions": int(d),
+                                 "env_steps": int(s)} for name, d, s in zip(env.names, final.decisions, final.env_steps)]
+    write_selections(out, rows)
+    with atomic_path(out / "qnet.pt") as tmp:
+        torch.save(result.qnet.state_dict(), tmp)
+    wall = time.perf_counter() - started
+    write_json(out / "summary.json", {
+        "env": opts.env, "scenario": scenario["name"], "term": args.term,
+        "variant": {"update": args.update, "observe": args.observe},
+        "members": [{k: m.info.get(k) for k in ("name", "algo", "arch", "seed", "step", "checkpoint", "mean", "std")}
+                    for m in members],
+        "seed": args.seed, "budget": {"name": opts.budget, "timesteps": args.timesteps, "eval_every": args.eval_every},
+        "hyperparams": args_dict(args), "td_update": result.td_update,
+        "env_steps": result.env_steps, "decisions": result.decisions,
+        "train_seconds": result.train_seconds, "curve_eval_seconds": result.eval_seconds,
+        "final_eval_seconds": final_seconds, "wall_s": wall,
+        "train_env_steps_per_s": result.env_steps / max(result.train_seconds, 1e-9),
+        "threads": args.threads, "versions": package_versions(),
+    })
+    # final.json last: the rule's completion marker is the file the stats stage reads
+    write_json(out / "final.json", final_record(final, env.names, eval_seed))
+    print(f"wrote {out} in {wall:.1f}s (train {result.train_seconds:.1f}s at "
+          f"{result.env_steps / max(result.train_seconds, 1e-9):.0f} env steps/s)", flush=True)
+    return 0

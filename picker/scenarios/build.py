@@ -1,0 +1,338 @@
+"""Scenarios: which checkpoint of which sub-policy each picker member is.
+
+Rules (config ``scenarios: {name: {rule: ..., ...}}``):
+
+* ``similar`` (paper Fig. 5/6): target = the lowest of the algorithms' best returns; each algo
+  contributes the checkpoint (over every arch, seed and step) whose mean return is closest to it.
+* ``differ`` (paper Fig. 4, ``fractions: [f_1, ..]``): the algorithm with the highest best return
+  contributes its best checkpoint (return ``lead``); the others, in descending order of their best,
+  contribute the checkpoint closest to ``f_i * lead``.
+* ``fixed`` (``members: [refs]``): each member named in the config. A reference is either the
+  name of an external sub-policy (its summary holds one checkpoint) or a trained run
+  ``"{algo}-{arch}/seed{seed}"`` with an optional selector: ``@best`` (default: the checkpoint
+  with the highest mean, earliest on ties), ``@final`` (the last checkpoint) or ``@<step>`` (the
+  checkpoint saved at that env step). The member's name is the reference with ``/`` replaced
+  by ``-`` (``ppo-mlp/seed0@final`` -> ``ppo-mlp-seed0@final``; :func:`member_name`), so that it
+  is one path component in ``baselines/{scenario}/member-{member}/...``.
+
+Ties are broken by (algo, arch, seed, step) order so the choice is deterministic.
+Output: ``results/{env}/scenarios/{scenario}.json`` (docs/results-layout.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from picker.io import read_json, write_json
+
+RULES = ("similar", "differ", "fixed")
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be built; the message names the input and what is accepted."""
+
+
+#: A trained-run reference of a fixed scenario: ``[{env}:]{algo}-{arch}/seed{seed}[@best|@final|@<step>]``;
+#: ``{env}:`` names a run trained on another env of the config (default: the scenario's own env).
+TRAINED_REF = re.compile(r"^(?:(?P<env>[^:/@]+):)?(?P<algo>[^-/@:]+)-(?P<arch>[^/@]+)/seed(?P<seed>\d+)"
+                         r"(?:@(?P<select>[^/@]*))?$")
+REF_SYNTAX = ("an external sub-policy name, or '[{env}:]{algo}-{arch}/seed{seed}' with optional '@best' (default), "
+              "'@final' or '@<step>' ({env}: a run trained on another env of the config)")
+
+
+@dataclass(frozen=True)
+class MemberRef:
+    """One ``members`` entry of a fixed scenario, parsed.
+
+    Attributes:
+        given: the string in the config.
+        name: the member's name in scenario.json, selections, reports and the ``member`` wildcard
+            (:func:`member_name`).
+        source: ``trained`` (a run of the sub-policy stage) or ``external`` (``external.subpolicies``).
+        algo, arch, seed: the trained run (None for external members).
+        select: which checkpoint of a trained run: ``best``, ``final`` or a step (int); None for external.
+        env: the env the run was trained on, if the reference names one (``{env}:...``); None: the scenario's.
+    """
+
+    given: str
+    name: str
+    source: str
+    algo: str | None = None
+    arch: str | None = None
+    seed: int | None = None
+    select: str | int | None = None
+    env: str | None = None
+
+    @property
+    def key(self) -> tuple:
+        """What the reference points to: two references with one key are the same checkpoint."""
+        return ((self.source, self.env, self.algo, self.arch, self.seed, self.select) if self.source == "trained"
+                else (self.source, self.given))
+
+    @property
+    def run(self) -> str:
+        """The trained run's folder reference, ``{algo}-{arch}/seed{seed}`` (:func:`summary_ref` of its summary)."""
+        return f"{self.algo}-{self.arch}/seed{self.seed}"
+
+
+def member_name(given: str) -> str:
+    """The member name of a ``members`` entry: ``/`` and ``:`` become ``-`` (``ppo-mlp/seed0`` -> ``ppo-mlp-seed0``,
+    ``AntFrontLame-v0:ppo-mlp/seed0`` -> ``AntFrontLame-v0-ppo-mlp-seed0``), so that the name is one path
+    component and a Snakemake ``member`` wildcard value, and a member from another env says which."""
+    return given.replace("/", "-").replace(":", "-")
+
+
+def parse_member(given: str, where: str = "members") -> MemberRef:
+    """Parse a fixed scenario's member reference (syntax check only; see ``check_scenarios`` for the config).
+
+    Raises :class:`ScenarioError` naming ``where`` for a string that looks like a trained reference
+    (contains ``/`` or ``@``) but does not follow ``{algo}-{arch}/seed{seed}[@best|@final|@<step>]``.
+    """
+    if "/" not in given and "@" not in given:
+        return MemberRef(given=given, name=given, source="external")
+    match = TRAINED_REF.match(given)
+    if not match:
+        raise ScenarioError(f"{where}: {given!r} is not a member reference; accepted: {REF_SYNTAX}")
+    raw = match["select"]
+    if raw is None or raw == "best":
+        select: str | int = "best"
+    elif raw == "final":
+        select = "final"
+    elif raw.isdigit():
+        select = int(raw)
+    else:
+        raise ScenarioError(f"{where}: {given!r} has selector '@{raw}'; accepted: '@best' (default), '@final' "
+                            f"or '@<step>' (a checkpoint step, digits)")
+    return MemberRef(given=given, name=member_name(given), source="trained", algo=match["algo"],
+                     arch=match["arch"], seed=int(match["seed"]), select=select, env=match["env"])
+
+
+def member_names(members: list[str]) -> list[str]:
+    """The member names of a fixed scenario's ``members`` (for the ``member`` wildcard and target lists)."""
+    return [member_name(m) for m in members]
+
+
+def _checkpoint_returns(summary_path: Path, step: int) -> list[float]:
+    """The evaluation returns of the checkpoint at ``step``, from evaluations.npz beside the summary."""
+    npz = summary_path.parent / "evaluations.npz"
+    if not npz.is_file():
+        return []
+    with np.load(npz, allow_pickle=False) as data:
+        rows = np.flatnonzero(np.asarray(data["timesteps"]) == step)
+        return [float(x) for x in data["results"][rows[-1]]] if rows.size else []
+
+
+def candidates(summary_paths: list[str | Path], source: str = "trained", name: str | None = None) -> list[dict[str, Any]]:
+    """Every checkpoint of the given summaries as a member record (without ``name``).
+
+    Each record: ``source, algo, arch, seed, step, checkpoint, normalization, time_feature,
+    returns, mean, std, summary`` (mean/std: the summary's evaluation of that checkpoint).
+    """
+    out = []
+    for raw_path in summary_paths:
+        path = Path(raw_path)
+        if not path.is_file():
+            raise ScenarioError(f"sub-policy summary {path} does not exist; run the stage that writes it first")
+        summary = read_json(path)
+        for key in ("algo", "checkpoints"):
+            if key not in summary:
+                raise ScenarioError(f"{path}: missing key {key!r}; see docs/results-layout.md")
+        if not summary["checkpoints"]:
+            raise ScenarioError(f"{path}: lists no checkpoints")
+        for ckpt in summary["checkpoints"]:
+            out.append({
+                "source": source,
+                "algo": summary["algo"],
+                "arch": summary.get("arch"),
+                "seed": summary.get("seed"),
+                "step": int(ckpt["step"]),
+                "checkpoint": ckpt["path"],
+                "normalization": ckpt.get("normalization"),
+                "time_feature": summary.get("time_feature"),
+                "returns": _checkpoint_returns(path, int(ckpt["step"])),
+                "mean": float(ckpt["mean"]),
+                "std": float(ckpt["std"]),
+                "summary": str(path),
+                **({"external": name} if name else {}),
+            })
+    return out
+
+
+def _order(record: dict[str, Any]) -> tuple:
+    return (record["algo"], str(record["arch"]), int(record["seed"] or 0), record["step"])
+
+
+def _closest(pool: list[dict[str, Any]], target: float) -> dict[str, Any]:
+    return min(sorted(pool, key=_order), key=lambda r: abs(r["mean"] - target))
+
+
+def _best(pool: list[dict[str, Any]]) -> dict[str, Any]:
+    return max(sorted(pool, key=_order), key=lambda r: r["mean"])
+
+
+def _by_algo(records: list[dict[str, Any]], algos: list[str]) -> dict[str, list[dict[str, Any]]]:
+    pools = {algo: [r for r in records if r["algo"] == algo] for algo in algos}
+    missing = [algo for algo, pool in pools.items() if not pool]
+    if missing:
+        raise ScenarioError(f"no checkpoints for algo(s) {missing}; summaries cover {sorted({r['algo'] for r in records})}")
+    return pools
+
+
+def build_similar(records: list[dict[str, Any]], algos: list[str]) -> tuple[float, list[dict[str, Any]]]:
+    """Target = min over algos of their best mean; each algo's checkpoint closest to it."""
+    pools = _by_algo(records, algos)
+    target = min(_best(pool)["mean"] for pool in pools.values())
+    return target, [dict(_closest(pools[algo], target), name=algo, target=target) for algo in algos]
+
+
+def build_differ(records: list[dict[str, Any]], algos: list[str], fractions: list[float]) -> tuple[float, list[dict[str, Any]]]:
+    """Best of the leading algo; the others (descending best) closest to fraction_i * lead."""
+    if len(fractions) != len(algos) - 1:
+        raise ScenarioError(f"differ: fractions {fractions} must have one entry per non-leading algo "
+                            f"({len(algos) - 1} for algos {algos})")
+    pools = _by_algo(records, algos)
+    ranked = sorted(algos, key=lambda a: (-_best(pools[a])["mean"], a))
+    lead = _best(pools[ranked[0]])
+    members = [dict(lead, name=ranked[0], target=lead["mean"])]
+    for algo, fraction in zip(ranked[1:], fractions):
+        target = fraction * lead["mean"]
+        members.append(dict(_closest(pools[algo], target), name=algo, target=target))
+    order = {a: i for i, a in enumerate(algos)}
+    return lead["mean"], sorted(members, key=lambda m: order[m["name"]])
+
+
+def summary_env(path: str | Path) -> str:
+    """The env of a result summary: ``results/{env}/subpolicies/...`` or ``results/{env}/external/...``."""
+    parts = Path(path).parts
+    for marker in ("subpolicies", "external"):
+        if marker in parts:
+            i = len(parts) - 1 - parts[::-1].index(marker)
+            return parts[i - 1] if i > 0 else ""
+    return ""
+
+
+def summary_ref(path: str | Path) -> str:
+    """The member reference a summary answers to: ``{algo}-{arch}/seed{seed}`` for a trained run
+    (``.../subpolicies/{algo}-{arch}/seed{seed}/summary.json``), else the external name (its folder)."""
+    path = Path(path)
+    if path.parent.parent.parent.name == "subpolicies" and re.fullmatch(r"seed\d+", path.parent.name):
+        return f"{path.parent.parent.name}/{path.parent.name}"
+    return path.parent.name
+
+
+def _select_checkpoint(records: list[dict[str, Any]], ref: MemberRef, path: Path) -> dict[str, Any]:
+    """The checkpoint of one trained run that ``ref.select`` names (best | final | a step)."""
+    if ref.select == "best":
+        return _best(records)
+    if ref.select == "final":
+        return max(records, key=lambda r: r["step"])
+    chosen = [r for r in records if r["step"] == ref.select]
+    if not chosen:
+        raise ScenarioError(f"fixed scenario member {ref.given!r}: {path} has no checkpoint at step {ref.select}; "
+                            f"available steps: {sorted(r['step'] for r in records)} (or '@best', '@final')")
+    return chosen[0]
+
+
+def build_fixed(summary_paths: list[str | Path], names: list[str], env: str | None = None) -> list[dict[str, Any]]:
+    """One member per reference in ``names`` (see :func:`parse_member`), in the order given.
+
+    ``summary_paths`` must hold each member's summary: ``.../external/<name>/summary.json`` (one
+    checkpoint) for an external member, ``results/{env}/subpolicies/{algo}-{arch}/seed{seed}/summary.json``
+    for a trained one, whose checkpoint is chosen by the reference's selector; a trained reference is
+    looked up on its own ``{env}:`` or else on ``env`` (the scenario's; None: any env, for summaries
+    outside the results layout). Every member record gets ``name`` (:func:`member_name`), ``ref`` (the
+    string given), ``select`` (best | final | step; null for external members), ``source_env`` (the env a
+    trained member was trained on) and ``target`` (null: nothing was chosen by closeness to a return).
+    """
+    members = []
+    for given in names:
+        ref = parse_member(given, where="fixed scenario member")
+        want_env = ref.env or env
+        if ref.source == "external":
+            paths = [Path(p) for p in summary_paths if summary_ref(p) == given]
+        else:
+            paths = [Path(p) for p in summary_paths
+                     if summary_ref(p) == ref.run and (want_env is None or summary_env(p) == want_env)]
+        if not paths:
+            kind = "external" if ref.source == "external" else "trained sub-policy"
+            with_env = want_env is not None  # envs matter once the scenario or the member names one
+            available = sorted(f"{summary_env(p)}:{summary_ref(p)}" if with_env and "/" in summary_ref(p)
+                               else summary_ref(p) for p in summary_paths)
+            raise ScenarioError(f"fixed scenario names member {given!r}, which has no {kind} summary"
+                                f"{f' on {want_env}' if want_env and ref.source == 'trained' else ''}; "
+                                f"available: {available}")
+        path = paths[0]
+        lookup = given if ref.source == "external" else ref.run
+        if ref.source == "external":
+            records = candidates([path], source="external", name=given)
+            if len(records) != 1:
+                raise ScenarioError(f"{path}: an external summary must hold exactly one checkpoint, it holds {len(records)}")
+            chosen = records[0]
+        else:
+            records = candidates([path], source="trained")
+            found = (records[0]["algo"], records[0]["arch"], records[0]["seed"])
+            if found != (ref.algo, ref.arch, ref.seed):
+                raise ScenarioError(f"{path}: holds algo/arch/seed {found}, but its folder says {lookup!r}; "
+                                    f"the sub-policy stage writes them alike (docs/results-layout.md)")
+            chosen = _select_checkpoint(records, ref, path)
+        members.append(dict(chosen, name=ref.name, ref=given,
+                            select=ref.select if ref.source == "trained" else None,
+                            source_env=summary_env(path) or None, target=None))
+    seen: dict[tuple[str, int], str] = {}
+    for m in members:
+        other = seen.setdefault((m["summary"], m["step"]), m["name"])
+        if other != m["name"]:
+            print(f"warning: members {other!r} and {m['name']!r} are the same checkpoint ({m['summary']}, "
+                  f"step {m['step']})", file=sys.stderr)
+    return members
+
+
+def build(name: str, rule: str, summaries: list[str], algos: list[str] | None = None,
+          fractions: list[float] | None = None, members: list[str] | None = None,
+          env: str | None = None) -> dict[str, Any]:
+    """The scenario record written to ``scenarios/{name}.json``."""
+    if rule == "similar":
+        target, chosen = build_similar(candidates(summaries), list(algos or []))
+    elif rule == "differ":
+        target, chosen = build_differ(candidates(summaries), list(algos or []), list(fractions or []))
+    elif rule == "fixed":
+        target, chosen = None, build_fixed(summaries, list(members or []), env)
+    else:
+        raise ScenarioError(f"scenario {name!r}: rule {rule!r} unknown; accepted: {', '.join(RULES)}")
+    if not chosen:
+        raise ScenarioError(f"scenario {name!r} has no members (algos {algos}, members {members})")
+    return {"name": name, "rule": rule, "target": target, "fractions": fractions if rule == "differ" else None,
+            "members": chosen}
+
+
+def main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(prog="python -m picker scenarios", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--name", required=True, help="scenario name (config key)")
+    parser.add_argument("--rule", required=True, choices=RULES)
+    parser.add_argument("--summaries", nargs="+", required=True,
+                        help="sub-policy and/or external summary.json files (fixed: those of its members)")
+    parser.add_argument("--algos", nargs="*", default=[], help="member algorithms (similar, differ)")
+    parser.add_argument("--fractions", nargs="*", type=float, default=[], help="differ: fractions of the lead's return")
+    parser.add_argument("--members", nargs="*", default=[],
+                        help="fixed: member references (external names, '{algo}-{arch}/seed{seed}[@best|@final|@<step>]')")
+    parser.add_argument("--env", help="env spec name the scenario's pickers run on (fixed: where unprefixed members were trained)")
+    parser.add_argument("--out", required=True, help="scenario JSON to write")
+    args = parser.parse_args(argv)
+    try:
+        scenario = build(args.name, args.rule, args.summaries, args.algos, args.fractions, args.members, args.env)
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    write_json(args.out, scenario)
+    for m in scenario["members"]:
+        print(f"{args.name}: {m['name']:<8} {m['algo']}-{m['arch']} seed{m['seed']} step {m['step']}: "
+              f"{m['mean']:.1f} +- {m['std']:.1f}")
+    return 0

@@ -1,0 +1,65 @@
+"""The schema's scenarios / picker / baselines sections reject bad values with the key in the message."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+from picker.config import ConfigError, check_config
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture
+def config() -> dict:
+    raw = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    return {k: v for k, v in raw.items() if k in ("envs", "budget", "seeds", "threads", "subpolicies", "evaluation",
+                                                   "scenarios", "picker")}
+
+
+@pytest.mark.parametrize("name", ["config.yaml", "smoke.yaml", "paper.yaml"])
+def test_shipped_sections_are_valid(config, name):
+    raw = yaml.safe_load((ROOT / "config" / name).read_text())
+    config.update({k: raw[k] for k in ("scenarios", "picker")})
+    check_config(config)
+
+
+@pytest.mark.parametrize("path,value,match", [
+    (("picker", "terms"), [0, 6], "picker.terms.0"),
+    (("picker", "variants", "x"), {"update": "sarsa"}, "picker.variants.x.update"),
+    (("picker", "variants", "x"), {"observe": "first"}, "picker.variants.x.observe"),
+    (("scenarios", "d"), {"rule": "differ"}, "'fractions' is a required property"),
+    (("scenarios", "f"), {"rule": "fixed"}, "'members' is a required property"),
+    (("scenarios", "s"), {"rule": "best"}, "scenarios.s.rule"),
+    (("scenarios", "bad/name"), {"rule": "similar"}, "bad/name"),
+])
+def test_bad_values_are_named(config, path, value, match):
+    bad = copy.deepcopy(config)
+    node = bad
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    with pytest.raises(ConfigError, match=match.replace("/", "/")):
+        check_config(bad)
+
+
+def _stage(scenarios: dict, algos: list[str], external: list[str] | None = None):
+    from picker.workflow import PickerStage
+
+    return PickerStage(scenarios=scenarios, algos=algos, variants={}, specs={}, budget="smoke", evaluation={},
+                       subpolicy_summaries=list, external_summaries=list, external_names=external or [])
+
+
+def test_dag_time_checks_of_scenarios():
+    from picker.scenarios.build import ScenarioError
+
+    _stage({"d": {"rule": "differ", "fractions": [0.5, 0.25]}}, ["ppo", "trpo", "sac"])
+    with pytest.raises(ScenarioError, match=r"scenarios.d: fractions \[0.5\] must have .* = 2 entries"):
+        _stage({"d": {"rule": "differ", "fractions": [0.5]}}, ["ppo", "trpo", "sac"])
+    with pytest.raises(ScenarioError, match=r"members \['zoo-sac'\] are not configured .* \['zoo-ppo'\]"):
+        _stage({"f": {"rule": "fixed", "members": ["zoo-ppo", "zoo-sac"]}}, [], ["zoo-ppo"])
+    with pytest.raises(ScenarioError, match="subpolicies.algos is empty"):
+        _stage({"s": {"rule": "similar"}}, [])

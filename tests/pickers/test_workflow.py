@@ -1,0 +1,110 @@
+"""The picker stage's rules in the smoke DAG (a dry run: seconds, nothing is trained)."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from picker.scenarios.build import ScenarioError
+from picker.workflow import PickerStage
+
+ROOT = Path(__file__).resolve().parents[2]
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
+
+
+def test_smoke_dag_has_every_picker_stage_job(tmp_path):
+    (tmp_path / "report").symlink_to(ROOT / "report")  # the report rule's templates, relative to the workdir
+    out = subprocess.run([str(SNAKEMAKE), "-s", str(ROOT / "Snakefile"), "-d", str(tmp_path), "--configfile",
+                          str(ROOT / "config" / "smoke.yaml"), "-n", "--quiet", "rules"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr + out.stdout
+    counts = dict(re.findall(r"^(\w+)\s+(\d+)$", out.stdout, re.M))
+    # smoke: 2 scenarios x 3 members x 2 seeds; 2 scenarios x 2 variants x 2 terms x 2 seeds; ...
+    assert counts["scenarios"] == "2"
+    assert counts["pickers"] == "16"
+    assert counts["baselines_member"] == "12"
+    assert counts["baselines_random_picker"] == "8"
+    assert counts["baselines_random_actions"] == "2"
+
+
+# ---- fixed scenarios mixing trained runs and external sub-policies ----
+class _Wildcards:
+    def __init__(self, **values: str) -> None:
+        self.__dict__.update(values)
+
+
+def _mixed_stage(members: list[str]) -> PickerStage:
+    trained = [f"results/{{env}}/subpolicies/{a}-{r}/seed{s}/summary.json" for a in ("ppo", "sac") for r in ("mlp",)
+               for s in (0, 1)]
+    return PickerStage(scenarios={"mix": {"rule": "fixed", "members": members}}, algos=["ppo", "sac"], variants={},
+                       specs={}, budget="smoke", evaluation={},
+                       subpolicy_summaries=lambda env: [p.format(env=env) for p in trained],
+                       external_summaries=lambda env: [f"results/{env}/external/sac-zoo/summary.json"],
+                       external_names=["sac-zoo"], archs=["mlp"], seeds=[0, 1])
+
+
+def test_fixed_scenario_inputs_are_exactly_its_members_summaries():
+    stage = _mixed_stage(["sac-zoo", "ppo-mlp/seed1@final", "ppo-mlp/seed1@2000", "sac-mlp/seed0"])
+    wildcards = _Wildcards(env="Pendulum-v1", scenario="mix")
+    assert stage.scenario_summaries(wildcards) == [
+        "results/Pendulum-v1/external/sac-zoo/summary.json",
+        "results/Pendulum-v1/subpolicies/ppo-mlp/seed1/summary.json",
+        "results/Pendulum-v1/subpolicies/sac-mlp/seed0/summary.json",
+    ]
+    assert stage.scenario_args(wildcards) == ("--env Pendulum-v1 --members sac-zoo ppo-mlp/seed1@final ppo-mlp/seed1@2000 "
+                                              "sac-mlp/seed0")
+
+
+def test_fixed_scenario_member_missing_on_this_env_is_named():
+    stage = _mixed_stage(["sac-zoo", "ppo-mlp/seed0"])
+    stage.external_summaries = lambda env: []  # sac-zoo configured for another env only
+    with pytest.raises(ScenarioError, match=r"member 'sac-zoo' has no summary for env 'Pendulum-v1'; available there: "
+                                            r"\['ppo-mlp/seed0', 'ppo-mlp/seed1', 'sac-mlp/seed0', 'sac-mlp/seed1'\]"):
+        stage.scenario_summaries(_Wildcards(env="Pendulum-v1", scenario="mix"))
+
+
+def test_mixed_fixed_scenario_in_the_dag_uses_safe_member_names(tmp_path):
+    import yaml
+
+    config = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    config["scenarios"] = {"mix": {"rule": "fixed", "members": ["ppo-mlp/seed0", "trpo-leaky/seed1@final"]}}
+    (tmp_path / "mix.yaml").write_text(yaml.safe_dump(config))
+    (tmp_path / "report").symlink_to(ROOT / "report")
+    out = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "-d", str(tmp_path),
+                          "--configfile", str(tmp_path / "mix.yaml"), "-n", "-p"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stderr + out.stdout
+    scenario_cmd = next(line for line in out.stdout.splitlines() if "picker scenarios --name mix" in line)
+    assert scenario_cmd.split("--summaries ")[1].split(" --out")[0].split() == [
+        "results/Pendulum-v1/subpolicies/ppo-mlp/seed0/summary.json",
+        "results/Pendulum-v1/subpolicies/trpo-leaky/seed1/summary.json",
+    ]
+    members = set(re.findall(r"baselines/mix/member-([^ ]+)/seed\d+/final\.json", out.stdout))
+    assert members == {"ppo-mlp-seed0", "trpo-leaky-seed1@final"}  # one path component each
+
+
+def test_picker_seeds_run_the_pickers_and_baselines_not_the_subpolicies(tmp_path):
+    """picker.seeds [3, 4, 5] with sub-policy seeds [0, 1]: sub-policies train on 0/1, pickers and baselines on 3-5."""
+    import yaml
+
+    config = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    config["seeds"] = [0, 1]
+    config["picker"]["seeds"] = [3, 4, 5]
+    (tmp_path / "seeds.yaml").write_text(yaml.safe_dump(config))
+    (tmp_path / "report").symlink_to(ROOT / "report")
+    out = subprocess.run([str(SNAKEMAKE), "-s", str(ROOT / "Snakefile"), "-d", str(tmp_path), "--configfile",
+                          str(tmp_path / "seeds.yaml"), "-n", "-p"], capture_output=True, text=True, cwd=ROOT,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr + out.stdout
+    seeds = lambda pattern: set(re.findall(pattern, out.stdout))  # noqa: E731
+    assert seeds(r"subpolicies/[^/ ]+/seed(\d+)/summary\.json") == {"0", "1"}
+    assert seeds(r"pickers/[^ ]+/seed(\d+)/final\.json") == {"3", "4", "5"}
+    assert seeds(r"baselines/[^ ]+/seed(\d+)/final\.json") == {"3", "4", "5"}
+    counts = dict(re.findall(r"^(\w+)\s+(\d+)$", out.stdout, re.M))
+    n_terms, n_variants = len(config["picker"]["terms"]), len(config["picker"]["variants"])
+    assert counts["pickers"] == str(2 * n_variants * n_terms * 3)  # 2 scenarios x variants x terms x 3 seeds
+    assert counts["subpolicies"] == str(len(config["subpolicies"]["algos"]) * len(config["subpolicies"]["archs"]) * 2)
