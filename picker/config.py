@@ -7,6 +7,8 @@ starts, with a message naming the key, the bad value and what is accepted.
 from __future__ import annotations
 
 import argparse
+import copy
+import functools
 import hashlib
 import json
 import re
@@ -24,6 +26,24 @@ SCHEMA_PATH = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / 
 
 class ConfigError(ValueError):
     """A config value that cannot be used."""
+
+
+@functools.lru_cache(maxsize=1)
+def _schema() -> dict[str, Any]:
+    return yaml.safe_load(SCHEMA_PATH.read_text())
+
+
+def schema_default(key: str) -> Any:
+    """The schema's default of a dotted config key (``"evaluation.seed"`` -> 1000000): the one place a default
+    is written. Command-line defaults use it, so a hand-run command agrees with the pipeline."""
+    node: dict[str, Any] = _schema()
+    for part in key.split("."):
+        node = node.get("properties", {}).get(part)
+        if node is None:
+            raise KeyError(f"config schema has no key {key!r}")
+    if "default" not in node:
+        raise KeyError(f"config schema key {key!r} has no default")
+    return copy.deepcopy(node["default"])
 
 
 def _where(error: jsonschema.ValidationError) -> str:
