@@ -1,9 +1,9 @@
 # picker-bench: sub-policies -> scenarios -> pickers (+ baselines) -> statistics -> report.
 # Run: snakemake --cores 2 [--configfile config/smoke.yaml]. Stages live in workflow/rules/.
 
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
-from picker.config import check_config, coerce_config
+from picker.config import load_config
 
 min_version("9.0")
 
@@ -15,12 +15,11 @@ if not workflow.overwrite_configfiles:
     configfile: "config/config.yaml"
 
 
-# --config values arrive as strings inside lists and mappings: type them as the schema says first,
-# then check everything (schema, env specs, budgets, scenarios) with errors that name the key, the
-# value and what is accepted, before any job (picker/config.py); validate() then fills the schema's defaults.
-coerce_config(config)
-check_config(config)
-validate(config, "workflow/schemas/config.schema.yaml")
+# Once, before any job (picker/config.py): type the --config strings as the schema says, run the schema
+# (workflow/schemas/config.schema.yaml) filling its defaults into `config` as Snakemake's validate() would,
+# check env specs, budgets, external entries and scenarios with errors that name the key, the value and
+# what is accepted, and build the typed config every rule file reads through common.smk.
+CONFIG = load_config(config)
 
 
 envvars:
@@ -41,4 +40,4 @@ include: "workflow/rules/report.smk"
 rule all:
     default_target: True
     input:
-        all_targets(),
+        STAGES.all_targets(),

@@ -12,13 +12,14 @@ import functools
 import hashlib
 import json
 import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import jsonschema
 import yaml
 
-from picker.envspec import SpecError, known_envs, load_spec
+from picker.envspec import EnvSpec, SpecError, known_envs, load_spec
 from picker.io import write_json
 
 SCHEMA_PATH = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
@@ -102,10 +103,28 @@ def coerce_config(config: Any, schema: dict[str, Any] | None = None) -> Any:
     return config
 
 
+def _validator(schema: dict[str, Any]) -> jsonschema.protocols.Validator:
+    """A Draft 2020-12 validator that also fills every missing property's schema ``default`` into the objects
+    it visits: the same technique, and so the same filled dict, as Snakemake's ``validate(config, schema)``."""
+    base = jsonschema.Draft202012Validator
+    check_properties = base.VALIDATORS["properties"]
+
+    def properties_with_defaults(validator, properties, instance, schema):  # noqa: ANN001, ANN202
+        if isinstance(instance, dict):
+            for key, sub in properties.items():
+                if isinstance(sub, dict) and "default" in sub:
+                    instance.setdefault(key, copy.deepcopy(sub["default"]))
+        yield from check_properties(validator, properties, instance, schema)
+
+    return jsonschema.validators.extend(base, {"properties": properties_with_defaults})(schema)
+
+
 def check_config(config: dict[str, Any], source: str = "config") -> dict[str, Any]:
-    """Validate ``config`` (schema, env names, budgets); return it unchanged or raise ConfigError."""
-    schema = yaml.safe_load(SCHEMA_PATH.read_text())
-    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
+    """Validate ``config`` (schema, env names, budgets, external entries, scenarios) and fill the schema's
+    defaults into it, in place; return it, or raise ConfigError naming the key, the value and what is accepted.
+
+    The schema runs once here: Snakemake's own ``validate()`` would run it again for the defaults alone."""
+    errors = sorted(_validator(_schema()).iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
         lines = []
         for error in errors:
@@ -124,35 +143,196 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
             for algo in config["subpolicies"]["algos"]:
                 if algo not in budget.get("subpolicy", {}):
                     raise SpecError(f"{spec.path}: budgets.{config['budget']}.subpolicy has no {algo!r}")
-                spec.preset(config["subpolicies"].get("preset", "paper"), algo)
+                spec.preset(config["subpolicies"]["preset"], algo)
         except SpecError as exc:
             raise ConfigError(f"{source}: {exc}") from exc
-    from picker.scenarios.build import ScenarioError
-    from picker.workflow import check_scenarios
     from picker.imports.sources import ExternalError, check_entries
+    from picker.scenarios.build import ScenarioError
+    from picker.scenarios.checks import check_scenarios
 
     try:
         check_entries(config.get("external"))  # one source each, pinned url/hub sources; opens no file
     except ExternalError as exc:
         raise ConfigError(f"{source}: {exc}") from exc
-
+    external = config.get("external") or {}
     try:
         check_scenarios(config.get("scenarios") or {}, list(config["subpolicies"]["algos"]),
-                        [e["name"] for e in (config.get("external") or {}).get("subpolicies", [])],
+                        [e["name"] for e in external.get("subpolicies") or []],
                         archs=list(config["subpolicies"]["archs"]), seeds=[int(s) for s in config["seeds"]])
     except ScenarioError as exc:
         raise ConfigError(f"{source}: {exc}") from exc
     return config
 
 
-def picker_seeds(config: dict[str, Any]) -> list[int]:
-    """Run seeds of the pickers and their baselines: ``picker.seeds``, else the sub-policy ``seeds``."""
-    return [int(s) for s in ((config.get("picker") or {}).get("seeds") or config["seeds"])]
+# ---- the typed config: built once from the checked dict, every default applied ----
+def _with_defaults(instance: Any, schema: dict[str, Any]) -> Any:
+    """A deep copy of ``instance`` with every schema default filled in, creating a missing section whose
+    properties have defaults (``stats: {}`` gets ``confidence: 0.95``, ...): the typed view's values."""
+    instance = copy.deepcopy(instance)
+    if isinstance(instance, dict):
+        props = schema.get("properties", {})
+        for key, sub in props.items():
+            if key not in instance:
+                if "default" in sub:
+                    instance[key] = copy.deepcopy(sub["default"])
+                elif "properties" in sub and "object" in (sub.get("type") or []):
+                    instance[key] = {}
+        extra = schema.get("additionalProperties")
+        for key, value in instance.items():
+            sub = props.get(key, extra if isinstance(extra, dict) else None)
+            if sub is not None and value is not None:
+                instance[key] = _with_defaults(value, sub)
+    elif isinstance(instance, list) and isinstance(schema.get("items"), dict):
+        instance = [_with_defaults(v, schema["items"]) for v in instance]
+    return instance
 
 
-def budget_overrides(config: dict[str, Any]) -> dict[str, Any]:
-    """The config's ``budgets`` section (step counts that replace the env specs' for this run), or {}."""
-    return dict(config.get("budgets") or {})
+@dataclass(frozen=True)
+class Evaluation:
+    """Config ``evaluation``: deterministic episodes and their reset seeds."""
+
+    episodes: int
+    final_episodes: int
+    seed: int
+    final_seed: int
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One config ``scenarios.<name>``, with ``envs`` resolved (default: every configured env)."""
+
+    name: str
+    rule: str
+    envs: tuple[str, ...]
+    fractions: tuple[float, ...] = ()
+    members: tuple[str, ...] = ()
+    role: str | None = None
+    oracle: bool = False
+
+    @property
+    def paper_role(self) -> str:
+        """The paper's scenario it stands for in the claims: its ``role``, else its rule."""
+        return self.role or self.rule
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One config ``picker.variants.<name>``: the picker's update rule and what it observes."""
+
+    name: str
+    update: str
+    observe: str
+
+
+#: the variant a config without ``picker.variants`` runs
+DEFAULT_VARIANTS = {"paper": {"update": "paper", "observe": "current"}}
+
+
+@dataclass(frozen=True)
+class Config:
+    """The checked config as named, typed values; build it with :func:`load_config` or :meth:`from_dict`.
+
+    ``raw`` is the checked dict as the run recorded it (``results/config.json``'s ``config``, whose sha256
+    outputs carry); every other field has its default applied, so no caller restates one.
+    """
+
+    raw: dict[str, Any]
+    envs: tuple[str, ...]
+    budget: str
+    seeds: tuple[int, ...]
+    budgets: dict[str, Any]
+    threads: int
+    algos: tuple[str, ...]
+    archs: tuple[str, ...]
+    preset: str
+    subpolicy_envs: tuple[str, ...]
+    evaluation: Evaluation
+    scenarios: dict[str, Scenario]
+    picker_seeds: tuple[int, ...]
+    terms: tuple[int, ...]
+    variants: dict[str, Variant]
+    td_update: str
+    stats: dict[str, Any]
+    external: dict[str, Any]
+    external_results: dict[str, Any]
+    report_title: str | None
+
+    @classmethod
+    def from_dict(cls, raw: dict[str, Any]) -> Config:
+        """The typed view of an already checked config dict (see :func:`load_config`)."""
+        c = _with_defaults(raw, _schema())
+        envs = tuple(c["envs"])
+        picker = c["picker"]
+        scenarios = {
+            name: Scenario(name=name, rule=spec["rule"], envs=tuple(spec.get("envs") or envs),
+                           fractions=tuple(float(f) for f in spec.get("fractions") or ()),
+                           members=tuple(str(m) for m in spec.get("members") or ()), role=spec.get("role"),
+                           oracle=bool(spec["oracle"]))
+            for name, spec in (c.get("scenarios") or {}).items()}
+        variants = {name: Variant(name, v["update"], v["observe"])
+                    for name, v in _with_defaults(picker.get("variants") or DEFAULT_VARIANTS,
+                                                  _schema()["properties"]["picker"]["properties"]["variants"]).items()}
+        external = c.get("external") or _with_defaults({}, _schema()["properties"]["external"])
+        return cls(
+            raw=raw, envs=envs, budget=c["budget"], seeds=tuple(int(s) for s in c["seeds"]),
+            budgets=dict(c.get("budgets") or {}), threads=int(c["threads"]),
+            algos=tuple(c["subpolicies"]["algos"]), archs=tuple(c["subpolicies"]["archs"]),
+            preset=c["subpolicies"]["preset"], subpolicy_envs=tuple(c["subpolicies"].get("envs") or envs),
+            evaluation=Evaluation(**{k: int(c["evaluation"][k]) for k in ("episodes", "final_episodes", "seed", "final_seed")}),
+            scenarios=scenarios, picker_seeds=tuple(int(s) for s in picker.get("seeds") or c["seeds"]),
+            terms=tuple(int(k) for k in picker["terms"]), variants=variants, td_update=picker["td_update"],
+            stats=c["stats"], external=external, external_results=c.get("external_results") or {"only": False},
+            report_title=(c.get("report") or {}).get("title"))
+
+    @classmethod
+    def from_record(cls, record: dict[str, Any]) -> Config:
+        """The config a run recorded (``results/config.json``: ``{"config": ..., "sha256": ...}``)."""
+        return cls.from_dict(record["config"] if "config" in record and isinstance(record["config"], dict) else record)
+
+    @property
+    def external_entries(self) -> list[dict[str, Any]]:
+        """Config ``external.subpolicies``: one dict per external sub-policy (each with a ``name``)."""
+        return list(self.external.get("subpolicies") or [])
+
+    @property
+    def analysis_only(self) -> bool:
+        """``external_results.only``: re-analyse published runs; nothing is trained or evaluated."""
+        return bool(self.external_results.get("only"))
+
+    @functools.cached_property
+    def specs(self) -> dict[str, EnvSpec]:
+        """The env spec of every configured env."""
+        return {name: load_spec(name) for name in self.envs}
+
+    def env_budget(self, env: str) -> dict[str, Any]:
+        """``budgets.<budget>`` of ``env``'s spec with the config's ``budgets`` merged over it: the step
+        counts this run uses (``{"picker": {timesteps, eval_every}, "subpolicy": {algo: {...}}}``)."""
+        return self.specs[env].budget(self.budget, self.budgets)
+
+    def resolved(self) -> dict[str, Any]:
+        """What the run resolved from the config and the env specs, for ``results/config.json``: each env's
+        budget (as used) and episode length, so that later stages read them instead of reopening the specs."""
+        return {"budgets": {env: self.env_budget(env) for env in self.envs},
+                "max_episode_steps": {env: self.specs[env].max_episode_steps for env in self.envs},
+                "picker_seeds": list(self.picker_seeds), "subpolicy_envs": list(self.subpolicy_envs),
+                "variants": {n: {"update": v.update, "observe": v.observe} for n, v in self.variants.items()}}
+
+
+def load_config(config: dict[str, Any], source: str = "config") -> Config:
+    """Type ``--config`` strings (:func:`coerce_config`), check everything and fill the schema's defaults
+    (:func:`check_config`, in place), check that scenario members fit their envs' spaces, and return the
+    typed :class:`Config`. The Snakefile calls this once; nothing is checked twice."""
+    from picker.scenarios.build import ScenarioError
+    from picker.scenarios.checks import check_envs
+
+    coerce_config(config)
+    check_config(config, source)
+    typed = Config.from_dict(config)
+    try:
+        check_envs(typed.scenarios, typed.specs, list(typed.subpolicy_envs), list(typed.algos))
+    except ScenarioError as exc:
+        raise ConfigError(f"{source}: {exc}") from exc
+    return typed
 
 
 def config_sha256(config: dict[str, Any]) -> str:

@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from picker.layout import FAILED_JSON
+
 
 def _current_umask() -> int:
     mask = os.umask(0)
@@ -130,8 +132,8 @@ def package_versions(names: tuple[str, ...] = (
     return versions
 
 
-#: File a diverged run leaves in its run folder (not a rule output, so a failed job does not delete it).
-FAILED_JSON = "failed.json"
+#: FAILED_JSON (picker/layout.py): the file a diverged run leaves in its run folder (not a rule output,
+#: so a failed job does not delete it).
 
 
 class Divergence(ValueError):

@@ -1,211 +1,313 @@
-"""Snakemake glue: the per-job functions of every stage's rules (workflow/rules/*.smk), in one place.
+"""Snakemake glue, in one place: the target lists and per-job functions of every stage's rules.
 
-The rule files stay free of functions (``snakemake --lint``) and lambdas: they build one
-:class:`PickerStage` from the checked config and pass its bound methods as input, params and
-resources functions, each called with the job's ``wildcards``.
+``workflow/rules/common.smk`` builds one :class:`Stages` from the typed config and names its parts;
+the rule files (one per stage) use only those names, never a global another rule file defines, and
+hold no functions or lambdas (``snakemake --lint``). Each method that takes ``wildcards`` is an input,
+params or resources function of a rule. Paths come from :mod:`picker.layout`, job costs from
+:mod:`picker.resources`; nothing here is checked again (:func:`picker.config.load_config` did that).
 """
 
 from __future__ import annotations
 
-import shlex
-from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any
-
-from picker.scenarios.build import ScenarioError, parse_member, summary_ref
-from picker.scenarios.checks import check_envs, check_scenarios
-from picker.envspec import EnvSpec
 import json
 import os
-from collections.abc import Iterable
+import shlex
+from collections.abc import Callable, Iterable
+from typing import Any
 
 from snakemake.io import apply_wildcards
 
-from picker.imports.fetch import DEFAULT_CACHE, FETCHED_JSON
+from picker import layout
+from picker.config import Config, Scenario
+from picker.imports.fetch import DEFAULT_CACHE
 from picker.imports.sources import REMOTE_KINDS, entry_where, parse_entry, source_kind
-from picker.resources import EVAL_FPS, PICKER_EVAL_FPS, picker_train_fps, runtime_minutes
+from picker.resources import EVAL_FPS, PICKER_EVAL_FPS, TRAIN_FPS, picker_train_fps, runtime_minutes
+from picker.scenarios.build import ScenarioError, member_names, parse_member, summary_ref
+
+#: measured on one core: one scenario of 15 configurations x 2 seeds x 2000 resamples took ~95 s of
+#: statistics (rliable, mostly probability of improvement); the stats job's limit scales from it
+STATS_SECONDS_PER_CONFIG_SEED_REP = 95 / (15 * 2 * 2000)
 
 
-
-@dataclass
-class PickerStage:
-    """The config values the three stages read, and the per-job functions of their rules.
+class Stages:
+    """What the rules of every stage need from the config, as values and per-job functions.
 
     Args:
-        scenarios: config ``scenarios`` ({name: {rule, fractions?, members?}}).
-        algos: config ``subpolicies.algos`` (members of similar/differ scenarios, in this order).
-        variants: config ``picker.variants`` ({name: {update, observe}}).
-        specs: env specs by name; their ``budgets.<budget>.picker`` sizes the jobs.
-        budget: config ``budget``.
-        evaluation: config ``evaluation`` (episodes, final_episodes).
-        subpolicy_summaries, external_summaries: common.smk's target lists, by env.
-        external_names: names of the configured external sub-policies (config ``external.subpolicies``).
-        archs, seeds: config ``subpolicies.archs`` and ``seeds`` (trained runs a fixed scenario may name).
-        budget_overrides: config ``budgets`` (merged over each spec's budget).
-        subpolicy_envs: config ``subpolicies.envs`` (default: every env of ``specs``).
-
-    Construction checks what the schema cannot (see :meth:`check`), so a bad scenario fails when
-    the DAG is built, before any job runs.
+        config: the typed, checked config.
+        failed: whether a run folder holds a ``failed.json`` (a diverged run, left out of the targets
+            until the record is deleted); the file system by default.
     """
 
-    scenarios: dict[str, dict[str, Any]]
-    algos: list[str]
-    variants: dict[str, dict[str, str]]
-    specs: dict[str, EnvSpec]
-    budget: str
-    evaluation: dict[str, Any]
-    subpolicy_summaries: Callable[[str], list[str]]
-    external_summaries: Callable[[str], list[str]]
-    external_names: list[str] = field(default_factory=list)
-    archs: list[str] = field(default_factory=list)
-    seeds: list[int] = field(default_factory=list)
-    budget_overrides: dict[str, Any] = field(default_factory=dict)
-    subpolicy_envs: list[str] | None = None
+    def __init__(self, config: Config, failed: Callable[[str], bool] | None = None) -> None:
+        self.config = config
+        self.failed = failed or (lambda folder: os.path.isfile(os.path.join(folder, layout.FAILED_JSON)))
+        #: envs where some scenario runs (pickers, baselines, random actions)
+        self.picker_envs = [e for e in config.envs if any(e in s.envs for s in config.scenarios.values())]
+        #: every member name of every scenario (the ``member`` wildcard)
+        self.members = sorted({m for name in config.scenarios for m in self.scenario_members(name)})
+        #: rule -> expected seconds of one of its jobs (wildcards -> float), the figures its time limit
+        #: comes from; tools/scale_estimate.py sums them into CPU-hours
+        self.expected_seconds: dict[str, Callable[[Any], float]] = {
+            "subpolicies": self.train_seconds,
+            "imports_convert": self.import_seconds,
+            "pickers": self.picker_seconds,
+            **{f"baselines_{kind}": self.baseline_seconds
+               for kind in ("member", "random_picker", "random_actions", "oracle")},
+        }
 
-    def __post_init__(self) -> None:
-        self.check()
+    # ---- values the rules and wildcard constraints use ----
+    def wildcard_values(self) -> dict[str, list[Any]]:
+        """Wildcard -> the configured values it may take."""
+        c = self.config
+        return {"env": list(c.envs), "algo": list(c.algos), "arch": list(c.archs),
+                "seed": sorted(set(c.seeds) | set(c.picker_seeds)), "scenario": list(c.scenarios),
+                "variant": list(c.variants), "term": list(c.terms), "member": self.members,
+                "name": [e["name"] for e in c.external_entries]}
 
-    def check(self) -> None:
-        """See :func:`check_scenarios` and :func:`check_envs`."""
-        check_scenarios(self.scenarios, self.algos, self.external_names, self.archs, self.seeds)
-        check_envs(self.scenarios, self.specs, list(self.subpolicy_envs or self.specs), self.algos)
+    def scenario(self, wildcards: Any) -> Scenario:
+        return self.config.scenarios[wildcards.scenario]
+
+    def scenario_members(self, name: str) -> list[str]:
+        """Member names of a scenario: listed in the config (slashes mapped to dashes), or one per trained algorithm."""
+        return member_names(list(self.config.scenarios[name].members) or list(self.config.algos))
+
+    # ---- sub-policies ----
+    def train_budget(self, wildcards: Any) -> dict[str, int]:
+        """``budgets.<budget>.subpolicy.<algo>`` of the env: ``{timesteps, checkpoint_every}``."""
+        return self.config.env_budget(wildcards.env)["subpolicy"][wildcards.algo]
+
+    def train_timesteps(self, wildcards: Any) -> int:
+        return int(self.train_budget(wildcards)["timesteps"])
+
+    def train_checkpoint_every(self, wildcards: Any) -> int:
+        return int(self.train_budget(wildcards)["checkpoint_every"])
+
+    def train_seconds(self, wildcards: Any) -> float:
+        """Expected seconds of one sub-policy job: its training steps at TRAIN_FPS plus every checkpoint's
+        ``evaluation.episodes`` full-length episodes at EVAL_FPS."""
+        budget = self.train_budget(wildcards)
+        n_evals = budget["timesteps"] // budget["checkpoint_every"]
+        eval_steps = n_evals * self.config.evaluation.episodes * self.config.specs[wildcards.env].max_episode_steps
+        return budget["timesteps"] / TRAIN_FPS[wildcards.algo] + eval_steps / EVAL_FPS
+
+    def train_runtime(self, wildcards: Any) -> int:
+        return runtime_minutes(self.train_seconds(wildcards))
+
+    # ---- imports ----
+    def _entry_index(self, wildcards: Any) -> int:
+        return [e["name"] for e in self.config.external_entries].index(wildcards.name)
+
+    def import_index(self, wildcards: Any) -> int:
+        """Position of the entry named ``{name}`` in ``external.subpolicies`` (for messages)."""
+        return self._entry_index(wildcards)
+
+    def import_entry_json(self, wildcards: Any) -> str:
+        """The entry, as JSON for ``python -m picker imports ... --entry-json``."""
+        return json.dumps(self.config.external_entries[self._entry_index(wildcards)], sort_keys=True)
+
+    def import_is_remote(self, wildcards: Any) -> bool:
+        """Whether the entry is fetched (``url:``/``hub:``) rather than named by local paths."""
+        i = self._entry_index(wildcards)
+        entry = self.config.external_entries[i]
+        return source_kind(entry, entry_where(entry, i)) in REMOTE_KINDS
+
+    def import_source_files(self, wildcards: Any) -> list[str]:
+        """Files the entry opens (model zip, zoo config.yml, normalisation file): Snakemake reports a missing
+        one before any job starts and reruns the import when one changes. A bad entry fails here, at DAG time.
+        A url/hub entry's input is its fetch receipt (plus a local normalization file, if named)."""
+        i = self._entry_index(wildcards)
+        raw = self.config.external_entries[i]
+        if self.import_is_remote(wildcards):
+            receipt = layout.EXTERNAL_SOURCE_JSON.format(name=wildcards.name)
+            return [receipt] + ([raw["normalization"]] if raw.get("normalization") else [])
+        entry = parse_entry(raw, i, self.config.specs[wildcards.env].id)
+        return [str(p) for p in entry.files.values()]
+
+    def import_fetched_arg(self, wildcards: Any) -> str:
+        """``--fetched <receipt>`` for a url/hub entry's import, else nothing."""
+        if not self.import_is_remote(wildcards):
+            return ""
+        return f"--fetched {layout.EXTERNAL_SOURCE_JSON.format(name=wildcards.name)}"
+
+    def import_cache_dir(self, wildcards: Any = None) -> str:
+        """The download cache (``external.cache``, default ``~/.cache/picker-bench``), ``~`` expanded."""
+        return os.path.expanduser(self.config.external.get("cache") or DEFAULT_CACHE)
+
+    def import_sha256_policy(self, wildcards: Any = None) -> str:
+        return str(self.config.external["sha256_policy"])
+
+    def import_tolerance_arg(self, wildcards: Any) -> str:
+        tolerance = self.config.external.get("tolerance")
+        return "" if tolerance is None else f"--tolerance {float(tolerance)}"
+
+    def import_seconds(self, wildcards: Any) -> float:
+        """Expected seconds of one import job: the evaluation episodes at EVAL_FPS plus a minute of loading."""
+        return self.config.evaluation.episodes * self.config.specs[wildcards.env].max_episode_steps / EVAL_FPS + 60
+
+    def import_runtime(self, wildcards: Any) -> int:
+        return runtime_minutes(self.import_seconds(wildcards))
 
     # ---- scenarios ----
     def scenario_summaries(self, wildcards: Any) -> list[str]:
         """Summaries a scenario chooses from: every trained sub-policy's for similar/differ; for ``fixed``,
-        exactly its members' (trained runs from ``subpolicy_summaries``, external ones from
-        ``external_summaries``), in member order.
+        exactly its members' (trained runs and external ones), in member order.
 
         Raises :class:`ScenarioError` if a member has no summary for ``wildcards.env`` (an external
         sub-policy configured for another env)."""
-        spec = self.scenarios[wildcards.scenario]
-        if spec["rule"] != "fixed":
+        spec = self.scenario(wildcards)
+        if spec.rule != "fixed":
             return self.subpolicy_summaries(wildcards.env)
         out = []
-        for given in spec["members"]:
-            ref = parse_member(given, where=f"config scenarios.{wildcards.scenario}.members")
+        for given in spec.members:
+            ref = parse_member(given, where=f"config scenarios.{spec.name}.members")
             env = ref.env or wildcards.env  # a member trained on another env comes from that env's run
             available = {summary_ref(p): p for p in self.subpolicy_summaries(env)}
             available.update({summary_ref(p): p for p in self.external_summaries(env)})
             lookup = given if ref.source == "external" else ref.run
             if lookup not in available:
-                raise ScenarioError(f"config scenarios.{wildcards.scenario}: member {given!r} has no summary for env "
+                raise ScenarioError(f"config scenarios.{spec.name}: member {given!r} has no summary for env "
                                     f"{env!r}; available there: {sorted(available)}")
             if available[lookup] not in out:
                 out.append(available[lookup])
         return out
 
     def scenario_rule(self, wildcards: Any) -> str:
-        return self.scenarios[wildcards.scenario]["rule"]
+        return self.scenario(wildcards).rule
 
     def scenario_args(self, wildcards: Any) -> str:
         """Command-line options of the scenario's rule, from config ``scenarios.<name>``."""
-        spec = self.scenarios[wildcards.scenario]
-        if spec["rule"] == "fixed":
-            return (f"--env {shlex.quote(wildcards.env)} --members "
-                    + " ".join(shlex.quote(str(m)) for m in spec["members"]))
-        args = "--algos " + " ".join(self.algos)
-        if spec["rule"] == "differ":
-            args += " --fractions " + " ".join(str(float(f)) for f in spec["fractions"])
+        spec = self.scenario(wildcards)
+        if spec.rule == "fixed":
+            return f"--env {shlex.quote(wildcards.env)} --members " + " ".join(shlex.quote(m) for m in spec.members)
+        args = "--algos " + " ".join(self.config.algos)
+        if spec.rule == "differ":
+            args += " --fractions " + " ".join(str(float(f)) for f in spec.fractions)
         return args
 
     # ---- pickers ----
+    def picker_budget(self, wildcards: Any) -> dict[str, int]:
+        """``budgets.<budget>.picker`` of the env: ``{timesteps, eval_every}`` (env steps)."""
+        return self.config.env_budget(wildcards.env)["picker"]
+
+    def picker_timesteps(self, wildcards: Any) -> int:
+        return int(self.picker_budget(wildcards)["timesteps"])
+
+    def picker_eval_every(self, wildcards: Any) -> int:
+        return int(self.picker_budget(wildcards)["eval_every"])
+
     def update(self, wildcards: Any) -> str:
-        return self.variants[wildcards.variant].get("update", "paper")
+        return self.config.variants[wildcards.variant].update
 
     def observe(self, wildcards: Any) -> str:
-        return self.variants[wildcards.variant].get("observe", "current")
+        return self.config.variants[wildcards.variant].observe
 
     def picker_seconds(self, wildcards: Any) -> float:
         """Expected seconds of one picker job: training at the measured rate of its term, then its curve
         points and final evaluation as full-length episodes at the evaluation rate (picker/resources.py)."""
-        spec = self.specs[wildcards.env]
-        budget = spec.budget(self.budget, self.budget_overrides)["picker"]
-        term = int(wildcards.term)
-        fps = picker_train_fps(term)
+        budget = self.picker_budget(wildcards)
+        evaluation = self.config.evaluation
         n_evals = -(-budget["timesteps"] // budget["eval_every"])
-        eval_steps = (n_evals * self.evaluation["episodes"] + self.evaluation["final_episodes"]) * spec.max_episode_steps
-        return budget["timesteps"] / fps + eval_steps / PICKER_EVAL_FPS
+        episodes = n_evals * evaluation.episodes + evaluation.final_episodes
+        eval_steps = episodes * self.config.specs[wildcards.env].max_episode_steps
+        return budget["timesteps"] / picker_train_fps(int(wildcards.term)) + eval_steps / PICKER_EVAL_FPS
 
     def picker_runtime(self, wildcards: Any) -> int:
-        """Time limit (minutes) of a picker job, from :meth:`picker_seconds`."""
         return runtime_minutes(self.picker_seconds(wildcards))
 
     # ---- baselines ----
     def baseline_seconds(self, wildcards: Any) -> float:
         """Expected seconds of one baseline job: the final evaluation's episodes at the evaluation rate."""
-        return self.evaluation["final_episodes"] * self.specs[wildcards.env].max_episode_steps / PICKER_EVAL_FPS
+        steps = self.config.evaluation.final_episodes * self.config.specs[wildcards.env].max_episode_steps
+        return steps / PICKER_EVAL_FPS
 
     def baseline_runtime(self, wildcards: Any) -> int:
-        """Time limit (minutes) of a baseline job, from :meth:`baseline_seconds`."""
         return runtime_minutes(self.baseline_seconds(wildcards))
 
+    # ---- stats ----
+    def stats_runtime(self) -> int:
+        """Time limit (minutes) of the stats job: the bootstrap's cost grows with configurations x seeds x
+        resamples (STATS_SECONDS_PER_CONFIG_SEED_REP), with a 4x margin and at least 10 minutes."""
+        c = self.config
+        configs = max(1, len(c.scenarios)) * (len(c.variants) * len(c.terms) * 2 + len(self.members) + 1)
+        seconds = configs * len(c.picker_seeds) * int(c.stats["bootstrap_reps"]) * STATS_SECONDS_PER_CONFIG_SEED_REP
+        return max(10, int(4 * seconds / 60) + 1)
 
-@dataclass
-class ExternalStage:
-    """Config values of the import stage and the per-job functions of ``imports_convert``.
+    def stats_external_files(self) -> list[str]:
+        """The files named by config ``external_results.runs`` (runs in foreign layouts)."""
+        return [entry["path"] for entry in self.config.external_results.get("runs") or []]
 
-    Args:
-        entries: config ``external.subpolicies`` (each with a ``name``).
-        specs: env specs by name (the zoo folder layout uses the env id; episode length sizes the job).
-        evaluation: config ``evaluation`` (``episodes``).
-        tolerance: config ``external.tolerance``, the default absolute tolerance of ``expected_return``.
-        cache: config ``external.cache``, where url downloads and trust-on-first-use records live.
-        sha256_policy: config ``external.sha256_policy`` (an entry's own ``sha256_policy`` wins).
-    """
+    def stats_inputs(self, wildcards: Any = None) -> dict[str, Any]:
+        """Every evaluation output the stats stage reads, by kind (none when only published runs are analysed)."""
+        if self.config.analysis_only:
+            return {}
+        return {"config": layout.CONFIG_JSON, "subpolicies": self.subpolicy_summaries(), "failed": self.failed_records(),
+                "external": self.external_summaries(), "scenarios": self.scenario_files(),
+                "pickers": self.picker_finals(), "baselines": self.baseline_finals()}
 
-    entries: list[dict[str, Any]]
-    specs: dict[str, EnvSpec]
-    evaluation: dict[str, Any]
-    tolerance: float | None = None
-    cache: str | None = None
-    sha256_policy: str | None = None
+    # ---- targets, stage by stage ----
+    def _envs(self, env: str | None) -> list[str]:
+        return [env] if env else list(self.config.envs)
 
-    def index(self, wildcards: Any) -> int:
-        """Position of the entry named ``{name}`` (for messages)."""
-        return [e["name"] for e in self.entries].index(wildcards.name)
+    def subpolicy_dirs(self, env: str | None = None) -> list[str]:
+        c = self.config
+        return [layout.SUBPOLICY_DIR.format(env=e, algo=a, arch=r, seed=s) for e in self._envs(env)
+                if e in c.subpolicy_envs for a in c.algos for r in c.archs for s in c.seeds]
 
-    def entry_json(self, wildcards: Any) -> str:
-        """The entry, as JSON for ``python -m picker imports convert --entry-json``."""
-        return json.dumps(self.entries[self.index(wildcards)], sort_keys=True)
+    def picker_dirs(self, env: str | None = None) -> list[str]:
+        c = self.config
+        return [layout.PICKER_DIR.format(env=e, scenario=name, variant=v, term=k, seed=d) for e in self._envs(env)
+                for name, s in c.scenarios.items() if e in s.envs for v in c.variants for k in c.terms
+                for d in c.picker_seeds]
 
-    def is_remote(self, wildcards: Any) -> bool:
-        """Whether the entry is fetched (``url:``/``hub:``) rather than named by local paths."""
-        i = self.index(wildcards)
-        return source_kind(self.entries[i], entry_where(self.entries[i], i)) in REMOTE_KINDS
+    def failed_records(self) -> list[str]:
+        """The failed.json of every configured run that diverged."""
+        return [os.path.join(d, layout.FAILED_JSON) for d in self.subpolicy_dirs() + self.picker_dirs() if self.failed(d)]
 
-    def source_files(self, wildcards: Any) -> list[str]:
-        """Files the entry opens (model zip, zoo config.yml, normalisation file): Snakemake reports a missing
-        one before any job starts and reruns the import when one changes. A bad entry fails here, at DAG time.
-        A url/hub entry's input is its fetch receipt (plus a local normalization file, if named)."""
-        i = self.index(wildcards)
-        raw = self.entries[i]
-        if self.is_remote(wildcards):
-            return [FETCHED_JSON.format(name=wildcards.name)] + ([raw["normalization"]] if raw.get("normalization") else [])
-        entry = parse_entry(raw, i, self.specs[wildcards.env].id)
-        return [str(p) for p in entry.files.values()]
+    def subpolicy_summaries(self, env: str | None = None) -> list[str]:
+        return [f"{d}/summary.json" for d in self.subpolicy_dirs(env) if not self.failed(d)]
 
-    def fetched_arg(self, wildcards: Any) -> str:
-        """``--fetched <receipt>`` for a url/hub entry's import, else nothing."""
-        return f"--fetched {FETCHED_JSON.format(name=wildcards.name)}" if self.is_remote(wildcards) else ""
+    def external_for(self, env: str) -> list[dict[str, Any]]:
+        """External sub-policies usable on ``env``: those naming no env, or naming this one (its spec name, or
+        its gymnasium id when the spec adds no wrappers: a lame ant's spec shares the ant's id, not its spaces)."""
+        spec = self.config.specs[env]
+        return [x for x in self.config.external_entries
+                if x.get("env") in (None, env) or (x.get("env") == spec.id and not spec.wrappers)]
 
-    def cache_dir(self, wildcards: Any = None) -> str:
-        """The download cache (``external.cache``, default ``~/.cache/picker-bench``), ``~`` expanded."""
-        return os.path.expanduser(self.cache or DEFAULT_CACHE)
+    def external_summaries(self, env: str | None = None) -> list[str]:
+        return [layout.run_file("external", env=e, name=x["name"]) for e in self._envs(env) for x in self.external_for(e)]
 
-    def policy(self, wildcards: Any = None) -> str:
-        return self.sha256_policy or "require"
+    def scenario_files(self, env: str | None = None) -> list[str]:
+        return [layout.SCENARIO_JSON.format(env=e, scenario=name) for e in self._envs(env)
+                for name, s in self.config.scenarios.items() if e in s.envs]
 
-    def tolerance_arg(self, wildcards: Any) -> str:
-        return "" if self.tolerance is None else f"--tolerance {float(self.tolerance)}"
+    def picker_finals(self, env: str | None = None) -> list[str]:
+        return [f"{d}/final.json" for d in self.picker_dirs(env) if not self.failed(d)]
 
-    def seconds(self, wildcards: Any) -> float:
-        """Expected seconds of one import job: the evaluation episodes at EVAL_FPS plus a minute of loading."""
-        return int(self.evaluation["episodes"]) * self.specs[wildcards.env].max_episode_steps / EVAL_FPS + 60
+    def baseline_finals(self, env: str | None = None) -> list[str]:
+        c = self.config
+        out = []
+        for e in self._envs(env):
+            if e not in self.picker_envs:
+                continue
+            for name, s in c.scenarios.items():
+                if e not in s.envs:
+                    continue
+                out += [layout.run_file("member", env=e, scenario=name, member=m, seed=d)
+                        for m in self.scenario_members(name) for d in c.picker_seeds]
+                out += [layout.run_file("random_picker", env=e, scenario=name, term=k, seed=d)
+                        for k in c.terms for d in c.picker_seeds]
+                if s.oracle:
+                    out += [layout.run_file("oracle", env=e, scenario=name, seed=d) for d in c.picker_seeds]
+            out += [layout.run_file("random_actions", env=e, seed=d) for d in c.picker_seeds]
+        return out
 
-    def runtime(self, wildcards: Any) -> int:
-        """Time limit (minutes) of an import job, from :meth:`seconds` (picker.resources limits)."""
-        return runtime_minutes(self.seconds(wildcards))
+    def all_targets(self) -> list[str]:
+        report = [f"{layout.REPORT_DIR}/report.html", f"{layout.REPORT_DIR}/report.pdf"]
+        if self.config.analysis_only:
+            # re-analysing published runs: statistics and report only, nothing trained or evaluated
+            return [layout.STATS_JSON] + report
+        return ([layout.CONFIG_JSON] + self.subpolicy_summaries() + self.external_summaries() + self.scenario_files()
+                + self.picker_finals() + self.baseline_finals() + [layout.STATS_JSON] + report)
 
 
 def stage_benchmarks(rules: Iterable[Any], products: Iterable[str], exclude: Iterable[str] = ()) -> list[str]:

@@ -47,11 +47,12 @@ from picker.imports.sources import (COMMIT, REMOTE_KINDS, SHA256_POLICIES, Exter
                                      entry_where, expected_hashes, read_zoo_config, sha256_policy, source_kind,
                                      url_filename, zoo_normalize)
 from picker.io import read_json, sha256_file, write_json
+from picker.layout import EXTERNAL_SOURCE_JSON
 
 #: Default cache of url downloads and trust records (config ``external.cache`` replaces it).
 DEFAULT_CACHE = "~/.cache/picker-bench"
 #: Receipt of one fetched entry, the fetch rule's output and the import rule's input.
-FETCHED_JSON = "results/external-sources/{name}.json"
+FETCHED_JSON = EXTERNAL_SOURCE_JSON  # the receipt's path (picker/layout.py)
 CHUNK = 1 << 16
 #: HTTP statuses worth retrying (server trouble, rate limits); any other 4xx is final.
 RETRY_STATUS = {408, 429, 500, 502, 503, 504}

@@ -6,10 +6,13 @@ before any job starts, naming the key, the value and what is accepted.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from picker.envspec import EnvSpec
 from picker.scenarios.build import ScenarioError, parse_member
+
+if TYPE_CHECKING:
+    from picker.config import Scenario
 
 
 def _spaces(spec: EnvSpec, cache: dict[str, tuple]) -> tuple:
@@ -29,7 +32,7 @@ def _describe(space: Any) -> str:
     return f"{type(space).__name__}(shape={shape}, dtype={dtype})" if hasattr(space, "low") else str(space)
 
 
-def check_envs(scenarios: dict[str, dict[str, Any]], specs: dict[str, EnvSpec], subpolicy_envs: list[str],
+def check_envs(scenarios: dict[str, Scenario], specs: dict[str, EnvSpec], subpolicy_envs: list[str],
                algos: list[str]) -> None:
     """Raise :class:`ScenarioError` for a scenario env or a member env the config cannot serve, before any job.
 
@@ -45,20 +48,20 @@ def check_envs(scenarios: dict[str, dict[str, Any]], specs: dict[str, EnvSpec], 
     cache: dict[str, tuple] = {}
     for name, spec in scenarios.items():
         where = f"config scenarios.{name}"
-        envs = list(spec.get("envs") or specs)
+        envs = list(spec.envs)
         unknown = [e for e in envs if e not in specs]
         if unknown:
             raise ScenarioError(f"{where}.envs: {unknown} are not configured envs; envs: {sorted(specs)}")
-        if spec["rule"] in ("similar", "differ") and algos:
+        if spec.rule in ("similar", "differ") and algos:
             bare = [e for e in envs if e not in subpolicy_envs]
             if bare:
-                raise ScenarioError(f"{where}: rule {spec['rule']!r} picks among sub-policies trained on its env, but "
+                raise ScenarioError(f"{where}: rule {spec.rule!r} picks among sub-policies trained on its env, but "
                                     f"{bare} train none (subpolicies.envs: {subpolicy_envs}); use a fixed scenario "
                                     f"with '{{env}}:{{algo}}-{{arch}}/seed{{seed}}' members")
-        if spec.get("oracle") and spec["rule"] != "fixed":
+        if spec.oracle and spec.rule != "fixed":
             raise ScenarioError(f"{where}: oracle needs rule 'fixed' (members[i] is the skill of condition i), "
-                                f"not {spec['rule']!r}")
-        for i, given in enumerate(spec.get("members") or []):
+                                f"not {spec.rule!r}")
+        for i, given in enumerate(spec.members):
             ref = parse_member(str(given), where=f"{where}.members[{i}]")
             if ref.env is None:
                 continue

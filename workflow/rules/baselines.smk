@@ -1,5 +1,5 @@
 # Baselines stage: what pickers are judged against, on the same final-evaluation episodes as
-# the pickers of the same run seed (picker/baselines/evaluate.py). Per-job functions: PICKER_STAGE (scenarios.smk).
+# the pickers of the same run seed (picker/baselines/evaluate.py).
 
 
 rule baselines_member:
@@ -8,8 +8,8 @@ rule baselines_member:
     output:
         f"{MEMBER_DIR}/final.json",
     params:
-        final_episodes=EVAL["final_episodes"],
-        final_seed=EVAL.get("final_seed", 2000000),
+        final_episodes=EVAL.final_episodes,
+        final_seed=EVAL.final_seed,
     log:
         log_path("baselines_member", "{env}/{scenario}/member-{member}/seed{seed}"),
     benchmark:
@@ -18,7 +18,7 @@ rule baselines_member:
         "../envs/picker.yaml"
     threads: 1
     resources:
-        runtime=PICKER_STAGE.baseline_runtime,
+        runtime=STAGES.baseline_runtime,
         mem_mb=1500,
         cpus_per_task=1,
     shell:
@@ -33,8 +33,8 @@ rule baselines_random_picker:
     output:
         f"{RANDOM_PICKER_DIR}/final.json",
     params:
-        final_episodes=EVAL["final_episodes"],
-        final_seed=EVAL.get("final_seed", 2000000),
+        final_episodes=EVAL.final_episodes,
+        final_seed=EVAL.final_seed,
     log:
         log_path("baselines_random_picker", "{env}/{scenario}/random/k{term}/seed{seed}"),
     benchmark:
@@ -43,7 +43,7 @@ rule baselines_random_picker:
         "../envs/picker.yaml"
     threads: 1
     resources:
-        runtime=PICKER_STAGE.baseline_runtime,
+        runtime=STAGES.baseline_runtime,
         mem_mb=1500,
         cpus_per_task=1,
     shell:
@@ -56,8 +56,8 @@ rule baselines_random_actions:
     output:
         f"{RANDOM_ACTIONS_DIR}/final.json",
     params:
-        final_episodes=EVAL["final_episodes"],
-        final_seed=EVAL.get("final_seed", 2000000),
+        final_episodes=EVAL.final_episodes,
+        final_seed=EVAL.final_seed,
     log:
         log_path("baselines_random_actions", "{env}/seed{seed}"),
     benchmark:
@@ -66,7 +66,7 @@ rule baselines_random_actions:
         "../envs/picker.yaml"
     threads: 1
     resources:
-        runtime=PICKER_STAGE.baseline_runtime,
+        runtime=STAGES.baseline_runtime,
         mem_mb=1000,
         cpus_per_task=1,
     shell:
@@ -82,8 +82,8 @@ rule baselines_oracle:
     output:
         f"{ORACLE_DIR}/final.json",
     params:
-        final_episodes=EVAL["final_episodes"],
-        final_seed=EVAL.get("final_seed", 2000000),
+        final_episodes=EVAL.final_episodes,
+        final_seed=EVAL.final_seed,
     log:
         log_path("baselines_oracle", "{env}/{scenario}/oracle/seed{seed}"),
     benchmark:
@@ -92,7 +92,7 @@ rule baselines_oracle:
         "../envs/picker.yaml"
     threads: 1
     resources:
-        runtime=PICKER_STAGE.baseline_runtime,
+        runtime=STAGES.baseline_runtime,
         mem_mb=1500,
         cpus_per_task=1,
     shell:

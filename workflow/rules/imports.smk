@@ -4,31 +4,16 @@
 # Entries named by `url:` or `hub:` are first fetched by imports_fetch, the only job that reaches
 # the network (picker/imports/fetch.py): building and dry-running the DAG needs none.
 
-from picker.imports.fetch import FETCHED_JSON
-from picker.workflow import ExternalStage
-
-# Per-job functions of the fetch and import rules (picker/workflow.py).
-EXTERNAL_STAGE = ExternalStage(
-    entries=EXTERNAL,
-    specs=SPECS,
-    evaluation=EVAL,
-    tolerance=(config.get("external") or {}).get("tolerance"),
-    cache=(config.get("external") or {}).get("cache"),
-    sha256_policy=(config.get("external") or {}).get("sha256_policy"),
-)
-EXPECTED_SECONDS["imports_convert"] = EXTERNAL_STAGE.seconds
-
-
 # Download (or find in the cache) and verify one url/hub entry; writes the receipt the import reads.
 # A local rule: on a cluster it runs where Snakemake runs, which usually has network access.
 rule imports_fetch:
     output:
-        FETCHED_JSON,
+        EXTERNAL_SOURCE_JSON,
     params:
-        entry=EXTERNAL_STAGE.entry_json,
-        index=EXTERNAL_STAGE.index,
-        cache=EXTERNAL_STAGE.cache_dir,
-        policy=EXTERNAL_STAGE.policy,
+        entry=STAGES.import_entry_json,
+        index=STAGES.import_index,
+        cache=STAGES.import_cache_dir,
+        policy=STAGES.import_sha256_policy,
     log:
         log_path("imports_fetch", "{name}"),
     benchmark:
@@ -48,7 +33,7 @@ rule imports_fetch:
 
 rule imports_convert:
     input:
-        EXTERNAL_STAGE.source_files,
+        STAGES.import_source_files,
     output:
         summary=f"{EXTERNAL_DIR}/summary.json",
         policy=f"{EXTERNAL_DIR}/policy.zip",
@@ -56,12 +41,12 @@ rule imports_convert:
         csv=f"{EXTERNAL_DIR}/evaluations.csv",
     params:
         out=EXTERNAL_DIR,
-        entry=EXTERNAL_STAGE.entry_json,
-        index=EXTERNAL_STAGE.index,
-        tolerance=EXTERNAL_STAGE.tolerance_arg,
-        fetched=EXTERNAL_STAGE.fetched_arg,
-        episodes=EVAL["episodes"],
-        eval_seed=EVAL.get("seed", 1000000),
+        entry=STAGES.import_entry_json,
+        index=STAGES.import_index,
+        tolerance=STAGES.import_tolerance_arg,
+        fetched=STAGES.import_fetched_arg,
+        episodes=EVAL.episodes,
+        eval_seed=EVAL.seed,
     log:
         log_path("imports_convert", "{env}/{name}"),
     benchmark:
@@ -70,7 +55,7 @@ rule imports_convert:
         "../envs/picker.yaml"
     threads: 1
     resources:
-        runtime=EXTERNAL_STAGE.runtime,
+        runtime=STAGES.import_runtime,
         mem_mb=2000,
         cpus_per_task=1,
     shell:

@@ -1,8 +1,6 @@
 # Picker stage: one job per (env, scenario, variant, picking term, seed): train the DQN picker,
 # write its greedy curve, selection counts, Q-network and final evaluation (picker/pickers/train.py).
 
-# Per-job functions: PICKER_STAGE (scenarios.smk, picker/workflow.py).
-
 
 rule pickers:
     input:
@@ -16,17 +14,17 @@ rule pickers:
         qnet=f"{PICKER_DIR}/qnet.pt",
     params:
         out=PICKER_DIR,
-        budget=BUDGET,
+        budget=CONFIG.budget,
         # the budget's values, not just its name: editing envs/<env>.yaml reruns what it changes
-        timesteps=picker_timesteps,
-        eval_every=picker_eval_every,
-        update_rule=PICKER_STAGE.update,
-        observe=PICKER_STAGE.observe,
-        td_update=config["picker"]["td_update"],
-        episodes=EVAL["episodes"],
-        eval_seed=EVAL.get("seed", 1000000),
-        final_episodes=EVAL["final_episodes"],
-        final_seed=EVAL.get("final_seed", 2000000),
+        timesteps=STAGES.picker_timesteps,
+        eval_every=STAGES.picker_eval_every,
+        update_rule=STAGES.update,
+        observe=STAGES.observe,
+        td_update=CONFIG.td_update,
+        episodes=EVAL.episodes,
+        eval_seed=EVAL.seed,
+        final_episodes=EVAL.final_episodes,
+        final_seed=EVAL.final_seed,
     log:
         log_path("pickers", "{env}/{scenario}/{variant}/k{term}/seed{seed}"),
     benchmark:
@@ -35,7 +33,7 @@ rule pickers:
         "../envs/picker.yaml"
     threads: THREADS
     resources:
-        runtime=PICKER_STAGE.picker_runtime,
+        runtime=STAGES.picker_runtime,
         mem_mb=1500,
         cpus_per_task=THREADS,
     shell:

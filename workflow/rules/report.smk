@@ -1,15 +1,13 @@
 # report stage: the statistics tables -> results/report/ (self-contained HTML, LaTeX bundle, PDF).
 # picker/report/ formats what results/stats/ holds; it recomputes no statistic.
 
-from picker.workflow import stage_benchmarks
-
 
 rule report:
     input:
-        stats=f"{STATS_DIR}/stats.json",
-        tables=expand(f"{STATS_DIR}/{{table}}.csv", table=STATS_TABLES),
+        stats=STATS_JSON,
+        tables=[layout.table_path(name) for name in STATS_TABLES],
         config=CONFIG_JSON,
-        benchmarks=stage_benchmarks(workflow.rules, all_targets(), exclude=["all", "report"]),
+        benchmarks=stage_benchmarks(workflow.rules, STAGES.all_targets(), exclude=["all", "report"]),
         templates=["report/templates/report.html.j2", "report/templates/report.tex.j2"],
     output:
         html=report(

@@ -9,13 +9,13 @@ rule subpolicies:
         checkpoints=directory(f"{SUBPOLICY_DIR}/checkpoints"),
     params:
         out=SUBPOLICY_DIR,
-        preset=PRESET,
-        budget=BUDGET,
+        preset=CONFIG.preset,
+        budget=CONFIG.budget,
         # the budget's values, not just its name: editing envs/<env>.yaml reruns what it changes
-        timesteps=train_timesteps,
-        every=train_checkpoint_every,
-        episodes=EVAL["episodes"],
-        eval_seed=EVAL.get("seed", 1000000),
+        timesteps=STAGES.train_timesteps,
+        every=STAGES.train_checkpoint_every,
+        episodes=EVAL.episodes,
+        eval_seed=EVAL.seed,
     log:
         log_path("subpolicies", "{env}/{algo}-{arch}/seed{seed}"),
     benchmark:
@@ -24,7 +24,7 @@ rule subpolicies:
         "../envs/picker.yaml"
     threads: THREADS
     resources:
-        runtime=train_runtime,
+        runtime=STAGES.train_runtime,
         mem_mb=2000,
         cpus_per_task=THREADS,
     shell:

@@ -1,0 +1,168 @@
+"""The results layout: every output path template and every statistics table, defined once.
+
+The Snakemake rules (workflow/rules/*.smk, through picker/workflow.py), the stages' commands, the stats,
+the report and the tests all read these names; docs/results-layout.md describes each file. A run's
+identity (env, algo, scenario, variant, term, member, seed) is recorded inside its own files (the ``run``
+record, :func:`run_record`); paths are parsed back (:func:`parse`) only for files written before runs
+recorded it, and then by the templates below, not by a second copy of them.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+RESULTS = "results"
+
+# ---- output folders, one per job (the fields are the rules' wildcards) ----
+#: a trained sub-policy: summary.json, evaluations.npz/.csv, checkpoints/
+SUBPOLICY_DIR = "results/{env}/subpolicies/{algo}-{arch}/seed{seed}"
+#: an imported external sub-policy: summary.json, policy.zip, evaluations.npz/.csv
+EXTERNAL_DIR = "results/{env}/external/{name}"
+#: the verified download receipt of a url:/hub: external sub-policy
+EXTERNAL_SOURCE_JSON = "results/external-sources/{name}.json"
+#: a scenario's members with their checkpoints
+SCENARIO_JSON = "results/{env}/scenarios/{scenario}.json"
+#: one picker run: final.json, summary.json, evaluations.npz/.csv, selections.csv, qnet.pt
+PICKER_DIR = "results/{env}/pickers/{scenario}/{variant}/k{term}/seed{seed}"
+#: the baselines' final.json folders
+MEMBER_DIR = "results/{env}/baselines/{scenario}/member-{member}/seed{seed}"
+RANDOM_PICKER_DIR = "results/{env}/baselines/{scenario}/random/k{term}/seed{seed}"
+RANDOM_ACTIONS_DIR = "results/{env}/baselines/random-actions/seed{seed}"
+ORACLE_DIR = "results/{env}/baselines/{scenario}/oracle/seed{seed}"
+#: the resolved config, its sha256 and package versions (written first; every later stage reads it)
+CONFIG_JSON = "results/config.json"
+STATS_DIR = "results/stats"
+STATS_JSON = "results/stats/stats.json"
+REPORT_DIR = "results/report"
+#: a run that diverged leaves this record in its folder instead of its outputs (picker/io.py)
+FAILED_JSON = "failed.json"
+
+#: run kind -> (folder template, the file that identifies the run in it)
+RUN_FILES: dict[str, tuple[str, str]] = {
+    "subpolicy": (SUBPOLICY_DIR, "summary.json"),
+    "external": (EXTERNAL_DIR, "summary.json"),
+    "picker": (PICKER_DIR, "final.json"),
+    "member": (MEMBER_DIR, "final.json"),
+    "random_picker": (RANDOM_PICKER_DIR, "final.json"),
+    "random_actions": (RANDOM_ACTIONS_DIR, "final.json"),
+    "oracle": (ORACLE_DIR, "final.json"),
+}
+KINDS = tuple(RUN_FILES)
+#: integer fields of a run's identity
+INT_FIELDS = ("seed", "term")
+
+
+def log_path(rule: str, pattern: str) -> str:
+    """``logs/<rule>/<wildcards>.log``, beside ``benchmarks/<rule>/<wildcards>.tsv``."""
+    return f"logs/{rule}/{pattern}.log"
+
+
+def bench_path(rule: str, pattern: str) -> str:
+    return f"benchmarks/{rule}/{pattern}.tsv"
+
+
+def run_file(kind: str, **fields: Any) -> str:
+    """The identifying file of one run, e.g. ``run_file("picker", env=..., scenario=..., variant=..., term=6, seed=0)``."""
+    folder, name = RUN_FILES[kind]
+    return f"{folder.format(**fields)}/{name}"
+
+
+def run_record(kind: str, **fields: Any) -> dict[str, Any]:
+    """The ``run`` record a stage writes into its identifying file: the run's kind and identity, so that
+    readers need not parse the path."""
+    return {"kind": kind, **{k: (int(v) if k in INT_FIELDS else str(v)) for k, v in fields.items()}}
+
+
+def _regex(template: str, name: str) -> re.Pattern[str]:
+    """A template (relative to ``results/``) as a regex with one named group per field; matches at a path's end."""
+    relative = template.removeprefix(f"{RESULTS}/")
+    out, pos = [], 0
+    for match in re.finditer(r"\{(\w+)\}", relative):
+        out.append(re.escape(relative[pos:match.start()]))
+        field = match.group(1)
+        out.append(rf"(?P<{field}>\d+)" if field in INT_FIELDS else rf"(?P<{field}>[^/]+?)")
+        pos = match.end()
+    out.append(re.escape(relative[pos:]))
+    return re.compile(rf"(?:^|/){''.join(out)}/{re.escape(name)}$")
+
+
+_PATTERNS: list[tuple[str, re.Pattern[str]]] = (
+    # the most specific first: "random-actions" would also match the member/oracle templates' {scenario}
+    [("random_actions", _regex(RANDOM_ACTIONS_DIR, "final.json"))]
+    + [(kind, _regex(folder, name)) for kind, (folder, name) in RUN_FILES.items() if kind != "random_actions"]
+    + [("scenario", re.compile(r"(?:^|/)(?P<env>[^/]+)/scenarios/(?P<scenario>[^/]+)\.json$")),
+       ("failed", re.compile(rf"(?:^|/)(?P<env>[^/]+)/(?:subpolicies|pickers)/.+/{re.escape(FAILED_JSON)}$"))]
+)
+
+
+def parse(path: str | Path) -> tuple[str, dict[str, Any]] | None:
+    """(kind, fields) of a results path by the templates above (``scenario`` and ``failed`` included), or None.
+    For files written before runs recorded their identity; a run's own ``run`` record wins."""
+    text = Path(path).as_posix()
+    for kind, pattern in _PATTERNS:
+        match = pattern.search(text)
+        if match:
+            fields = match.groupdict()
+            return kind, {k: (int(v) if k in INT_FIELDS else v) for k, v in fields.items()}
+    return None
+
+
+# ---- the statistics tables: results/stats/<name>.csv, and again inside stats.json ----
+KEYS = ("source", "env", "kind", "scenario", "variant", "term", "member", "algo", "arch", "seed")
+
+
+@dataclass(frozen=True)
+class Table:
+    """One statistics table: its columns in order, and whether a run may leave it without rows (a config
+    without that stage, e.g. no imports); the report refuses an empty table that may not be."""
+
+    columns: tuple[str, ...]
+    may_be_empty: bool = False
+
+
+#: name -> table, in the order the stats stage writes them (picker/stats/__init__.py documents each column)
+TABLES: dict[str, Table] = {
+    "episodes": Table(KEYS + ("phase", "step", "eval_index", "episode", "return", "length")),
+    "evaluations": Table(KEYS + ("phase", "step", "eval_index", "mean", "std", "n_episodes")),
+    "runs": Table(("env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "member", "seed", "final_mean",
+                   "final_std", "final_episodes", "last_curve_mean", "last_curve_std", "source")),
+    "curves": Table(("env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "step", "n_seeds", "mean",
+                     "ci_low", "ci_high", "mean_ma", "ci_low_ma", "ci_high_ma")),
+    "selection_summary": Table(("env", "scenario", "variant", "term", "phase", "member", "env_steps_mean", "share_mean",
+                                "share_ci_low", "share_ci_high", "n_seeds")),
+    "selections": Table(("env", "scenario", "variant", "term", "seed", "phase", "step", "member", "decisions",
+                         "env_steps", "share"), may_be_empty=True),
+    "figure6": Table(("env", "scenario", "variant", "term", "final_reward", "std", "threshold_min", "threshold_avg",
+                      "threshold_max", "conf_min", "conf_avg", "conf_max", "mean", "t_ci_low", "t_ci_high",
+                      "p_mean_gt_min", "p_mean_gt_avg", "p_mean_gt_max", "seed_boot_low", "seed_boot_high",
+                      "n_episodes", "n_seeds")),
+    "aggregates": Table(("env", "scenario", "label", "kind", "variant", "term", "metric", "estimate", "ci_low",
+                         "ci_high", "n_runs", "normalization")),
+    "improvement": Table(("env", "scenario", "label", "variant", "term", "baseline", "probability", "ci_low", "ci_high",
+                          "n_a", "n_b"), may_be_empty=True),
+    "profiles": Table(("env", "scenario", "label", "tau", "fraction", "ci_low", "ci_high"), may_be_empty=True),
+    "efficiency": Table(("env", "scenario", "label", "variant", "term", "step", "iqm", "ci_low", "ci_high", "n_runs",
+                         "normalization"), may_be_empty=True),
+    "tests": Table(("env", "scenario", "label", "variant", "term", "baseline", "test", "statistic", "p_value", "p_holm",
+                    "effect", "effect_size", "effect_ci_low", "effect_ci_high", "n_a", "n_b"), may_be_empty=True),
+    "claims": Table(("claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail", "env",
+                     "variant", "level", "quantity", "n", "unit", "headline", "n_needed", "needed")),
+    "paper": Table(("figure", "scenario", "term", "member", "quantity", "value", "recomputed"), may_be_empty=True),
+    "imports": Table(("env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
+                      "episodes", "expected_return", "tolerance", "within_tolerance"), may_be_empty=True),
+    "failed": Table(("env", "kind", "run", "quantity", "step", "value", "message", "path"), may_be_empty=True),
+    "picker_cost": Table(("env", "term", "n_runs", "train_seconds", "curve_eval_seconds", "final_eval_seconds",
+                          "curve_eval_share"), may_be_empty=True),
+    "condition_match": Table(("env", "scenario", "kind", "label", "variant", "term", "mean", "ci_low", "ci_high",
+                              "n_seeds", "n_episodes"), may_be_empty=True),
+}
+
+
+def table_path(name: str, stats_dir: str | Path = STATS_DIR) -> str:
+    """``<stats_dir>/<name>.csv`` of a registered table."""
+    if name not in TABLES:
+        raise KeyError(f"no statistics table {name!r}; tables: {', '.join(TABLES)}")
+    return f"{Path(stats_dir).as_posix()}/{name}.csv"
