@@ -35,12 +35,16 @@ def _schema() -> dict[str, Any]:
 
 
 def schema_default(key: str) -> Any:
-    """The schema's default of a dotted config key (``"evaluation.seed"`` -> 1000000): the one place a default
-    is written. Command-line defaults use it, so a hand-run command agrees with the pipeline."""
-    node: dict[str, Any] = _schema()
+    """The schema's default of a dotted config key (``"evaluation.seed"`` -> 1000000; ``*`` stands for any
+    entry of a mapping or list: ``"picker.variants.*.update"``): the one place a default is written.
+    Command-line and dataclass defaults use it, so a hand-run command agrees with the pipeline."""
+    node: Any = _schema()
     for part in key.split("."):
-        node = node.get("properties", {}).get(part)
-        if node is None:
+        if part == "*":
+            node = node.get("additionalProperties") if isinstance(node.get("additionalProperties"), dict) else node.get("items")
+        else:
+            node = node.get("properties", {}).get(part)
+        if not isinstance(node, dict):
             raise KeyError(f"config schema has no key {key!r}")
     if "default" not in node:
         raise KeyError(f"config schema key {key!r} has no default")
@@ -187,6 +191,14 @@ def _with_defaults(instance: Any, schema: dict[str, Any]) -> Any:
     return instance
 
 
+def with_defaults(key: str, value: Any) -> Any:
+    """Config section ``key`` (dotted) with every schema default applied, e.g. ``with_defaults("stats", {})``."""
+    node: dict[str, Any] = _schema()
+    for part in key.split("."):
+        node = node["properties"][part]
+    return _with_defaults(value, node)
+
+
 @dataclass(frozen=True)
 class Evaluation:
     """Config ``evaluation``: deterministic episodes and their reset seeds."""
@@ -309,10 +321,18 @@ class Config:
         counts this run uses (``{"picker": {timesteps, eval_every}, "subpolicy": {algo: {...}}}``)."""
         return self.specs[env].budget(self.budget, self.budgets)
 
+    def _paper_budget(self, env: str) -> dict[str, Any] | None:
+        """The spec's own ``paper`` budget (what the report compares this run's budget with), if it has one."""
+        try:
+            return self.specs[env].budget("paper")
+        except SpecError:
+            return None
+
     def resolved(self) -> dict[str, Any]:
         """What the run resolved from the config and the env specs, for ``results/config.json``: each env's
         budget (as used) and episode length, so that later stages read them instead of reopening the specs."""
         return {"budgets": {env: self.env_budget(env) for env in self.envs},
+                "paper_budgets": {env: self._paper_budget(env) for env in self.envs},
                 "max_episode_steps": {env: self.specs[env].max_episode_steps for env in self.envs},
                 "picker_seeds": list(self.picker_seeds), "subpolicy_envs": list(self.subpolicy_envs),
                 "variants": {n: {"update": v.update, "observe": v.observe} for n, v in self.variants.items()}}
@@ -366,6 +386,7 @@ def main(argv: list[str]) -> int:
         write_json(args.out, {
             "config": config,
             "sha256": config_sha256(config),
+            "resolved": Config.from_dict(config).resolved(),
             "versions": package_versions(),
             "constraints": {"path": constraints.name, "sha256": sha256_file(constraints),
                             "pins": [l for l in constraints.read_text().splitlines() if l and not l.startswith("#")]}

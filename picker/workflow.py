@@ -269,9 +269,9 @@ class Stages:
     def external_for(self, env: str) -> list[dict[str, Any]]:
         """External sub-policies usable on ``env``: those naming no env, or naming this one (its spec name, or
         its gymnasium id when the spec adds no wrappers: a lame ant's spec shares the ant's id, not its spaces)."""
-        spec = self.config.specs[env]
-        return [x for x in self.config.external_entries
-                if x.get("env") in (None, env) or (x.get("env") == spec.id and not spec.wrappers)]
+        entries = self.config.external_entries
+        spec = self.config.specs[env] if entries else None
+        return [x for x in entries if x.get("env") in (None, env) or (x.get("env") == spec.id and not spec.wrappers)]
 
     def external_summaries(self, env: str | None = None) -> list[str]:
         return [layout.run_file("external", env=e, name=x["name"]) for e in self._envs(env) for x in self.external_for(e)]

@@ -38,6 +38,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from picker.config import schema_default
 from picker.pickers.env import PickerEnv, PickerError
 from picker.io import Divergence
 
@@ -53,17 +54,17 @@ class PickerArgs:
 
     term: int = 1
     """picking term k: environment steps each decision holds its sub-policy"""
-    update: str = "paper"
+    update: str = schema_default("picker.variants.*.update")
     """``paper`` (undiscounted sum, gamma per decision) or ``smdp`` (discounted sum, gamma^k)"""
-    observe: str = "current"
+    observe: str = schema_default("picker.variants.*.observe")
     """``current`` (Q-network sees the current observation) or ``reset`` (the episode's first, the original defect)"""
     timesteps: int = 20_000
     """training length in environment steps"""
     eval_every: int = 5_000
     """environment steps of training between greedy curve evaluations"""
-    eval_episodes: int = 10
+    eval_episodes: int = schema_default("evaluation.episodes")
     """greedy episodes per curve point"""
-    eval_seed: int = 1_000_000
+    eval_seed: int = schema_default("evaluation.seed")
     """reset seed of each curve evaluation's first episode (every point sees the same episodes)"""
     seed: int = 0
     """run seed: Q-network init, exploration, replay sampling, training env resets"""

@@ -15,6 +15,8 @@ from typing import Any
 
 import pandas as pd
 
+from picker import layout
+
 
 class ReportError(ValueError):
     """An input the report cannot use; the message names the file, the value and what is accepted."""

@@ -11,6 +11,7 @@ from typing import Any
 
 import pandas as pd
 
+from picker.config import Config
 from picker.io import read_json, sha256_file
 from picker.report.data import ReportError
 
@@ -39,6 +40,13 @@ class Provenance:
     machine: dict[str, str]
     stages: list[StageTime]
     inputs: list[tuple[str, str]] = field(default_factory=list)  # (path, sha256)
+    #: what the run resolved from the config and env specs (config.json ``resolved``: budgets per env, ...)
+    resolved: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def typed_config(self) -> Config:
+        """The recorded config as the typed view, every default applied."""
+        return Config.from_dict(self.config)
 
     @property
     def total_wall_s(self) -> float:
@@ -126,4 +134,5 @@ def collect(config_json: str | Path, benchmarks: list[Path], inputs: list[Path],
     hashed = [(str(p), sha256_file(p)) for p in [config_json, *inputs, *benchmarks]]
     return Provenance(config=resolved["config"], config_sha256=resolved["sha256"],
                       versions=dict(resolved.get("versions") or {}), git_commit=commit, git_dirty=dirty,
-                      machine=machine_info(), stages=stage_times(benchmarks), inputs=hashed)
+                      machine=machine_info(), stages=stage_times(benchmarks), inputs=hashed,
+                      resolved=dict(resolved.get("resolved") or {}))

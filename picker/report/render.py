@@ -20,7 +20,7 @@ from typing import Any
 import jinja2
 import pandas as pd
 
-from picker.config import picker_seeds
+from picker.config import Config
 from picker.io import atomic_path, write_text
 from picker.report.data import ReportError, StatsBundle, is_missing
 from picker.report.figures import Figure, build_figures
@@ -77,12 +77,11 @@ class Section:
     warning_label: str = "Outside tolerance."
 
 
-def scenario_roles(config: dict[str, Any], stats: StatsBundle) -> dict[str, str]:
+def scenario_roles(config: Config, stats: StatsBundle) -> dict[str, str]:
     """Map the paper's roles (``differ``, ``similar``) to configured scenario names, by their ``role`` or ``rule``."""
     roles: dict[str, str] = {}
-    for name, spec in (config.get("scenarios") or {}).items():
-        rule = (spec or {}).get("role") or (spec or {}).get("rule", name)
-        roles.setdefault(str(rule), name)
+    for name, scenario in config.scenarios.items():
+        roles.setdefault(scenario.paper_role, name)
     present = set(stats["selection_summary"]["scenario"]) | set(stats["figure6"]["scenario"])
     for role in ("differ", "similar"):
         if role not in roles and role in present:
@@ -90,41 +89,33 @@ def scenario_roles(config: dict[str, Any], stats: StatsBundle) -> dict[str, str]
     return roles
 
 
-def reanalysis(config: dict[str, Any]) -> bool:
-    """Whether the statistics came from ``external_results`` alone (nothing trained here)."""
-    return bool((config.get("external_results") or {}).get("only"))
-
-
-def budget_statement(config: dict[str, Any]) -> str | None:
+def budget_statement(config: Config, resolved: dict[str, Any]) -> str | None:
     """Words for the top of a report built below the paper's budget; None at the paper's budget or for a
-    re-analysis of published results (their budget is the source's, not ours)."""
-    budget = str(config.get("budget", "?"))
-    if budget == "paper" or reanalysis(config):
+    re-analysis of published results (their budget is the source's, not ours). The step counts are those the
+    run recorded (config.json ``resolved``), beside its env specs' own paper budgets, recorded with them."""
+    if config.budget == "paper" or config.analysis_only:
         return None
-    seeds = config.get("seeds", [])
+    budgets, paper_budgets = resolved.get("budgets") or {}, resolved.get("paper_budgets") or {}
     parts = []
-    try:
-        from picker.envspec import load_spec
-
-        for env in config.get("envs", []):
-            spec = load_spec(env)
-            ours, paper = spec.budget(budget, config.get("budgets")), spec.budget("paper")
-            sub = ", ".join(f"{a.upper()} {ours['subpolicy'][a]['timesteps']:,}"
-                            for a in config.get("subpolicies", {}).get("algos", []) if a in ours.get("subpolicy", {}))
-            psub = ", ".join(f"{a.upper()} {paper['subpolicy'][a]['timesteps']:,}"
-                             for a in config.get("subpolicies", {}).get("algos", []) if a in paper.get("subpolicy", {}))
-            text = (f"on {env}, sub-policies trained for {sub} environment steps (paper budget: {psub})" if sub
-                    else f"on {env}, no sub-policy trained here (external sub-policies only)")
-            if "picker" in ours and "picker" in paper:
-                text += (f" and pickers for {ours['picker']['timesteps']:,} steps "
-                         f"(paper budget: {paper['picker']['timesteps']:,})")
-            parts.append(text)
-    except Exception as exc:  # the statement must still be made when a spec cannot be read
-        parts.append(f"(budget details unavailable: {exc})")
-    overridden = " (step counts overridden by the config's budgets section)" if config.get("budgets") else ""
-    return (f"This report was built at the “{budget}” budget{overridden}, not the paper's: " + "; ".join(parts)
-            + f"; {len(seeds)} sub-policy seed(s), {len(picker_seeds(config))} picker seed(s). Its numbers show what this "
-            f"budget measures; they do not reproduce "
+    for env in config.envs:
+        ours, paper = budgets.get(env), paper_budgets.get(env) or {}
+        if ours is None:
+            parts.append(f"on {env}, step counts not recorded (results/config.json has no resolved budgets)")
+            continue
+        sub = ", ".join(f"{a.upper()} {ours['subpolicy'][a]['timesteps']:,}"
+                        for a in config.algos if a in ours.get("subpolicy", {}))
+        psub = ", ".join(f"{a.upper()} {paper['subpolicy'][a]['timesteps']:,}"
+                         for a in config.algos if a in paper.get("subpolicy", {}))
+        text = (f"on {env}, sub-policies trained for {sub} environment steps (paper budget: {psub or 'none'})" if sub
+                else f"on {env}, no sub-policy trained here (external sub-policies only)")
+        if "picker" in ours and "picker" in paper:
+            text += (f" and pickers for {ours['picker']['timesteps']:,} steps "
+                     f"(paper budget: {paper['picker']['timesteps']:,})")
+        parts.append(text)
+    overridden = " (step counts overridden by the config's budgets section)" if config.budgets else ""
+    return (f"This report was built at the “{config.budget}” budget{overridden}, not the paper's: " + "; ".join(parts)
+            + f"; {len(config.seeds)} sub-policy seed(s), {len(config.picker_seeds)} picker seed(s). Its numbers show "
+            f"what this budget measures; they do not reproduce "
             f"the paper's results, and verdicts below are at this budget.")
 
 
@@ -132,14 +123,14 @@ def _terms_text(values: Any) -> str:
     return ", ".join(str(int(t)) for t in sorted({int(t) for t in values if not is_missing(t)})) or "–"
 
 
-def facts(config: dict[str, Any], stats: StatsBundle, provenance: Provenance) -> list[tuple[str, str]]:
+def facts(config: Config, stats: StatsBundle, provenance: Provenance) -> list[tuple[str, str]]:
     """The chips under the title: what the numbers below rest on. A re-analysis describes its source
     (its runs, seeds per configuration, steps and terms, from the statistics tables), not the config's training."""
     meta = stats.metadata
-    common = [("confidence", str(meta.get("confidence", (config.get("stats") or {}).get("confidence", "?")))),
+    common = [("confidence", str(meta.get("confidence", config.stats["confidence"]))),
               ("bootstrap reps", str(meta.get("bootstrap_reps", "?"))),
               ("moving average", str(meta.get("moving_average", "?")))]
-    if reanalysis(config):
+    if config.analysis_only:
         runs = stats["runs"]
         pickers = runs[runs["kind"] == "picker"]
         per_config = runs.groupby(["source", "label"]).size() if not runs.empty else pd.Series(dtype=int)
@@ -151,12 +142,11 @@ def facts(config: dict[str, Any], stats: StatsBundle, provenance: Provenance) ->
                 ("picking terms", _terms_text(pickers["term"])),
                 ("variants", ", ".join(sorted(set(pickers["variant"]))) or "–"), *common,
                 ("re-analysis CPU", f"{provenance.total_cpu_h:.2f} h")]
-    picker = config.get("picker") or {}
-    return [("budget", str(config.get("budget", "?"))),
-            ("sub-policy seeds", ", ".join(str(x) for x in config.get("seeds", []))),
-            ("picker seeds", ", ".join(str(x) for x in picker_seeds(config))),
-            ("picking terms", ", ".join(str(t) for t in picker.get("terms", []))),
-            ("variants", ", ".join(picker.get("variants") or {"paper": 1})), *common,
+    return [("budget", config.budget),
+            ("sub-policy seeds", ", ".join(str(x) for x in config.seeds)),
+            ("picker seeds", ", ".join(str(x) for x in config.picker_seeds)),
+            ("picking terms", ", ".join(str(t) for t in config.terms)),
+            ("variants", ", ".join(config.variants)), *common,
             ("total CPU", f"{provenance.total_cpu_h:.2f} h")]
 
 
@@ -276,22 +266,23 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     templates = Path(templates)
     if not (templates / "report.html.j2").exists() or not (templates / "report.tex.j2").exists():
         raise ReportError(f"templates directory {templates} lacks report.html.j2 / report.tex.j2")
-    roles = scenario_roles(provenance.config, stats)
+    config = provenance.typed_config
+    roles = scenario_roles(config, stats)
     tables = build_tables(stats, roles)
     figures = build_figures(stats, out / "figures", roles)
     sections = build_sections(stats, figures, tables, roles)
     for table in tables.values():
         write_text(out / "tables" / f"{table.id}.tex", latex_tabular(table))
 
-    envs = ", ".join(provenance.config.get("envs", []))
-    title = ((provenance.config.get("report") or {}).get("title")
-             or (f"Re-analysis of published picker results on {envs}" if reanalysis(provenance.config)
+    envs = ", ".join(config.envs)
+    title = (config.report_title
+             or (f"Re-analysis of published picker results on {envs}" if config.analysis_only
                  else f"Picker reproduction on {envs}"))
     bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
     bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
                                                 config_sha=provenance.config_sha256[:16])
-    context = dict(title=title, budget=budget_statement(provenance.config),
-                   facts=facts(provenance.config, stats, provenance), sections=sections, prov=provenance,
+    context = dict(title=title, budget=budget_statement(config, provenance.resolved),
+                   facts=facts(config, stats, provenance), sections=sections, prov=provenance,
                    meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables),
                    cost_table=tables.get("picker_cost"))
 

@@ -150,8 +150,8 @@ def candidates(summary_paths: list[str | Path], source: str = "trained", name: s
             out.append({
                 "source": source,
                 "algo": summary["algo"],
-                "arch": summary.get("arch"),
-                "seed": summary.get("seed"),
+                "arch": summary.get("arch"),  # an external sub-policy's summary has no arch or run seed
+                "seed": summary.get("seed", None),
                 "step": int(ckpt["step"]),
                 "checkpoint": ckpt["path"],
                 "normalization": ckpt.get("normalization"),

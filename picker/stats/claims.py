@@ -479,10 +479,10 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                          note="" if oracle_runs else "no oracle baseline: set oracle: true on the scenario")
 
         # C7: switching scenarios: a variant that observes the current observation minus its observe-reset twin
-        if rule == "switching" and variants and variants.get(variant, {}).get("observe") == "reset":
-            update = variants[variant].get("update", "paper")
-            twins = [v for v, spec in variants.items() if spec.get("observe", "current") == "current"
-                     and spec.get("update", "paper") == update and (env, scenario, v) in pickers]
+        if rule == "switching" and variants and variant in variants and variants[variant]["observe"] == "reset":
+            update = variants[variant]["update"]
+            twins = [v for v, spec in variants.items() if spec["observe"] == "current"
+                     and spec["update"] == update and (env, scenario, v) in pickers]
             for twin in twins:
                 current = pickers[(env, scenario, twin)]
                 for level in (ACROSS, WITHIN):

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -10,24 +9,13 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from picker import layout
+from picker.config import Config, with_defaults
 from picker.stats import ingest
 from picker.stats.ingest import IngestError, Run
 
-#: Path patterns (relative to the results root) of the files the stats rule is given, by kind.
-PATTERNS: list[tuple[str, re.Pattern[str]]] = [
-    ("subpolicy", re.compile(r"(?P<env>[^/]+)/subpolicies/(?P<algo>[^/]+?)-(?P<arch>[^/]+)/seed(?P<seed>\d+)/summary\.json$")),
-    ("external", re.compile(r"(?P<env>[^/]+)/external/(?P<name>[^/]+)/summary\.json$")),
-    ("scenario", re.compile(r"(?P<env>[^/]+)/scenarios/(?P<scenario>[^/]+)\.json$")),
-    ("picker", re.compile(r"(?P<env>[^/]+)/pickers/(?P<scenario>[^/]+)/(?P<variant>[^/]+)/k(?P<term>\d+)/seed(?P<seed>\d+)/final\.json$")),
-    ("random_actions", re.compile(r"(?P<env>[^/]+)/baselines/random-actions/seed(?P<seed>\d+)/final\.json$")),
-    ("member", re.compile(r"(?P<env>[^/]+)/baselines/(?P<scenario>[^/]+)/member-(?P<member>[^/]+)/seed(?P<seed>\d+)/final\.json$")),
-    ("random_picker", re.compile(r"(?P<env>[^/]+)/baselines/(?P<scenario>[^/]+)/random/k(?P<term>\d+)/seed(?P<seed>\d+)/final\.json$")),
-    ("oracle", re.compile(r"(?P<env>[^/]+)/baselines/(?P<scenario>[^/]+)/oracle/seed(?P<seed>\d+)/final\.json$")),
-    ("failed", re.compile(r"(?P<env>[^/]+)/(?:subpolicies|pickers)/.+/failed\.json$")),
-]
-
 EXTERNAL_FORMATS = ("npz", "tidy_csv", "picker_curve", "picker_selections", "final_json")
-KINDS = ("subpolicy", "external", "picker", "member", "random_picker", "random_actions", "oracle")
+KINDS = layout.KINDS
 
 
 @dataclass
@@ -65,14 +53,16 @@ def label_of(kind: str, scenario: str = "", variant: str = "", term: int | None 
     raise ValueError(f"kind {kind!r} unknown; accepted: {', '.join(KINDS)}")
 
 
-def classify(path: str | Path) -> tuple[str, dict[str, str]] | None:
-    """(kind, wildcards) of a results path, or None for files the stats stage does not read (config.json)."""
-    text = Path(path).as_posix()
-    for kind, pattern in PATTERNS:
-        match = pattern.search(text)
-        if match:
-            return kind, match.groupdict()
-    return None
+def classify(path: str | Path, record: Any = None) -> tuple[str, dict[str, Any]] | None:
+    """(kind, identity) of a result file, or None for files the stats stage does not read (config.json).
+
+    The identity is the file's own ``run`` record (:func:`picker.layout.run_record`) when it has one; files
+    without it (scenario records, failed-run records, runs written before runs recorded it) are known by
+    their place in the results layout (:func:`picker.layout.parse`)."""
+    run = record.get("run") if isinstance(record, dict) else None
+    if isinstance(run, dict) and run.get("kind") in layout.KINDS:
+        return str(run["kind"]), {k: v for k, v in run.items() if k != "kind"}
+    return layout.parse(path)
 
 
 def _finite_number(value: Any) -> bool:
@@ -145,12 +135,12 @@ def picker_phase_seconds(summary_path: Path) -> dict[str, float] | None:
 def read_pipeline_file(path: str | Path, collection: Collection) -> None:
     """Read one listed file (and the curve/selection files beside it) into ``collection``."""
     path = Path(path)
-    found = classify(path)
-    if found is None:
+    by_path = layout.parse(path)
+    if by_path is None:
         return
-    kind, w = found
     if not path.is_file():
-        raise IngestError(path, f"missing file (listed as a {kind} output)")
+        raise IngestError(path, f"missing file (listed as a {by_path[0]} output)")
+    kind, w = classify(path, ingest.read_json(path))
     collection.files.append(str(path))
     env = w["env"]
     if kind == "failed":
@@ -208,28 +198,24 @@ def _fill_member_algos(collection: Collection) -> None:
             run.algo, run.arch = str(record.get("algo", "")), str(record.get("arch", ""))
 
 
-def discover(results: str | Path, config: dict[str, Any]) -> list[Path]:
+def discover(results: str | Path, config: dict[str, Any] | Config) -> list[Path]:
     """The existing result files of the configured envs, seeds, algos, archs, scenarios, variants and terms.
 
     Sub-policies are matched against ``seeds``; pickers and baselines against ``picker.seeds`` (default ``seeds``).
     """
     results = Path(results)
-    picker = config.get("picker", {})
-    sub = config.get("subpolicies", {})
-    subpolicy_seeds = {str(s) for s in config.get("seeds", [])}
-    run_seeds = {str(s) for s in (picker.get("seeds") or config.get("seeds", []))}
-    allowed = {
-        "env": set(config.get("envs", [])), "algo": set(sub.get("algos", [])),
-        "arch": set(sub.get("archs", [])), "scenario": set((config.get("scenarios") or {})),
-        "variant": set((picker.get("variants") or {"paper": {}})), "term": {str(t) for t in picker.get("terms", [])},
-        "name": {e["name"] for e in ((config.get("external") or {}).get("subpolicies") or [])},
+    config = config if isinstance(config, Config) else Config.from_dict(config)
+    allowed: dict[str, set[Any]] = {
+        "env": set(config.envs), "algo": set(config.algos), "arch": set(config.archs),
+        "scenario": set(config.scenarios), "variant": set(config.variants), "term": set(config.terms),
+        "name": {e["name"] for e in config.external_entries},
     }
     found = []
     for path in sorted(results.glob("**/*.json")):
         c = classify(path.relative_to(results))
         if not c:
             continue
-        seeds = subpolicy_seeds if c[0] == "subpolicy" else run_seeds
+        seeds = set(config.seeds) if c[0] == "subpolicy" else set(config.picker_seeds)
         if all((v in seeds) if k == "seed" else (v in allowed[k]) for k, v in c[1].items() if k in allowed or k == "seed"):
             found.append(path)
     return found
@@ -239,6 +225,7 @@ def read_external_results(section: dict[str, Any] | None, collection: Collection
     """Read the ``external_results`` config section: runs in foreign layouts, and scenario member rewards."""
     if not section:
         return
+    section = with_defaults("external_results", section)
     for i, entry in enumerate(section.get("scenarios") or []):
         where = f"external_results.scenarios[{i}]"
         for key in ("env", "name", "members"):
@@ -260,9 +247,9 @@ def read_external_results(section: dict[str, Any] | None, collection: Collection
                 raise IngestError(where, f"missing key {key!r}")
         path = Path(entry["path"])
         path = path if path.is_absolute() else base / path
-        source = str(entry.get("source", "external"))
+        source = str(entry["source"])
         term = int(entry["term"]) if entry.get("term") is not None else None
-        seed = int(entry["seed"]) if entry.get("seed") is not None else 0
+        seed = int(entry["seed"])
         key = (source, entry["env"], kind, entry.get("scenario", ""), entry.get("variant", ""), term,
                entry.get("member", ""), entry.get("algo", ""), entry.get("arch", ""), seed)
         run = merged.get(key)
@@ -279,8 +266,8 @@ def read_external_results(section: dict[str, Any] | None, collection: Collection
         elif fmt == "tidy_csv":
             run.curve = ingest.read_evaluations_csv(path)
         elif fmt == "picker_curve":
-            run.curve = ingest.read_picker_curve_csv(path, int(entry.get("steps_per_index", 1000)),
-                                                     entry.get("episodes_per_point", 5))
+            run.curve = ingest.read_picker_curve_csv(path, int(entry["steps_per_index"]),
+                                                     entry["episodes_per_point"])
         elif fmt == "final_json":
             run.final_returns, run.final_lengths, _ = ingest.read_final_json(path)
         else:

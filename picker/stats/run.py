@@ -18,16 +18,16 @@ from typing import Any
 
 import pandas as pd
 
+from picker import layout
+from picker.config import Config
 from picker.io import atomic_path, read_json, write_json
 from picker.stats import claims as claims_mod
 from picker.stats import collect as collect_mod
 from picker.stats import tables
 from picker.stats.ingest import IngestError
 
-#: Output tables, in the order they are written (results/stats/<name>.csv).
-TABLES = ("episodes", "evaluations", "runs", "curves", "selection_summary", "selections", "figure6", "aggregates",
-          "improvement", "profiles", "efficiency", "tests", "claims", "paper", "imports", "failed", "picker_cost",
-          "condition_match")
+#: Output tables, in the order they are written (results/stats/<name>.csv): the registry in picker/layout.py.
+TABLES = tuple(layout.TABLES)
 
 
 def load_config(path: str | Path) -> dict[str, Any]:
@@ -65,18 +65,18 @@ def reference_scores(envs: list[str]) -> dict[str, dict[str, float]]:
     return out
 
 
-def compute(config: dict[str, Any], files: list[str | Path], base: str | Path = ".") -> dict[str, pd.DataFrame]:
+def compute(config: dict[str, Any] | Config, files: list[str | Path], base: str | Path = ".") -> dict[str, pd.DataFrame]:
     """Every table, from the listed files plus the config's external results."""
-    external = config.get("external_results") or {}
-    if external.get("only"):
+    config = config if isinstance(config, Config) else Config.from_dict(config)
+    if config.analysis_only:
         files = []
-    collection = collect_mod.collect(files, external, base)
-    envs = sorted({r.env for r in collection.runs} | set(config.get("envs", [])))
-    s = tables.Settings.from_config(config.get("stats"), reference_scores(envs))
+    collection = collect_mod.collect(files, config.external_results, base)
+    envs = sorted({r.env for r in collection.runs} | set(config.envs))
+    s = tables.Settings.from_config(config.stats, reference_scores(envs))
     selections = tables.selections_table(collection.runs)
     # the paper's scenario each one stands for: its role (a fixed scenario built as the paper's), else its rule
-    rules = {name: str((spec or {}).get("role") or (spec or {}).get("rule", name))
-             for name, spec in (config.get("scenarios") or {}).items()}
+    rules = {name: scenario.paper_role for name, scenario in config.scenarios.items()}
+    variants = {name: {"update": v.update, "observe": v.observe} for name, v in config.variants.items()}
     out = {
         "episodes": tables.episodes_table(collection.runs),
         "evaluations": tables.evaluations_table(collection.runs),
@@ -87,8 +87,7 @@ def compute(config: dict[str, Any], files: list[str | Path], base: str | Path = 
         "figure6": tables.figure6_table(collection, s),
         **tables.rliable_tables(collection, s),
         "tests": tables.tests_table(collection, s),
-        "claims": claims_mod.claims_table(collection, selections, s, rules,
-                                          (config.get("picker") or {}).get("variants")),
+        "claims": claims_mod.claims_table(collection, selections, s, rules, variants),
         "paper": tables.paper_table(),
         "imports": tables.imports_table(collection),
         "failed": tables.failed_table(collection),
@@ -98,7 +97,7 @@ def compute(config: dict[str, Any], files: list[str | Path], base: str | Path = 
     out["_meta"] = pd.DataFrame([{  # carried to stats.json, not written as a table
         "seeds": sorted({r.seed for r in collection.runs if r.seed is not None}),
         "confidence": s.confidence, "bootstrap_reps": s.bootstrap_reps, "stats_seed": s.seed,
-        "moving_average": s.moving_average, "reference": s.reference, "budget": config.get("budget"),
+        "moving_average": s.moving_average, "reference": s.reference, "budget": config.budget,
         "claims_settings": {"within": s.within, "even_tolerance": s.even_tolerance, "greedy_share": s.greedy_share,
                             "synergy_terms": list(s.synergy_terms), "long_term": s.long_term, "oracle_share": s.oracle_share,
                             "affordable_seeds": s.affordable_seeds, "affordable_episodes": s.affordable_episodes},
@@ -116,7 +115,7 @@ def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
     return [{k: clean(v) for k, v in row.items()} for row in frame.astype(object).to_dict("records")]
 
 
-def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: dict[str, Any], config_sha: str | None) -> None:
+def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: dict[str, Any] | Config, config_sha: str | None) -> None:
     """Write every table as CSV and everything again in stats.json (with metadata), atomically."""
     out_dir = Path(out_dir)
     for name in TABLES:
@@ -124,7 +123,8 @@ def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: dict[str, A
             out[name].to_csv(tmp, index=False)
     meta = out["_meta"].iloc[0].to_dict()
     write_json(out_dir / "stats.json", {
-        "metadata": {**meta, "config_sha256": config_sha, "envs": config.get("envs")},
+        "metadata": {**meta, "config_sha256": config_sha,
+                     "envs": list((config if isinstance(config, Config) else Config.from_dict(config)).envs)},
         "tables": {name: _records(out[name]) for name in TABLES},
     })
 

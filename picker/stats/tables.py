@@ -13,67 +13,38 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from picker import layout
+from picker.config import schema_default
 from picker.stats import aggregate as agg
 from picker.stats import paper, significance
 from picker.stats.collect import Collection
 from picker.stats.evidence import Sample, interval
 from picker.stats.ingest import Run
 
-KEYS = ["source", "env", "kind", "scenario", "variant", "term", "member", "algo", "arch", "seed"]
-COLUMNS: dict[str, list[str]] = {
-    "episodes": KEYS + ["phase", "step", "eval_index", "episode", "return", "length"],
-    "evaluations": KEYS + ["phase", "step", "eval_index", "mean", "std", "n_episodes"],
-    "runs": ["env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "member", "seed", "final_mean",
-             "final_std", "final_episodes", "last_curve_mean", "last_curve_std", "source"],
-    "curves": ["env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "step", "n_seeds", "mean",
-               "ci_low", "ci_high", "mean_ma", "ci_low_ma", "ci_high_ma"],
-    "selection_summary": ["env", "scenario", "variant", "term", "phase", "member", "env_steps_mean", "share_mean",
-                          "share_ci_low", "share_ci_high", "n_seeds"],
-    "selections": ["env", "scenario", "variant", "term", "seed", "phase", "step", "member", "decisions", "env_steps",
-                   "share"],
-    "figure6": ["env", "scenario", "variant", "term", "final_reward", "std", "threshold_min", "threshold_avg",
-                "threshold_max", "conf_min", "conf_avg", "conf_max", "mean", "t_ci_low", "t_ci_high", "p_mean_gt_min",
-                "p_mean_gt_avg", "p_mean_gt_max", "seed_boot_low", "seed_boot_high", "n_episodes", "n_seeds"],
-    "aggregates": ["env", "scenario", "label", "kind", "variant", "term", "metric", "estimate", "ci_low", "ci_high",
-                   "n_runs", "normalization"],
-    "improvement": ["env", "scenario", "label", "variant", "term", "baseline", "probability", "ci_low", "ci_high",
-                    "n_a", "n_b"],
-    "profiles": ["env", "scenario", "label", "tau", "fraction", "ci_low", "ci_high"],
-    "efficiency": ["env", "scenario", "label", "variant", "term", "step", "iqm", "ci_low", "ci_high", "n_runs",
-                   "normalization"],
-    "tests": ["env", "scenario", "label", "variant", "term", "baseline", "test", "statistic", "p_value", "p_holm",
-              "effect", "effect_size", "effect_ci_low", "effect_ci_high", "n_a", "n_b"],
-    "claims": ["claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail", "env",
-               "variant", "level", "quantity", "n", "unit", "headline", "n_needed", "needed"],
-    "paper": ["figure", "scenario", "term", "member", "quantity", "value", "recomputed"],
-    "imports": ["env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
-                "episodes", "expected_return", "tolerance", "within_tolerance"],
-    "failed": ["env", "kind", "run", "quantity", "step", "value", "message", "path"],
-    "picker_cost": ["env", "term", "n_runs", "train_seconds", "curve_eval_seconds", "final_eval_seconds", "curve_eval_share"],
-    "condition_match": ["env", "scenario", "kind", "label", "variant", "term", "mean", "ci_low", "ci_high", "n_seeds",
-                        "n_episodes"],
-}
+KEYS = list(layout.KEYS)
+#: table -> columns, from the registry in picker/layout.py
+COLUMNS: dict[str, list[str]] = {name: list(table.columns) for name, table in layout.TABLES.items()}
 
 
 @dataclass(frozen=True)
 class Settings:
-    """Statistics settings (the config's ``stats`` section)."""
+    """Statistics settings (the config's ``stats`` section); every default is the config schema's."""
 
-    confidence: float = 0.95
-    bootstrap_reps: int = 2000
-    seed: int = 12345
-    moving_average: int = 5
-    reference: str = "best_member"           # best_member | env_spec
-    profile_points: int = 51
-    efficiency_points: int = 25              # at most this many evenly spaced steps per efficiency curve
-    within: float = 0.2                      # claim C1: picker within +-20% of its sub-policies
-    even_tolerance: float = 0.2              # claim C2: largest share at most 1/M + this
-    greedy_share: float = 0.9                # claim C3: share of the best member above this
-    synergy_terms: tuple[int, int] = (3, 9)  # claim C4: terms in this closed range
-    long_term: int = 10                      # claim C5: terms above this are "too long"
-    oracle_share: float = 0.8                # claim C6: the picker reaches this share of the oracle's return
-    affordable_seeds: int = 50               # claims: "seeds it would take" beyond this are not affordable
-    affordable_episodes: int = 1000          # claims: likewise for episodes at the within-run level
+    confidence: float = schema_default("stats.confidence")
+    bootstrap_reps: int = schema_default("stats.bootstrap_reps")
+    seed: int = schema_default("stats.seed")
+    moving_average: int = schema_default("stats.moving_average")
+    reference: str = schema_default("stats.reference")  # best_member | env_spec
+    profile_points: int = schema_default("stats.profile_points")
+    efficiency_points: int = schema_default("stats.efficiency_points")  # at most this many evenly spaced steps per efficiency curve
+    within: float = schema_default("stats.claims.within")  # claim C1: picker within +-within of its sub-policies
+    even_tolerance: float = schema_default("stats.claims.even_tolerance")  # claim C2: largest share at most 1/M + this
+    greedy_share: float = schema_default("stats.claims.greedy_share")  # claim C3: share of the best member above this
+    synergy_terms: tuple[int, int] = tuple(schema_default("stats.claims.synergy_terms"))  # claim C4: terms in this closed range
+    long_term: int = schema_default("stats.claims.long_term")  # claim C5: terms above this are "too long"
+    oracle_share: float = schema_default("stats.claims.oracle_share")  # claim C6: the picker reaches this share of the oracle's return
+    affordable_seeds: int = schema_default("stats.claims.affordable_seeds")  # claims: "seeds it would take" beyond this are not affordable
+    affordable_episodes: int = schema_default("stats.claims.affordable_episodes")  # claims: likewise for episodes at the within-run level
     reference_scores: dict[str, dict[str, float]] = field(default_factory=dict)  # env -> {random, expert}
 
     @classmethod

@@ -146,14 +146,18 @@ def test_schema_accepts_entries_and_names_bad_ones():
 def test_workflow_helpers_name_the_entry_files(tmp_path, spec, shared_zip):
     from types import SimpleNamespace
 
-    from picker.workflow import ExternalStage
+    from picker.config import Config
+    from picker.workflow import Stages
 
-    stage = ExternalStage(entries=[{"name": "a", "algo": "ppo", "zip": str(shared_zip)},
-                                   {"name": "b", "algo": "ppo", "zip": str(tmp_path / "x.zip"), "normalization": "n.npz"}],
-                          specs={ENV: spec}, evaluation={"episodes": 10}, tolerance=50)
+    entries = [{"name": "a", "algo": "ppo", "zip": str(shared_zip)},
+               {"name": "b", "algo": "ppo", "zip": str(tmp_path / "x.zip"), "normalization": "n.npz"}]
+    config = {"envs": [ENV], "budget": "smoke", "seeds": [0], "subpolicies": {"algos": [], "archs": []},
+              "evaluation": {"episodes": 10, "final_episodes": 1}, "picker": {"terms": [1]},
+              "external": {"tolerance": 50, "subpolicies": entries}}
+    stage = Stages(Config.from_dict(config))
     wc = SimpleNamespace(env=ENV, name="b")
-    assert stage.index(wc) == 1
-    assert json.loads(stage.entry_json(wc))["name"] == "b"
-    assert stage.source_files(wc) == [str(tmp_path / "x.zip"), "n.npz"]
-    assert stage.tolerance_arg(wc) == "--tolerance 50.0"
-    assert stage.runtime(wc) == 5
+    assert stage.import_index(wc) == 1
+    assert json.loads(stage.import_entry_json(wc))["name"] == "b"
+    assert stage.import_source_files(wc) == [str(tmp_path / "x.zip"), "n.npz"]
+    assert stage.import_tolerance_arg(wc) == "--tolerance 50.0"
+    assert stage.import_runtime(wc) == 5

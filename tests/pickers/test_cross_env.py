@@ -12,7 +12,8 @@ import yaml
 
 from picker.scenarios.build import ScenarioError
 from picker.scenarios.checks import check_envs
-from picker.workflow import PickerStage
+from picker.config import Config
+from picker.workflow import Stages
 from picker.envspec import load_spec
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -24,17 +25,23 @@ class _Wildcards:
         self.__dict__.update(values)
 
 
-def _stage(members: list[str], specs: dict) -> PickerStage:
-    return PickerStage(scenarios={"switch": {"rule": "fixed", "members": members, "envs": ["Switch-v0"]}},
-                       algos=["ppo"], variants={}, specs=specs, budget="smoke", evaluation={},
-                       subpolicy_summaries=lambda env: [f"results/{env}/subpolicies/ppo-mlp/seed0/summary.json"],
-                       external_summaries=lambda env: [], archs=["mlp"], seeds=[0],
-                       subpolicy_envs=["Front-v0", "Hind-v0"])
+def _stage(members: list[str]) -> Stages:
+    config = {"envs": ["Front-v0", "Hind-v0", "Switch-v0"], "budget": "smoke", "seeds": [0],
+              "subpolicies": {"algos": ["ppo"], "archs": ["mlp"], "envs": ["Front-v0", "Hind-v0"]},
+              "evaluation": {"episodes": 1, "final_episodes": 1}, "picker": {"terms": [1]},
+              "scenarios": {"switch": {"rule": "fixed", "members": members, "envs": ["Switch-v0"]}}}
+    return Stages(Config.from_dict(config), failed=lambda folder: False)
 
 
-def test_members_come_from_their_own_envs_runs(monkeypatch) -> None:
-    monkeypatch.setattr("picker.workflow.check_envs", lambda *args: None)  # spaces: the next tests
-    stage = _stage(["Front-v0:ppo-mlp/seed0", "Hind-v0:ppo-mlp/seed0"], {})
+def _scenarios(raw: dict) -> dict:
+    """Config ``scenarios`` as the typed config holds them (the spaces check reads those)."""
+    config = {"envs": ["AntBulletEnv-v0"], "budget": "smoke", "seeds": [0], "subpolicies": {"algos": [], "archs": []},
+              "evaluation": {"episodes": 1, "final_episodes": 1}, "picker": {"terms": [1]}, "scenarios": raw}
+    return Config.from_dict(config).scenarios
+
+
+def test_members_come_from_their_own_envs_runs() -> None:
+    stage = _stage(["Front-v0:ppo-mlp/seed0", "Hind-v0:ppo-mlp/seed0"])
     assert stage.scenario_summaries(_Wildcards(env="Switch-v0", scenario="switch")) == [
         "results/Front-v0/subpolicies/ppo-mlp/seed0/summary.json",
         "results/Hind-v0/subpolicies/ppo-mlp/seed0/summary.json"]
@@ -44,12 +51,12 @@ def test_a_member_whose_spaces_differ_from_the_pickers_env_is_refused() -> None:
     specs = {name: load_spec(name) for name in ("AntBulletEnv-v0", "AntFrontLame-v0", "AntSwitchingLame-v0")}
     scenarios = {"bad": {"rule": "fixed", "envs": ["AntBulletEnv-v0"], "members": ["AntFrontLame-v0:ppo-mlp/seed0"]},
                  "good": {"rule": "fixed", "envs": ["AntSwitchingLame-v0"], "members": ["AntFrontLame-v0:ppo-mlp/seed0"]}}
-    check_envs({"good": scenarios["good"]}, specs, ["AntFrontLame-v0"], ["ppo"])
+    check_envs(_scenarios({"good": scenarios["good"]}), specs, ["AntFrontLame-v0"], ["ppo"])
     with pytest.raises(ScenarioError, match=r"config scenarios.bad.members\[0\]: 'AntFrontLame-v0:ppo-mlp/seed0' was "
                                             r"trained on AntFrontLame-v0, whose observation space Box\(shape=\(30,\), "
                                             r"dtype=float32\) differs from AntBulletEnv-v0's Box\(shape=\(28,\), "
                                             r"dtype=float32\), where the scenario's pickers run"):
-        check_envs(scenarios, specs, ["AntFrontLame-v0"], ["ppo"])
+        check_envs(_scenarios(scenarios), specs, ["AntFrontLame-v0"], ["ppo"])
 
 
 @pytest.mark.parametrize("change, match", [

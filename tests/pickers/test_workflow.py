@@ -10,7 +10,8 @@ from pathlib import Path
 import pytest
 
 from picker.scenarios.build import ScenarioError
-from picker.workflow import PickerStage
+from picker.config import Config
+from picker.workflow import Stages
 
 ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
@@ -37,14 +38,14 @@ class _Wildcards:
         self.__dict__.update(values)
 
 
-def _mixed_stage(members: list[str]) -> PickerStage:
-    trained = [f"results/{{env}}/subpolicies/{a}-{r}/seed{s}/summary.json" for a in ("ppo", "sac") for r in ("mlp",)
-               for s in (0, 1)]
-    return PickerStage(scenarios={"mix": {"rule": "fixed", "members": members}}, algos=["ppo", "sac"], variants={},
-                       specs={}, budget="smoke", evaluation={},
-                       subpolicy_summaries=lambda env: [p.format(env=env) for p in trained],
-                       external_summaries=lambda env: [f"results/{env}/external/sac-zoo/summary.json"],
-                       external_names=["sac-zoo"], archs=["mlp"], seeds=[0, 1])
+def _mixed_stage(members: list[str]) -> Stages:
+    """The glue of a config training ppo and sac (mlp, seeds 0 and 1) with one external sub-policy, sac-zoo."""
+    config = {"envs": ["Pendulum-v1"], "budget": "smoke", "seeds": [0, 1],
+              "subpolicies": {"algos": ["ppo", "sac"], "archs": ["mlp"]},
+              "evaluation": {"episodes": 1, "final_episodes": 1}, "picker": {"terms": [1]},
+              "external": {"subpolicies": [{"name": "sac-zoo", "algo": "sac", "zip": "sac.zip"}]},
+              "scenarios": {"mix": {"rule": "fixed", "members": members}}}
+    return Stages(Config.from_dict(config), failed=lambda folder: False)
 
 
 def test_fixed_scenario_inputs_are_exactly_its_members_summaries():

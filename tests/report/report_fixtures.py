@@ -15,6 +15,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from picker import layout
+from picker.config import Config
+
 ENV = "AntBulletEnv-v0"
 MEMBERS = ("ppo", "trpo", "sac")
 ALGOS = ("ppo", "trpo", "sac")
@@ -23,8 +26,7 @@ SCENARIOS = ("similar", "differ")
 
 #: imports.csv rows for ``make_tables(imports=IMPORTS)``, as the stats stage writes them from external summaries:
 #: zoo-sac within its tolerance (2410 vs 2500 +- 150), old-ppo outside (1800.4 vs 2600 +- 200), plain-td3 unchecked.
-IMPORTS_COLUMNS = ("env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
-                   "episodes", "expected_return", "tolerance", "within_tolerance")
+IMPORTS_COLUMNS = layout.TABLES["imports"].columns
 IMPORTS = (
     dict(env=ENV, name="old-ppo", algo="ppo", source="/models/old_ppo/ppo-AntBulletEnv-v0.zip",
          source_sha256="ab" * 32, sb3_version="1.8.0", measured_mean=1800.4, measured_std=95.5, episodes=10,
@@ -247,6 +249,8 @@ def write_fixture(
     stats_dir.mkdir(parents=True, exist_ok=True)
     tables = make_tables(terms, variants, seeds, budget, imports=imports)
     for name, frame in tables.items():
+        # every registered column (picker/layout.py), as the stats stage writes them; those a fixture leaves out are empty
+        frame = frame.reindex(columns=list(frame.columns) + [c for c in layout.TABLES[name].columns if c not in frame.columns])
         frame.to_csv(stats_dir / f"{name}.csv", index=False)
     config = make_config(budget, terms, variants, seeds)
     meta = {"seeds": list(seeds), "confidence": 0.95, "bootstrap_reps": 200, "stats_seed": 12345,
@@ -257,6 +261,7 @@ def write_fixture(
                                                  if k != "episodes"}}))
     config_json = root / "results" / "config.json"
     config_json.write_text(json.dumps({"config": config, "sha256": "0" * 64,
+                                       "resolved": Config.from_dict(config).resolved(),
                                        "versions": {"stable-baselines3": "2.9.0", "rliable": "1.2.0"}}))
     header = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
     benches = []

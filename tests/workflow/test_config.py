@@ -116,3 +116,37 @@ def test_snakemake_refuses_a_bad_config_before_any_job(tmp_path):
     assert result.returncode != 0
     assert "'Nope-v0', which has no spec in envs/; known environments" in result.stdout + result.stderr
     assert "subpolicies" not in result.stdout  # failed at parse time, no job was scheduled
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "config").glob("*.yaml")), ids=lambda p: p.name)
+def test_check_config_fills_the_defaults_snakemake_validate_fills(path: Path) -> None:
+    """The schema runs once (check_config), and fills into the config exactly what Snakemake's validate() filled
+    when it ran a second time: the resolved config, and so every recorded config sha256, are unchanged."""
+    import copy
+
+    from snakemake.utils import validate
+
+    from picker.config import SCHEMA_PATH
+
+    ours = yaml.safe_load(path.read_text())
+    check_config(ours, str(path))
+    theirs = yaml.safe_load(path.read_text())
+    validate(theirs, str(SCHEMA_PATH))
+    assert ours == theirs
+    again = copy.deepcopy(ours)
+    check_config(again)
+    assert again == ours  # filling is idempotent: the config job's second check changes nothing
+
+
+def test_the_typed_config_applies_every_default_once() -> None:
+    from picker.config import Config
+
+    config = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    del config["stats"], config["picker"]["variants"], config["evaluation"]["final_seed"]
+    check_config(config)
+    typed = Config.from_dict(config)
+    assert typed.evaluation.final_seed == 2_000_000 and typed.picker_seeds == (0, 1)
+    assert typed.stats["bootstrap_reps"] == 2000 and typed.stats["claims"]["oracle_share"] == 0.8
+    assert {n: (v.update, v.observe) for n, v in typed.variants.items()} == {"paper": ("paper", "current")}
+    assert typed.scenarios["differ"].envs == ("Pendulum-v1",) and typed.scenarios["differ"].paper_role == "differ"
+    assert "stats" not in config  # the recorded dict is not widened: a missing section stays missing

@@ -18,7 +18,7 @@ import yaml
 from snakemake.cli import parse_config
 from snakemake.utils import update_config
 
-from picker.config import ConfigError, check_config, coerce_config
+from picker.config import Config, ConfigError, check_config, coerce_config
 
 ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
@@ -47,7 +47,8 @@ def test_nested_numbers_arrive_as_strings_without_coercion() -> None:
     (["stats={confidence: 0.9, bootstrap_reps: 500}"], lambda c: c["stats"]["confidence"] == 0.9
      and c["stats"]["bootstrap_reps"] == 500),
     (["stats={claims: {greedy_share: 0.8, synergy_terms: [3, 6]}}"],
-     lambda c: c["stats"]["claims"] == {"greedy_share": 0.8, "synergy_terms": [3, 6]}),
+     lambda c: c["stats"]["claims"]["greedy_share"] == 0.8 and c["stats"]["claims"]["synergy_terms"] == [3, 6]
+     and c["stats"]["claims"]["within"] == 0.2),  # the rest of the section: the schema's defaults
     (["scenarios={differ: {rule: differ, fractions: [0.4, 0.2]}}"],
      lambda c: c["scenarios"]["differ"]["fractions"] == [0.4, 0.2]),
     (["threads=2"], lambda c: c["threads"] == 2),
@@ -118,7 +119,8 @@ def test_budget_override_in_the_banner_and_refused_when_bad() -> None:
 
     config = overridden("budgets={picker: {timesteps: 60000}}")
     check_config(config)
-    text = budget_statement(config)
+    typed = Config.from_dict(config)
+    text = budget_statement(typed, typed.resolved())  # the budgets the run records in results/config.json
     assert "pickers for 60,000 steps" in text and "overridden by the config's budgets section" in text
     with pytest.raises(ConfigError, match=r"budgets\.picker\.timesteps: 0 is less than the minimum of 1"):
         check_config(overridden("budgets={picker: {timesteps: 0}}"))
