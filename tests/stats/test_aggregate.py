@@ -12,12 +12,25 @@ from picker.stats import significance as sig
 
 
 def test_metrics_hand_values() -> None:
-    scores = np.array([[0.0], [1.0], [2.0], [3.0]])
+    """Four metrics, four different values: swapping any two of them fails."""
+    # 4 runs (rows) x 3 tasks (columns). rliable's median and mean are over the per-task means,
+    # IQM and optimality gap over all 12 scores.
+    scores = np.array([[0.0, 0.2, 0.6],
+                       [0.0, 0.2, 0.6],
+                       [0.0, 0.2, 0.6],
+                       [0.4, 0.2, 1.8]])
+    # per-task means: 0.4/4 = 0.1, 0.8/4 = 0.2, (0.6*3 + 1.8)/4 = 3.6/4 = 0.9
+    # mean   = (0.1 + 0.2 + 0.9) / 3 = 1.2 / 3 = 0.4
+    # median = middle of 0.1, 0.2, 0.9 = 0.2
+    # IQM: sorted 0 0 0 | 0.2 0.2 0.2 0.2 0.4 0.6 | 0.6 0.6 1.8, drop 3 (25%) at each end:
+    #        (0.2 * 4 + 0.4 + 0.6) / 6 = 1.8 / 6 = 0.3
+    # optimality gap (gamma 1): 1 - mean(min(score, 1)) = 1 - (4.8 - 0.8) / 12 = 1 - 4 / 12 = 2/3
+    #   (1.8 clipped to 1; without the clip it would be 1 - 4.8 / 12 = 0.6)
     out = agg.aggregate_metrics({"a": scores}, reps=200, seed=1)["a"]
-    assert out["mean"][0] == pytest.approx(1.5)
-    assert out["median"][0] == pytest.approx(1.5)
-    assert out["iqm"][0] == pytest.approx(1.5)  # middle two of 0,1,2,3
-    assert out["optimality_gap"][0] == pytest.approx(1 - np.mean([0, 1, 1, 1]))
+    assert out["mean"][0] == pytest.approx(0.4)
+    assert out["median"][0] == pytest.approx(0.2)
+    assert out["iqm"][0] == pytest.approx(0.3)
+    assert out["optimality_gap"][0] == pytest.approx(2 / 3)
     for est, lo, hi in out.values():
         assert lo <= est <= hi
 
