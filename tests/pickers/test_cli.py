@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 
 from picker.baselines import evaluate as baselines
 from picker.pickers import train as run
@@ -21,6 +22,16 @@ def scenario_json(tmp_path, pendulum_summaries):
     return out
 
 
+def _pick(argv: list[str]) -> int:
+    """The pick command (one place to change if it moves to another module; same flags)."""
+    return run.main(argv)
+
+
+def _baseline(argv: list[str]) -> int:
+    """The baseline command (likewise)."""
+    return baselines.main(argv)
+
+
 def _pick_args(scenario_json, out, term="6", seed="1"):
     return ["--env", "Pendulum-v1", "--scenario", str(scenario_json), "--term", term, "--seed", seed,
             "--budget", "smoke", "--timesteps", "400", "--eval-every", "200", "--eval-episodes", "1",
@@ -29,7 +40,7 @@ def _pick_args(scenario_json, out, term="6", seed="1"):
 
 def test_pick_writes_every_output(tmp_path, scenario_json):
     out = tmp_path / "picker"
-    assert run.main(_pick_args(scenario_json, out)) == 0
+    assert _pick(_pick_args(scenario_json, out)) == 0
     final = json.loads((out / "final.json").read_text())
     assert final["episodes"] == 2 and final["eval_seed"] == 2_001_000
     assert final["lengths"] == [200, 200] and sum(final["selections"].values()) == 400
@@ -51,7 +62,7 @@ def test_member_baseline_plays_the_pickers_final_episodes(tmp_path, scenario_jso
     out = tmp_path / "member.json"
     args = ["--env", "Pendulum-v1", "--scenario", str(scenario_json), "--seed", "1", "--final-episodes", "2",
             "--out", str(out)]
-    assert baselines.main(["member", "--member", "trpo", *args]) == 0
+    assert _baseline(["member", "--member", "trpo", *args]) == 0
     member = json.loads(out.read_text())
     assert member["eval_seed"] == 2_001_000 and member["episodes"] == 2
     # a random picker that always draws trpo... is the member itself: same episodes, same returns
@@ -62,31 +73,50 @@ def test_member_baseline_plays_the_pickers_final_episodes(tmp_path, scenario_jso
     assert again.returns.tolist() == pytest.approx(member["returns"])
 
     rp = tmp_path / "random.json"
-    assert baselines.main(["random-picker", "--term", "6", *args[:-1], str(rp)]) == 0
+    assert _baseline(["random-picker", "--term", "6", *args[:-1], str(rp)]) == 0
     random_picker = json.loads(rp.read_text())
     assert sum(random_picker["selections"].values()) == 400 and len(set(random_picker["selections"].values())) > 1
 
 
-def test_random_actions_is_deterministic(tmp_path):
-    outs = [tmp_path / f"r{i}.json" for i in range(2)]
-    for out in outs:
-        assert baselines.main(["random-actions", "--env", "Pendulum-v1", "--seed", "0", "--final-episodes", "2",
-                               "--out", str(out)]) == 0
-    a, b = (json.loads(o.read_text()) for o in outs)
+def test_pick_seed_decides_the_run(tmp_path, scenario_json):
+    """Same seed: the same run, byte for byte in its tables; another seed: another Q-net and other exploration."""
+    runs = {}
+    for name, seed in [("a", "1"), ("b", "1"), ("c", "2")]:
+        assert _pick(_pick_args(scenario_json, tmp_path / name, seed=seed)) == 0
+        runs[name] = tmp_path / name
+    files = ("selections.csv", "evaluations.csv", "final.json")
+    assert all((runs["a"] / f).read_bytes() == (runs["b"] / f).read_bytes() for f in files)
+    qnets = {name: torch.load(folder / "qnet.pt") for name, folder in runs.items()}
+    assert all(torch.equal(qnets["a"][k], qnets["b"][k]) for k in qnets["a"])
+    assert any(not torch.equal(qnets["a"][k], qnets["c"][k]) for k in qnets["a"])  # Q-net init and updates
+    train = {name: pd.read_csv(folder / "selections.csv").query("phase == 'train'") for name, folder in runs.items()}
+    assert train["a"]["decisions"].tolist() != train["c"]["decisions"].tolist()  # exploration draws
+
+
+def test_random_actions_seed_decides_the_episodes(tmp_path):
+    """Same seed, same episodes; another seed, other episodes (resets and action draws both follow it)."""
+    outs = {}
+    for name, seed in [("a", "0"), ("b", "0"), ("c", "1")]:
+        outs[name] = tmp_path / f"{name}.json"
+        assert _baseline(["random-actions", "--env", "Pendulum-v1", "--seed", seed, "--final-episodes", "2",
+                          "--out", str(outs[name])]) == 0
+    a, b, c = (json.loads(o.read_text()) for o in outs.values())
     assert a["returns"] == b["returns"] and a["lengths"] == [200, 200] and "selections" not in a
+    assert c["eval_seed"] == a["eval_seed"] + 1000
+    assert c["returns"] != a["returns"]
 
 
 def test_bad_inputs_fail_before_training(tmp_path, scenario_json, capsys):
-    assert run.main(_pick_args(scenario_json, tmp_path / "a", term="0")) == 1
+    assert _pick(_pick_args(scenario_json, tmp_path / "a", term="0")) == 1
     assert "picking term 0" in capsys.readouterr().err
     record = json.loads(scenario_json.read_text())
     record["members"][1]["checkpoint"] = str(tmp_path / "gone.zip")
     broken = tmp_path / "broken.json"
     broken.write_text(json.dumps(record))
-    assert run.main(_pick_args(broken, tmp_path / "b")) == 1
+    assert _pick(_pick_args(broken, tmp_path / "b")) == 1
     err = capsys.readouterr().err
     assert "member 'trpo' names checkpoint" in err and "gone.zip" in err
     assert not (tmp_path / "b").exists()
-    assert baselines.main(["member", "--member", "dqn", "--env", "Pendulum-v1", "--scenario", str(scenario_json),
-                           "--seed", "0", "--out", str(tmp_path / "m.json")]) == 1
+    assert _baseline(["member", "--member", "dqn", "--env", "Pendulum-v1", "--scenario", str(scenario_json),
+                      "--seed", "0", "--out", str(tmp_path / "m.json")]) == 1
     assert "--member 'dqn' is not in scenario 'similar'" in capsys.readouterr().err
