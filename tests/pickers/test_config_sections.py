@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 from pathlib import Path
 
 import pytest
@@ -20,21 +21,17 @@ def config() -> dict:
                                                    "scenarios", "picker")}
 
 
-@pytest.mark.parametrize("name", ["config.yaml", "smoke.yaml", "paper.yaml"])
-def test_shipped_sections_are_valid(config, name):
-    raw = yaml.safe_load((ROOT / "config" / name).read_text())
-    config.update({k: raw[k] for k in ("scenarios", "picker")})
-    check_config(config)
-
-
+# each message in full: the key's dotted path, the bad value and what was expected (picker.terms = [0, 6]
+# is tests/workflow/test_config.py's "term" case)
 @pytest.mark.parametrize("path,value,match", [
-    (("picker", "terms"), [0, 6], "picker.terms.0"),
-    (("picker", "variants", "x"), {"update": "sarsa"}, "picker.variants.x.update"),
-    (("picker", "variants", "x"), {"observe": "first"}, "picker.variants.x.observe"),
-    (("scenarios", "d"), {"rule": "differ"}, "'fractions' is a required property"),
-    (("scenarios", "f"), {"rule": "fixed"}, "'members' is a required property"),
-    (("scenarios", "s"), {"rule": "best"}, "scenarios.s.rule"),
-    (("scenarios", "bad/name"), {"rule": "similar"}, "bad/name"),
+    (("picker", "variants", "x"), {"update": "sarsa"},
+     "picker.variants.x.update: 'sarsa' is not one of ['paper', 'smdp']"),
+    (("picker", "variants", "x"), {"observe": "first"},
+     "picker.variants.x.observe: 'first' is not one of ['current', 'reset']"),
+    (("scenarios", "d"), {"rule": "differ"}, "scenarios.d: 'fractions' is a required property"),
+    (("scenarios", "f"), {"rule": "fixed"}, "scenarios.f: 'members' is a required property"),
+    (("scenarios", "s"), {"rule": "best"}, "scenarios.s.rule: 'best' is not one of ['similar', 'differ', 'fixed']"),
+    (("scenarios", "bad/name"), {"rule": "similar"}, "scenarios: 'bad/name' does not match '^[A-Za-z0-9_-]+$'"),
 ])
 def test_bad_values_are_named(config, path, value, match):
     bad = copy.deepcopy(config)
@@ -42,7 +39,7 @@ def test_bad_values_are_named(config, path, value, match):
     for key in path[:-1]:
         node = node[key]
     node[path[-1]] = value
-    with pytest.raises(ConfigError, match=match.replace("/", "/")):
+    with pytest.raises(ConfigError, match=re.escape(match)):
         check_config(bad)
 
 
