@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import hashlib
 import re
 import shutil
 from html.parser import HTMLParser
@@ -252,14 +253,17 @@ def test_git_state_outside_a_repository(tmp_path: Path, monkeypatch: pytest.Monk
 
 
 def test_input_hashes_cover_every_input(rendered: dict) -> None:
-    hashed = dict(rendered["paths"] and [(p, d) for p, d in
-                                         collect(rendered["config_json"], rendered["benchmarks"],
-                                                 load_stats(rendered["stats_dir"]).files).inputs])
-    assert str(rendered["config_json"]) in hashed
-    assert str(rendered["stats_dir"] / "figure6.csv") in hashed
-    assert all(str(b) in hashed for b in rendered["benchmarks"])
-    assert all(re.fullmatch(r"[0-9a-f]{64}", d) for d in hashed.values())
-    assert hashed[str(rendered["config_json"])] in rendered["html"]
+    """The report's input table lists every file it read with the sha256 of its bytes, computed here with hashlib."""
+    stats_dir = rendered["stats_dir"]
+    # every file the fixture wrote but the per-episode tables, which only the stats stage reads
+    read = [rendered["config_json"], *sorted(p for p in stats_dir.iterdir()
+                                             if p.name not in ("episodes.csv", "evaluations.csv")),
+            *rendered["benchmarks"]]
+    expected = {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in read}
+    shown = {path: digest for (path, _), (digest, _) in _rows(rendered["parsed"], "inputs")}
+    assert len(expected) == 1 + 16 + 4  # config.json, stats.json + 15 tables, 4 benchmark TSVs
+    assert shown == expected
+    assert f"<dd>{'0' * 64}</dd>" in rendered["html"]  # the config sha256 the fixture's config.json states
 
 
 @pytest.mark.latex
