@@ -1,6 +1,6 @@
 # Pickers over imported sub-policies only: no sub-policy is trained (issue 6).
 # The checkpoints are fixtures made by a command (README, "External sub-policies"):
-#   python -m picker.imports.fixtures fixtures/external
+#   python -m tools.fixtures fixtures/external
 #   snakemake --cores 2 --configfile config/external.yaml
 # They cover the four loading cases: an SB3 2.x zip, an SB3 1.x zip pickled under old gym,
 # a 1.x zip with the paper's shared net_arch (converted onto LeakyTrunk), an rl-zoo run folder

@@ -8,10 +8,10 @@ import zipfile
 import numpy as np
 import pytest
 
-from picker.imports.fixtures import SHARED_NET_ARCH, write_shared_1x_zip
 from picker.imports.convert import import_subpolicy
 from picker.imports.sb3zip import read_zip, split_net_arch
 from picker.subpolicy import SubPolicy
+from tools.fixtures import SHARED_NET_ARCH, write_shared_1x_zip
 
 ENV = "Pendulum-v1"
 

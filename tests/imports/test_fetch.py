@@ -16,10 +16,10 @@ import pytest
 import picker.imports.convert as run
 from picker.config import ConfigError, check_config
 from picker.imports.fetch import FetchError, Retry, fetch_entry, url_cache_dir
-from picker.imports.fixtures import write_shared_1x_zip
 from picker.imports.convert import import_subpolicy
 from picker.imports.sources import ExternalError
 from picker.io import sha256_file
+from tools.fixtures import write_shared_1x_zip
 
 ENV = "Pendulum-v1"
 FAST = Retry(attempts=3, delay_s=0.0, timeout_s=10.0)

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import yaml
 
-from picker.imports.fixtures import write_shared_1x_zip
 from picker.io import read_json, sha256_file
+from tools.fixtures import write_shared_1x_zip
 
 ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"

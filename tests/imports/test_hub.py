@@ -16,10 +16,10 @@ from pathlib import Path
 import pytest
 
 from picker.imports.fetch import FetchError, fetch_entry, hub_record_path
-from picker.imports.fixtures import write_hub_cache, write_zoo_folder
 from picker.imports.convert import import_subpolicy
 from picker.imports.sources import ExternalError
 from picker.io import sha256_file
+from tools.fixtures import write_hub_cache, write_zoo_folder
 
 ENV = "Pendulum-v1"
 REPO = "sb3/ppo-Pendulum-v1"

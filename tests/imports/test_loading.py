@@ -9,10 +9,10 @@ import pytest
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from picker.imports.fixtures import as_sb3_1x, fake_gym, train_tiny, write_zoo_folder
 from picker.imports.convert import import_subpolicy
 from picker.imports.sources import read_zoo_config, time_feature_steps, zoo_normalize
 from picker.subpolicy import ObsNormalization, SubPolicy, algo_class
+from tools.fixtures import as_sb3_1x, fake_gym, train_tiny, write_zoo_folder
 
 ENV = "Pendulum-v1"
 SEED = 1_000_000

@@ -11,10 +11,10 @@ import pytest
 import torch
 
 from picker.envspec import ALGOS
-from picker.imports.fixtures import NEW_ALGOS, ZOO_SETUPS, fake_gym, make_fixtures, train_tiny, write_zoo_folder
 from picker.imports.convert import import_subpolicy
 from picker.imports.sources import ExternalError, read_zoo_config
 from picker.subpolicy import SubPolicy
+from tools.fixtures import NEW_ALGOS, ZOO_SETUPS, fake_gym, make_fixtures, train_tiny, write_zoo_folder
 
 ENV = "Pendulum-v1"
 SEED = 1_000_000

@@ -12,11 +12,11 @@ import pytest
 
 import picker.imports.convert as run
 from picker.config import ConfigError, check_config
-from picker.imports.fixtures import write_shared_1x_zip
 from picker.imports.convert import import_subpolicy
 from picker.imports.safe_pickle import RestrictedUnpickler, load_vecnormalize
 from picker.imports.sources import ExternalError
 from picker.io import sha256_file
+from tools.fixtures import write_shared_1x_zip
 
 ENV = "Pendulum-v1"
 
@@ -52,7 +52,7 @@ def test_matching_sha256_is_recorded(tmp_path, shared_zip):
 
 
 def test_zoo_normalization_hash_is_checked_before_unpickling(tmp_path, monkeypatch):
-    from picker.imports.fixtures import write_zoo_folder
+    from tools.fixtures import write_zoo_folder
 
     folder = write_zoo_folder(tmp_path / "zoo", ENV, steps=256)
     _forbid(monkeypatch, "read_zip", "normalization_from_vecnormalize", "rebuild")

@@ -99,10 +99,10 @@ def test_a_real_import_summary_becomes_its_row(tmp_path: Path) -> None:
     """The import stage's own summary.json (a hand-written SB3 1.x zip, 2 Pendulum episodes) -> imports.csv."""
     import gymnasium as gym
 
-    from picker.imports.fixtures import write_shared_1x_zip
     from picker.imports.convert import import_subpolicy
     from picker.stats.collect import collect
     from picker.stats.tables import imports_table
+    from tools.fixtures import write_shared_1x_zip
 
     env = gym.make("Pendulum-v1")
     zip_path = tmp_path / "old.zip"

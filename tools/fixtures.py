@@ -1,6 +1,11 @@
-"""Make external checkpoints to import: what the tests and ``config/external.yaml`` point at.
+"""Test fixture generator: external checkpoints to import, what the tests and ``config/external.yaml`` point at.
 
-``python -m picker.imports.fixtures fixtures/external [--env Pendulum-v1] [--steps 512]`` writes
+Not part of the ``picker`` package: the tests import it (``from tools.fixtures import ...``; pytest puts
+the repository root on ``sys.path``, see pyproject.toml), and from the repository root
+
+    .venv/bin/python -m tools.fixtures fixtures/external [--env Pendulum-v1] [--steps 512]
+
+writes
 
 * ``sb3-2x-ppo.zip`` — a tiny PPO trained and saved with today's SB3 (2.x); likewise
   ``sb3-2x-{a2c,ddpg,td3,tqc}.zip``, one for each algorithm the paper did not use;
@@ -303,7 +308,7 @@ def make_fixtures(out: Path, env_name: str = "Pendulum-v1", steps: int = 512, se
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m picker.imports.fixtures", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python -m tools.fixtures", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("out", type=Path, nargs="?", default=Path("fixtures/external"), help="output folder")
     parser.add_argument("--env", default="Pendulum-v1", help="env spec name (envs/<env>.yaml)")
