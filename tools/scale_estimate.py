@@ -1,6 +1,10 @@
 """What a config asks of a cluster: jobs per rule, their sbatch limits, CPU-hours and wall time on N nodes.
 
-    python tests/cluster/scale_estimate.py [--configfile config/paper.yaml] [--nodes 1 4 16] [--cores-per-node 32]
+    .venv/bin/python tools/scale_estimate.py [--configfile config/paper.yaml] [--nodes 1 4 16] [--cores-per-node 32]
+
+A tool, not part of the ``picker`` package or of the tests: it finds the repository root from its own
+location (the Snakefile, and the DAG inspector in ``tests/workflow/test_resources.py``), so it runs
+from any directory; ``--configfile`` is relative to the current one.
 
 Reads the DAG Snakemake builds. A job's expected seconds are the ones its time limit is computed
 from (the workflow's ``EXPECTED_SECONDS``: its budget at the throughput measured in
@@ -22,7 +26,7 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[1]  # tools/ -> the repository root
 sys.path.insert(0, str(ROOT))
 from picker.resources import RUNTIME_MARGIN, STARTUP_S  # noqa: E402
 
