@@ -271,7 +271,8 @@ class Config:
 
     @classmethod
     def from_dict(cls, raw: dict[str, Any]) -> Config:
-        """The typed view of an already checked config dict (see :func:`load_config`)."""
+        """The typed view of an already checked config dict (see :func:`load_config`). A config the stats read
+        to re-analyse published runs may lack what only training needs (algos, archs, terms): those are empty."""
         c = _with_defaults(raw, _schema())
         envs = tuple(c["envs"])
         picker = c["picker"]
@@ -288,11 +289,11 @@ class Config:
         return cls(
             raw=raw, envs=envs, budget=c["budget"], seeds=tuple(int(s) for s in c["seeds"]),
             budgets=dict(c.get("budgets") or {}), threads=int(c["threads"]),
-            algos=tuple(c["subpolicies"]["algos"]), archs=tuple(c["subpolicies"]["archs"]),
+            algos=tuple(c["subpolicies"].get("algos") or ()), archs=tuple(c["subpolicies"].get("archs") or ()),
             preset=c["subpolicies"]["preset"], subpolicy_envs=tuple(c["subpolicies"].get("envs") or envs),
             evaluation=Evaluation(**{k: int(c["evaluation"][k]) for k in ("episodes", "final_episodes", "seed", "final_seed")}),
             scenarios=scenarios, picker_seeds=tuple(int(s) for s in picker.get("seeds") or c["seeds"]),
-            terms=tuple(int(k) for k in picker["terms"]), variants=variants, td_update=picker["td_update"],
+            terms=tuple(int(k) for k in picker.get("terms") or ()), variants=variants, td_update=picker["td_update"],
             stats=c["stats"], external=external, external_results=c.get("external_results") or {"only": False},
             report_title=(c.get("report") or {}).get("title"))
 

@@ -43,11 +43,11 @@ def test_bad_values_are_named(config, path, value, match):
         check_config(bad)
 
 
-def _stage(scenarios: dict, algos: list[str], external: list[str] | None = None):
-    from picker.workflow import PickerStage
+def _stage(scenarios: dict, algos: list[str], external: list[str] | None = None) -> None:
+    """What check_config runs on config ``scenarios`` when the DAG is built, before any job."""
+    from picker.scenarios.checks import check_scenarios
 
-    return PickerStage(scenarios=scenarios, algos=algos, variants={}, specs={}, budget="smoke", evaluation={},
-                       subpolicy_summaries=list, external_summaries=list, external_names=external or [])
+    check_scenarios(scenarios, algos, external or [])
 
 
 def test_dag_time_checks_of_scenarios():

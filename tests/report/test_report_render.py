@@ -15,6 +15,7 @@ import pytest
 from picker.report import run as report_run
 from picker.report.data import ReportError, load_stats
 from picker.report.provenance import collect, git_state, stage_times
+from picker.config import Config
 from picker.report.render import budget_statement, latex_escape, render
 from report_fixtures import write_fixture
 
@@ -170,8 +171,12 @@ def test_budget_statement_names_the_budget(rendered: dict, tmp_path: Path) -> No
     ppo_paper = spec.budget("paper")["subpolicy"]["ppo"]["timesteps"]
     assert f"{ppo_quick:,}" in rendered["html"] and f"{ppo_paper:,}" in rendered["html"]
     config = dict(rendered["config"], budget="paper")
-    assert budget_statement(config) is None
-    assert "“smoke” budget" in budget_statement(dict(config, budget="smoke"))
+    resolved = Config.from_dict(config).resolved()
+    assert budget_statement(Config.from_dict(config), resolved) is None
+    assert "“smoke” budget" in budget_statement(Config.from_dict(dict(config, budget="smoke")), resolved)
+    # the step counts are the ones the run recorded (config.json "resolved"), not the specs' at render time
+    resolved["budgets"][config["envs"][0]]["picker"]["timesteps"] = 123_456
+    assert "pickers for 123,456 steps" in budget_statement(Config.from_dict(dict(config, budget="smoke")), resolved)
 
 
 def test_latex_tables_parse(rendered: dict) -> None:
