@@ -12,7 +12,7 @@ import sys
 #: command -> (module, one-line help). Each module defines ``main(argv: list[str]) -> int``.
 COMMANDS: dict[str, tuple[str, str]] = {
     "config": ("picker.config", "validate a config file and its env specs; write the resolved config"),
-    "subpolicies": ("picker.subpolicies.train", "train one sub-policy and evaluate its checkpoints"),
+    "subpolicies": ("picker.subpolicies.cli", "train one sub-policy and evaluate its checkpoints"),
     "imports": ("picker.imports.cli", "fetch (url:/hub:) or convert and re-evaluate one external sub-policy"),
     "scenarios": ("picker.scenarios.build", "choose a scenario's member sub-policies from trained checkpoints"),
     "pickers": ("picker.pickers.train", "train and evaluate one picker"),

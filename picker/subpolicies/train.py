@@ -16,10 +16,8 @@ off-policy algorithm) and a ``train_freq`` list such as ``[1, "episode"]`` becom
 
 from __future__ import annotations
 
-import argparse
 import json
 import re
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -33,27 +31,29 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise, OrnsteinUhlenbeckActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize, sync_envs_normalization
 
+from picker.config import schema_default
 from picker.envspec import ALGOS, ARCHS, EnvSpec, check_noise, load_spec, resolve
-from picker.io import Divergence, atomic_path, package_versions, write_evaluations, write_failure, write_json
+from picker.io import Divergence, atomic_path, package_versions, write_evaluations, write_json
 from picker.subpolicy import ObsNormalization, algo_class
 from picker.subpolicies.networks import policy_kwargs
 
 
 @dataclass
 class TrainArgs:
-    """Arguments of one sub-policy training run."""
+    """Arguments of one sub-policy training run: the options of ``python -m picker subpolicies``
+    (picker/subpolicies/cli.py); each field's docstring is its ``--help`` line (picker/cli.py)."""
 
     env: str
     """environment name (a spec in envs/)"""
-    algo: str
+    algo: str = field(metadata={"choices": ALGOS})
     """ppo | trpo | sac | a2c | ddpg | td3 | tqc (picker.envspec.ALGOS)"""
-    arch: str
+    arch: str = field(metadata={"choices": ARCHS})
     """mlp (SB3's MlpPolicy) | leaky (the paper's custom network)"""
     seed: int
     """training seed: model, training envs (seed + i for env i)"""
     out: Path
     """output folder (results/{env}/subpolicies/{algo}-{arch}/seed{seed})"""
-    preset: str = "paper"
+    preset: str = schema_default("subpolicies.preset")
     """hyperparameter preset in the env spec"""
     budget: str = "quick"
     """budget name in the env spec"""
@@ -61,15 +61,15 @@ class TrainArgs:
     """override the budget's timesteps (benchmarks, tests)"""
     checkpoint_every: int | None = None
     """override the budget's checkpoint interval"""
-    eval_episodes: int = 10
+    eval_episodes: int = schema_default("evaluation.episodes")
     """deterministic episodes per checkpoint evaluation"""
-    eval_seed: int = 1_000_000
+    eval_seed: int = schema_default("evaluation.seed")
     """reset seed of each evaluation's first episode (never a training seed)"""
-    threads: int = 1
+    threads: int = schema_default("threads")
     """torch.set_num_threads"""
-    hyperparams: dict[str, Any] = field(default_factory=dict)
-    """extra algorithm keyword arguments on top of the preset (tests)"""
-    progress_every: float = 30.0
+    hyperparams: dict[str, Any] = field(default_factory=dict, metadata={"parse": json.loads})
+    """JSON object of extra algorithm keyword arguments on top of the preset (tests)"""
+    progress_every: float = field(default=30.0, metadata={"cli": False})
     """seconds between progress lines in the log"""
 
 
@@ -295,39 +295,4 @@ def train(args: TrainArgs) -> dict[str, Any]:
     return summary
 
 
-def parse_args(argv: list[str]) -> TrainArgs:
-    parser = argparse.ArgumentParser(prog="python -m picker subpolicies", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--env", required=True)
-    parser.add_argument("--algo", required=True, choices=ALGOS)
-    parser.add_argument("--arch", required=True, choices=ARCHS)
-    parser.add_argument("--seed", required=True, type=int)
-    parser.add_argument("--out", required=True, type=Path)
-    parser.add_argument("--preset", default="paper")
-    parser.add_argument("--budget", default="quick")
-    parser.add_argument("--timesteps", type=int)
-    parser.add_argument("--checkpoint-every", type=int)
-    parser.add_argument("--eval-episodes", type=int, default=10)
-    parser.add_argument("--eval-seed", type=int, default=1_000_000)
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--hyperparams", type=json.loads, default={}, help="JSON object of extra algorithm kwargs")
-    ns = parser.parse_args(argv)
-    return TrainArgs(**vars(ns))
-
-
-def main(argv: list[str]) -> int:
-    args = parse_args(argv)
-    try:
-        train(args)
-    except Divergence as exc:
-        run = f"sub-policy {args.env} {args.algo}-{args.arch} seed {args.seed}"
-        record = write_failure(args.out, run, "subpolicy", exc)
-        print(f"error: {run}: {exc} (recorded in {record})", file=sys.stderr)
-        return 1
-    except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    return 0
-
-
-__all__ = ["TrainArgs", "train", "main", "asdict"]
+__all__ = ["TrainArgs", "train", "asdict"]

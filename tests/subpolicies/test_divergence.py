@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from picker.io import Divergence
+from picker.subpolicies import cli as train_cli
 from picker.subpolicies import train as train_run
 
 
@@ -25,7 +26,7 @@ def test_diverging_learning_rate_fails_the_subpolicy_run(tmp_path: Path, algo: s
 
 
 def test_cli_records_the_failure_and_exits_non_zero(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    code = train_run.main(["--env", "Pendulum-v1", "--algo", "sac", "--arch", "mlp", "--seed", "3", "--out",
+    code = train_cli.main(["--env", "Pendulum-v1", "--algo", "sac", "--arch", "mlp", "--seed", "3", "--out",
                            str(tmp_path), "--budget", "smoke", "--timesteps", "400", "--checkpoint-every", "200",
                            "--eval-episodes", "1", "--hyperparams", json.dumps({"learning_rate": 1e12,
                                                                                  "learning_starts": 50})])
