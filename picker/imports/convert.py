@@ -20,23 +20,19 @@ Steps, in this order (every check happens before any compute):
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import torch
 
 from picker.envspec import EnvSpec, load_spec
 from picker.imports.sb3zip import ZipFormatError, declared_space, read_zip, rebuild
 from picker.imports.safe_pickle import normalization_from_vecnormalize
 from picker.imports.sources import (ExternalError, check_files, parse_entry, resolve_zoo,
                                      time_feature_steps)
-from picker.io import atomic_path, package_versions, read_json, write_evaluations, write_json
+from picker.io import atomic_path, package_versions, write_evaluations, write_json
 from picker.subpolicy import ObsNormalization, SubPolicy
 
 
@@ -172,45 +168,3 @@ def import_subpolicy(raw_entry: dict[str, Any], index: int, env_name: str, out: 
     }
     write_json(out / "summary.json", summary)
     return summary
-
-
-def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="python -m picker imports convert", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--env", required=True, help="env spec name (envs/<env>.yaml)")
-    parser.add_argument("--entry-json", required=True, help="the config entry external.subpolicies[i] as JSON")
-    parser.add_argument("--index", type=int, default=0, help="i, for messages")
-    parser.add_argument("--out", required=True, type=Path, help="results/{env}/external/{name}")
-    parser.add_argument("--episodes", type=int, default=10, help="deterministic evaluation episodes")
-    parser.add_argument("--eval-seed", type=int, default=1_000_000, help="reset seed of the first episode")
-    parser.add_argument("--tolerance", type=float, default=None, help="default absolute tolerance (external.tolerance)")
-    parser.add_argument("--fetched", type=Path, default=None,
-                        help="fetch receipt of a url/hub entry (results/external-sources/{name}.json)")
-    parser.add_argument("--threads", type=int, default=1, help="torch threads")
-    return parser.parse_args(argv)
-
-
-def main(argv: list[str]) -> int:
-    args = parse_args(argv)
-    torch.set_num_threads(args.threads)
-    if args.episodes <= 0:
-        print(f"--episodes {args.episodes}: must be a positive integer", file=sys.stderr)
-        return 2
-    try:
-        entry = json.loads(args.entry_json)
-    except json.JSONDecodeError as exc:
-        print(f"--entry-json is not JSON ({exc})", file=sys.stderr)
-        return 2
-    try:
-        fetched = None if args.fetched is None else read_json(args.fetched)
-        summary = import_subpolicy(entry, args.index, args.env, args.out, args.episodes, args.eval_seed, args.tolerance,
-                                   fetched)
-    except ExternalError as exc:
-        print(f"import failed: {exc}", file=sys.stderr)
-        return 1
-    verdict = "" if summary["within_tolerance"] is None else (
-        f"; expected {summary['expected_return']} +- {summary['tolerance']}: "
-        + ("within tolerance" if summary["within_tolerance"] else "OUTSIDE tolerance"))
-    print(f"[import] {summary['name']} ({summary['algo']}, SB3 {summary['sb3_version']}, sha256 {summary['source_sha256'][:12]}): "
-          f"return {summary['final']['mean']:.1f} +- {summary['final']['std']:.1f} over {args.episodes} episodes{verdict}")
-    return 0

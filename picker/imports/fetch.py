@@ -26,10 +26,8 @@ its hash has been checked.
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import http.client
-import json
 import os
 import socket
 import sys
@@ -43,7 +41,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from picker.imports.sources import (COMMIT, REMOTE_KINDS, SHA256_POLICIES, ExternalError, check_remote,
+from picker.imports.sources import (COMMIT, REMOTE_KINDS, ExternalError, check_remote,
                                      entry_where, expected_hashes, read_zoo_config, sha256_policy, source_kind,
                                      url_filename, zoo_normalize)
 from picker.io import read_json, sha256_file, write_json
@@ -367,42 +365,3 @@ def fetch_entry(raw: dict[str, Any], index: int, cache: Path, default_policy: st
         receipt |= {"repo": raw["hub"], "revision": raw["revision"], "commit": commit}
     receipt["files"] = {role: f.as_json() for role, f in files.items()}
     return receipt
-
-
-def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(prog="python -m picker imports fetch", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--entry-json", required=True, help="the config entry external.subpolicies[i] as JSON")
-    parser.add_argument("--index", type=int, default=0, help="i, for messages")
-    parser.add_argument("--cache", default=DEFAULT_CACHE, help=f"external.cache (default {DEFAULT_CACHE})")
-    parser.add_argument("--sha256-policy", default="require", choices=SHA256_POLICIES,
-                        help="external.sha256_policy (an entry's own sha256_policy wins)")
-    parser.add_argument("--hub-cache", type=Path, default=None, help="hub cache folder (default: HF_HUB_CACHE)")
-    parser.add_argument("--retries", type=int, default=Retry.attempts, help="download attempts in all")
-    parser.add_argument("--retry-delay", type=float, default=Retry.delay_s, help="seconds before the 2nd attempt (doubling)")
-    parser.add_argument("--out", required=True, type=Path, help="the receipt: results/external-sources/{name}.json")
-    return parser.parse_args(argv)
-
-
-def main(argv: list[str]) -> int:
-    args = parse_args(argv)
-    try:
-        entry = json.loads(args.entry_json)
-    except json.JSONDecodeError as exc:
-        print(f"--entry-json is not JSON ({exc})", file=sys.stderr)
-        return 2
-    if args.retries < 1 or args.retry_delay < 0:
-        print(f"--retries {args.retries} / --retry-delay {args.retry_delay}: need at least 1 attempt and a delay >= 0",
-              file=sys.stderr)
-        return 2
-    try:
-        receipt = fetch_entry(entry, args.index, Path(args.cache), args.sha256_policy,
-                              Retry(attempts=args.retries, delay_s=args.retry_delay), args.hub_cache)
-    except ExternalError as exc:
-        print(f"fetch failed: {exc}", file=sys.stderr)
-        return 1
-    write_json(args.out, receipt)
-    fetched = [r for r, f in receipt["files"].items() if f["downloaded"]]
-    print(f"[fetch] {receipt['name']}: {', '.join(receipt['files'])} verified"
-          f"{'; downloaded ' + ', '.join(fetched) if fetched else '; nothing downloaded'}")
-    return 0

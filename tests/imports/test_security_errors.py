@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import picker.imports.convert as run
+from picker.imports import cli
 from picker.config import ConfigError, check_config
 from picker.imports.fixtures import write_shared_1x_zip
 from picker.imports.convert import import_subpolicy
@@ -122,7 +123,7 @@ def test_restricted_unpickler_refuses_foreign_callables(tmp_path):
 
 
 def test_cli_reports_errors(tmp_path, capsys):
-    code = run.main(["--env", ENV, "--entry-json", json.dumps({"name": "g", "algo": "ppo", "zip": str(tmp_path / "no.zip")}),
+    code = cli.main(["convert", "--env", ENV, "--entry-json", json.dumps({"name": "g", "algo": "ppo", "zip": str(tmp_path / "no.zip")}),
                      "--out", str(tmp_path / "o")])
     assert code == 1 and "does not exist" in capsys.readouterr().err
 
