@@ -21,7 +21,6 @@ Output: ``results/{env}/scenarios/{scenario}.json`` (docs/results-layout.md).
 
 from __future__ import annotations
 
-import argparse
 import re
 import sys
 from dataclasses import dataclass
@@ -30,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from picker.io import read_json, write_json
+from picker.io import read_json
 
 RULES = ("similar", "differ", "fixed")
 
@@ -310,29 +309,3 @@ def build(name: str, rule: str, summaries: list[str], algos: list[str] | None = 
         raise ScenarioError(f"scenario {name!r} has no members (algos {algos}, members {members})")
     return {"name": name, "rule": rule, "target": target, "fractions": fractions if rule == "differ" else None,
             "members": chosen}
-
-
-def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="python -m picker scenarios", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--name", required=True, help="scenario name (config key)")
-    parser.add_argument("--rule", required=True, choices=RULES)
-    parser.add_argument("--summaries", nargs="+", required=True,
-                        help="sub-policy and/or external summary.json files (fixed: those of its members)")
-    parser.add_argument("--algos", nargs="*", default=[], help="member algorithms (similar, differ)")
-    parser.add_argument("--fractions", nargs="*", type=float, default=[], help="differ: fractions of the lead's return")
-    parser.add_argument("--members", nargs="*", default=[],
-                        help="fixed: member references (external names, '{algo}-{arch}/seed{seed}[@best|@final|@<step>]')")
-    parser.add_argument("--env", help="env spec name the scenario's pickers run on (fixed: where unprefixed members were trained)")
-    parser.add_argument("--out", required=True, help="scenario JSON to write")
-    args = parser.parse_args(argv)
-    try:
-        scenario = build(args.name, args.rule, args.summaries, args.algos, args.fractions, args.members, args.env)
-    except ScenarioError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
-    write_json(args.out, scenario)
-    for m in scenario["members"]:
-        print(f"{args.name}: {m['name']:<8} {m['algo']}-{m['arch']} seed{m['seed']} step {m['step']}: "
-              f"{m['mean']:.1f} +- {m['std']:.1f}")
-    return 0

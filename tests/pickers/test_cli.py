@@ -10,7 +10,7 @@ import pytest
 
 from picker.baselines import evaluate as baselines
 from picker.pickers import train as run
-from picker.scenarios import build as scenario
+from picker.scenarios import cli as scenario
 
 
 @pytest.fixture

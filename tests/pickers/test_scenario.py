@@ -8,6 +8,7 @@ import pytest
 
 from picker_helpers import write_summary
 from picker.scenarios import build as sc
+from picker.scenarios.cli import main as sc_main
 
 
 def _pick(members):
@@ -54,7 +55,7 @@ def test_fixed_scenario_names_missing_member(tmp_path, pendulum_zips):
 
 def test_cli_writes_scenario(tmp_path, pendulum_summaries):
     out = tmp_path / "similar.json"
-    code = sc.main(["--name", "similar", "--rule", "similar", "--algos", "ppo", "trpo", "sac",
+    code = sc_main(["--name", "similar", "--rule", "similar", "--algos", "ppo", "trpo", "sac",
                     "--summaries", *map(str, pendulum_summaries), "--out", str(out)])
     assert code == 0
     record = json.loads(out.read_text())
@@ -120,7 +121,7 @@ def mixed_inputs(tmp_path, pendulum_summaries, pendulum_zips) -> list:
 
 def test_fixed_mixes_trained_and_external_members(tmp_path, mixed_inputs):
     out = tmp_path / "mix.json"
-    code = sc.main(["--name", "mix", "--rule", "fixed",
+    code = sc_main(["--name", "mix", "--rule", "fixed",
                     "--members", "ppo-mlp/seed0", "zoo-trpo", "sac-mlp/seed1@final", "ppo-mlp/seed0@2000",
                     "--summaries", *map(str, mixed_inputs), "--out", str(out)])
     assert code == 0
@@ -181,7 +182,7 @@ def test_mixed_scenario_loads_for_the_picker(tmp_path, mixed_inputs):
     from picker.envspec import load_spec
 
     out = tmp_path / "mix.json"
-    assert sc.main(["--name", "mix", "--rule", "fixed", "--members", "zoo-trpo", "ppo-mlp/seed1@1000",
+    assert sc_main(["--name", "mix", "--rule", "fixed", "--members", "zoo-trpo", "ppo-mlp/seed1@1000",
                     "--summaries", *map(str, mixed_inputs), "--out", str(out)]) == 0
     _, members = load_members(out, load_spec("Pendulum-v1"))
     assert [m.name for m in members] == ["zoo-trpo", "ppo-mlp-seed1@1000"]

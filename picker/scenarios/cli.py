@@ -1,0 +1,55 @@
+"""``python -m picker scenarios``: choose a scenario's member sub-policies from trained checkpoints
+(picker/scenarios/build.py)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass, field
+
+from picker import cli
+from picker.io import write_json
+from picker.scenarios import build as build_mod
+from picker.scenarios.build import RULES, ScenarioError, build
+
+PROG = "python -m picker scenarios"
+
+
+@dataclass(kw_only=True)
+class Args:
+    """Options of ``python -m picker scenarios``."""
+
+    name: str
+    """scenario name (config key)"""
+    rule: str = field(metadata={"choices": RULES})
+    """how the members are chosen: similar | differ | fixed (the config's scenarios.<name>.rule)"""
+    summaries: list[str]
+    """sub-policy and/or external summary.json files (fixed: those of its members)"""
+    algos: list[str] = field(default_factory=list)
+    """member algorithms (similar, differ)"""
+    fractions: list[float] = field(default_factory=list)
+    """differ: fractions of the lead's return"""
+    members: list[str] = field(default_factory=list)
+    """fixed: member references (external names, '{algo}-{arch}/seed{seed}[@best|@final|@<step>]')"""
+    env: str | None = None
+    """env spec name the scenario's pickers run on (fixed: where unprefixed members were trained)"""
+    out: str
+    """scenario JSON to write"""
+
+
+def parser() -> argparse.ArgumentParser:
+    return cli.parser(Args, PROG, build_mod.__doc__)
+
+
+def main(argv: list[str]) -> int:
+    args = cli.from_namespace(Args, parser().parse_args(argv))
+    try:
+        scenario = build(args.name, args.rule, args.summaries, args.algos, args.fractions, args.members, args.env)
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    write_json(args.out, scenario)
+    for m in scenario["members"]:
+        print(f"{args.name}: {m['name']:<8} {m['algo']}-{m['arch']} seed{m['seed']} step {m['step']}: "
+              f"{m['mean']:.1f} +- {m['std']:.1f}")
+    return 0
