@@ -8,24 +8,24 @@ spec's ``budgets.<budget>.picker`` (``timesteps``, ``eval_every``, both in envir
 
 from __future__ import annotations
 
-import argparse
 import csv
 import io
-import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
 
 from picker.pickers.env import PickerEnv, PickerError
-from picker.pickers.learner import (OBSERVES, TD_UPDATES, UPDATES, Evaluation, PickerArgs, TrainResult, args_dict, evaluate,
-                                  greedy_chooser, train)
+from picker.pickers.learner import Evaluation, PickerArgs, TrainResult, args_dict, evaluate, greedy_chooser, train
 from picker.envspec import EnvSpec, SpecError, load_spec
 from picker.io import (Divergence, atomic_path, package_versions, read_json, write_evaluations, write_failure,
                        write_json, write_text)
 from picker.subpolicy import SubPolicy
+
+if TYPE_CHECKING:
+    from picker.pickers.cli import Args
 
 
 def final_seed(base: int, run_seed: int) -> int:
@@ -98,49 +98,28 @@ def write_selections(out: Path, rows: list[dict[str, Any]]) -> None:
     write_text(out / "selections.csv", buffer.getvalue())
 
 
-def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="python -m picker pickers", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--env", required=True, help="env spec name (envs/<env>.yaml)")
-    parser.add_argument("--scenario", required=True, help="scenario JSON (results/{env}/scenarios/{scenario}.json)")
-    parser.add_argument("--term", required=True, type=int, help="picking term k >= 1 (env steps per decision)")
-    parser.add_argument("--update", default="paper", choices=UPDATES)
-    parser.add_argument("--observe", default="current", choices=OBSERVES)
-    parser.add_argument("--seed", required=True, type=int, help="run seed")
-    parser.add_argument("--budget", required=True, help="budget name; budgets.<name>.picker gives timesteps and eval_every")
-    parser.add_argument("--timesteps", type=int, help="override the budget's training env steps")
-    parser.add_argument("--eval-every", type=int, help="override the budget's curve interval (env steps)")
-    parser.add_argument("--eval-episodes", type=int, default=10)
-    parser.add_argument("--eval-seed", type=int, default=1_000_000)
-    parser.add_argument("--final-episodes", type=int, default=50)
-    parser.add_argument("--final-seed", type=int, default=2_000_000, help="base; the run uses final_seed + 1000 * seed")
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--td-update", default="auto", choices=TD_UPDATES,
-                        help="how the TD update is computed, same maths (picker/pickers/fused.py); auto: fused if it "
-                             "matches the reference on this torch")
-    parser.add_argument("--out", required=True, help="output folder")
-    opts = parser.parse_args(argv)
+def run(opts: Args) -> Path:
+    """Train and evaluate one picker as ``python -m picker pickers`` does (picker/pickers/cli.py); return ``--out``.
 
+    Raises :class:`PickerError` or :class:`SpecError` on an unusable option, scenario or spec, and
+    :class:`PickerError` naming the run when training diverges (after recording it in ``failed.json``).
+    """
     started = time.perf_counter()
     torch.set_num_threads(opts.threads)
-    try:
-        spec = load_spec(opts.env)
-        budget = spec.budget(opts.budget).get("picker")
-        if not budget:
-            raise SpecError(f"{spec.path}: budgets.{opts.budget} has no 'picker' entry ({{timesteps, eval_every}})")
-        args = PickerArgs(term=opts.term, update=opts.update, observe=opts.observe, seed=opts.seed,
-                          timesteps=opts.timesteps or int(budget["timesteps"]),
-                          eval_every=opts.eval_every or int(budget["eval_every"]),
-                          eval_episodes=opts.eval_episodes, eval_seed=opts.eval_seed, threads=opts.threads,
-                          td_update=opts.td_update).check()
-        if opts.final_episodes < 1:
-            raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
-        scenario, members = load_members(opts.scenario, spec)
-        env = make_picker_env(spec, members, args.term, args.gamma)
-        eval_env = make_picker_env(spec, members, args.term, args.gamma)
-    except (PickerError, SpecError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+    spec = load_spec(opts.env)
+    budget = spec.budget(opts.budget).get("picker")
+    if not budget:
+        raise SpecError(f"{spec.path}: budgets.{opts.budget} has no 'picker' entry ({{timesteps, eval_every}})")
+    args = PickerArgs(term=opts.term, update=opts.update, observe=opts.observe, seed=opts.seed,
+                      timesteps=opts.timesteps or int(budget["timesteps"]),
+                      eval_every=opts.eval_every or int(budget["eval_every"]),
+                      eval_episodes=opts.eval_episodes, eval_seed=opts.eval_seed, threads=opts.threads,
+                      td_update=opts.td_update).check()
+    if opts.final_episodes < 1:
+        raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
+    scenario, members = load_members(opts.scenario, spec)
+    env = make_picker_env(spec, members, args.term, args.gamma)
+    eval_env = make_picker_env(spec, members, args.term, args.gamma)
 
     print(f"picker {opts.env} {scenario['name']} k={args.term} update={args.update} observe={args.observe} "
           f"seed={args.seed}: {args.timesteps} env steps, members {env.names}", flush=True)
@@ -149,8 +128,7 @@ def main(argv: list[str]) -> int:
         result = train(env, eval_env, args, log=lambda message: print(message, flush=True))
     except Divergence as exc:
         record = write_failure(opts.out, run_name, "picker", exc)
-        print(f"error: {run_name}: {exc} (recorded in {record})", file=sys.stderr)
-        return 1
+        raise PickerError(f"{run_name}: {exc} (recorded in {record})") from exc
 
     eval_seed = final_seed(opts.final_seed, opts.seed)
     t0 = time.perf_counter()
@@ -185,4 +163,4 @@ def main(argv: list[str]) -> int:
     write_json(out / "final.json", final_record(final, env.names, eval_seed))
     print(f"wrote {out} in {wall:.1f}s (train {result.train_seconds:.1f}s at "
           f"{result.env_steps / max(result.train_seconds, 1e-9):.0f} env steps/s)", flush=True)
-    return 0
+    return out

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from picker.baselines import evaluate as baselines
+from picker.pickers import cli
 from picker.pickers import train as run
 from picker.scenarios import cli as scenario
 
@@ -29,7 +30,7 @@ def _pick_args(scenario_json, out, term="6", seed="1"):
 
 def test_pick_writes_every_output(tmp_path, scenario_json):
     out = tmp_path / "picker"
-    assert run.main(_pick_args(scenario_json, out)) == 0
+    assert cli.main(_pick_args(scenario_json, out)) == 0
     final = json.loads((out / "final.json").read_text())
     assert final["episodes"] == 2 and final["eval_seed"] == 2_001_000
     assert final["lengths"] == [200, 200] and sum(final["selections"].values()) == 400
@@ -77,13 +78,13 @@ def test_random_actions_is_deterministic(tmp_path):
 
 
 def test_bad_inputs_fail_before_training(tmp_path, scenario_json, capsys):
-    assert run.main(_pick_args(scenario_json, tmp_path / "a", term="0")) == 1
+    assert cli.main(_pick_args(scenario_json, tmp_path / "a", term="0")) == 1
     assert "picking term 0" in capsys.readouterr().err
     record = json.loads(scenario_json.read_text())
     record["members"][1]["checkpoint"] = str(tmp_path / "gone.zip")
     broken = tmp_path / "broken.json"
     broken.write_text(json.dumps(record))
-    assert run.main(_pick_args(broken, tmp_path / "b")) == 1
+    assert cli.main(_pick_args(broken, tmp_path / "b")) == 1
     err = capsys.readouterr().err
     assert "member 'trpo' names checkpoint" in err and "gone.zip" in err
     assert not (tmp_path / "b").exists()
