@@ -1,4 +1,4 @@
-"""``python -m picker baselines {member,random-picker,random-actions}``: what a picker is judged against.
+"""``python -m picker baselines {member,random-picker,random-actions,oracle}``: what a picker is judged against.
 
 Every baseline of run seed ``s`` plays the same final-evaluation episodes as the pickers of
 that seed (first reset with ``final_seed + 1000 * s``, then one RNG stream), so differences
@@ -15,10 +15,9 @@ come from the policies, not the episodes.
 
 from __future__ import annotations
 
-import argparse
-import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import torch
@@ -26,8 +25,11 @@ import torch
 from picker.pickers.env import PickerError
 from picker.pickers.learner import Evaluation, evaluate
 from picker.pickers.train import final_record, final_seed, load_members, make_picker_env
-from picker.envspec import SpecError, load_spec
+from picker.envspec import load_spec
 from picker.io import write_json
+
+if TYPE_CHECKING:
+    from picker.baselines.cli import Args
 
 
 def random_actions(env_name: str, episodes: int, seed: int, action_seed: int) -> Evaluation:
@@ -82,58 +84,42 @@ def oracle_chooser(spec, n_members: int) -> Callable[[np.ndarray], int]:
     return choose
 
 
-def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="python -m picker baselines", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("kind", choices=["member", "random-picker", "random-actions", "oracle"])
-    parser.add_argument("--env", required=True, help="env spec name")
-    parser.add_argument("--scenario", help="scenario JSON (member, random-picker, oracle)")
-    parser.add_argument("--member", help="member name (member)")
-    parser.add_argument("--term", type=int, help="picking term (random-picker)")
-    parser.add_argument("--seed", required=True, type=int, help="run seed whose final episodes to play")
-    parser.add_argument("--final-episodes", type=int, default=50)
-    parser.add_argument("--final-seed", type=int, default=2_000_000, help="base; episodes start at final_seed + 1000 * seed")
-    parser.add_argument("--threads", type=int, default=1, help="torch threads (member forwards)")
-    parser.add_argument("--out", required=True, help="final.json to write")
-    opts = parser.parse_args(argv)
+def run(opts: Args) -> dict[str, Any]:
+    """Play one baseline's final episodes as ``python -m picker baselines`` does (picker/baselines/cli.py); write
+    and return its ``final.json`` record. Raises :class:`PickerError` or :class:`SpecError` on unusable input."""
     torch.set_num_threads(opts.threads)
     eval_seed = final_seed(opts.final_seed, opts.seed)
-
-    try:
-        if opts.final_episodes < 1:
-            raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
-        if opts.kind == "random-actions":
-            ev = random_actions(opts.env, opts.final_episodes, eval_seed, action_seed=opts.seed)
-            record = final_record(ev, [], eval_seed, selections=False)
+    if opts.final_episodes < 1:
+        raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
+    if opts.kind == "random-actions":
+        ev = random_actions(opts.env, opts.final_episodes, eval_seed, action_seed=opts.seed)
+        record = final_record(ev, [], eval_seed, selections=False)
+    else:
+        if not opts.scenario:
+            raise PickerError(f"baseline {opts.kind} needs --scenario")
+        spec = load_spec(opts.env)
+        scenario, members = load_members(opts.scenario, spec)
+        names = [m.name for m in members]
+        choose: Callable[[np.ndarray], int]
+        if opts.kind == "member":
+            if opts.member not in names:
+                raise PickerError(f"--member {opts.member!r} is not in scenario {scenario['name']!r}; members: {names}")
+            index = names.index(opts.member)
+            env = make_picker_env(spec, members, spec.max_episode_steps)  # one decision per episode
+            choose = lambda obs: index  # noqa: E731
+        elif opts.kind == "oracle":
+            choose = oracle_chooser(spec, len(members))
+            env = make_picker_env(spec, members, 1)  # the indicator is read at every step
         else:
-            if not opts.scenario:
-                raise PickerError(f"baseline {opts.kind} needs --scenario")
-            spec = load_spec(opts.env)
-            scenario, members = load_members(opts.scenario, spec)
-            names = [m.name for m in members]
-            choose: Callable[[np.ndarray], int]
-            if opts.kind == "member":
-                if opts.member not in names:
-                    raise PickerError(f"--member {opts.member!r} is not in scenario {scenario['name']!r}; members: {names}")
-                index = names.index(opts.member)
-                env = make_picker_env(spec, members, spec.max_episode_steps)  # one decision per episode
-                choose = lambda obs: index  # noqa: E731
-            elif opts.kind == "oracle":
-                choose = oracle_chooser(spec, len(members))
-                env = make_picker_env(spec, members, 1)  # the indicator is read at every step
-            else:
-                if opts.term is None:
-                    raise PickerError("baseline random-picker needs --term")
-                env = make_picker_env(spec, members, opts.term)
-                rng = np.random.default_rng(opts.seed)
-                choose = lambda obs: int(rng.integers(len(names)))  # noqa: E731
-            ev = evaluate(env, choose, opts.final_episodes, eval_seed)
-            record = final_record(ev, names, eval_seed, selections=opts.kind in ("random-picker", "oracle"))
-            env.close()
-    except (PickerError, SpecError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 1
+            if opts.term is None:
+                raise PickerError("baseline random-picker needs --term")
+            env = make_picker_env(spec, members, opts.term)
+            rng = np.random.default_rng(opts.seed)
+            choose = lambda obs: int(rng.integers(len(names)))  # noqa: E731
+        ev = evaluate(env, choose, opts.final_episodes, eval_seed)
+        record = final_record(ev, names, eval_seed, selections=opts.kind in ("random-picker", "oracle"))
+        env.close()
     write_json(Path(opts.out), record)
     print(f"{opts.kind} {opts.member or ''} {opts.env} seed {opts.seed}: {record['mean']:.2f} +- {record['std']:.2f} "
           f"over {record['episodes']} episodes from seed {eval_seed}")
-    return 0
+    return record

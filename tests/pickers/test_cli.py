@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from picker.baselines import evaluate as baselines
+from picker.baselines import cli as baselines
 from picker.pickers import cli
 from picker.pickers import train as run
 from picker.scenarios import cli as scenario
