@@ -17,7 +17,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "scenarios": ("picker.scenarios.cli", "choose a scenario's member sub-policies from trained checkpoints"),
     "pickers": ("picker.pickers.cli", "train and evaluate one picker"),
     "baselines": ("picker.baselines.cli", "evaluate a member alone, a uniform-random picker, random actions or the oracle"),
-    "stats": ("picker.stats.run", "compute the tidy statistics tables from evaluation outputs"),
+    "stats": ("picker.stats.cli", "compute the tidy statistics tables from evaluation outputs"),
     "report": ("picker.report.run", "render the HTML and LaTeX report from the statistics tables"),
 }
 

@@ -10,9 +10,7 @@ A missing or malformed file stops the command before any statistic, naming the f
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -127,29 +125,3 @@ def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: dict[str, A
         "metadata": {**meta, "config_sha256": config_sha, "envs": config.get("envs")},
         "tables": {name: _records(out[name]) for name in TABLES},
     })
-
-
-def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="python -m picker stats", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("files", nargs="*", help="result files to read (default: discover under --results)")
-    parser.add_argument("--config", default="results/config.json", help="resolved config (results/config.json)")
-    parser.add_argument("--results", default="results", help="results root, for discovery")
-    parser.add_argument("--out", default="results/stats", help="output folder for the tables")
-    parser.add_argument("--base", default=".", help="folder that relative external_results paths start from")
-    args = parser.parse_args(argv)
-    try:
-        config = load_config(args.config)
-        files = list(args.files) or collect_mod.discover(args.results, config)
-        out = compute(config, files, args.base)
-    except (IngestError, ValueError) as exc:
-        print(f"stats: {exc}", file=sys.stderr)
-        return 1
-    sha = None
-    raw = read_json(args.config) if str(args.config).endswith(".json") else {}
-    if isinstance(raw, dict):
-        sha = raw.get("sha256")
-    write(out, args.out, config, sha)
-    n = {name: len(out[name]) for name in TABLES}
-    print(f"stats: {out['_meta'].iloc[0]['n_runs']} runs -> {args.out}: " + ", ".join(f"{k} {v}" for k, v in n.items()))
-    return 0

@@ -13,7 +13,7 @@ import yaml
 from picker.report.data import load_stats
 from picker.report.provenance import collect
 from picker.report.render import render
-from picker.stats import run as stats_run
+from picker.stats import cli as stats_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -25,7 +25,7 @@ def reanalysed(tmp_path_factory: pytest.TempPathFactory) -> dict:
     config = yaml.safe_load((ROOT / "config" / "paper-results.yaml").read_text())
     config["stats"]["bootstrap_reps"] = 100  # the claims do not bootstrap; keep the aggregates quick
     (tmp / "config.json").write_text(json.dumps({"config": config, "sha256": "0" * 64, "versions": {}}))
-    assert stats_run.main(["--config", str(tmp / "config.json"), "--out", str(tmp / "stats"), "--base", str(ROOT),
+    assert stats_cli.main(["--config", str(tmp / "config.json"), "--out", str(tmp / "stats"), "--base", str(ROOT),
                            "--results", str(tmp / "none")]) == 0
     stats = load_stats(tmp / "stats")
     prov = collect(tmp / "config.json", [], stats.files, repo=ROOT)

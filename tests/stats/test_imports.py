@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from picker.stats import run
+from picker.stats import cli
 
 from stats_fixtures import EXTERNALS, make_results
 
@@ -18,7 +18,7 @@ COLUMNS = ("env,name,algo,source,source_sha256,sb3_version,measured_mean,measure
 
 
 def _run(root: Path, files: list[Path]) -> int:
-    return run.main(["--config", str(root / "results/config.json"), "--results", str(root / "results"),
+    return cli.main(["--config", str(root / "results/config.json"), "--results", str(root / "results"),
                      "--out", str(root / "stats"), *map(str, files)])
 
 

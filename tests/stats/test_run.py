@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from picker.stats import run
+from picker.stats import cli
 from picker.stats.run import TABLES
 
 from stats_fixtures import ENV, make_results
@@ -26,7 +26,7 @@ REQUIRED = {  # the columns the report stage reads (never rename or drop)
 
 
 def _run(root: Path, files: list[Path], out: str = "stats") -> int:
-    return run.main(["--config", str(root / "results/config.json"), "--results", str(root / "results"),
+    return cli.main(["--config", str(root / "results/config.json"), "--results", str(root / "results"),
                      "--out", str(root / out), *map(str, files)])
 
 
@@ -112,7 +112,7 @@ def test_external_results_alone(tmp_path: Path) -> None:
                   {**common, "format": "picker_selections", "path": "k6_sel.csv", "term": 6},
                   {**common, "format": "picker_curve", "path": "k1.csv", "term": 1}]}}
     (tmp_path / "config.json").write_text(json.dumps(config))
-    code = run.main(["--config", str(tmp_path / "config.json"), "--out", str(tmp_path / "stats"),
+    code = cli.main(["--config", str(tmp_path / "config.json"), "--out", str(tmp_path / "stats"),
                      "--base", str(tmp_path), "--results", str(tmp_path / "nothing")])
     assert code == 0
     fig6 = pd.read_csv(tmp_path / "stats" / "figure6.csv").set_index("term")

@@ -1,0 +1,55 @@
+"""``python -m picker stats [FILE ...]``: compute the tidy statistics tables from evaluation outputs
+(picker/stats/run.py)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import dataclass, field
+
+from picker import cli
+from picker.io import read_json
+from picker.stats import collect as collect_mod
+from picker.stats import run as run_mod
+from picker.stats.ingest import IngestError
+
+PROG = "python -m picker stats"
+
+
+@dataclass(kw_only=True)
+class Args:
+    """Options of ``python -m picker stats``."""
+
+    files: list[str] = field(default_factory=list, metadata={"positional": True})
+    """result files to read (default: discover under --results)"""
+    config: str = "results/config.json"
+    """resolved config (written by the config rule)"""
+    results: str = "results"
+    """results root, for discovery"""
+    out: str = "results/stats"
+    """output folder for the tables"""
+    base: str = "."
+    """folder that relative external_results paths start from"""
+
+
+def parser() -> argparse.ArgumentParser:
+    return cli.parser(Args, PROG, run_mod.__doc__)
+
+
+def main(argv: list[str]) -> int:
+    args = cli.from_namespace(Args, parser().parse_args(argv))
+    try:
+        config = run_mod.load_config(args.config)
+        files = list(args.files) or collect_mod.discover(args.results, config)
+        out = run_mod.compute(config, files, args.base)
+    except (IngestError, ValueError) as exc:
+        print(f"stats: {exc}", file=sys.stderr)
+        return 1
+    sha = None
+    raw = read_json(args.config) if str(args.config).endswith(".json") else {}
+    if isinstance(raw, dict):
+        sha = raw.get("sha256")
+    run_mod.write(out, args.out, config, sha)
+    n = {name: len(out[name]) for name in run_mod.TABLES}
+    print(f"stats: {out['_meta'].iloc[0]['n_runs']} runs -> {args.out}: " + ", ".join(f"{k} {v}" for k, v in n.items()))
+    return 0
