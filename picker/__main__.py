@@ -18,7 +18,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "pickers": ("picker.pickers.cli", "train and evaluate one picker"),
     "baselines": ("picker.baselines.cli", "evaluate a member alone, a uniform-random picker, random actions or the oracle"),
     "stats": ("picker.stats.cli", "compute the tidy statistics tables from evaluation outputs"),
-    "report": ("picker.report.run", "render the HTML and LaTeX report from the statistics tables"),
+    "report": ("picker.report.cli", "render the HTML and LaTeX report from the statistics tables"),
 }
 
 #: the commands' names before each stage had one name everywhere (rule, .smk file, package, command)

@@ -11,7 +11,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from picker.report import run as report_run
+from picker.report import cli as report_cli
 from picker.report.data import ReportError, load_stats
 from picker.report.provenance import collect, git_state, stage_times
 from picker.report.render import budget_statement, latex_escape, render
@@ -224,7 +224,7 @@ def test_missing_table_and_bad_verdict(tmp_path: Path) -> None:
 
 
 def test_cli_reports_bad_input_without_traceback(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    code = report_run.main(["--stats-dir", str(tmp_path / "nope"), "--config-json", str(tmp_path / "c.json"),
+    code = report_cli.main(["--stats-dir", str(tmp_path / "nope"), "--config-json", str(tmp_path / "c.json"),
                             "--out-dir", str(tmp_path / "out"), "--benchmarks"])
     assert code == 1
     assert "nope does not exist" in capsys.readouterr().err

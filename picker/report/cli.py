@@ -10,26 +10,43 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
+from picker import cli
 from picker.report.data import ReportError, load_stats
 from picker.report.provenance import collect
 from picker.report.render import TEMPLATES, render
 
+PROG = "python -m picker report"
+
+
+@dataclass(kw_only=True)
+class Args:
+    """Options of ``python -m picker report``."""
+
+    stats_dir: str = "results/stats"
+    """directory of the stats tables and stats.json"""
+    config_json: str = "results/config.json"
+    """resolved config {config, sha256, versions}"""
+    out_dir: str = "results/report"
+    """where report.html, report.tex, report.pdf go"""
+    benchmarks: list[str] | None = None
+    """Snakemake benchmark TSVs of the stages (default: every benchmarks/**/*.tsv)"""
+    templates: str = str(TEMPLATES)
+    """directory of report.html.j2 and report.tex.j2"""
+    repo: str = "."
+    """git work tree whose commit the report records"""
+    no_pdf: bool = False
+    """write report.tex but do not compile it"""
+
+
+def parser() -> argparse.ArgumentParser:
+    return cli.parser(Args, PROG, __doc__)
+
 
 def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="python -m picker report", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--stats-dir", default="results/stats", help="directory of the stats tables and stats.json")
-    parser.add_argument("--config-json", default="results/config.json", help="resolved config {config, sha256, versions}")
-    parser.add_argument("--out-dir", default="results/report", help="where report.html, report.tex, report.pdf go")
-    parser.add_argument("--benchmarks", nargs="*", default=None,
-                        help="Snakemake benchmark TSVs of the stages (default: every benchmarks/**/*.tsv)")
-    parser.add_argument("--templates", default=str(TEMPLATES), help="directory of report.html.j2 and report.tex.j2")
-    parser.add_argument("--repo", default=".", help="git work tree whose commit the report records")
-    parser.add_argument("--no-pdf", action="store_true", help="write report.tex but do not compile it")
-    args = parser.parse_args(argv)
-
+    args = cli.from_namespace(Args, parser().parse_args(argv))
     benchmarks = ([Path(p) for p in args.benchmarks] if args.benchmarks is not None
                   else sorted(Path("benchmarks").glob("**/*.tsv")))
     try:
