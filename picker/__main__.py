@@ -1,7 +1,8 @@
 """Command line: ``python -m picker <command> [options]``.
 
 Every Snakemake rule calls one of these commands, so any step can be rerun by hand.
-Each command lives in its stage's module, imported only when called (start-up stays fast).
+Each command lives in its stage's ``cli`` module (``picker/<stage>/cli.py``: an ``Args`` dataclass whose
+fields are the options, picker/cli.py), imported only when called (start-up stays fast).
 """
 
 from __future__ import annotations
@@ -9,7 +10,8 @@ from __future__ import annotations
 import importlib
 import sys
 
-#: command -> (module, one-line help). Each module defines ``main(argv: list[str]) -> int``.
+#: command -> (module, one-line help). Each module defines ``main(argv: list[str]) -> int`` (and ``parser()``
+#: except config, whose command still lives in picker/config.py).
 COMMANDS: dict[str, tuple[str, str]] = {
     "config": ("picker.config", "validate a config file and its env specs; write the resolved config"),
     "subpolicies": ("picker.subpolicies.cli", "train one sub-policy and evaluate its checkpoints"),
