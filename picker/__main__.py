@@ -1,7 +1,8 @@
 """Command line: ``python -m picker <command> [options]``.
 
 Every Snakemake rule calls one of these commands, so any step can be rerun by hand.
-Each command lives in its stage's module, imported only when called (start-up stays fast).
+Each command lives in its stage's ``cli`` module (``picker/<stage>/cli.py``: an ``Args`` dataclass whose
+fields are the options, picker/cli.py), imported only when called (start-up stays fast).
 """
 
 from __future__ import annotations
@@ -9,16 +10,17 @@ from __future__ import annotations
 import importlib
 import sys
 
-#: command -> (module, one-line help). Each module defines ``main(argv: list[str]) -> int``.
+#: command -> (module, one-line help). Each module defines ``main(argv: list[str]) -> int`` (and ``parser()``
+#: except config, whose command still lives in picker/config.py).
 COMMANDS: dict[str, tuple[str, str]] = {
     "config": ("picker.config", "validate a config file and its env specs; write the resolved config"),
-    "subpolicies": ("picker.subpolicies.train", "train one sub-policy and evaluate its checkpoints"),
+    "subpolicies": ("picker.subpolicies.cli", "train one sub-policy and evaluate its checkpoints"),
     "imports": ("picker.imports.cli", "fetch (url:/hub:) or convert and re-evaluate one external sub-policy"),
-    "scenarios": ("picker.scenarios.build", "choose a scenario's member sub-policies from trained checkpoints"),
-    "pickers": ("picker.pickers.train", "train and evaluate one picker"),
-    "baselines": ("picker.baselines.evaluate", "evaluate a member alone, a uniform-random picker, random actions or the oracle"),
-    "stats": ("picker.stats.run", "compute the tidy statistics tables from evaluation outputs"),
-    "report": ("picker.report.run", "render the HTML and LaTeX report from the statistics tables"),
+    "scenarios": ("picker.scenarios.cli", "choose a scenario's member sub-policies from trained checkpoints"),
+    "pickers": ("picker.pickers.cli", "train and evaluate one picker"),
+    "baselines": ("picker.baselines.cli", "evaluate a member alone, a uniform-random picker, random actions or the oracle"),
+    "stats": ("picker.stats.cli", "compute the tidy statistics tables from evaluation outputs"),
+    "report": ("picker.report.cli", "render the HTML and LaTeX report from the statistics tables"),
 }
 
 #: the commands' names before each stage had one name everywhere (rule, .smk file, package, command)

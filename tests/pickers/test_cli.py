@@ -9,9 +9,10 @@ import pandas as pd
 import pytest
 import torch
 
-from picker.baselines import evaluate as baselines
+from picker.baselines import cli as baselines
+from picker.pickers import cli
 from picker.pickers import train as run
-from picker.scenarios import build as scenario
+from picker.scenarios import cli as scenario
 
 
 @pytest.fixture
@@ -23,12 +24,12 @@ def scenario_json(tmp_path, pendulum_summaries):
 
 
 def _pick(argv: list[str]) -> int:
-    """The pick command (one place to change if it moves to another module; same flags)."""
-    return run.main(argv)
+    """The pickers command (python -m picker pickers ...)."""
+    return cli.main(argv)
 
 
 def _baseline(argv: list[str]) -> int:
-    """The baseline command (likewise)."""
+    """The baselines command (python -m picker baselines ...)."""
     return baselines.main(argv)
 
 
