@@ -70,10 +70,29 @@ def run_file(kind: str, **fields: Any) -> str:
     return f"{folder.format(**fields)}/{name}"
 
 
+def identity_fields(kind: str) -> tuple[str, ...]:
+    """The fields that identify a run of ``kind``: its folder template's (``picker``: env, scenario, variant,
+    term, seed)."""
+    return tuple(re.findall(r"\{(\w+)\}", RUN_FILES[kind][0]))
+
+
 def run_record(kind: str, **fields: Any) -> dict[str, Any]:
     """The ``run`` record a stage writes into its identifying file: the run's kind and identity, so that
-    readers need not parse the path."""
+    readers need not parse the path. Raises ValueError unless ``fields`` are exactly the kind's identity."""
+    if set(fields) != set(identity_fields(kind)):
+        raise ValueError(f"a {kind} run is identified by {identity_fields(kind)}, not {tuple(fields)}")
     return {"kind": kind, **{k: (int(v) if k in INT_FIELDS else str(v)) for k, v in fields.items()}}
+
+
+def identity(path: str | Path, record: Any) -> tuple[str, dict[str, Any]] | None:
+    """(kind, fields) of a result file: its own ``run`` record when it has a complete one, else its place in the
+    layout (:func:`parse`: scenario and failed-run records, runs written before runs recorded it)."""
+    run = record.get("run") if isinstance(record, dict) else None
+    if isinstance(run, dict) and run.get("kind") in RUN_FILES:
+        fields = {k: run[k] for k in identity_fields(run["kind"]) if k in run}
+        if len(fields) == len(identity_fields(run["kind"])):
+            return str(run["kind"]), fields
+    return parse(path)
 
 
 def _regex(template: str, name: str) -> re.Pattern[str]:

@@ -27,6 +27,7 @@ from picker.pickers.learner import Evaluation, evaluate
 from picker.pickers.train import final_record, final_seed, load_members, make_picker_env
 from picker.envspec import load_spec
 from picker.io import write_json
+from picker.layout import run_record
 
 if TYPE_CHECKING:
     from picker.baselines.cli import Args
@@ -94,12 +95,18 @@ def run(opts: Args) -> dict[str, Any]:
     if opts.kind == "random-actions":
         ev = random_actions(opts.env, opts.final_episodes, eval_seed, action_seed=opts.seed)
         record = final_record(ev, [], eval_seed, selections=False)
+        identity: dict[str, Any] = dict(env=opts.env, seed=opts.seed)
     else:
         if not opts.scenario:
             raise PickerError(f"baseline {opts.kind} needs --scenario")
         spec = load_spec(opts.env)
         scenario, members = load_members(opts.scenario, spec)
         names = [m.name for m in members]
+        identity = dict(env=opts.env, scenario=scenario["name"], seed=opts.seed)
+        if opts.kind == "member":
+            identity["member"] = opts.member
+        elif opts.kind == "random-picker":
+            identity["term"] = opts.term
         choose: Callable[[np.ndarray], int]
         if opts.kind == "member":
             if opts.member not in names:
@@ -119,6 +126,7 @@ def run(opts: Args) -> dict[str, Any]:
         ev = evaluate(env, choose, opts.final_episodes, eval_seed)
         record = final_record(ev, names, eval_seed, selections=opts.kind in ("random-picker", "oracle"))
         env.close()
+    record["run"] = run_record(opts.kind.replace("-", "_"), **identity)
     write_json(Path(opts.out), record)
     print(f"{opts.kind} {opts.member or ''} {opts.env} seed {opts.seed}: {record['mean']:.2f} +- {record['std']:.2f} "
           f"over {record['episodes']} episodes from seed {eval_seed}")

@@ -33,6 +33,7 @@ from picker.imports.safe_pickle import normalization_from_vecnormalize
 from picker.imports.sources import (ExternalError, check_files, parse_entry, resolve_zoo,
                                      time_feature_steps)
 from picker.io import atomic_path, package_versions, write_evaluations, write_json
+from picker.layout import run_record
 from picker.subpolicy import ObsNormalization, SubPolicy
 
 
@@ -165,6 +166,7 @@ def import_subpolicy(raw_entry: dict[str, Any], index: int, env_name: str, out: 
         "expected_return": entry.expected_return, "tolerance": entry.tolerance, "within_tolerance": within,
         "eval_episodes": episodes, "eval_seed": eval_seed,
         "wall_s": time.monotonic() - started, "versions": package_versions(),
+        "run": run_record("external", env=env_name, name=entry.name),
     }
     write_json(out / "summary.json", summary)
     return summary

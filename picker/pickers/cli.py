@@ -30,9 +30,9 @@ class Args:
     """scenario JSON (results/{env}/scenarios/{scenario}.json)"""
     term: int
     """picking term k >= 1 (env steps per decision)"""
-    update: str = field(default="paper", metadata={"choices": UPDATES})
+    update: str = field(default=schema_default("picker.variants.*.update"), metadata={"choices": UPDATES})
     """paper: undiscounted sum of the k rewards, gamma per decision; smdp: discounted sum, gamma^k"""
-    observe: str = field(default="current", metadata={"choices": OBSERVES})
+    observe: str = field(default=schema_default("picker.variants.*.observe"), metadata={"choices": OBSERVES})
     """current: the Q-network sees the current observation; reset: the episode's first (the original code's defect)"""
     seed: int
     """run seed"""
@@ -57,6 +57,9 @@ class Args:
     on this torch"""
     out: str
     """output folder"""
+    variant: str | None = None
+    """the variant's name in config picker.variants, recorded in final.json as the run's identity (the rule passes
+    it; a run without it is known to the stats by its folder)"""
 
 
 def parser() -> argparse.ArgumentParser:

@@ -22,6 +22,7 @@ from picker.pickers.learner import Evaluation, PickerArgs, TrainResult, args_dic
 from picker.envspec import EnvSpec, SpecError, load_spec
 from picker.io import (Divergence, atomic_path, package_versions, read_json, write_evaluations, write_failure,
                        write_json, write_text)
+from picker.layout import run_record
 from picker.subpolicy import SubPolicy
 
 if TYPE_CHECKING:
@@ -160,7 +161,11 @@ def run(opts: Args) -> Path:
         "threads": args.threads, "versions": package_versions(),
     })
     # final.json last: the rule's completion marker is the file the stats stage reads
-    write_json(out / "final.json", final_record(final, env.names, eval_seed))
+    identity = dict(env=opts.env, scenario=scenario["name"], term=args.term, seed=args.seed)
+    record = final_record(final, env.names, eval_seed)
+    if opts.variant is not None:
+        record["run"] = run_record("picker", variant=opts.variant, **identity)
+    write_json(out / "final.json", record)
     print(f"wrote {out} in {wall:.1f}s (train {result.train_seconds:.1f}s at "
           f"{result.env_steps / max(result.train_seconds, 1e-9):.0f} env steps/s)", flush=True)
     return out

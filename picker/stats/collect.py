@@ -59,10 +59,7 @@ def classify(path: str | Path, record: Any = None) -> tuple[str, dict[str, Any]]
     The identity is the file's own ``run`` record (:func:`picker.layout.run_record`) when it has one; files
     without it (scenario records, failed-run records, runs written before runs recorded it) are known by
     their place in the results layout (:func:`picker.layout.parse`)."""
-    run = record.get("run") if isinstance(record, dict) else None
-    if isinstance(run, dict) and run.get("kind") in layout.KINDS:
-        return str(run["kind"]), {k: v for k, v in run.items() if k != "kind"}
-    return layout.parse(path)
+    return layout.identity(path, record)
 
 
 def _finite_number(value: Any) -> bool:
@@ -135,12 +132,15 @@ def picker_phase_seconds(summary_path: Path) -> dict[str, float] | None:
 def read_pipeline_file(path: str | Path, collection: Collection) -> None:
     """Read one listed file (and the curve/selection files beside it) into ``collection``."""
     path = Path(path)
-    by_path = layout.parse(path)
-    if by_path is None:
+    if path.suffix != ".json":  # every record the stats read is JSON; curves and selections are read beside them
         return
     if not path.is_file():
-        raise IngestError(path, f"missing file (listed as a {by_path[0]} output)")
-    kind, w = classify(path, ingest.read_json(path))
+        by_path = layout.parse(path)
+        raise IngestError(path, f"missing file (listed as a {by_path[0] if by_path else 'result'} output)")
+    found = classify(path, ingest.read_json(path))
+    if found is None:  # the resolved config, listed among the inputs
+        return
+    kind, w = found
     collection.files.append(str(path))
     env = w["env"]
     if kind == "failed":

@@ -34,6 +34,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize, 
 from picker.config import schema_default
 from picker.envspec import ALGOS, ARCHS, EnvSpec, check_noise, load_spec, resolve
 from picker.io import Divergence, atomic_path, package_versions, write_evaluations, write_json
+from picker.layout import run_record
 from picker.subpolicy import ObsNormalization, algo_class
 from picker.subpolicies.networks import policy_kwargs
 
@@ -286,6 +287,7 @@ def train(args: TrainArgs) -> dict[str, Any]:
         "best": {k: best[k] for k in ("step", "mean", "std")},
         "final": {k: callback.checkpoints[-1][k] for k in ("step", "mean", "std")},
         "versions": package_versions(),
+        "run": run_record("subpolicy", env=args.env, algo=args.algo, arch=args.arch, seed=args.seed),
     }
     write_json(args.out / "summary.json", summary)
     print(f"[train] done in {wall / 60:.1f} min ({summary['train_fps']:.0f} fps training); "

@@ -42,4 +42,5 @@ rule pickers:
         " --timesteps {params.timesteps} --eval-every {params.eval_every}"
         " --eval-episodes {params.episodes} --eval-seed {params.eval_seed}"
         " --final-episodes {params.final_episodes} --final-seed {params.final_seed}"
-        " --td-update {params.td_update} --threads {threads} --out {params.out} > {log} 2>&1"
+        " --td-update {params.td_update} --threads {threads} --variant {wildcards.variant} --out {params.out}"
+        " > {log} 2>&1"
