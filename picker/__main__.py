@@ -13,7 +13,7 @@ import sys
 #: command -> (module, one-line help). Each module defines ``main(argv: list[str]) -> int`` (and ``parser()``
 #: except config, whose command still lives in picker/config.py).
 COMMANDS: dict[str, tuple[str, str]] = {
-    "config": ("picker.config", "validate a config file and its env specs; write the resolved config"),
+    "config": ("picker.config.cli", "validate a config file and its env specs; write the resolved config"),
     "subpolicies": ("picker.subpolicies.cli", "train one sub-policy and evaluate its checkpoints"),
     "imports": ("picker.imports.cli", "fetch (url:/hub:) or convert and re-evaluate one external sub-policy"),
     "scenarios": ("picker.scenarios.cli", "choose a scenario's member sub-policies from trained checkpoints"),

@@ -142,7 +142,7 @@ def test_unusable_dataclasses_fail_when_the_parser_is_built(cls: type, message: 
 
 # ---- the commands ----
 
-STAGES = [name for name in COMMANDS if name != "config"]  # config's command lives in picker/config.py
+STAGES = list(COMMANDS)
 
 
 def _parsers(parser: argparse.ArgumentParser, prog: str = ""):
@@ -183,14 +183,14 @@ def _shell_commands() -> list[tuple[str, list[str]]]:
         for block in re.findall(r"shell:\n((?:\s+\"[^\n]*\"\n)+)", smk.read_text()):
             shell = "".join(re.findall(r"\"(.*)\"", block))
             found = re.search(r"python -m picker (\w+)(?: (fetch|convert))?", shell)
-            if found and found[1] != "config":
+            if found:
                 calls.append((" ".join(filter(None, found.groups())), re.findall(r"(--[a-z0-9-]+)", shell)))
     return calls
 
 
 def test_the_rules_flags_are_the_commands_options() -> None:
     calls = _shell_commands()
-    assert {c for c, _ in calls} >= {"subpolicies", "imports fetch", "imports convert", "scenarios", "pickers", "baselines",
+    assert {c for c, _ in calls} >= {"config", "subpolicies", "imports fetch", "imports convert", "scenarios", "pickers", "baselines",
                                       "stats", "report"}
     parsers = {prog.removeprefix("python -m picker "): p for name in STAGES for prog, p in _parsers(_stage_parser(name))}
     for command, flags in calls:

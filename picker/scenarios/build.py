@@ -140,7 +140,7 @@ def candidates(summary_paths: list[str | Path], source: str = "trained", name: s
         if not path.is_file():
             raise ScenarioError(f"sub-policy summary {path} does not exist; run the stage that writes it first")
         summary = read_json(path)
-        for key in ("algo", "checkpoints"):
+        for key in ("algo", "seed", "checkpoints"):
             if key not in summary:
                 raise ScenarioError(f"{path}: missing key {key!r}; see docs/results-layout.md")
         if not summary["checkpoints"]:
@@ -149,8 +149,8 @@ def candidates(summary_paths: list[str | Path], source: str = "trained", name: s
             out.append({
                 "source": source,
                 "algo": summary["algo"],
-                "arch": summary.get("arch"),  # an external sub-policy's summary has no arch or run seed
-                "seed": summary.get("seed", None),
+                "arch": summary.get("arch"),
+                "seed": summary["seed"],  # an external sub-policy's summary records null
                 "step": int(ckpt["step"]),
                 "checkpoint": ckpt["path"],
                 "normalization": ckpt.get("normalization"),

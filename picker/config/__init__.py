@@ -6,7 +6,6 @@ starts, with a message naming the key, the bad value and what is accepted.
 
 from __future__ import annotations
 
-import argparse
 import copy
 import functools
 import hashlib
@@ -20,9 +19,8 @@ import jsonschema
 import yaml
 
 from picker.envspec import EnvSpec, SpecError, known_envs, load_spec
-from picker.io import write_json
 
-SCHEMA_PATH = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
 
 
 class ConfigError(ValueError):
@@ -359,39 +357,3 @@ def load_config(config: dict[str, Any], source: str = "config") -> Config:
 def config_sha256(config: dict[str, Any]) -> str:
     """sha256 of the config's canonical JSON (sorted keys), as recorded in outputs."""
     return hashlib.sha256(json.dumps(config, sort_keys=True).encode()).hexdigest()
-
-
-def main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="python -m picker config", description=__doc__)
-    parser.add_argument("configfile", nargs="?", help="YAML config file")
-    parser.add_argument("--json", help="the config as a JSON string (what Snakemake resolved)")
-    parser.add_argument("--out", help="write the checked config, its sha256 and package versions here")
-    args = parser.parse_args(argv)
-    if args.json:
-        config, source = json.loads(args.json), "config (--json)"
-    elif args.configfile:
-        config, source = yaml.safe_load(Path(args.configfile).read_text()), args.configfile
-    else:
-        parser.error("give a config file or --json")
-    try:
-        check_config(config, source)
-    except ConfigError as exc:
-        print(exc)
-        return 1
-    if args.out:
-        from picker.io import package_versions
-
-        from picker.io import sha256_file
-
-        constraints = SCHEMA_PATH.parents[2] / "constraints.txt"
-        write_json(args.out, {
-            "config": config,
-            "sha256": config_sha256(config),
-            "resolved": Config.from_dict(config).resolved(),
-            "versions": package_versions(),
-            "constraints": {"path": constraints.name, "sha256": sha256_file(constraints),
-                            "pins": [l for l in constraints.read_text().splitlines() if l and not l.startswith("#")]}
-            if constraints.is_file() else None,
-        })
-    print(f"{source}: ok")
-    return 0
