@@ -35,6 +35,7 @@ from urllib.parse import unquote, urlsplit
 
 import yaml
 
+from picker.config import schema_default
 from picker.envspec import ALGOS
 from picker.io import sha256_file
 
@@ -249,7 +250,7 @@ def check_entries(external: dict[str, Any] | None) -> None:
     is built, remote sources by the fetch job.
     """
     external = external or {}
-    default = external.get("sha256_policy", "require")
+    default = external.get("sha256_policy") or schema_default("external.sha256_policy")
     if default not in SHA256_POLICIES:
         raise ExternalError(f"external.sha256_policy {default!r} unknown; accepted: {', '.join(SHA256_POLICIES)}")
     seen: dict[str, int] = {}

@@ -13,7 +13,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from picker import cli
+from picker import cli, layout
 from picker.report.data import ReportError, load_stats
 from picker.report.provenance import collect
 from picker.report.render import TEMPLATES, render
@@ -25,11 +25,11 @@ PROG = "python -m picker report"
 class Args:
     """Options of ``python -m picker report``."""
 
-    stats_dir: str = "results/stats"
+    stats_dir: str = layout.STATS_DIR
     """directory of the stats tables and stats.json"""
-    config_json: str = "results/config.json"
+    config_json: str = layout.CONFIG_JSON
     """resolved config {config, sha256, versions}"""
-    out_dir: str = "results/report"
+    out_dir: str = layout.REPORT_DIR
     """where report.html, report.tex, report.pdf go"""
     benchmarks: list[str] | None = None
     """Snakemake benchmark TSVs of the stages (default: every benchmarks/**/*.tsv)"""

@@ -16,6 +16,7 @@ from typing import Any
 import pandas as pd
 
 from picker import layout
+from picker.config import schema_default
 
 
 class ReportError(ValueError):
@@ -151,6 +152,11 @@ def load_stats(stats_dir: str | Path) -> StatsBundle:
                         {k: v for k, v in raw.items() if not isinstance(v, (list, dict)) or k == "seeds"})
         files.insert(0, stats_json)
     return StatsBundle(stats_dir=stats_dir, tables=tables, metadata=metadata, files=files)
+
+
+def confidence(meta: dict[str, Any]) -> float:
+    """The coverage of every interval: stats.json's ``confidence``, else (no stats.json) the config schema's default."""
+    return float(meta.get("confidence", schema_default("stats.confidence")))
 
 
 def is_missing(value: Any) -> bool:

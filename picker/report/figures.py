@@ -20,7 +20,7 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 from picker.io import atomic_path  # noqa: E402
-from picker.report.data import StatsBundle  # noqa: E402
+from picker.report.data import StatsBundle, confidence  # noqa: E402
 from picker.report.formatting import METRIC_NAMES, selection_phase  # noqa: E402
 
 PNG_DPI = 130
@@ -88,7 +88,7 @@ def _figure_legend(fig: plt.Figure, axes: np.ndarray, title: str | None = None) 
 
 
 def _ci(meta: dict[str, Any]) -> int:
-    return int(round(100 * float(meta.get("confidence", 0.95))))
+    return int(round(100 * confidence(meta)))
 
 
 def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:

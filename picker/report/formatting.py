@@ -14,7 +14,7 @@ from typing import Any
 
 import pandas as pd
 
-from picker.report.data import StatsBundle, is_missing
+from picker.report.data import StatsBundle, confidence, is_missing
 from picker.stats.claims import ONE_RUN
 
 
@@ -185,7 +185,7 @@ def selection_table(stats: StatsBundle, scenario: str, figure: str, meta: dict[s
             prow.append(Cell(""))
             rows.append(prow)
             css.append("paper")
-    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    ci = int(round(100 * confidence(meta)))
     caption = (f"Share of environment steps each member controlled ({phase} phase), mean over seeds with a "
                f"{ci}% interval across seeds, then the mean env-step count; final reward is the mean of the "
                f"last evaluation point (Fig. 6 definition). Rows marked paper are the paper's Figure {figure}.")
@@ -236,7 +236,7 @@ def figure6_sound_table(stats: StatsBundle, scenario: str, meta: dict[str, Any])
     f6 = _scenario_rows(stats["figure6"], scenario).sort_values(["term", "variant"])
     if f6.empty:
         return None
-    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    ci = int(round(100 * confidence(meta)))
     rows = [[text_cell(term_text(r["term"])), text_cell(r["variant"]),
              interval_cell(r["mean"], r["t_ci_low"], r["t_ci_high"]),
              interval_cell(r["mean"], r["seed_boot_low"], r["seed_boot_high"]),
@@ -268,7 +268,7 @@ def aggregates_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
                        if not m.empty else Cell("–"))
         row += [int_cell(group["n_runs"].iloc[0]), text_cell(group["normalization"].iloc[0])]
         rows.append(row)
-    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    ci = int(round(100 * confidence(meta)))
     reps = meta.get("bootstrap_reps", "?")
     caption = (f"rliable aggregates of normalised final scores over runs (seeds), with {ci}% stratified bootstrap "
                f"intervals ({reps} resamples). IQM: interquartile mean; optimality gap: mean shortfall below 1 "
@@ -284,7 +284,7 @@ def improvement_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
         return None
     rows = [[text_cell(r["scenario"]), text_cell(r["label"]), text_cell(r["baseline"]),
              interval_cell(r["probability"], r["ci_low"], r["ci_high"], 0, pct=True)] for _, r in imp.iterrows()]
-    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    ci = int(round(100 * confidence(meta)))
     return Table(id="improvement", title="Probability of improvement",
                  caption=(f"P(X > Y): the probability that a run of the picker scores above a run of the baseline "
                           f"(rliable, Mann-Whitney form), with a {ci}% bootstrap interval over runs."),
@@ -494,7 +494,7 @@ def condition_match_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | N
     match = stats["condition_match"]
     if match.empty:
         return None
-    ci = int(round(100 * float(meta.get("confidence", 0.95))))
+    ci = int(round(100 * confidence(meta)))
     rows = [[text_cell(r["scenario"]), text_cell(r["label"]), interval_cell(r["mean"], r["ci_low"], r["ci_high"], pct=True),
              int_cell(r["n_seeds"])] for _, r in match.iterrows()]
     return Table(id="condition_match", title="Does the picker switch when the condition does?",

@@ -7,7 +7,7 @@ import argparse
 import sys
 from dataclasses import dataclass, field
 
-from picker import cli
+from picker import cli, layout
 from picker.io import read_json
 from picker.stats import collect as collect_mod
 from picker.stats import run as run_mod
@@ -22,11 +22,11 @@ class Args:
 
     files: list[str] = field(default_factory=list, metadata={"positional": True})
     """result files to read (default: discover under --results)"""
-    config: str = "results/config.json"
+    config: str = layout.CONFIG_JSON
     """resolved config (written by the config rule)"""
-    results: str = "results"
+    results: str = layout.RESULTS
     """results root, for discovery"""
-    out: str = "results/stats"
+    out: str = layout.STATS_DIR
     """output folder for the tables"""
     base: str = "."
     """folder that relative external_results paths start from"""
@@ -39,7 +39,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str]) -> int:
     args = cli.from_namespace(Args, parser().parse_args(argv))
     try:
-        config = run_mod.load_config(args.config)
+        config = run_mod.read_config(args.config)
         files = list(args.files) or collect_mod.discover(args.results, config)
         out = run_mod.compute(config, files, args.base)
     except (IngestError, ValueError) as exc:

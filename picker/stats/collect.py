@@ -198,13 +198,12 @@ def _fill_member_algos(collection: Collection) -> None:
             run.algo, run.arch = str(record.get("algo", "")), str(record.get("arch", ""))
 
 
-def discover(results: str | Path, config: dict[str, Any] | Config) -> list[Path]:
+def discover(results: str | Path, config: Config) -> list[Path]:
     """The existing result files of the configured envs, seeds, algos, archs, scenarios, variants and terms.
 
     Sub-policies are matched against ``seeds``; pickers and baselines against ``picker.seeds`` (default ``seeds``).
     """
     results = Path(results)
-    config = config if isinstance(config, Config) else Config.from_dict(config)
     allowed: dict[str, set[Any]] = {
         "env": set(config.envs), "algo": set(config.algos), "arch": set(config.archs),
         "scenario": set(config.scenarios), "variant": set(config.variants), "term": set(config.terms),

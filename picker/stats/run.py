@@ -28,8 +28,9 @@ from picker.stats.ingest import IngestError
 TABLES = tuple(layout.TABLES)
 
 
-def load_config(path: str | Path) -> dict[str, Any]:
-    """The resolved config from ``results/config.json`` (``{"config": ..., "sha256": ...}``) or a bare config JSON/YAML."""
+def read_config(path: str | Path) -> Config:
+    """The typed config recorded in ``results/config.json`` (``{"config": ..., "sha256": ...}``) or a bare config
+    JSON/YAML."""
     path = Path(path)
     if not path.is_file():
         raise IngestError(path, "missing file (the resolved config, written by the config rule)")
@@ -45,7 +46,7 @@ def load_config(path: str | Path) -> dict[str, Any]:
     config = data.get("config", data) if isinstance(data, dict) else None
     if not isinstance(config, dict) or "envs" not in config:
         raise IngestError(path, "expected a config with 'envs' (or {'config': {...}})")
-    return config
+    return Config.from_dict(config)
 
 
 def reference_scores(envs: list[str]) -> dict[str, dict[str, float]]:
@@ -63,9 +64,8 @@ def reference_scores(envs: list[str]) -> dict[str, dict[str, float]]:
     return out
 
 
-def compute(config: dict[str, Any] | Config, files: list[str | Path], base: str | Path = ".") -> dict[str, pd.DataFrame]:
+def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> dict[str, pd.DataFrame]:
     """Every table, from the listed files plus the config's external results."""
-    config = config if isinstance(config, Config) else Config.from_dict(config)
     if config.analysis_only:
         files = []
     collection = collect_mod.collect(files, config.external_results, base)
@@ -113,7 +113,7 @@ def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
     return [{k: clean(v) for k, v in row.items()} for row in frame.astype(object).to_dict("records")]
 
 
-def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: dict[str, Any] | Config, config_sha: str | None) -> None:
+def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: Config, config_sha: str | None) -> None:
     """Write every table as CSV and everything again in stats.json (with metadata), atomically."""
     out_dir = Path(out_dir)
     for name in TABLES:
@@ -121,7 +121,6 @@ def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: dict[str, A
             out[name].to_csv(tmp, index=False)
     meta = out["_meta"].iloc[0].to_dict()
     write_json(out_dir / "stats.json", {
-        "metadata": {**meta, "config_sha256": config_sha,
-                     "envs": list((config if isinstance(config, Config) else Config.from_dict(config)).envs)},
+        "metadata": {**meta, "config_sha256": config_sha, "envs": list(config.envs)},
         "tables": {name: _records(out[name]) for name in TABLES},
     })
