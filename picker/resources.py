@@ -2,7 +2,7 @@
 
 Every rule's sbatch limits (``--time`` = runtime, ``--mem`` = mem_mb, ``--cpus-per-task`` = threads)
 come from these numbers, so smoke, default and paper scale all get limits that fit. One source
-for every stage (workflow/rules/common.smk, picker/workflow.py).
+for every stage (picker/workflow.py, Stages).
 
 Throughput: AntBulletEnv-v0 (the heaviest env here; Pendulum and the other pybullet envs step
 faster), one dedicated core, torch 1 thread. Sources: bench/bench_train.py, bench/bench_picker.py

@@ -23,40 +23,13 @@ class ReportError(ValueError):
     """An input the report cannot use; the message names the file, the value and what is accepted."""
 
 
-#: file stem -> columns the report reads (extra columns are allowed and ignored).
-REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
-    "runs": ("env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "member", "seed",
-             "final_mean", "final_std", "final_episodes"),
-    "curves": ("env", "kind", "label", "scenario", "variant", "term", "algo", "arch", "step", "n_seeds",
-               "mean", "ci_low", "ci_high", "mean_ma", "ci_low_ma", "ci_high_ma"),
-    "selection_summary": ("env", "scenario", "variant", "term", "phase", "member", "env_steps_mean",
-                          "share_mean", "share_ci_low", "share_ci_high", "n_seeds"),
-    "selections": ("env", "scenario", "variant", "term", "seed", "phase", "step", "member", "decisions",
-                   "env_steps", "share"),
-    "figure6": ("env", "scenario", "variant", "term", "final_reward", "std", "threshold_min", "threshold_avg",
-                "threshold_max", "conf_min", "conf_avg", "conf_max", "mean", "t_ci_low", "t_ci_high",
-                "p_mean_gt_min", "p_mean_gt_avg", "p_mean_gt_max", "seed_boot_low", "seed_boot_high",
-                "n_episodes", "n_seeds"),
-    "aggregates": ("env", "scenario", "label", "kind", "variant", "term", "metric", "estimate", "ci_low",
-                   "ci_high", "n_runs", "normalization"),
-    "improvement": ("env", "scenario", "label", "variant", "term", "baseline", "probability", "ci_low", "ci_high"),
-    "profiles": ("env", "scenario", "label", "tau", "fraction", "ci_low", "ci_high"),
-    "efficiency": ("env", "scenario", "label", "variant", "term", "step", "iqm", "ci_low", "ci_high"),
-    "tests": ("env", "scenario", "label", "variant", "term", "baseline", "test", "statistic", "p_value", "p_holm",
-              "effect", "effect_size", "effect_ci_low", "effect_ci_high", "n_a", "n_b"),
-    "claims": ("claim_id", "claim", "scenario", "variant", "measurement", "ci_low", "ci_high", "verdict", "detail",
-               "level", "quantity", "n", "unit", "headline", "n_needed", "needed"),
-    "paper": ("figure", "scenario", "term", "member", "quantity", "value"),
-    "imports": ("env", "name", "algo", "source", "source_sha256", "sb3_version", "measured_mean", "measured_std",
-                "episodes", "expected_return", "tolerance", "within_tolerance"),
-    "failed": ("env", "kind", "run", "quantity", "step", "value", "message"),
-    "picker_cost": ("env", "term", "n_runs", "train_seconds", "curve_eval_seconds", "final_eval_seconds", "curve_eval_share"),
-    "condition_match": ("env", "scenario", "kind", "label", "variant", "term", "mean", "ci_low", "ci_high", "n_seeds"),
-}
+#: the statistics tables the report reads (the stats stage also writes episodes and evaluations, which it
+#: does not); their columns are the registry's (picker/layout.py): extra columns are allowed and ignored
+REPORT_TABLES = tuple(name for name in layout.TABLES if name not in ("episodes", "evaluations"))
+REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {name: layout.TABLES[name].columns for name in REPORT_TABLES}
 
 #: tables that may be absent or empty (a config without that stage); all others must have rows.
-OPTIONAL_TABLES = frozenset({"paper", "tests", "profiles", "efficiency", "improvement", "selections", "imports",
-                             "failed", "picker_cost", "condition_match"})
+OPTIONAL_TABLES = frozenset(name for name in REPORT_TABLES if layout.TABLES[name].may_be_empty)
 
 VERDICTS = ("supported", "not supported", "inconclusive")
 

@@ -2,7 +2,7 @@
 # (README, "Paper scale on a cluster"). Needs snakemake-executor-plugin-slurm (>= 2.8).
 # Each job is one sbatch allocation sized by its rule: --cpus-per-task = threads,
 # --mem = mem_mb, --time = runtime (minutes), all computed from the budget and measured
-# throughput in workflow/rules/common.smk ("resources").
+# throughput in picker/workflow.py (Stages) and picker/resources.py.
 executor: slurm
 jobs: 100                     # jobs queued or running at once; the DAG has ~500 at paper scale
 latency-wait: 60              # shared file systems can show outputs late
