@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
 import pytest
 
 from picker_helpers import LineEnv, write_summary  # noqa: F401 - fixtures below use it
