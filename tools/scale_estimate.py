@@ -3,7 +3,7 @@
     .venv/bin/python tools/scale_estimate.py [--configfile config/paper.yaml] [--nodes 1 4 16] [--cores-per-node 32]
 
 A tool, not part of the ``picker`` package or of the tests: it finds the repository root from its own
-location (the Snakefile, and the DAG inspector in ``tests/workflow/test_resources.py``), so it runs
+location (the Snakefile, and the DAG inspector in ``tools/inspect_dag.py``), so it runs
 from any directory; ``--configfile`` is relative to the current one.
 
 Reads the DAG Snakemake builds. A job's expected seconds are the ones its time limit is computed
@@ -21,7 +21,6 @@ paper-scale run:
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -29,6 +28,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]  # tools/ -> the repository root
 sys.path.insert(0, str(ROOT))
 from picker.resources import RUNTIME_MARGIN, STARTUP_S  # noqa: E402
+from tools.inspect_dag import run_inspection  # noqa: E402
 
 STAGES = [
     ("sub-policies", {"subpolicies", "imports_convert", "imports_fetch", "config"}),
@@ -38,14 +38,6 @@ STAGES = [
     ("stats", {"stats"}),
     ("report", {"report"}),
 ]
-
-
-def _inspector():
-    spec = importlib.util.spec_from_file_location("test_resources", ROOT / "tests/workflow/test_resources.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["test_resources"] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def job_seconds(job: dict, margin: float) -> float:
@@ -63,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--margin", type=float, default=RUNTIME_MARGIN,
                         help="the limits' safety margin, for rules without expected seconds")
     args = parser.parse_args(argv)
-    jobs = _inspector().run_inspection(ROOT / "Snakefile", args.configfile.resolve())["jobs"]
+    jobs = run_inspection(ROOT / "Snakefile", args.configfile.resolve())["jobs"]
     by_rule: dict[str, list[dict]] = defaultdict(list)
     for job in jobs:
         by_rule[job["rule"]].append(job)
