@@ -6,7 +6,7 @@ rule config:
     output:
         CONFIG_JSON,
     params:
-        config=json.dumps(config, sort_keys=True),
+        config=json.dumps(CONFIG.raw, sort_keys=True),
     log:
         "logs/config.log",
     benchmark:
