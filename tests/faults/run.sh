@@ -78,7 +78,7 @@ wait_for 900 pgrep -s "$sid" -f "$target" >/dev/null || fail "the target picker 
 pkill -KILL -s "$sid" -f "$target"
 if wait "$sid"; then fail "the run with a killed job reported success"; fi
 grep -q "Error in rule pickers" "$WORK/kill-job.1.log" || fail "Snakemake did not report the killed job"
-expected=$'all 1\ncompute_stats 1\nrender_report 1\ntrain_picker 1'
+expected=$'all 1\npickers 1\nreport 1\nstats 1'
 got="$(job_counts "$wc2")"
 [ "$got" = "$expected" ] || fail "after killing one picker job the rerun would run: $(echo "$got" | tr '\n' ' '); expected: $(echo "$expected" | tr '\n' ' ')"
 say "2. killed one picker job (differ smdp k6 seed 1); the rerun redoes exactly: $(echo "$got" | tr '\n' ' ')"
