@@ -8,7 +8,6 @@ import sys
 from dataclasses import dataclass, field
 
 from picker import cli, layout
-from picker.io import read_json
 from picker.stats import collect as collect_mod
 from picker.stats import run as run_mod
 from picker.stats.ingest import IngestError
@@ -39,16 +38,12 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str]) -> int:
     args = cli.from_namespace(Args, parser().parse_args(argv))
     try:
-        config = run_mod.read_config(args.config)
+        config, sha = run_mod.read_config(args.config)
         files = list(args.files) or collect_mod.discover(args.results, config)
         out = run_mod.compute(config, files, args.base)
     except (IngestError, ValueError) as exc:
         print(f"stats: {exc}", file=sys.stderr)
         return 1
-    sha = None
-    raw = read_json(args.config) if str(args.config).endswith(".json") else {}
-    if isinstance(raw, dict):
-        sha = raw.get("sha256")
     run_mod.write(out, args.out, config, sha)
     n = {name: len(out[name]) for name in run_mod.TABLES}
     print(f"stats: {out['_meta'].iloc[0]['n_runs']} runs -> {args.out}: " + ", ".join(f"{k} {v}" for k, v in n.items()))

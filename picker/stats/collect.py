@@ -53,15 +53,6 @@ def label_of(kind: str, scenario: str = "", variant: str = "", term: int | None 
     raise ValueError(f"kind {kind!r} unknown; accepted: {', '.join(KINDS)}")
 
 
-def classify(path: str | Path, record: Any = None) -> tuple[str, dict[str, Any]] | None:
-    """(kind, identity) of a result file, or None for files the stats stage does not read (config.json).
-
-    The identity is the file's own ``run`` record (:func:`picker.layout.run_record`) when it has one; files
-    without it (scenario records, failed-run records, runs written before runs recorded it) are known by
-    their place in the results layout (:func:`picker.layout.parse`)."""
-    return layout.identity(path, record)
-
-
 def _finite_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and bool(np.isfinite(value))
 
@@ -137,14 +128,15 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
     if not path.is_file():
         by_path = layout.parse(path)
         raise IngestError(path, f"missing file (listed as a {by_path[0] if by_path else 'result'} output)")
-    found = classify(path, ingest.read_json(path))
+    # who the run is: its own run record, else its place in the layout (picker.layout.identity)
+    record = ingest.read_json(path)
+    found = layout.identity(path, record)
     if found is None:  # the resolved config, listed among the inputs
         return
     kind, w = found
     collection.files.append(str(path))
     env = w["env"]
     if kind == "failed":
-        record = ingest.read_json(path)
         missing = [k for k in ("run", "kind", "quantity", "step", "message") if not isinstance(record, dict) or k not in record]
         if missing:
             raise IngestError(path, f"a failed-run record needs {missing} (written by a diverged job)")
@@ -154,7 +146,6 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
                                   "path": str(path)})
         return
     if kind == "scenario":
-        record = ingest.read_json(path)
         if not isinstance(record, dict) or not isinstance(record.get("members"), list):
             raise IngestError(path, "missing list 'members' (scenario members with their mean returns)")
         for m in record["members"]:
@@ -163,7 +154,7 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
         collection.scenarios.setdefault(env, {})[w["scenario"]] = record
         return
     if kind in ("subpolicy", "external"):
-        summary = ingest.read_json(path)
+        summary = record
         if not isinstance(summary, dict):
             raise IngestError(path, "expected a JSON object")
         curve = ingest.read_curve(path.parent)
@@ -176,7 +167,7 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
                       algo=str(summary.get("algo", "")), arch=str(summary.get("arch", "")), curve=curve)
         collection.runs.append(run)
         return
-    returns, lengths, record = ingest.read_final_json(path)
+    returns, lengths, record = ingest.final_episodes(path, record)
     term = int(w["term"]) if "term" in w else None
     scenario = w.get("scenario", "")
     run = Run("pipeline", env, kind, "", scenario=scenario, variant=w.get("variant", ""), term=term,
@@ -211,7 +202,7 @@ def discover(results: str | Path, config: Config) -> list[Path]:
     }
     found = []
     for path in sorted(results.glob("**/*.json")):
-        c = classify(path.relative_to(results))
+        c = layout.parse(path.relative_to(results))
         if not c:
             continue
         seeds = set(config.seeds) if c[0] == "subpolicy" else set(config.picker_seeds)
@@ -284,7 +275,7 @@ def collect(files: list[str | Path], external_results: dict[str, Any] | None = N
     external_paths = {(Path(base) / e["path"]).resolve() for e in ((external_results or {}).get("runs") or [])
                       if "path" in e}
     files = [f for f in files if Path(f).resolve() not in external_paths]
-    ordered = sorted(files, key=lambda p: 0 if (classify(p) or ("",))[0] == "scenario" else 1)
+    ordered = sorted(files, key=lambda p: 0 if (layout.parse(p) or ("",))[0] == "scenario" else 1)
     for path in ordered:
         read_pipeline_file(path, collection)
     read_external_results(external_results, collection, Path(base))

@@ -236,8 +236,12 @@ def read_picker_selections_csv(path: str | Path) -> dict[str, int]:
 
 def read_final_json(path: str | Path) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
     """A ``final.json`` -> (returns (n,), lengths (n,) or None, the whole record)."""
+    return final_episodes(path, read_json(path))
+
+
+def final_episodes(path: str | Path, record: Any) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
+    """A ``final.json`` record already read from ``path`` -> (returns (n,), lengths (n,) or None, the record)."""
     path = Path(path)
-    record = read_json(path)
     if not isinstance(record, dict) or "returns" not in record:
         raise IngestError(path, "missing key 'returns' (final evaluation episode returns)")
     try:

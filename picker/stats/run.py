@@ -28,9 +28,9 @@ from picker.stats.ingest import IngestError
 TABLES = tuple(layout.TABLES)
 
 
-def read_config(path: str | Path) -> Config:
+def read_config(path: str | Path) -> tuple[Config, str | None]:
     """The typed config recorded in ``results/config.json`` (``{"config": ..., "sha256": ...}``) or a bare config
-    JSON/YAML."""
+    JSON/YAML, and the sha256 recorded beside it (None for a bare config)."""
     path = Path(path)
     if not path.is_file():
         raise IngestError(path, "missing file (the resolved config, written by the config rule)")
@@ -46,7 +46,7 @@ def read_config(path: str | Path) -> Config:
     config = data.get("config", data) if isinstance(data, dict) else None
     if not isinstance(config, dict) or "envs" not in config:
         raise IngestError(path, "expected a config with 'envs' (or {'config': {...}})")
-    return Config.from_dict(config)
+    return Config.from_dict(config), data.get("sha256")
 
 
 def reference_scores(envs: list[str]) -> dict[str, dict[str, float]]:
