@@ -94,20 +94,17 @@ class Stages:
         return runtime_minutes(self.train_seconds(wildcards))
 
     # ---- imports ----
-    def _entry_index(self, wildcards: Any) -> int:
-        return [e["name"] for e in self.config.external_entries].index(wildcards.name)
-
     def import_index(self, wildcards: Any) -> int:
         """Position of the entry named ``{name}`` in ``external.subpolicies`` (for messages)."""
-        return self._entry_index(wildcards)
+        return [e["name"] for e in self.config.external_entries].index(wildcards.name)
 
     def import_entry_json(self, wildcards: Any) -> str:
         """The entry, as JSON for ``python -m picker imports ... --entry-json``."""
-        return json.dumps(self.config.external_entries[self._entry_index(wildcards)], sort_keys=True)
+        return json.dumps(self.config.external_entries[self.import_index(wildcards)], sort_keys=True)
 
     def import_is_remote(self, wildcards: Any) -> bool:
         """Whether the entry is fetched (``url:``/``hub:``) rather than named by local paths."""
-        i = self._entry_index(wildcards)
+        i = self.import_index(wildcards)
         entry = self.config.external_entries[i]
         return source_kind(entry, entry_where(entry, i)) in REMOTE_KINDS
 
@@ -115,7 +112,7 @@ class Stages:
         """Files the entry opens (model zip, zoo config.yml, normalisation file): Snakemake reports a missing
         one before any job starts and reruns the import when one changes. A bad entry fails here, at DAG time.
         A url/hub entry's input is its fetch receipt (plus a local normalization file, if named)."""
-        i = self._entry_index(wildcards)
+        i = self.import_index(wildcards)
         raw = self.config.external_entries[i]
         if self.import_is_remote(wildcards):
             receipt = layout.EXTERNAL_SOURCE_JSON.format(name=wildcards.name)

@@ -32,18 +32,25 @@ def _schema() -> dict[str, Any]:
     return yaml.safe_load(SCHEMA_PATH.read_text())
 
 
-def schema_default(key: str) -> Any:
-    """The schema's default of a dotted config key (``"evaluation.seed"`` -> 1000000; ``*`` stands for any
-    entry of a mapping or list: ``"picker.variants.*.update"``): the one place a default is written.
-    Command-line and dataclass defaults use it, so a hand-run command agrees with the pipeline."""
+def _schema_node(key: str) -> dict[str, Any]:
+    """The schema of a dotted config key (``""``: the whole config; ``*`` stands for any entry of a mapping or
+    list: ``"picker.variants.*.update"``); KeyError for a key the schema does not have."""
     node: Any = _schema()
-    for part in key.split("."):
+    for part in key.split(".") if key else ():
         if part == "*":
             node = node.get("additionalProperties") if isinstance(node.get("additionalProperties"), dict) else node.get("items")
         else:
             node = node.get("properties", {}).get(part)
         if not isinstance(node, dict):
             raise KeyError(f"config schema has no key {key!r}")
+    return node
+
+
+def schema_default(key: str) -> Any:
+    """The schema's default of a dotted config key (``"evaluation.seed"`` -> 1000000, ``*`` as in
+    :func:`_schema_node`): the one place a default is written. Command-line and dataclass defaults use it,
+    so a hand-run command agrees with the pipeline."""
+    node = _schema_node(key)
     if "default" not in node:
         raise KeyError(f"config schema key {key!r} has no default")
     return copy.deepcopy(node["default"])
@@ -167,10 +174,9 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
 
 
 # ---- the typed config: built once from the checked dict, every default applied ----
-def _with_defaults(instance: Any, schema: dict[str, Any]) -> Any:
-    """A deep copy of ``instance`` with every schema default filled in, creating a missing section whose
-    properties have defaults (``stats: {}`` gets ``confidence: 0.95``, ...): the typed view's values."""
-    instance = copy.deepcopy(instance)
+def _fill_defaults(instance: Any, schema: dict[str, Any]) -> Any:
+    """``instance`` with every schema default filled in, in place, creating a missing section whose properties
+    have defaults (``stats: {}`` gets ``confidence: 0.95``, ...); a list's entries are filled one by one."""
     if isinstance(instance, dict):
         props = schema.get("properties", {})
         for key, sub in props.items():
@@ -183,18 +189,17 @@ def _with_defaults(instance: Any, schema: dict[str, Any]) -> Any:
         for key, value in instance.items():
             sub = props.get(key, extra if isinstance(extra, dict) else None)
             if sub is not None and value is not None:
-                instance[key] = _with_defaults(value, sub)
+                _fill_defaults(value, sub)
     elif isinstance(instance, list) and isinstance(schema.get("items"), dict):
-        instance = [_with_defaults(v, schema["items"]) for v in instance]
+        for value in instance:
+            _fill_defaults(value, schema["items"])
     return instance
 
 
 def with_defaults(key: str, value: Any) -> Any:
-    """Config section ``key`` (dotted) with every schema default applied, e.g. ``with_defaults("stats", {})``."""
-    node: dict[str, Any] = _schema()
-    for part in key.split("."):
-        node = node["properties"][part]
-    return _with_defaults(value, node)
+    """A copy of config section ``key`` (dotted, ``""`` for the whole config) with every schema default applied:
+    the typed view's values, e.g. ``with_defaults("stats", {})``; ``value`` itself is left as it is."""
+    return _fill_defaults(copy.deepcopy(value), _schema_node(key))
 
 
 @dataclass(frozen=True)
@@ -271,7 +276,7 @@ class Config:
     def from_dict(cls, raw: dict[str, Any]) -> Config:
         """The typed view of an already checked config dict (see :func:`load_config`). A config the stats read
         to re-analyse published runs may lack what only training needs (algos, archs, terms): those are empty."""
-        c = _with_defaults(raw, _schema())
+        c = with_defaults("", raw)
         envs = tuple(c["envs"])
         picker = c["picker"]
         scenarios = {
@@ -281,9 +286,8 @@ class Config:
                            oracle=bool(spec["oracle"]))
             for name, spec in (c.get("scenarios") or {}).items()}
         variants = {name: Variant(name, v["update"], v["observe"])
-                    for name, v in _with_defaults(picker.get("variants") or DEFAULT_VARIANTS,
-                                                  _schema()["properties"]["picker"]["properties"]["variants"]).items()}
-        external = c.get("external") or _with_defaults({}, _schema()["properties"]["external"])
+                    for name, v in (picker.get("variants") or with_defaults("picker.variants", DEFAULT_VARIANTS)).items()}
+        external = c.get("external") or with_defaults("external", {})
         return cls(
             raw=raw, envs=envs, budget=c["budget"], seeds=tuple(int(s) for s in c["seeds"]),
             budgets=dict(c.get("budgets") or {}), threads=int(c["threads"]),
@@ -294,11 +298,6 @@ class Config:
             terms=tuple(int(k) for k in picker.get("terms") or ()), variants=variants, td_update=picker["td_update"],
             stats=c["stats"], external=external, external_results=c.get("external_results") or {"only": False},
             report_title=(c.get("report") or {}).get("title"))
-
-    @classmethod
-    def from_record(cls, record: dict[str, Any]) -> Config:
-        """The config a run recorded (``results/config.json``: ``{"config": ..., "sha256": ...}``)."""
-        return cls.from_dict(record["config"] if "config" in record and isinstance(record["config"], dict) else record)
 
     @property
     def external_entries(self) -> list[dict[str, Any]]:
