@@ -2,8 +2,19 @@
 
 Verdict rule, for every claim and level: the claim names a side of a bound. ``supported`` if the
 whole interval lies on the claim's side, ``not supported`` if the whole interval lies on the other
-side, else ``inconclusive`` (also when there is no interval). A claim over several terms is supported
-only if every term is, not supported if any term is.
+side, else ``inconclusive`` (also when there is no interval). The interval must come from a method
+that is valid at the n in hand (:mod:`.intervals`: ``Method.valid_from``, shown by the coverage
+suite); otherwise the part is inconclusive: "N runs is too few for a valid interval of this
+quantity; needs >= M". A claim over several terms is supported only if every term is, not supported
+if any term is.
+
+Methods (claims.csv ``method`` and ``assumes``): bounded quantities (selection shares) get the betting
+interval (valid at every n for any distribution on [0, 1]); returns and their differences get t /
+Welch intervals, calibrated and valid from 10 runs per sample. Each claim row shows the interval of the
+part that decided its verdict (``part``; ``role`` claim); with several parts (terms, members) each part
+is a row of its own (``role`` part). For C2 and C3 a ``role`` typical row asks the other question,
+"in most runs the share is beyond the bound" (Clopper-Pearson on the fraction of runs beyond it); it
+never replaces the paper's claim, which is about the mean.
 
 Levels (:mod:`.evidence`): *across runs* (seeds as samples, t intervals) and *within run* (the
 episodes of the final evaluations, or a published last curve point's mean/std/n; says nothing about
@@ -34,6 +45,8 @@ import pandas as pd
 
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS, WITHIN, Sample, half_width, interval, n_needed, welch, welch_half_width
+from picker.stats.intervals import (BETTING, CLOPPER_PEARSON, T, WELCH, Method, betting_ci, betting_n_needed,
+                                    clopper_pearson, t_level)
 from picker.stats.ingest import Run
 from picker.stats.tables import COLUMNS, Settings, best_member, per_seed_shares, run_score, scenario_rewards
 
@@ -103,7 +116,11 @@ class Bound:
 
 @dataclass(frozen=True)
 class Part:
-    """One part of a claim at one level (a picking term, or the claim's single comparison)."""
+    """One part of a claim at one level (a picking term, or the claim's single comparison).
+
+    ``verdict`` already accounts for ``method`` being valid at ``n``; ``needed`` is the smallest n at which
+    the part would be decided (a valid method and an interval clear of the bound at the observed spread),
+    None when no affordable n would."""
 
     label: str
     estimate: float
@@ -115,48 +132,101 @@ class Part:
     favourable: bool
     needed: int | None
     has_spread: bool
+    method: Method = T
+
+    @property
+    def valid(self) -> bool:
+        return self.method.valid_at(self.n)
 
 
 def judge(label: str, estimate: float, lo: float, hi: float, n: int, bound: Bound,
-          half_at: Callable[[int], float] | None, max_n: int) -> Part:
-    """A part's verdict and the n at which an interval of its observed spread (``half_at(n)``) would decide it."""
+          half_at: Callable[[int], float] | None, max_n: int, method: Method = T,
+          needed_at: Callable[[], int | None] | None = None) -> Part:
+    """A part's verdict and the n that would decide it.
+
+    The verdict is the bound's on [lo, hi] only if ``method`` is valid at n, else inconclusive. The n: for t
+    and Welch the smallest n at which an interval of the observed spread (``half_at(n)``) would clear the
+    bound, and at least the method's ``valid_from``; for a method without a closed-form half-width,
+    ``needed_at()`` (the betting interval of the observed values, repeated)."""
     margin, favourable = bound.margin(estimate)
-    has_spread = half_at is not None and np.isfinite(half_at(max(n, 2)))
-    needed = n_needed(margin, half_at, max_n) if has_spread else None
-    return Part(label, float(estimate), float(lo), float(hi), int(n), bound.verdict(lo, hi), float(margin),
-                bool(favourable), needed, bool(has_spread))
+    valid = method.valid_at(n)
+    if needed_at is not None:
+        has_spread = np.isfinite(lo) and np.isfinite(hi)
+        needed = needed_at() if has_spread else None
+    else:
+        has_spread = half_at is not None and np.isfinite(half_at(max(n, 2)))
+        needed = n_needed(margin, half_at, max_n) if has_spread else None
+    if needed is not None:
+        needed = max(needed, method.valid_from)
+        if needed > max_n:
+            needed = None
+    verdict = bound.verdict(lo, hi) if valid else "inconclusive"
+    return Part(label, float(estimate), float(lo), float(hi), int(n), verdict, float(margin),
+                bool(favourable), needed, bool(has_spread), method)
+
+
+def deciding(parts: list[Part]) -> Part | None:
+    """The part a claim's verdict rests on: the first part not supported; if all are supported, the one closest
+    to its bound; if undecided, the undecided part closest to its bound (invalid-at-n parts first)."""
+    if not parts:
+        return None
+    verdict = combine([p.verdict for p in parts])
+    if verdict == "not supported":
+        return next(p for p in parts if p.verdict == "not supported")
+    if verdict == "supported":
+        return min(parts, key=lambda p: p.margin)
+    open_parts = [p for p in parts if p.verdict == "inconclusive"]
+    invalid = [p for p in open_parts if not p.valid]
+    return min(invalid or open_parts, key=lambda p: (p.margin if p.favourable else -p.margin))
+
+
+def _too_few(parts: list[Part], unit: str) -> str:
+    invalid = [p for p in parts if not p.valid]
+    if not invalid:
+        return ""
+    p = min(invalid, key=lambda q: q.n)
+    return (f"{p.n} {unit} is too few for a valid interval of this quantity ({p.method.name} is valid from "
+            f"{p.method.valid_from})")
 
 
 def what_decides(parts: list[Part], unit: str, max_n: int) -> tuple[float, str]:
     """(n_needed, words) beside an inconclusive claim: when the claim would be decided at the observed spread.
 
     A claim is not supported as soon as one part is, so a part on the wrong side decides it at its own n;
-    otherwise every part must clear its bound, at the largest n among them.
-    """
+    otherwise every part must clear its bound, at the largest n among them. Parts whose method is not valid
+    at their n say so first: "4 seeds is too few for a valid interval of this quantity (...); needs >= 10"."""
     verdict = combine([p.verdict for p in parts])
     if verdict != "inconclusive":
         return math.nan, ""
     if not parts:
         return math.nan, "no data for this claim"
+    too_few = _too_few(parts, unit)
     if not all(p.has_spread for p in parts):
         if unit == "seeds":
             return math.nan, "one run per configuration: no spread across seeds to extrapolate from; needs >= 2 seeds"
         return math.nan, "no spread over episodes recorded: the source gives no per-episode spread for this quantity"
+
+    def said(n: int, side: str) -> str:
+        if too_few:
+            return f"inconclusive: {too_few}; needs >= {n} {unit} ({side} at the observed spread)"
+        return f"{n} {unit} would decide it ({side}) at the observed spread"
+
+    def unaffordable(closest: Part) -> str:
+        words = (f"no affordable number of {unit} (<= {max_n}) decides this; the effect is within "
+                 f"{closest.margin:.3g} of the bound ({closest.label})")
+        return f"inconclusive: {too_few}; {words}" if too_few else words
+
     against = [p for p in parts if not p.favourable]
     if against:
-        deciding = [p for p in against if p.needed is not None]
-        if deciding:
-            n = min(p.needed for p in deciding)
-            return float(n), f"{n} {unit} would decide it (not supported) at the observed spread"
-        closest = min(against, key=lambda p: p.margin)
-        return math.nan, (f"no affordable number of {unit} (<= {max_n}) decides this; the effect is within "
-                          f"{closest.margin:.3g} of the bound ({closest.label})")
+        deciding_against = [p for p in against if p.needed is not None]
+        if deciding_against:
+            n = min(p.needed for p in deciding_against)
+            return float(n), said(n, "not supported")
+        return math.nan, unaffordable(min(against, key=lambda p: p.margin))
     if all(p.needed is not None for p in parts):
         n = max(p.needed for p in parts)
-        return float(n), f"{n} {unit} would decide it (supported) at the observed spread"
-    closest = min((p for p in parts if p.needed is None), key=lambda p: p.margin)
-    return math.nan, (f"no affordable number of {unit} (<= {max_n}) decides this; the effect is within "
-                      f"{closest.margin:.3g} of the bound ({closest.label})")
+        return float(n), said(n, "supported")
+    return math.nan, unaffordable(min((p for p in parts if p.needed is None), key=lambda p: p.margin))
 
 
 # ---------------- samples of a configuration's runs ----------------
@@ -218,9 +288,29 @@ class _Rows:
     s: Settings
 
     def add(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
-            measurement: float, lo: float, hi: float, detail: str, note: str = "", runs_unit: str = "seeds") -> None:
+            measurement: float, lo: float, hi: float, detail: str, note: str = "", runs_unit: str = "seeds",
+            role: str = "claim") -> None:
+        """One ``role`` row (claim | typical) from ``parts``, showing the deciding part's interval, and with
+        several parts one ``part`` row each. ``measurement``/``lo``/``hi`` are used only when there are no parts."""
         env, scenario, variant = key
         unit = runs_unit if level == ACROSS else "episodes"
+        shown = deciding(parts)
+        if shown is not None:
+            measurement, lo, hi = shown.estimate, shown.lo, shown.hi
+            if len(parts) > 1:
+                detail += f"; the interval shown is {shown.label}'s, the part that decided the verdict"
+        methods = list(dict.fromkeys(p.method for p in parts)) or ([shown.method] if shown else [])
+        self._append(cid, key, level, quantity, parts, measurement, lo, hi, detail, note, unit, role,
+                     shown.label if shown else "", methods)
+        if len(parts) > 1:
+            for p in parts:
+                self._append(cid, key, level, quantity, [p], p.estimate, p.lo, p.hi,
+                             f"part {p.label} of {cid} ({level}, {quantity})", "", unit, "part", p.label, [p.method])
+
+    def _append(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
+                measurement: float, lo: float, hi: float, detail: str, note: str, unit: str, role: str, part: str,
+                methods: list[Method]) -> None:
+        env, scenario, variant = key
         needed_n, needed = what_decides(parts, unit, affordable(self.s, level))
         if note and not parts:
             needed = note
@@ -230,35 +320,70 @@ class _Rows:
                           "ci_low": lo, "ci_high": hi, "verdict": combine([p.verdict for p in parts]),
                           "detail": detail, "env": env, "variant": variant, "level": level, "quantity": quantity,
                           "n": min((p.n for p in parts), default=0), "unit": unit, "headline": False,
-                          "n_needed": needed_n, "needed": needed})
+                          "n_needed": needed_n, "needed": needed, "role": role, "part": part,
+                          "method": "; ".join(m.name for m in methods),
+                          "assumes": "; ".join(f"{m.name}: {m.assumes}" for m in methods)})
 
 
 def _one_sample_part(label: str, sample: Sample | None, bound: Bound, s: Settings, level: str) -> list[Part]:
+    """The calibrated t interval of a mean of returns (or of a ratio of returns)."""
     if sample is None:
         return []
-    lo, hi = interval(sample, s.confidence)
+    level_t = t_level(s.confidence)
+    lo, hi = interval(sample, level_t)
     return [judge(label, sample.mean, lo, hi, sample.n, bound,
-                  lambda n, sd=sample.sd: half_width(sd, n, s.confidence), affordable(s, level))]
+                  lambda n, sd=sample.sd: half_width(sd, n, level_t), affordable(s, level), T)]
+
+
+def _bounded_part(label: str, values: np.ndarray, bound: Bound, s: Settings, level: str,
+                  bounds: tuple[float, float] = (0.0, 1.0)) -> list[Part]:
+    """The betting interval of a mean of values within ``bounds`` (selection shares): valid at every n."""
+    if values.size == 0:
+        return []
+    lo, hi = betting_ci(values, bounds, s.confidence)
+    max_n = affordable(s, level)
+
+    def needed() -> int | None:
+        return betting_n_needed(values, bounds, lambda a, b: bound.verdict(a, b) != "inconclusive", max_n,
+                                s.confidence)
+
+    return [judge(label, float(values.mean()), lo, hi, int(values.size), bound, None, max_n, BETTING, needed)]
+
+
+def _typical_part(label: str, values: np.ndarray, beyond: Bound, s: Settings) -> list[Part]:
+    """Whether most runs are beyond ``beyond``: Clopper-Pearson on the fraction of runs beyond it, above 0.5."""
+    if values.size == 0:
+        return []
+    above = beyond.kind == "above"
+    hits = values > beyond.low if above else values < beyond.high
+    k, n = int(hits.sum()), int(values.size)
+    lo, hi = clopper_pearson(k, n, s.confidence)
+    most = Bound("above", low=0.5)
+    max_n = s.affordable_seeds
+
+    def needed() -> int | None:  # runs like these, in the same proportion: the n at which CP clears 0.5
+        for m in range(n, max_n + 1):
+            j = round(k * m / n)
+            if most.verdict(*clopper_pearson(j, m, s.confidence)) != "inconclusive":
+                return m
+        return None
+
+    return [judge(label, k / n, lo, hi, n, most, None, max_n, CLOPPER_PEARSON, needed)]
 
 
 def _two_sample_part(label: str, a: Sample | None, b: Sample | None, ref: float | None, bound: Bound, s: Settings,
                      level: str) -> list[Part]:
-    """a - b (Welch), or a - ref (t interval) when there is no sample b but a constant reference."""
+    """a - b (calibrated Welch), or a - ref (calibrated t) when there is no sample b but a constant reference."""
     if a is None:
         return []
     if b is None:
         if ref is None:
             return []
         return _one_sample_part(label, a.affine(ref), bound, s, level)
-    diff, lo, hi = welch(a, b, s.confidence)
+    level_t = t_level(s.confidence)
+    diff, lo, hi = welch(a, b, level_t)
     return [judge(label, diff, lo, hi, min(a.n, b.n), bound,
-                  lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, s.confidence), affordable(s, level))]
-
-
-def _envelope(parts: list[Part]) -> tuple[float, float]:
-    los = [p.lo for p in parts if np.isfinite(p.lo)]
-    his = [p.hi for p in parts if np.isfinite(p.hi)]
-    return (min(los) if los else math.nan), (max(his) if his else math.nan)
+                  lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, level_t), affordable(s, level), WELCH)]
 
 
 # ---------------- the table ----------------
@@ -317,11 +442,16 @@ def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, ru
                 f"{bound.low if bound.kind == 'above' else bound.high:.3f}")
         if phase == "final":
             base += f"; {why}"
-        # across runs: one share per seed
-        parts = _one_sample_part(f"k{term}", Sample.of(values), bound, s, ACROSS) if values.size else []
+        # across runs: one share per seed, seeds in order (the betting interval reads them in sequence)
+        parts = _bounded_part(f"k{term}", values, bound, s, ACROSS)
         rows.add(cid, key, ACROSS, quantity, parts, float(values.mean()) if values.size else math.nan,
-                 parts[0].lo if parts else math.nan, parts[0].hi if parts else math.nan,
-                 f"{base}; t interval over {values.size} seeds")
+                 math.nan, math.nan, f"{base}; betting interval over {values.size} seeds (shares lie in [0, 1])")
+        # the typical run, its own question: is the share beyond the bound in most runs?
+        typical = _typical_part(f"k{term}", values, bound, s)
+        rows.add(cid, key, ACROSS, f"{quantity}, typical run", typical, math.nan, math.nan, math.nan,
+                 f"fraction of seeds whose {base.split(';')[0]} is beyond the bound; supported if most runs are "
+                 f"(Clopper-Pearson interval above 0.5); another question than the paper's, which is about the mean",
+                 role="typical")
         # within run: greedy per-episode shares; none for training counts
         if phase == "train":
             rows.add(cid, key, WITHIN, quantity, [], float(values.mean()) if values.size else math.nan, math.nan,
@@ -333,10 +463,10 @@ def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, ru
             per_episode = np.concatenate([
                 (frame[who].to_numpy(np.float64) / frame.sum(axis=1).to_numpy(np.float64))[frame.sum(axis=1) > 0]
                 for frame, who in episodes])
-            parts = _one_sample_part(f"k{term}", Sample.of(per_episode), bound, s, WITHIN)
+            parts = _bounded_part(f"k{term}", per_episode, bound, s, WITHIN)
             rows.add(cid, key, WITHIN, quantity, parts, parts[0].estimate, parts[0].lo, parts[0].hi,
-                     f"{base}; t interval over {per_episode.size} final-evaluation episodes of {len(episodes)} run(s) "
-                     f"pooled (each episode's share is one sample)")
+                     f"{base}; betting interval over {per_episode.size} final-evaluation episodes of {len(episodes)} "
+                     f"run(s) pooled (each episode's share is one sample)")
         else:
             rows.add(cid, key, WITHIN, quantity, [], float(values.mean()) if values.size else math.nan, math.nan,
                      math.nan, f"{base}; no per-episode selections recorded",
@@ -362,11 +492,6 @@ def _beats_parts(by_term: dict[int, list[Run]], terms: list[int], member_runs: d
 
 def _over(level: str) -> str:
     return "seeds" if level == ACROSS else "episodes"
-
-
-def _smallest(parts: list[Part]) -> tuple[float, float, float, str]:
-    worst = min(parts, key=lambda p: p.estimate) if parts else None
-    return (worst.estimate, worst.lo, worst.hi, worst.label) if worst else (math.nan, math.nan, math.nan, "-")
 
 
 def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: dict[str, str],
@@ -399,12 +524,9 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                     if sample is not None:
                         ratio = sample.affine(base, 1 / abs(base))  # relative to |base|: negative returns keep direction
                         parts += _one_sample_part(f"k{term}", Sample(1 + ratio.mean, ratio.sd, ratio.n), bound, s, level)
-                worst = max(parts, key=lambda p: abs(p.estimate - 1)) if parts else None
-                lo, hi = _envelope(parts)
-                rows.add("C1", key, level, quantity, parts, worst.estimate if worst else math.nan, lo, hi,
-                         f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}; per term a t "
-                         f"interval over {_over(level)}; worst term "
-                         f"{worst.label if worst else '-'}; interval is the envelope over terms; bounds "
+                rows.add("C1", key, level, quantity, parts, math.nan, math.nan, math.nan,
+                         f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}; per term a "
+                         f"calibrated t interval over {_over(level)}; bounds "
                          f"[{1 - s.within:g}, {1 + s.within:g}]; terms {terms}")
 
         # C2: term 1, the largest share at most 1/M + tolerance
@@ -439,11 +561,9 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                         a = level_sample(by_term[t], level)
                         b = level_sample(member_runs[name], level) if name else None
                         parts += _two_sample_part(f"k{t}", a, b, ref, Bound("above", low=0.0), s, level)
-                    est, lo, hi, label = _smallest(parts)
-                    rows.add("C4", key, level, quantity, parts, est, lo, hi,
+                    rows.add("C4", key, level, quantity, parts, math.nan, math.nan, math.nan,
                              f"picker minus {against}, over {_over(level)}; terms "
-                             f"{mid_terms}; reported: the smallest difference ({label}); "
-                             f"supported only if every term's interval is above 0")
+                             f"{mid_terms}; supported only if every term's interval is above 0")
 
         # C5: runs of long terms minus runs of terms in the synergy range, below 0
         long_terms = [t for t in terms if t > s.long_term]
@@ -453,9 +573,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             for level in (ACROSS, WITHIN):
                 a, b = level_sample(long_runs, level), level_sample(mid_runs, level)
                 parts = _two_sample_part("long - mid", a, b, None, Bound("below", high=0.0), s, level)
-                rows.add("C5", key, level, quantity, parts, parts[0].estimate if parts else math.nan,
-                         parts[0].lo if parts else math.nan, parts[0].hi if parts else math.nan,
-                         f"mean return of runs with terms {long_terms} minus runs with terms {mid_terms}, Welch "
+                rows.add("C5", key, level, quantity, parts, math.nan, math.nan, math.nan,
+                         f"mean return of runs with terms {long_terms} minus runs with terms {mid_terms}, calibrated Welch "
                          f"interval over {'runs (each one seed of one term)' if level == ACROSS else 'their episodes pooled'}"
                          f"; supported if below 0", runs_unit="runs")
 
@@ -471,11 +590,9 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                         parts += _two_sample_part(f"k{t} - {s.oracle_share:g} oracle", level_sample(by_term[t], level),
                                                   oracle.affine(0.0, s.oracle_share) if oracle else None, None,
                                                   Bound("above", low=0.0), s, level)
-                est, lo, hi, label = _smallest(parts)
-                rows.add("C6", key, level, quantity, parts, est, lo, hi,
+                rows.add("C6", key, level, quantity, parts, math.nan, math.nan, math.nan,
                          f"picker minus each member alone and picker minus {s.oracle_share:g} x the oracle (Welch, over "
-                         f"{_over(level)}); terms {terms}; reported: the smallest difference ({label}); supported only "
-                         f"if every interval is above 0",
+                         f"{_over(level)}); terms {terms}; supported only if every interval is above 0",
                          note="" if oracle_runs else "no oracle baseline: set oracle: true on the scenario")
 
         # C7: switching scenarios: a variant that observes the current observation minus its observe-reset twin
@@ -492,21 +609,19 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                             parts += _two_sample_part(f"k{t}: {twin} - {variant}", level_sample(current[t], level),
                                                       level_sample(by_term[t], level), None, Bound("above", low=0.0),
                                                       s, level)
-                    est, lo, hi, label = _smallest(parts)
-                    rows.add("C7", key, level, quantity, parts, est, lo, hi,
+                    rows.add("C7", key, level, quantity, parts, math.nan, math.nan, math.nan,
                              f"variant {twin} (observe: current) minus {variant} (observe: reset), same update "
-                             f"{update!r}; Welch over {_over(level)}; terms {terms}; reported: the smallest difference "
-                             f"({label}); supported only if every term's interval is above 0")
+                             f"{update!r}; Welch over {_over(level)}; terms {terms}; supported only if every term's "
+                             f"interval is above 0")
 
         # C8: synergy scenarios: every term beats each member alone
         if rule == "synergy":
             member_runs = _member_runs(c, env, scenario)
             for level in (ACROSS, WITHIN):
                 parts = _beats_parts(by_term, terms, member_runs, s, level)
-                est, lo, hi, label = _smallest(parts)
-                rows.add("C8", key, level, quantity, parts, est, lo, hi,
-                         f"picker minus each member alone (Welch, over {_over(level)}); terms {terms}; reported: the "
-                         f"smallest difference ({label}); supported only if every interval is above 0",
+                rows.add("C8", key, level, quantity, parts, math.nan, math.nan, math.nan,
+                         f"picker minus each member alone (Welch, over {_over(level)}); terms {terms}; supported only "
+                         f"if every interval is above 0",
                          note="" if member_runs else "no member baselines")
 
         # headline: across runs where every configuration has >= 2 seeds; greedy share where the source has one
@@ -514,7 +629,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         level = ACROSS if min_seeds >= 2 else WITHIN
         mine = rows.rows[first:]
         for cid in dict.fromkeys(r["claim_id"] for r in mine):
-            candidates = [r for r in mine if r["claim_id"] == cid and r["level"] == level]
+            candidates = [r for r in mine if r["claim_id"] == cid and r["level"] == level and r["role"] == "claim"]
             greedy = [r for r in candidates if r["quantity"] == GREEDY and r["n"] > 0]
             chosen = greedy or [r for r in candidates if r["quantity"] != GREEDY] or candidates
             chosen[0]["headline"] = True

@@ -99,13 +99,15 @@ def _bets(z: np.ndarray, alpha: float, fixed_n: int | None) -> np.ndarray:
     return np.sqrt(2 * math.log(2 / alpha) / (scale * sigma2_before))
 
 
-def capital(z: np.ndarray, m: np.ndarray, alpha: float, fixed_n: int | None = None, c: float = 0.5,
+def capital(z: np.ndarray, m: np.ndarray, alpha: float, fixed_n: int | None = None, c: float = 0.75,
             theta: float = 0.5) -> np.ndarray:
     """Hedged capital K_t(m) for every t and every candidate mean: ``z`` (n,) in [0, 1], ``m`` (g,) in (0, 1).
 
     K_t(m) = max(theta K+_t(m), (1 - theta) K-_t(m)), K+_t = prod_{i<=t} (1 + min(lambda_i, c/m) (z_i - m)),
     K-_t = prod_{i<=t} (1 - min(lambda_i, c/(1-m)) (z_i - m)). Under the true mean both products are
-    nonnegative martingales, so by Ville's inequality P(sup_t K_t >= 1/alpha) <= alpha.
+    nonnegative martingales, so by Ville's inequality P(sup_t K_t >= 1/alpha) <= alpha. ``c`` = 3/4, the upper
+    end of the range the paper recommends ([1/2, 3/4]): near a bound (shares close to 1) the truncation binds,
+    and 3/4 clears 0.9 on all-perfect runs at 47 runs where 1/2 needs 69 (the floor of any method is 36).
     Returns (n, g)."""
     lam = _bets(z, alpha, fixed_n)[:, None]
     m = np.asarray(m, dtype=np.float64)[None, :]

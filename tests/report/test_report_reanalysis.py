@@ -43,8 +43,11 @@ def test_one_run_source_gets_within_run_verdicts(reanalysed: dict) -> None:
     returns = claims[(claims.level == "within run") & claims.claim_id.isin(["C1", "C4", "C5"])]
     assert returns[["measurement", "ci_low", "ci_high"]].notna().all().all()
     # differ, k = 6 at 2031.1 +- 6.5 against the members' average 1193.7: far outside C1's +-20%
-    c1 = claims[(claims.claim_id == "C1") & (claims.scenario == "differ") & (claims.level == "within run")].iloc[0]
-    assert c1.verdict == "not supported" and c1.ci_low > 1.2
+    c1 = claims[(claims.claim_id == "C1") & (claims.scenario == "differ") & (claims.level == "within run")
+                & (claims.role == "claim")].iloc[0]
+    # far above 1.2, but 5 episodes are too few for a valid t interval: inconclusive until 10 episodes
+    assert c1.ci_low > 1.2 and c1.verdict == "inconclusive"
+    assert c1.needed.startswith("inconclusive: 5 episodes is too few for a valid interval")
     # selection claims from training counts: a measurement, and no invented interval
     c3 = claims[(claims.claim_id == "C3") & claims.headline].iloc[0]
     assert c3.quantity == "training share" and c3.measurement == pytest.approx(480000 / 499257)

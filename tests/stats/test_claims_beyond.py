@@ -20,12 +20,14 @@ def _final(kind: str, scenario: str, seed: int, returns: list[float], **keys) ->
                final_returns=np.array(returns, dtype=float), **keys)
 
 
-def _switching(picker_level: float, oracle_level: float, reset_level: float | None = None) -> Collection:
-    """Three seeds of: the picker (paper variant, k1), two members, the oracle; returns level + (-10, 0, +10) + seed."""
+def _switching(picker_level: float, oracle_level: float, reset_level: float | None = None, seeds: int = 10) -> Collection:
+    """``seeds`` seeds (10: the fewest at which a Welch interval is valid) of: the picker (paper variant, k1), two
+    members, the oracle; returns level + (-10, 0, +10) + seed, so each seed's score is level + seed and the mean
+    over seeds 0..9 is level + 4.5 (sd of the seed scores 3.03)."""
     c = Collection()
     c.scenarios["Ant"] = {"switch": {"name": "switch", "rule": "fixed", "members": [
         {"name": "front", "mean": 400.0}, {"name": "hind", "mean": 500.0}]}}
-    for seed in range(3):
+    for seed in range(seeds):
         spread = [-10.0 + seed, 0.0 + seed, 10.0 + seed]
         c.runs.append(_final("picker", "switch", seed, [picker_level + x for x in spread], variant="paper", term=1))
         if reset_level is not None:
@@ -46,16 +48,26 @@ def _row(table, cid: str, level: str = "across runs", variant: str = "paper"):
 
 def test_c6_supported_when_the_picker_beats_both_members_and_80_percent_of_the_oracle() -> None:
     row = _row(_table(_switching(picker_level=700.0, oracle_level=800.0), "switching"), "C6")
-    # per-seed scores (episode means): picker 700, 701, 702 (mean 701, s 1); hind 501; 0.8 x oracle = 0.8 x 801 = 640.8
-    # smallest difference: picker - 0.8 oracle = 701 - 640.8 = 60.2
-    assert row.measurement == pytest.approx(60.2)
-    assert row.verdict == "supported" and row.n == 3
+    # per-seed scores (episode means): picker 700..709 (mean 704.5); hind 504.5; 0.8 x oracle = 0.8 x 804.5 = 643.6
+    # the part closest to its bound decides: picker - 0.8 oracle = 704.5 - 643.6 = 60.9
+    assert row.measurement == pytest.approx(60.9)
+    assert row.verdict == "supported" and row.n == 10 and row.part == "k1 - 0.8 oracle"
+    assert row.method == "Welch (calibrated)" and "close to normal" in row.assumes
+
+
+def test_c6_on_three_seeds_is_too_few_for_a_valid_interval() -> None:
+    # the same effect on 3 seeds: the Welch interval clears 0, but it is not valid at n = 3
+    row = _row(_table(_switching(picker_level=700.0, oracle_level=800.0, seeds=3), "switching"), "C6")
+    assert math.isfinite(row.ci_low) and row.ci_low > 0
+    assert row.verdict == "inconclusive"
+    assert row.needed.startswith("inconclusive: 3 seeds is too few for a valid interval of this quantity")
+    assert "needs >= 10 seeds" in row.needed and row.n_needed == 10
 
 
 def test_c6_not_supported_below_80_percent_of_the_oracle() -> None:
     row = _row(_table(_switching(picker_level=600.0, oracle_level=800.0), "switching"), "C6")
-    # 601 - 640.8 = -39.8, Welch half-width ~ 4.3 x sqrt(1/3 + 0.64/3) ~ 3.2: wholly below 0
-    assert row.measurement == pytest.approx(-39.8)
+    # 604.5 - 643.6 = -39.1, Welch half-width ~ 2.4 x sqrt(9.17/10 + 0.64 x 9.17/10) ~ 3.0: wholly below 0
+    assert row.measurement == pytest.approx(-39.1)
     assert row.verdict == "not supported"
 
 
@@ -69,7 +81,7 @@ def test_c6_without_an_oracle_is_inconclusive_and_says_why() -> None:
 def test_c7_compares_observe_current_with_its_observe_reset_twin() -> None:
     table = _table(_switching(picker_level=700.0, oracle_level=800.0, reset_level=450.0), "switching")
     row = _row(table, "C7", variant="original")
-    assert row.measurement == pytest.approx(250.0) and row.verdict == "supported"  # 701 - 451
+    assert row.measurement == pytest.approx(250.0) and row.verdict == "supported"  # 704.5 - 454.5
     assert "C7" not in set(table[table.variant == "paper"].claim_id)  # judged once, on the reset variant's row
 
 
@@ -77,10 +89,10 @@ def test_c8_on_a_synergy_scenario_and_no_beyond_claims_elsewhere() -> None:
     c = _switching(picker_level=495.0, oracle_level=800.0)
     c.runs = [r for r in c.runs if r.kind != "oracle"]
     row = _row(_table(c, "synergy"), "C8")
-    # picker 496 - hind 501 = -5 with Welch half ~ 4.3 x sqrt(2/3) = 3.5: wholly below 0
+    # picker 499.5 - hind 504.5 = -5 with Welch half ~ t_{0.985,18} x sqrt(2 x 9.17 / 10) = 2.38 x 1.35 = 3.2
     assert row.measurement == pytest.approx(-5.0) and row.verdict == "not supported"
     within = _row(_table(c, "synergy"), "C8", level="within run")
-    assert within.n == 9 and math.isfinite(within.ci_low)
+    assert within.n == 30 and math.isfinite(within.ci_low)
     assert not {"C6", "C7", "C8"} & set(_table(c, "fixed").claim_id)
 
 

@@ -15,6 +15,8 @@ import pytest
 from picker.stats import claims
 from picker.stats.collect import Collection
 from picker.stats.evidence import (Sample, half_width, interval, n_needed, welch, welch_half_width)
+from picker.stats.intervals import betting_ci, betting_n_needed
+from scipy import stats as sps
 from picker.stats.ingest import CurvePoint, Run
 from picker.stats.tables import Settings, selections_table
 
@@ -89,33 +91,49 @@ def _differ(n_seeds: int = 3) -> Collection:
     return c
 
 
-def _claims(c: Collection) -> pd.DataFrame:
+def _claims(c: Collection, role: str = "claim") -> pd.DataFrame:
+    """The claims table's rows of ``role`` (claim: one per claim, level and quantity; part; typical)."""
     sel = selections_table(c.runs)
-    return claims.claims_table(c, sel, Settings(), {"differ": "differ"})
+    table = claims.claims_table(c, sel, Settings(), {"differ": "differ"})
+    return table[table.role == role]
 
 
 def test_c3_greedy_share_across_runs_by_hand() -> None:
     table = _claims(_differ())
     c3 = table[table.claim_id == "C3"].set_index(["level", "quantity"])
-    # greedy shares 0.95, 0.97, 0.99: mean 0.97, s = 0.02, half = 4.303 * 0.02 / sqrt(3) = 0.0497 -> above 0.9
+    # greedy shares 0.95, 0.97, 0.99 lie in [0, 1]: the betting interval, valid at n = 3, is far too wide to
+    # clear 0.9 (a t interval would say [0.920, 1.020] and "supported": the defect this replaces)
     row = c3.loc[("across runs", "greedy share")]
-    assert row.measurement == pytest.approx(0.97)
-    assert (row.ci_low, row.ci_high) == pytest.approx((0.97 - 0.04969, 0.97 + 0.04969), abs=1e-4)
-    assert row.verdict == "supported" and bool(row.headline) and row.n == 3
-    # training shares 0.6, 0.7, 0.8: half = 4.303 * 0.1 / sqrt(3) = 0.248 -> [0.452, 0.948] straddles 0.9;
-    # at n = 4: 3.182 * 0.1 / 2 = 0.159 < 0.2 = |0.7 - 0.9|, so 4 seeds would decide it (not supported)
+    assert row.measurement == pytest.approx(0.97) and row.method == "betting CI"
+    assert (row.ci_low, row.ci_high) == pytest.approx(betting_ci([0.95, 0.97, 0.99]))
+    assert 0.0 <= row.ci_low < 0.9 and row.ci_high == 1.0
+    assert row.verdict == "inconclusive" and bool(row.headline) and row.n == 3
+    # runs like these would need 66 seeds to clear 0.9 (betting_n_needed with max 200): more than the 50 affordable
+    assert betting_n_needed([0.95, 0.97, 0.99], (0, 1), lambda lo, hi: lo > 0.9, 200) == 66
+    assert math.isnan(row.n_needed) and "no affordable number of seeds (<= 50)" in row.needed
+    # training shares 0.6, 0.7, 0.8: every run below 0.9; runs like these decide "not supported" at some n
     row = c3.loc[("across runs", "training share")]
     assert row.verdict == "inconclusive" and not bool(row.headline)
-    assert row.n_needed == 4 and "4 seeds would decide it (not supported)" in row.needed
+    assert row.n_needed == betting_n_needed([0.6, 0.7, 0.8], (0, 1), lambda lo, hi: hi <= 0.9, 50)
+    assert "(not supported)" in row.needed
     # training counts get no within-run interval; greedy episodes do
     row = c3.loc[("within run", "training share")]
     assert math.isnan(row.ci_low) and "not independent samples" in row.needed
     row = c3.loc[("within run", "greedy share")]
-    shares = np.array([1.0, .96, .92, .92, .98, .94, .90, .90])  # the recorded episodes of the two runs, pooled
-    half = 2.365 * shares.std(ddof=1) / math.sqrt(8)  # t_{0.975,7} = 2.365
-    assert row.n == 8 and row.measurement == pytest.approx(shares.mean())
-    assert (row.ci_low, row.ci_high) == pytest.approx((shares.mean() - half, shares.mean() + half), abs=1e-3)
+    shares = [1.0, .96, .92, .92, .98, .94, .90, .90]  # the recorded episodes of the two runs, pooled
+    assert row.n == 8 and row.measurement == pytest.approx(np.mean(shares))
+    assert (row.ci_low, row.ci_high) == pytest.approx(betting_ci(shares))
     assert "epsilon-greedy exploration" in c3.loc[("across runs", "greedy share")].detail
+
+
+def test_c3_typical_run_is_its_own_row() -> None:
+    # 3 of 3 seeds above 0.9: Clopper-Pearson low = 0.025^(1/3) = 0.292, not above 0.5; six such runs would
+    # give 0.025^(1/6) = 0.541 > 0.5 (five: 0.478), so 6 seeds decide it
+    typical = _claims(_differ(), "typical")
+    row = typical[(typical.claim_id == "C3") & (typical.quantity == "greedy share, typical run")].iloc[0]
+    assert row.measurement == 1.0 and row.method == "Clopper-Pearson"
+    assert row.ci_low == pytest.approx(0.025 ** (1 / 3)) and row.verdict == "inconclusive"
+    assert row.n_needed == 6 and not bool(row.headline)
 
 
 def test_headline_is_within_run_with_one_seed() -> None:
@@ -126,6 +144,9 @@ def test_headline_is_within_run_with_one_seed() -> None:
     c1 = table[(table.claim_id == "C1")].set_index("level")
     assert math.isnan(c1.loc["across runs", "ci_low"]) and "needs >= 2 seeds" in c1.loc["across runs", "needed"]
     assert np.isfinite(c1.loc["within run", "ci_low"]) and "seed-to-seed" in c1.loc["within run", "detail"]
+    # 3 episodes per term: the t interval is not valid at n = 3, so the within-run verdict waits for 10 episodes
+    assert c1.loc["within run", "verdict"] == "inconclusive"
+    assert "3 episodes is too few for a valid interval" in c1.loc["within run", "needed"]
 
 
 def test_what_decides_a_claim_over_terms() -> None:
@@ -133,13 +154,19 @@ def test_what_decides_a_claim_over_terms() -> None:
     sd = 10.0
     parts = [claims.judge(f"k{t}", est, est - 30, est + 30, 3, bound, lambda n: half_width(sd, n), 50)
              for t, est in ((3, 5.0), (6, 20.0))]
-    # every part on the claim's side: decided when the slowest one clears its bound (est 5 needs more runs)
+    # t at n = 3 is not valid (T.valid_from = 10): inconclusive whatever the interval, and it says so
+    assert [p.verdict for p in parts] == ["inconclusive", "inconclusive"]
+    # est 20: half_width(10, n) < 20 from n = 5 (2.776 x 10 / sqrt(5) = 12.4), but no t verdict before 10 runs
+    assert parts[1].needed == 10
+    # every part on the claim's side: decided when the slowest one clears its bound (est 5 needs more runs:
+    # t_{0.975,n-1} x 10 / sqrt(n) < 5 first at n = 18)
     n, words = claims.what_decides(parts, "seeds", 50)
-    assert n == max(p.needed for p in parts) == parts[0].needed and "(supported)" in words
-    # a part on the wrong side decides the claim alone, at its own n
+    assert n == max(p.needed for p in parts) == parts[0].needed == 18 and "(supported" in words
+    assert words.startswith("inconclusive: 3 seeds is too few for a valid interval of this quantity")
+    # a part on the wrong side decides the claim alone, at its own n (20 below: 10 runs, the method's floor)
     against = claims.judge("k9", -20.0, -50.0, 10.0, 3, bound, lambda n: half_width(sd, n), 50)
     n, words = claims.what_decides(parts + [against], "seeds", 50)
-    assert n == against.needed and "(not supported)" in words
+    assert n == against.needed == 10 and "(not supported" in words
     # an effect on the bound: no affordable number decides it
     flat = claims.judge("k12", 0.01, -30.0, 30.0, 3, bound, lambda n: half_width(sd, n), 50)
     n, words = claims.what_decides([flat], "seeds", 50)
@@ -156,10 +183,12 @@ def test_paper_published_point_c1_within_run_by_hand() -> None:
     table = claims.claims_table(c, selections_table(c.runs), Settings(), {})
     row = table[(table.claim_id == "C1") & (table.level == "within run")].iloc[0]
     base = (2024 + 1000 + 557) / 3
-    half = 2.776 * 6.5 * math.sqrt(5 / 4) / math.sqrt(5) / base
+    half = sps.t.ppf(0.985, 4) * 6.5 * math.sqrt(5 / 4) / math.sqrt(5) / base  # calibrated: t at 97% for 95%
     assert row.measurement == pytest.approx(1 + (2031.1 - base) / base)
-    assert (row.ci_low, row.ci_high) == pytest.approx((row.measurement - half, row.measurement + half), abs=1e-4)
-    assert row.verdict == "not supported" and bool(row.headline)  # 1.70 is far above 1.2
+    assert row.method == "t (calibrated)"
+    # 1.70 is far above 1.2, but 5 episodes are too few for a valid t interval: inconclusive, needs 10
+    assert row.verdict == "inconclusive" and bool(row.headline)
+    assert "5 episodes is too few" in row.needed and row.n_needed == 10
 
 
 def test_c2_evenness_is_judged_per_run_on_its_most_picked_member() -> None:
@@ -172,7 +201,7 @@ def test_c2_evenness_is_judged_per_run_on_its_most_picked_member() -> None:
     row = _claims(c).set_index(["claim_id", "level", "quantity"]).loc[("C2", "across runs", "greedy share")]
     # shares 0.9, 0.8, 0.85 (a mean share per member would be 0.35 / 0.32 / 0.33: "even")
     assert row.measurement == pytest.approx(0.85)
-    half = 4.303 * 0.05 / math.sqrt(3)
-    assert (row.ci_low, row.ci_high) == pytest.approx((0.85 - half, 0.85 + half), abs=1e-3)
-    assert row.verdict == "not supported"  # the whole interval is above 1/3 + 0.2
+    assert (row.ci_low, row.ci_high) == pytest.approx(betting_ci([0.9, 0.8, 0.85]))
+    # a t interval would put it wholly above 1/3 + 0.2; on 3 runs the valid interval still reaches below it
+    assert row.ci_low < 1 / 3 + 0.2 and row.verdict == "inconclusive"
     assert "a in 1, b in 1, c in 1" in row.detail

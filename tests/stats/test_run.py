@@ -53,8 +53,10 @@ def test_tables_from_results_tree(results_tree: tuple[Path, list[Path]]) -> None
     assert fig6.threshold_avg.tolist() == pytest.approx([-300.0, -300.0])
     claims = pd.read_csv(out / "claims.csv")
     assert set(claims.verdict) <= {"supported", "not supported", "inconclusive"}
-    c2 = claims[claims.claim_id == "C2"].iloc[0]
-    assert c2.verdict == "supported" and c2.measurement == pytest.approx(0.4)
+    c2 = claims[(claims.claim_id == "C2") & (claims.role == "claim")].iloc[0]
+    # a largest share of 0.4 in both seeds is below 1/3 + 0.2, but 2 runs give the betting interval [0, 1]
+    assert c2.measurement == pytest.approx(0.4) and c2.method == "betting CI"
+    assert (c2.ci_low, c2.ci_high) == (0.0, 1.0) and c2.verdict == "inconclusive"
     tests = pd.read_csv(out / "tests.csv")
     assert set(tests.test) == {"welch_t", "mann_whitney_u"} and (tests.p_holm >= tests.p_value).all()
     # picker job timings from the summaries beside final.json: k1 both seeds (30 s training each), k6 seed 0 only
