@@ -133,6 +133,7 @@ class Part:
     needed: int | None
     has_spread: bool
     method: Method = T
+    bound: Bound = Bound("above", low=0.0)
 
     @property
     def valid(self) -> bool:
@@ -162,7 +163,7 @@ def judge(label: str, estimate: float, lo: float, hi: float, n: int, bound: Boun
             needed = None
     verdict = bound.verdict(lo, hi) if valid else "inconclusive"
     return Part(label, float(estimate), float(lo), float(hi), int(n), verdict, float(margin),
-                bool(favourable), needed, bool(has_spread), method)
+                bool(favourable), needed, bool(has_spread), method, bound)
 
 
 def deciding(parts: list[Part]) -> Part | None:
@@ -301,15 +302,16 @@ class _Rows:
                 detail += f"; the interval shown is {shown.label}'s, the part that decided the verdict"
         methods = list(dict.fromkeys(p.method for p in parts)) or ([shown.method] if shown else [])
         self._append(cid, key, level, quantity, parts, measurement, lo, hi, detail, note, unit, role,
-                     shown.label if shown else "", methods)
+                     shown.label if shown else "", methods, shown.bound if shown else None)
         if len(parts) > 1:
             for p in parts:
                 self._append(cid, key, level, quantity, [p], p.estimate, p.lo, p.hi,
-                             f"part {p.label} of {cid} ({level}, {quantity})", "", unit, "part", p.label, [p.method])
+                             f"part {p.label} of {cid} ({level}, {quantity})", "", unit, "part", p.label, [p.method],
+                             p.bound)
 
     def _append(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
                 measurement: float, lo: float, hi: float, detail: str, note: str, unit: str, role: str, part: str,
-                methods: list[Method]) -> None:
+                methods: list[Method], bound: Bound | None) -> None:
         env, scenario, variant = key
         needed_n, needed = what_decides(parts, unit, affordable(self.s, level))
         if note and not parts:
@@ -322,7 +324,9 @@ class _Rows:
                           "n": min((p.n for p in parts), default=0), "unit": unit, "headline": False,
                           "n_needed": needed_n, "needed": needed, "role": role, "part": part,
                           "method": "; ".join(m.name for m in methods),
-                          "assumes": "; ".join(f"{m.name}: {m.assumes}" for m in methods)})
+                          "assumes": "; ".join(f"{m.name}: {m.assumes}" for m in methods),
+                          "bound_kind": bound.kind if bound else "", "bound_low": bound.low if bound else math.nan,
+                          "bound_high": bound.high if bound else math.nan})
 
 
 def _one_sample_part(label: str, sample: Sample | None, bound: Bound, s: Settings, level: str) -> list[Part]:
@@ -638,3 +642,31 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
     frame = pd.DataFrame(rows.rows, columns=COLUMNS["claims"])
     frame["headline"] = frame["headline"].astype(bool)
     return frame
+
+
+#: run kinds whose seeds are the picker seeds (the runs of every claim across runs); sub-policy seeds are not
+SEEDED_KINDS = ("picker", "member", "random_picker", "random_actions", "oracle")
+
+
+def claims_sequence(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: dict[str, str],
+                    variants: dict[str, dict[str, str]] | None = None) -> pd.DataFrame:
+    """The across-runs claim and typical rows recomputed on the first n picker seeds, n = 2 .. all (claim_sequence.csv).
+
+    Seeds are taken in order (0, 1, 2, ...), never chosen: row n uses exactly the n smallest seeds. It shows how
+    each verdict was reached as seeds were added; each row's interval is the fixed-n interval of its method."""
+    seeds = sorted({int(r.seed) for r in c.runs if r.kind in SEEDED_KINDS and r.seed is not None})
+    frames = []
+    for n in range(2, len(seeds) + 1):
+        keep = set(seeds[:n])
+        sub = Collection(runs=[r for r in c.runs if r.kind not in SEEDED_KINDS or r.seed in keep],
+                         scenarios=c.scenarios, files=c.files, imports=c.imports, failed=c.failed)
+        chosen = selections[selections.seed.isin(keep)] if not selections.empty else selections
+        table = claims_table(sub, chosen, s, scenario_rules, variants)
+        table = table[(table.level == ACROSS) & table.role.isin(["claim", "typical"])].copy()
+        table["n_seeds"] = n
+        table["seeds"] = " ".join(str(x) for x in seeds[:n])
+        frames.append(table)
+    columns = list(COLUMNS["claim_sequence"])
+    if not frames:
+        return pd.DataFrame(columns=columns)
+    return pd.concat(frames, ignore_index=True)[columns]

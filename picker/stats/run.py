@@ -86,6 +86,7 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> 
         **tables.rliable_tables(collection, s),
         "tests": tables.tests_table(collection, s),
         "claims": claims_mod.claims_table(collection, selections, s, rules, variants),
+        "claim_sequence": claims_mod.claims_sequence(collection, selections, s, rules, variants),
         "paper": tables.paper_table(),
         "imports": tables.imports_table(collection),
         "failed": tables.failed_table(collection),
