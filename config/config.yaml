@@ -28,6 +28,7 @@ scenarios:
 
 picker:
   seeds: [0, 1, 2, 3]        # run seeds of the pickers and their baselines: the runs of every claim across runs
+  curve_seeds: 2             # only seeds 0 and 1 get curve evaluations (Figs 3, 5); every seed gets the final one
   terms: [1, 3, 6, 9, 12, 15]
   variants:
     paper: {update: paper, observe: current}

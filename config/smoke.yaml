@@ -23,6 +23,7 @@ scenarios:
 
 picker:
   terms: [1, 6]
+  curve_seeds: 1             # seed 1 runs without curve evaluations (the final evaluation only)
   variants:
     paper: {update: paper, observe: current}
     smdp: {update: smdp, observe: current}

@@ -77,7 +77,9 @@ budgets:
       ddpg: {timesteps: 12000, checkpoint_every: 4000}
       td3: {timesteps: 12000, checkpoint_every: 4000}
       tqc: {timesteps: 12000, checkpoint_every: 4000}
-    picker: {timesteps: 20000, eval_every: 10000}   # measured: k=1 ~44 s of training, k=6 ~17 s; each 10-episode evaluation ~6 s
+    # 10 curve points (Fig. 3) of 5 greedy episodes each, as the paper's curve evaluations had; measured: k=1 ~44 s
+    # of training, k=6 ~17 s; a 5-episode evaluation ~3.5 s. Only picker.curve_seeds seeds get curves
+    picker: {timesteps: 20000, eval_every: 2000, eval_episodes: 5}
   paper:
     subpolicy:
       ppo: {timesteps: 1000000, checkpoint_every: 20000}

@@ -152,6 +152,10 @@ def load_spec(name: str, envs_dir: Path | None = None) -> EnvSpec:
             for key in ("timesteps", "checkpoint_every"):
                 if not isinstance(b.get(key), int) or b[key] <= 0:
                     raise SpecError(f"{path}: budgets.{budget}.subpolicy.{algo}.{key} = {b.get(key)!r}; must be a positive integer")
+        picker = stages.get("picker") or {}
+        for key in ("timesteps", "eval_every", "eval_episodes"):
+            if key in picker and (not isinstance(picker[key], int) or isinstance(picker[key], bool) or picker[key] <= 0):
+                raise SpecError(f"{path}: budgets.{budget}.picker.{key} = {picker[key]!r}; must be a positive integer")
     wrappers = raw.get("wrappers") or []
     if not isinstance(wrappers, list):
         raise SpecError(f"{path}: wrappers = {wrappers!r}; must be a list of {{class: dotted.path, kwargs: {{...}}}}")

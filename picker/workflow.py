@@ -192,6 +192,14 @@ class Stages:
     def picker_eval_every(self, wildcards: Any) -> int:
         return int(self.picker_budget(wildcards)["eval_every"])
 
+    def picker_eval_episodes(self, wildcards: Any) -> int:
+        """Greedy episodes per picker curve point: the budget's ``picker.eval_episodes``, else ``evaluation.episodes``."""
+        return int(self.picker_budget(wildcards).get("eval_episodes", self.config.evaluation.episodes))
+
+    def picker_curve(self, wildcards: Any) -> str:
+        """``--no-curve`` for a seed past ``picker.curve_seeds``: its final evaluation is all the claims use."""
+        return "" if int(wildcards.seed) in self.config.curve_seeds else " --no-curve"
+
     def update(self, wildcards: Any) -> str:
         return self.config.variants[wildcards.variant].update
 
@@ -200,11 +208,12 @@ class Stages:
 
     def picker_seconds(self, wildcards: Any) -> float:
         """Expected seconds of one picker job: training at the measured rate of its term, then its curve
-        points and final evaluation as full-length episodes at the evaluation rate (picker/resources.py)."""
+        points (none past ``picker.curve_seeds``) and final evaluation as full-length episodes at the evaluation
+        rate (picker/resources.py)."""
         budget = self.picker_budget(wildcards)
         evaluation = self.config.evaluation
-        n_evals = -(-budget["timesteps"] // budget["eval_every"])
-        episodes = n_evals * evaluation.episodes + evaluation.final_episodes
+        n_evals = -(-budget["timesteps"] // budget["eval_every"]) if int(wildcards.seed) in self.config.curve_seeds else 0
+        episodes = n_evals * self.picker_eval_episodes(wildcards) + evaluation.final_episodes
         eval_steps = episodes * self.config.specs[wildcards.env].max_episode_steps
         return budget["timesteps"] / picker_train_fps(int(wildcards.term)) + eval_steps / PICKER_EVAL_FPS
 

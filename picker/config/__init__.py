@@ -264,6 +264,8 @@ class Config:
     evaluation: Evaluation
     scenarios: dict[str, Scenario]
     picker_seeds: tuple[int, ...]
+    #: the picker seeds that get curve evaluations (the first ``picker.curve_seeds``; all when null)
+    curve_seeds: tuple[int, ...]
     terms: tuple[int, ...]
     variants: dict[str, Variant]
     td_update: str
@@ -288,13 +290,16 @@ class Config:
         variants = {name: Variant(name, v["update"], v["observe"])
                     for name, v in (picker.get("variants") or with_defaults("picker.variants", DEFAULT_VARIANTS)).items()}
         external = c.get("external") or with_defaults("external", {})
+        picker_seeds = tuple(int(s) for s in picker.get("seeds") or c["seeds"])
+        n_curve = picker.get("curve_seeds")
         return cls(
             raw=raw, envs=envs, budget=c["budget"], seeds=tuple(int(s) for s in c["seeds"]),
             budgets=dict(c.get("budgets") or {}), threads=int(c["threads"]),
             algos=tuple(c["subpolicies"].get("algos") or ()), archs=tuple(c["subpolicies"].get("archs") or ()),
             preset=c["subpolicies"]["preset"], subpolicy_envs=tuple(c["subpolicies"].get("envs") or envs),
             evaluation=Evaluation(**{k: int(c["evaluation"][k]) for k in ("episodes", "final_episodes", "seed", "final_seed")}),
-            scenarios=scenarios, picker_seeds=tuple(int(s) for s in picker.get("seeds") or c["seeds"]),
+            scenarios=scenarios, picker_seeds=picker_seeds,
+            curve_seeds=picker_seeds if n_curve is None else picker_seeds[:int(n_curve)],
             terms=tuple(int(k) for k in picker.get("terms") or ()), variants=variants, td_update=picker["td_update"],
             stats=c["stats"], external=external, external_results=c.get("external_results") or {"only": False},
             report_title=(c.get("report") or {}).get("title"))
@@ -332,7 +337,7 @@ class Config:
         return {"budgets": {env: self.env_budget(env) for env in self.envs},
                 "paper_budgets": {env: self._paper_budget(env) for env in self.envs},
                 "max_episode_steps": {env: self.specs[env].max_episode_steps for env in self.envs},
-                "picker_seeds": list(self.picker_seeds), "subpolicy_envs": list(self.subpolicy_envs),
+                "picker_seeds": list(self.picker_seeds), "curve_seeds": list(self.curve_seeds), "subpolicy_envs": list(self.subpolicy_envs),
                 "variants": {n: {"update": v.update, "observe": v.observe} for n, v in self.variants.items()}}
 
 

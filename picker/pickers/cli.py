@@ -42,6 +42,9 @@ class Args:
     """override the budget's training env steps"""
     eval_every: int | None = None
     """override the budget's curve interval (env steps)"""
+    no_curve: bool = False
+    """no greedy curve evaluations during training (a seed past picker.curve_seeds): the curve files hold no points;
+    the training selection counts are still recorded at the last step"""
     eval_episodes: int = schema_default("evaluation.episodes")
     """greedy episodes per curve point"""
     eval_seed: int = schema_default("evaluation.seed")

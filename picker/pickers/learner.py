@@ -62,6 +62,8 @@ class PickerArgs:
     """training length in environment steps"""
     eval_every: int = 5_000
     """environment steps of training between greedy curve evaluations"""
+    curve: bool = True
+    """greedy curve evaluations during training; False: none (the training selection counts are still recorded)"""
     eval_episodes: int = schema_default("evaluation.episodes")
     """greedy episodes per curve point"""
     eval_seed: int = schema_default("evaluation.seed")
@@ -396,11 +398,13 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
         else:
             obs, q_obs = next_obs, next_q_obs
 
-        if env_steps >= next_eval:
+        if args.curve and env_steps >= next_eval:
             while next_eval <= env_steps:
                 next_eval += args.eval_every
             run_evaluation()
-    if not result.curve_steps or result.curve_steps[-1] != env_steps:
+    if not args.curve:
+        result.selections += _selection_rows("train", env_steps, env.names, decision_counts, env.counts)
+    elif not result.curve_steps or result.curve_steps[-1] != env_steps:
         run_evaluation()  # the curve always ends at the last training step, with its train block
     result.env_steps, result.decisions = env_steps, decisions
     result.train_seconds = clock() - started - result.eval_seconds

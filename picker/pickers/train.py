@@ -85,10 +85,12 @@ def final_record(ev: Evaluation, names: list[str], eval_seed: int, selections: b
     return record
 
 
-def write_curve(out: Path, result: TrainResult) -> None:
-    """``evaluations.npz`` (SB3 EvalCallback layout + ``decisions``) and the tidy ``evaluations.csv``."""
-    write_evaluations(out, result.curve_steps, result.curve_returns, result.curve_lengths,
-                      decisions=result.curve_decisions)
+def write_curve(out: Path, result: TrainResult, episodes: int) -> None:
+    """``evaluations.npz`` (SB3 EvalCallback layout + ``decisions``) and the tidy ``evaluations.csv``; a run
+    without curve evaluations (``--no-curve``) writes them with no points: results of shape (0, ``episodes``)."""
+    returns = result.curve_returns or np.zeros((0, episodes))
+    lengths = result.curve_lengths or np.zeros((0, episodes), np.int64)
+    write_evaluations(out, result.curve_steps, returns, lengths, decisions=result.curve_decisions)
 
 
 def write_selections(out: Path, rows: list[dict[str, Any]]) -> None:
@@ -115,6 +117,7 @@ def run(opts: Args) -> Path:
                       timesteps=opts.timesteps or int(budget["timesteps"]),
                       eval_every=opts.eval_every or int(budget["eval_every"]),
                       eval_episodes=opts.eval_episodes, eval_seed=opts.eval_seed, threads=opts.threads,
+                      curve=not opts.no_curve,
                       td_update=opts.td_update).check()
     if opts.final_episodes < 1:
         raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
@@ -140,7 +143,7 @@ def run(opts: Args) -> Path:
 
     out = Path(opts.out)
     out.mkdir(parents=True, exist_ok=True)
-    write_curve(out, result)
+    write_curve(out, result, args.eval_episodes)
     rows = result.selections + [{"phase": "final", "step": result.env_steps, "member": name, "decisions": int(d),
                                  "env_steps": int(s)} for name, d, s in zip(env.names, final.decisions, final.env_steps)]
     write_selections(out, rows)
@@ -153,6 +156,7 @@ def run(opts: Args) -> Path:
         "members": [{k: m.info.get(k) for k in ("name", "algo", "arch", "seed", "step", "checkpoint", "mean", "std")}
                     for m in members],
         "seed": args.seed, "budget": {"name": opts.budget, "timesteps": args.timesteps, "eval_every": args.eval_every},
+        "curve": args.curve,
         "hyperparams": args_dict(args), "td_update": result.td_update,
         "env_steps": result.env_steps, "decisions": result.decisions,
         "train_seconds": result.train_seconds, "curve_eval_seconds": result.eval_seconds,

@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy import stats as sps
 
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS, WITHIN, Sample, half_width, interval, n_needed, welch, welch_half_width
@@ -290,7 +291,7 @@ class _Rows:
 
     def add(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
             measurement: float, lo: float, hi: float, detail: str, note: str = "", runs_unit: str = "seeds",
-            role: str = "claim") -> None:
+            role: str = "claim", rising: str = "") -> None:
         """One ``role`` row (claim | typical) from ``parts``, showing the deciding part's interval, and with
         several parts one ``part`` row each. ``measurement``/``lo``/``hi`` are used only when there are no parts."""
         env, scenario, variant = key
@@ -302,7 +303,7 @@ class _Rows:
                 detail += f"; the interval shown is {shown.label}'s, the part that decided the verdict"
         methods = list(dict.fromkeys(p.method for p in parts)) or ([shown.method] if shown else [])
         self._append(cid, key, level, quantity, parts, measurement, lo, hi, detail, note, unit, role,
-                     shown.label if shown else "", methods, shown.bound if shown else None)
+                     shown.label if shown else "", methods, shown.bound if shown else None, rising)
         if len(parts) > 1:
             for p in parts:
                 self._append(cid, key, level, quantity, [p], p.estimate, p.lo, p.hi,
@@ -311,9 +312,11 @@ class _Rows:
 
     def _append(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
                 measurement: float, lo: float, hi: float, detail: str, note: str, unit: str, role: str, part: str,
-                methods: list[Method], bound: Bound | None) -> None:
+                methods: list[Method], bound: Bound | None, rising: str = "") -> None:
         env, scenario, variant = key
         needed_n, needed = what_decides(parts, unit, affordable(self.s, level))
+        if rising and combine([p.verdict for p in parts]) == "inconclusive":
+            needed = f"{rising}; {needed}" if needed else rising
         if note and not parts:
             needed = note
         elif note:
@@ -388,6 +391,42 @@ def _two_sample_part(label: str, a: Sample | None, b: Sample | None, ref: float 
     diff, lo, hi = welch(a, b, level_t)
     return [judge(label, diff, lo, hi, min(a.n, b.n), bound,
                   lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, level_t), affordable(s, level), WELCH)]
+
+
+# ---------------- is the picker still learning? ----------------
+#: the share of training at the end whose curve slope says whether the picker is still learning
+LATE_SHARE = 0.2
+
+
+def late_slope(runs: list[Run], confidence: float) -> tuple[float, float, float, int] | None:
+    """(slope, low, high, points) per 10k env steps of the curve over the last 20% of training, or None.
+
+    Least squares of each curve point's mean return on its step, over every point at or past 80% of the last
+    step of every run with a curve (the curve seeds), with the usual OLS interval (t, points - 2 df). Points of
+    one run are correlated in time, so this interval is descriptive: it says "still rising", not a verdict."""
+    points = [(p.step, p.mean) for r in runs if r.curve for p in r.curve]
+    if not points:
+        return None
+    last = max(step for step, _ in points)
+    late = np.array([(step, mean) for step, mean in points if step >= (1 - LATE_SHARE) * last], dtype=np.float64)
+    if len(late) < 3 or np.ptp(late[:, 0]) == 0:
+        return None
+    fit = sps.linregress(late[:, 0] / 10_000, late[:, 1])
+    half = sps.t.ppf(0.5 + confidence / 2, len(late) - 2) * fit.stderr
+    return float(fit.slope), float(fit.slope - half), float(fit.slope + half), int(len(late))
+
+
+def rising_note(by_term: dict[int, list[Run]], terms: list[int], confidence: float) -> str:
+    """"train longer (...)" when the curve of some term in ``terms`` still rises over the last 20% of training."""
+    rising = []
+    for t in terms:
+        slope = late_slope(by_term.get(t, []), confidence)
+        if slope is not None and slope[1] > 0:
+            rising.append(f"k{t} slope {slope[0]:.3g} [{slope[1]:.3g}, {slope[2]:.3g}] per 10k steps over the last "
+                          f"{LATE_SHARE:.0%} ({slope[3]} curve points)")
+    if not rising:
+        return ""
+    return "train longer (the curve still rises: " + "; ".join(rising) + ")"
 
 
 # ---------------- the table ----------------
@@ -516,6 +555,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         rewards = scenario_rewards(c, env, scenario)
         terms = sorted(by_term)
         quantity = score_quantity([r for t in terms for r in by_term[t]])
+        rising = rising_note(by_term, terms, s.confidence)  # return claims: is more training what would decide it?
 
         # C1: 1 + (picker - base) / |base| within [1 - w, 1 + w] at every term
         if rewards:
@@ -528,8 +568,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                     if sample is not None:
                         ratio = sample.affine(base, 1 / abs(base))  # relative to |base|: negative returns keep direction
                         parts += _one_sample_part(f"k{term}", Sample(1 + ratio.mean, ratio.sd, ratio.n), bound, s, level)
-                rows.add("C1", key, level, quantity, parts, math.nan, math.nan, math.nan,
-                         f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}; per term a "
+                rows.add("C1", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
+                         detail=f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}; per term a "
                          f"calibrated t interval over {_over(level)}; bounds "
                          f"[{1 - s.within:g}, {1 + s.within:g}]; terms {terms}")
 
@@ -565,8 +605,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                         a = level_sample(by_term[t], level)
                         b = level_sample(member_runs[name], level) if name else None
                         parts += _two_sample_part(f"k{t}", a, b, ref, Bound("above", low=0.0), s, level)
-                    rows.add("C4", key, level, quantity, parts, math.nan, math.nan, math.nan,
-                             f"picker minus {against}, over {_over(level)}; terms "
+                    rows.add("C4", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
+                             detail=f"picker minus {against}, over {_over(level)}; terms "
                              f"{mid_terms}; supported only if every term's interval is above 0")
 
         # C5: runs of long terms minus runs of terms in the synergy range, below 0
@@ -577,8 +617,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             for level in (ACROSS, WITHIN):
                 a, b = level_sample(long_runs, level), level_sample(mid_runs, level)
                 parts = _two_sample_part("long - mid", a, b, None, Bound("below", high=0.0), s, level)
-                rows.add("C5", key, level, quantity, parts, math.nan, math.nan, math.nan,
-                         f"mean return of runs with terms {long_terms} minus runs with terms {mid_terms}, calibrated Welch "
+                rows.add("C5", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
+                         detail=f"mean return of runs with terms {long_terms} minus runs with terms {mid_terms}, calibrated Welch "
                          f"interval over {'runs (each one seed of one term)' if level == ACROSS else 'their episodes pooled'}"
                          f"; supported if below 0", runs_unit="runs")
 
@@ -594,8 +634,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                         parts += _two_sample_part(f"k{t} - {s.oracle_share:g} oracle", level_sample(by_term[t], level),
                                                   oracle.affine(0.0, s.oracle_share) if oracle else None, None,
                                                   Bound("above", low=0.0), s, level)
-                rows.add("C6", key, level, quantity, parts, math.nan, math.nan, math.nan,
-                         f"picker minus each member alone and picker minus {s.oracle_share:g} x the oracle (Welch, over "
+                rows.add("C6", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
+                         detail=f"picker minus each member alone and picker minus {s.oracle_share:g} x the oracle (Welch, over "
                          f"{_over(level)}); terms {terms}; supported only if every interval is above 0",
                          note="" if oracle_runs else "no oracle baseline: set oracle: true on the scenario")
 
@@ -613,8 +653,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                             parts += _two_sample_part(f"k{t}: {twin} - {variant}", level_sample(current[t], level),
                                                       level_sample(by_term[t], level), None, Bound("above", low=0.0),
                                                       s, level)
-                    rows.add("C7", key, level, quantity, parts, math.nan, math.nan, math.nan,
-                             f"variant {twin} (observe: current) minus {variant} (observe: reset), same update "
+                    rows.add("C7", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
+                             detail=f"variant {twin} (observe: current) minus {variant} (observe: reset), same update "
                              f"{update!r}; Welch over {_over(level)}; terms {terms}; supported only if every term's "
                              f"interval is above 0")
 
@@ -623,8 +663,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             member_runs = _member_runs(c, env, scenario)
             for level in (ACROSS, WITHIN):
                 parts = _beats_parts(by_term, terms, member_runs, s, level)
-                rows.add("C8", key, level, quantity, parts, math.nan, math.nan, math.nan,
-                         f"picker minus each member alone (Welch, over {_over(level)}); terms {terms}; supported only "
+                rows.add("C8", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
+                         detail=f"picker minus each member alone (Welch, over {_over(level)}); terms {terms}; supported only "
                          f"if every interval is above 0",
                          note="" if member_runs else "no member baselines")
 

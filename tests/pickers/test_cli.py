@@ -59,6 +59,23 @@ def test_pick_writes_every_output(tmp_path, scenario_json):
     assert (out / "qnet.pt").is_file()
 
 
+def test_no_curve_skips_curve_evaluations_but_keeps_the_final_one(tmp_path, scenario_json):
+    # a seed past picker.curve_seeds: the same training (same seed) and final evaluation, no curve points
+    with_curve, without = tmp_path / "curve", tmp_path / "none"
+    assert _pick(_pick_args(scenario_json, with_curve)) == 0
+    assert _pick(_pick_args(scenario_json, without) + ["--no-curve"]) == 0
+    with np.load(without / "evaluations.npz") as npz:
+        assert npz["timesteps"].tolist() == [] and npz["results"].shape == (0, 1)
+    assert len(pd.read_csv(without / "evaluations.csv")) == 0
+    sel = pd.read_csv(without / "selections.csv")
+    assert set(sel["phase"]) == {"train", "final"}
+    assert sel[(sel.phase == "train") & (sel.step == 400)]["env_steps"].sum() == 400
+    # curve evaluations use their own env and seeds: training and the final evaluation are unchanged by them
+    a, b = (json.loads((d / "final.json").read_text()) for d in (with_curve, without))
+    assert a["returns"] == b["returns"] and a["selections"] == b["selections"]
+    assert json.loads((without / "summary.json").read_text())["curve"] is False
+
+
 def test_member_baseline_plays_the_pickers_final_episodes(tmp_path, scenario_json):
     out = tmp_path / "member.json"
     args = ["--env", "Pendulum-v1", "--scenario", str(scenario_json), "--seed", "1", "--final-episodes", "2",

@@ -205,3 +205,21 @@ def test_c2_evenness_is_judged_per_run_on_its_most_picked_member() -> None:
     # a t interval would put it wholly above 1/3 + 0.2; on 3 runs the valid interval still reaches below it
     assert row.ci_low < 1 / 3 + 0.2 and row.verdict == "inconclusive"
     assert "a in 1, b in 1, c in 1" in row.detail
+
+
+def test_train_longer_when_the_curve_still_rises() -> None:
+    # two curve seeds, points every 1000 steps to 10000; the last 20% is steps 8000..10000 (3 points each).
+    # Rising: mean = step / 100 + seed: slope exactly 100 per 10k steps, residuals 0 -> [100, 100]
+    def run(seed: int, rise: bool) -> Run:
+        points = [CurvePoint(step, i, (step / 100 if rise else 50.0) + seed + (i % 2), 1.0, 5)
+                  for i, step in enumerate(range(0, 10_001, 1000))]
+        return Run("pipeline", "Ant", "picker", "differ/paper/k6", scenario="differ", variant="paper", term=6,
+                   seed=seed, curve=points)
+
+    slope, low, high, points = claims.late_slope([run(0, True), run(1, True)], 0.95)
+    assert points == 6 and slope == pytest.approx(100.0) and low > 0
+    note = claims.rising_note({6: [run(0, True), run(1, True)]}, [6], 0.95)
+    assert note.startswith("train longer (the curve still rises: k6 slope 100")
+    # a flat curve (alternating +-0.5 around 50): its slope interval straddles 0 -> nothing to say
+    assert claims.rising_note({6: [run(0, False), run(1, False)]}, [6], 0.95) == ""
+    assert claims.late_slope([Run("pipeline", "Ant", "picker", "x", term=6, seed=0)], 0.95) is None

@@ -18,10 +18,11 @@ rule pickers:
         # the budget's values, not just its name: editing envs/<env>.yaml reruns what it changes
         timesteps=STAGES.picker_timesteps,
         eval_every=STAGES.picker_eval_every,
+        curve=STAGES.picker_curve,
         update_rule=STAGES.update,
         observe=STAGES.observe,
         td_update=CONFIG.td_update,
-        episodes=EVAL.episodes,
+        episodes=STAGES.picker_eval_episodes,
         eval_seed=EVAL.seed,
         final_episodes=EVAL.final_episodes,
         final_seed=EVAL.final_seed,
@@ -39,7 +40,7 @@ rule pickers:
     shell:
         "python -m picker pickers --env {wildcards.env} --scenario {input.scenario} --term {wildcards.term}"
         " --update {params.update_rule} --observe {params.observe} --seed {wildcards.seed} --budget {params.budget}"
-        " --timesteps {params.timesteps} --eval-every {params.eval_every}"
+        " --timesteps {params.timesteps} --eval-every {params.eval_every}{params.curve}"
         " --eval-episodes {params.episodes} --eval-seed {params.eval_seed}"
         " --final-episodes {params.final_episodes} --final-seed {params.final_seed}"
         " --td-update {params.td_update} --threads {threads} --variant {wildcards.variant} --out {params.out}"

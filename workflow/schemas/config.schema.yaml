@@ -34,6 +34,7 @@ properties:
         properties:
           timesteps: {type: integer, minimum: 1, description: picker training env steps}
           eval_every: {type: integer, minimum: 1, description: env steps between greedy curve evaluations}
+          eval_episodes: {type: integer, minimum: 1, description: "greedy episodes per picker curve point (default: evaluation.episodes)"}
       subpolicy:
         type: object
         additionalProperties: false
@@ -140,6 +141,11 @@ properties:
         items: {type: integer, minimum: 0, maximum: 99999}
         minItems: 1
         uniqueItems: true
+      curve_seeds:
+        description: "greedy curve evaluations during training (Figures 3 and 5, curves.csv, figure6.csv) only for the first this many picker seeds; later seeds get the final evaluation alone, which is all the claims use. null: every seed"
+        type: [integer, "null"]
+        minimum: 1
+        default: null
       td_update:
         description: "how each TD update is computed, with the same maths: reference (autograd + torch.optim), fused (the same kernels by hand, ~3x faster; picker/pickers/fused.py), auto (fused if its start-up comparison with the reference passes on the installed torch)"
         type: string
