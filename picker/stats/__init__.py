@@ -10,7 +10,8 @@ NaN as null). Nothing downstream recomputes a statistic.
 Modules: :mod:`.paper` (moving average, selection ratios, normal confidence, t intervals),
 :mod:`.aggregate` (rliable), :mod:`.significance` (Welch, Mann-Whitney, Holm, effect sizes),
 :mod:`.ingest` (adapters), :mod:`.collect` (finding runs), :mod:`.tables`, :mod:`.claims`,
-:mod:`.evidence` (levels of evidence, the seeds it would take).
+:mod:`.evidence` (levels of evidence, the seeds it would take), :mod:`.intervals` (the interval
+methods, their assumptions and the n each is valid from).
 
 Conventions
 -----------
@@ -67,7 +68,8 @@ selection_summary.csv
     training block (all of training, as the paper's Figure 4), eval = summed over all curve
     evaluations, final = the final evaluation. ``env_steps_mean`` = mean over seeds of the
     member's environment steps; ``share_mean`` = mean over seeds of the member's share of that
-    phase's env steps; ``share_ci_*`` = t interval across seeds, clipped to [0, 1]; ``n_seeds``.
+    phase's env steps; ``share_ci_*`` = betting interval across seeds (a share lies in [0, 1]; valid at
+    every n, Waudby-Smith & Ramdas 2024; :mod:`.intervals`); ``n_seeds``.
 selections.csv
     Every row of every picker's selections.csv (and external selection counts, phase train),
     with ``seed`` and ``share`` = env_steps / all members' env_steps of the same (phase, step).
@@ -109,33 +111,47 @@ tests.csv
     over the picking terms of one (env, scenario, variant, baseline, test). With 2 vs 2 seeds the
     smallest possible Mann-Whitney p is 1/3: it cannot reject at 5%.
 claims.csv
-    One row per paper claim, (env, scenario, variant) it applies to, ``level`` of evidence and
-    ``quantity`` measured (:mod:`.claims`, :mod:`.evidence`): ``claim_id``, ``claim``, ``measurement``,
-    ``ci_low/high``, ``verdict``, ``detail`` (how it was measured), ``env``, ``variant``, ``level``
-    ("across runs": one number per seed, t interval over seeds; "within run": the episodes of the final
-    evaluations, pooled over seeds, or a curve-only source's last point from its mean, std and n; it says
-    nothing about seed-to-seed variation), ``quantity`` (final return | last curve point return | greedy
-    share | training share), ``n`` and ``unit`` (seeds or episodes behind the interval; per term, the
-    smallest), ``headline`` (the row the claim's verdict rests on: across runs where every configuration
-    has >= 2 seeds, else within run; for C2/C3 the greedy share where the source has one),
-    ``n_needed`` and ``needed`` (beside an inconclusive verdict: the seeds or episodes at which an
-    interval of the observed spread would clear the bound, ``t_{1-a/2,n-1} s / sqrt(n)`` below the
-    distance to the bound, Welch's form for differences; or why no affordable number, up to
-    ``stats.claims.affordable_seeds`` / ``affordable_episodes``, would). Verdict rule: supported if the
-    whole interval is on the claim's side of its bound, not supported if the whole interval is on the
-    other side, else inconclusive (also with no interval, e.g. one seed); a claim over several terms is
-    supported only if every term is, not supported if any term is.
+    One row per paper claim, (env, scenario, variant) it applies to, ``level`` of evidence,
+    ``quantity`` measured and ``role`` (:mod:`.claims`, :mod:`.intervals`): ``claim_id``, ``claim``,
+    ``measurement``, ``ci_low/high``, ``verdict``, ``detail`` (how it was measured), ``env``,
+    ``variant``, ``level`` ("across runs": one number per seed; "within run": the episodes of the final
+    evaluations, pooled over seeds, or a curve-only source's last point from its mean, std and n; it
+    says nothing about seed-to-seed variation), ``quantity`` (final return | last curve point return |
+    greedy share | training share, and for C2/C3 "<share>, typical run"), ``n`` and ``unit`` (seeds or
+    episodes behind the interval; over parts, the smallest), ``role`` (claim: the claim's verdict over
+    all its parts; part: one term or comparison of it, a row of its own when a claim has several;
+    typical: for C2/C3, whether MOST runs are beyond the bound, a Clopper-Pearson interval on the
+    fraction of runs beyond it, above 0.5 to be supported: another question than the paper's, never the
+    headline), ``part`` (the part whose interval a claim row shows: the one that decided its verdict),
+    ``method`` and ``assumes`` (the interval's method and what it assumes: betting CI for shares, valid at
+    every n; t / Welch, calibrated, valid from 10 runs per sample, for returns), ``bound_kind`` /
+    ``bound_low`` / ``bound_high`` (the bound the shown interval is judged against), ``headline`` (the
+    claim row the verdict rests on: across runs where every configuration has >= 2 seeds, else within
+    run; for C2/C3 the greedy share where the source has one), ``n_needed`` and ``needed`` (beside an
+    inconclusive verdict: the seeds or episodes at which a valid interval of the observed spread would
+    clear the bound, never fewer than the method's valid_from; "inconclusive: 4 seeds is too few for a
+    valid interval of this quantity (...); needs >= 10 seeds" when the method is not valid at the n in
+    hand; "train longer (the curve still rises ...)" when a return claim's picker curves still rise over
+    the last 20% of training; or why no affordable number, up to ``stats.claims.affordable_seeds`` /
+    ``affordable_episodes``, would). Verdict rule: supported if the whole interval of a method valid at
+    its n is on the claim's side of its bound, not supported if it is wholly on the other side, else
+    inconclusive (also with no interval, e.g. one seed); a claim over several parts is supported only if
+    every part is, not supported if any part is.
     C1 picker within +-``within`` (20%) of its sub-policies: per term 1 + (score - base) / |base|
-    with base = average member reward, bounds [0.8, 1.2]; measurement = the term furthest from 1,
-    interval = the envelope over terms. C2 term 1 picks nearly evenly: the largest mean share
-    <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by scenario
-    reward) > ``greedy_share`` (0.9). Shares: of the final greedy evaluation's env steps (within run:
-    each episode's share is one sample, from final.json ``episode_selections``) and of all training
-    env steps (the paper's Figure 4 quantity; within run it has no interval, consecutive training
-    decisions being correlated). C4 (similar scenarios) each term in ``synergy_terms`` (3..9): picker
-    minus best member baseline (Welch interval) > 0, or minus the best member's reward (a constant)
-    without baselines; measurement = the smallest difference. C5 too long a term hurts: runs of terms
-    > ``long_term`` (10) minus runs of terms in 3..9, Welch interval < 0.
+    with base = average member reward, bounds [0.8, 1.2]. C2 term 1 picks nearly evenly: the largest
+    share <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by
+    scenario reward) > ``greedy_share`` (0.9). Shares: of the final greedy evaluation's env steps
+    (within run: each episode's share is one sample, from final.json ``episode_selections``) and of all
+    training env steps (the paper's Figure 4 quantity; within run it has no interval, consecutive
+    training decisions being correlated). C4 (similar scenarios) each term in ``synergy_terms`` (3..9):
+    picker minus best member baseline (Welch interval) > 0, or minus the best member's reward (a
+    constant) without baselines. C5 too long a term hurts: runs of terms > ``long_term`` (10) minus runs
+    of terms in 3..9, Welch interval < 0.
+claim_sequence.csv
+    The across-runs claim and typical rows of claims.csv recomputed on the first n picker seeds, for
+    n = 2 .. all (``n_seeds``, ``seeds``): seeds taken in order, never chosen. Each row's interval is its
+    method's fixed-n interval, so the table pictures how the evidence accumulated; it is not a
+    sequential test.
 paper.csv
     The paper's own numbers: ``figure`` (4, 5, 6), ``scenario``, ``term``, ``member``,
     ``quantity`` (subpolicy_reward, env_steps, share, final_reward, std, conf_min/avg/max; shares

@@ -20,6 +20,7 @@ from picker.stats import paper, significance
 from picker.stats.collect import Collection
 from picker.stats.evidence import Sample, interval
 from picker.stats.ingest import Run
+from picker.stats.intervals import betting_ci
 
 KEYS = list(layout.KEYS)
 #: table -> columns, from the registry in picker/layout.py
@@ -195,13 +196,12 @@ def selection_summary_table(selections: pd.DataFrame, s: Settings) -> pd.DataFra
     rows = []
     for (env, scenario, variant, term, phase, member), g in shares.groupby(
             ["env", "scenario", "variant", "term", "phase", "member"], dropna=False):
-        values = g["share"].dropna().to_numpy()
-        lo, hi = paper.t_interval(values, s.confidence) if values.size else (np.nan, np.nan)
+        values = g.sort_values("seed")["share"].dropna().to_numpy()  # seeds in order: the betting interval reads a sequence
+        lo, hi = betting_ci(values, (0.0, 1.0), s.confidence) if values.size else (np.nan, np.nan)
         rows.append({"env": env, "scenario": scenario, "variant": variant, "term": term, "phase": phase,
                      "member": member, "env_steps_mean": float(g["env_steps"].mean()),
                      "share_mean": float(values.mean()) if values.size else np.nan,
-                     "share_ci_low": max(0.0, lo) if np.isfinite(lo) else np.nan,
-                     "share_ci_high": min(1.0, hi) if np.isfinite(hi) else np.nan, "n_seeds": int(values.size)})
+                     "share_ci_low": lo, "share_ci_high": hi, "n_seeds": int(values.size)})
     return _frame("selection_summary", rows)
 
 
@@ -411,8 +411,9 @@ def condition_match_table(runs: list[Run], s: Settings) -> pd.DataFrame:
     """Per configuration on a switching env: the share of final-evaluation env steps run by the member of the
     condition they ran under (members[i] for condition i; the oracle's is 1, a random picker's ~1/M).
 
-    ``mean``: over seeds of each run's mean over its episodes; ``ci_low``/``ci_high``: t interval over seeds
-    (NaN with one seed); header only when no run recorded it.
+    ``mean``: over seeds of each run's mean over its episodes; ``ci_low``/``ci_high``: the betting interval over
+    seeds (a share lies in [0, 1]; valid at every n, [0, 1] itself for one or two seeds); header only when no run
+    recorded it.
     """
     groups: dict[tuple, list[Run]] = {}
     for run in runs:
@@ -420,8 +421,10 @@ def condition_match_table(runs: list[Run], s: Settings) -> pd.DataFrame:
             groups.setdefault((run.env, run.scenario, run.kind, run.label, run.variant, run.term), []).append(run)
     rows = []
     for (env, scenario, kind, label, variant, term), group in sorted(groups.items(), key=lambda kv: str(kv[0])):
-        sample = Sample.of([float(np.mean(r.condition_match)) for r in group])
-        lo, hi = interval(sample, s.confidence)
+        group = sorted(group, key=lambda r: r.seed)
+        per_seed = [float(np.mean(r.condition_match)) for r in group]
+        sample = Sample.of(per_seed)
+        lo, hi = betting_ci(per_seed, (0.0, 1.0), s.confidence)
         rows.append({"env": env, "scenario": scenario, "kind": kind, "label": label, "variant": variant, "term": term,
                      "mean": sample.mean, "ci_low": lo, "ci_high": hi, "n_seeds": sample.n,
                      "n_episodes": int(sum(r.condition_match.size for r in group))})

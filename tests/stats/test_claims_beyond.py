@@ -10,6 +10,7 @@ import pytest
 from picker.stats import claims
 from picker.stats.collect import Collection
 from picker.stats.ingest import Run
+from picker.stats.intervals import betting_ci
 from picker.stats.tables import Settings, selections_table
 
 VARIANTS = {"paper": {"update": "paper", "observe": "current"}, "original": {"update": "paper", "observe": "reset"}}
@@ -108,6 +109,6 @@ def test_condition_match_table_by_hand() -> None:
     table = condition_match_table(runs, Settings())
     assert len(table) == 1
     row = table.iloc[0]
-    half = 4.303 * float(np.std([0.9, 0.6, 0.8], ddof=1)) / math.sqrt(3)
     assert row["mean"] == pytest.approx(0.7667, abs=1e-4) and row.n_seeds == 3 and row.n_episodes == 6
-    assert (row.ci_low, row.ci_high) == pytest.approx((row["mean"] - half, row["mean"] + half), abs=1e-3)
+    # a share in [0, 1]: the betting interval of the seeds' means, in seed order (not a t interval)
+    assert (row.ci_low, row.ci_high) == pytest.approx(betting_ci([0.9, 0.6, 0.8]))
