@@ -136,7 +136,10 @@ claims.csv
     ``affordable_episodes``, would). Verdict rule: supported if the whole interval of a method valid at
     its n is on the claim's side of its bound, not supported if it is wholly on the other side, else
     inconclusive (also with no interval, e.g. one seed); a claim over several parts is supported only if
-    every part is, not supported if any part is.
+    every part is, not supported if any part is. ``configurations`` and ``cpu_s_per_seed``: the
+    configurations (pickers, baselines) the claim is computed from and the seconds one more seed of
+    them costs (a picker's training + final evaluation from its summary.json, mean over its runs; an
+    added seed runs no curve evaluations; a baseline's final evaluation estimated as the pickers').
     C1 picker within +-``within`` (20%) of its sub-policies: per term 1 + (score - base) / |base|
     with base = average member reward, bounds [0.8, 1.2]. C2 term 1 picks nearly evenly: the largest
     share <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by

@@ -429,6 +429,26 @@ def rising_note(by_term: dict[int, list[Run]], terms: list[int], confidence: flo
     return "train longer (the curve still rises: " + "; ".join(rising) + ")"
 
 
+# ---------------- what one more seed costs ----------------
+def seed_seconds(run: Run, final_eval_estimate: float) -> float:
+    """Seconds one more seed of ``run``'s configuration costs: a picker's training and final evaluation (an added
+    seed runs no curve evaluations), a baseline's final evaluation estimated as the pickers' (the same episodes
+    and env; baselines record no timing, so that their final.json stays a pure result)."""
+    if run.kind == "picker":
+        if run.phase_seconds is None:
+            return math.nan
+        return run.phase_seconds["train"] + run.phase_seconds["final_eval"]
+    return final_eval_estimate
+
+
+def cost_per_seed(uses: list[Run], final_eval_estimate: float) -> tuple[int, float]:
+    """(configurations, seconds) one more seed of a claim costs: the mean over each configuration's runs, summed."""
+    by_label: dict[str, list[float]] = {}
+    for run in uses:
+        by_label.setdefault(f"{run.kind}:{run.label}", []).append(seed_seconds(run, final_eval_estimate))
+    return len(by_label), float(sum(np.nanmean(v) if np.isfinite(v).any() else math.nan for v in by_label.values()))
+
+
 # ---------------- the table ----------------
 def _rule(c: Collection, env: str, scenario: str, scenario_rules: dict[str, str]) -> str:
     """The paper's scenario (differ, similar) that ``scenario`` stands for: the rule that built it, or for a
@@ -548,6 +568,9 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         if run.kind == "picker" and np.isfinite(run_score(run)):
             pickers.setdefault((run.env, run.scenario, run.variant), {}).setdefault(int(run.term), []).append(run)
     shares = per_seed_shares(selections)
+    timed = [r.phase_seconds["final_eval"] for runs in pickers.values() for rs in runs.values() for r in rs
+             if r.phase_seconds is not None]
+    final_eval_estimate = float(np.mean(timed)) if timed else math.nan
     for key, by_term in sorted(pickers.items()):
         env, scenario, variant = key
         first = len(rows.rows)
@@ -556,6 +579,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         terms = sorted(by_term)
         quantity = score_quantity([r for t in terms for r in by_term[t]])
         rising = rising_note(by_term, terms, s.confidence)  # return claims: is more training what would decide it?
+        uses: dict[str, list[Run]] = {}  # claim -> the runs (configurations) it is computed from
 
         # C1: 1 + (picker - base) / |base| within [1 - w, 1 + w] at every term
         if rewards:
@@ -568,6 +592,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                     if sample is not None:
                         ratio = sample.affine(base, 1 / abs(base))  # relative to |base|: negative returns keep direction
                         parts += _one_sample_part(f"k{term}", Sample(1 + ratio.mean, ratio.sd, ratio.n), bound, s, level)
+                uses["C1"] = [r for t in terms for r in by_term[t]]
                 rows.add("C1", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
                          detail=f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}; per term a "
                          f"calibrated t interval over {_over(level)}; bounds "
@@ -580,12 +605,14 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                                              if not shares.empty else 0)
             if n_members:
                 bound = Bound("below", high=1 / n_members + s.even_tolerance)
+                uses["C2"] = by_term[1]
                 _share_claim(rows, "C2", key, 1, by_term[1], shares, None, bound,
                              f"; nearly even means at most 1/{n_members} + {s.even_tolerance:g}")
 
         # C3: differ scenarios, term 6: share of the best member above greedy_share
         if rule == "differ" and 6 in by_term and rewards:
             best = max(rewards, key=rewards.get)
+            uses["C3"] = by_term[6]
             _share_claim(rows, "C3", key, 6, by_term[6], shares, best, Bound("above", low=s.greedy_share),
                          f" (the best member, scenario reward {rewards[best]:.1f})")
 
@@ -605,6 +632,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                         a = level_sample(by_term[t], level)
                         b = level_sample(member_runs[name], level) if name else None
                         parts += _two_sample_part(f"k{t}", a, b, ref, Bound("above", low=0.0), s, level)
+                    uses["C4"] = [r for t in mid_terms for r in by_term[t]] + (member_runs.get(name, []) if name else [])
                     rows.add("C4", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
                              detail=f"picker minus {against}, over {_over(level)}; terms "
                              f"{mid_terms}; supported only if every term's interval is above 0")
@@ -617,6 +645,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             for level in (ACROSS, WITHIN):
                 a, b = level_sample(long_runs, level), level_sample(mid_runs, level)
                 parts = _two_sample_part("long - mid", a, b, None, Bound("below", high=0.0), s, level)
+                uses["C5"] = long_runs + mid_runs
                 rows.add("C5", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
                          detail=f"mean return of runs with terms {long_terms} minus runs with terms {mid_terms}, calibrated Welch "
                          f"interval over {'runs (each one seed of one term)' if level == ACROSS else 'their episodes pooled'}"
@@ -634,6 +663,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                         parts += _two_sample_part(f"k{t} - {s.oracle_share:g} oracle", level_sample(by_term[t], level),
                                                   oracle.affine(0.0, s.oracle_share) if oracle else None, None,
                                                   Bound("above", low=0.0), s, level)
+                uses["C6"] = ([r for t in terms for r in by_term[t]] + [r for v in member_runs.values() for r in v]
+                              + oracle_runs)
                 rows.add("C6", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
                          detail=f"picker minus each member alone and picker minus {s.oracle_share:g} x the oracle (Welch, over "
                          f"{_over(level)}); terms {terms}; supported only if every interval is above 0",
@@ -653,6 +684,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                             parts += _two_sample_part(f"k{t}: {twin} - {variant}", level_sample(current[t], level),
                                                       level_sample(by_term[t], level), None, Bound("above", low=0.0),
                                                       s, level)
+                    uses["C7"] = [r for t in terms for r in by_term[t] + current.get(t, [])]
                     rows.add("C7", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
                              detail=f"variant {twin} (observe: current) minus {variant} (observe: reset), same update "
                              f"{update!r}; Welch over {_over(level)}; terms {terms}; supported only if every term's "
@@ -663,6 +695,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             member_runs = _member_runs(c, env, scenario)
             for level in (ACROSS, WITHIN):
                 parts = _beats_parts(by_term, terms, member_runs, s, level)
+                uses["C8"] = [r for t in terms for r in by_term[t]] + [r for v in member_runs.values() for r in v]
                 rows.add("C8", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
                          detail=f"picker minus each member alone (Welch, over {_over(level)}); terms {terms}; supported only "
                          f"if every interval is above 0",
@@ -672,6 +705,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         min_seeds = min(len(v) for v in by_term.values())
         level = ACROSS if min_seeds >= 2 else WITHIN
         mine = rows.rows[first:]
+        for r in mine:  # what one more seed of this claim's configurations costs
+            r["configurations"], r["cpu_s_per_seed"] = cost_per_seed(uses.get(r["claim_id"], []), final_eval_estimate)
         for cid in dict.fromkeys(r["claim_id"] for r in mine):
             candidates = [r for r in mine if r["claim_id"] == cid and r["level"] == level and r["role"] == "claim"]
             greedy = [r for r in candidates if r["quantity"] == GREEDY and r["n"] > 0]

@@ -223,3 +223,14 @@ def test_train_longer_when_the_curve_still_rises() -> None:
     # a flat curve (alternating +-0.5 around 50): its slope interval straddles 0 -> nothing to say
     assert claims.rising_note({6: [run(0, False), run(1, False)]}, [6], 0.95) == ""
     assert claims.late_slope([Run("pipeline", "Ant", "picker", "x", term=6, seed=0)], 0.95) is None
+
+
+def test_cost_of_one_more_seed_counts_what_the_claim_uses() -> None:
+    c = _differ()
+    for run in c.runs:  # k6 runs: 20 s training + 5 s final evaluation; k1: 40 + 5 (curve time is not counted)
+        run.phase_seconds = {"train": 20.0 if run.term == 6 else 40.0, "curve_eval": 99.0, "final_eval": 5.0}
+    table = _claims(c)
+    c3 = table[(table.claim_id == "C3") & (table.level == "across runs")].iloc[0]
+    assert c3.configurations == 1 and c3.cpu_s_per_seed == pytest.approx(25.0)  # C3 uses differ k6 alone
+    c1 = table[(table.claim_id == "C1") & (table.level == "across runs")].iloc[0]
+    assert c1.configurations == 2 and c1.cpu_s_per_seed == pytest.approx(25.0 + 45.0)  # every term
