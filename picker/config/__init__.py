@@ -294,7 +294,8 @@ class Config:
         n_curve = picker.get("curve_seeds")
         return cls(
             raw=raw, envs=envs, budget=c["budget"], seeds=tuple(int(s) for s in c["seeds"]),
-            budgets=dict(c.get("budgets") or {}), threads=int(c["threads"]),
+            # only the sections that set something: the schema's defaults leave an empty {picker: {}} behind
+            budgets={k: v for k, v in (c.get("budgets") or {}).items() if v}, threads=int(c["threads"]),
             algos=tuple(c["subpolicies"].get("algos") or ()), archs=tuple(c["subpolicies"].get("archs") or ()),
             preset=c["subpolicies"]["preset"], subpolicy_envs=tuple(c["subpolicies"].get("envs") or envs),
             evaluation=Evaluation(**{k: int(c["evaluation"][k]) for k in ("episodes", "final_episodes", "seed", "final_seed")}),

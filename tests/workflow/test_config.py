@@ -40,6 +40,8 @@ def test_shipped_configs_are_valid(path):
         (lambda c: c["evaluation"].update(episodes=0), r"evaluation\.episodes: 0 is less than the minimum of 1"),
         (lambda c: c.update(threads=0), r"threads: 0 is less than the minimum of 1"),
         (lambda c: c["scenarios"]["differ"].update(fractions=[0.5]), r"scenarios\.differ: fractions \[0\.5\] must have .* = 2 entries"),
+        (lambda c: c["scenarios"]["differ"].update(fractions=[1.5, 0.2]),
+         r"scenarios\.differ\.fractions\.0: 1\.5 is greater than or equal to the maximum of 1"),
         (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["nobody"]}), r"members \['nobody'\] are not configured external sub-policies"),
         (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["a2c-mlp/seed0"]}),
          r"scenarios\.mine\.members\[0\]: 'a2c-mlp/seed0' names algo 'a2c', which is not trained by this config; subpolicies\.algos: \['ppo', 'trpo', 'sac'\]"),
@@ -55,7 +57,7 @@ def test_shipped_configs_are_valid(path):
          or c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp-seed0", "ppo-mlp/seed0"]}),
          r"members 'ppo-mlp-seed0' and 'ppo-mlp/seed0' get the same member name 'ppo-mlp-seed0'"),
     ],
-    ids=["algo", "arch", "env", "seeds", "picker-seeds-negative", "picker-seeds-repeated", "budget", "term", "episodes", "threads", "fractions", "fixed-member",
+    ids=["algo", "arch", "env", "seeds", "picker-seeds-negative", "picker-seeds-repeated", "budget", "term", "episodes", "threads", "fractions", "fractions-above-1", "fixed-member",
          "fixed-trained-algo", "fixed-trained-arch", "fixed-trained-seed", "fixed-selector", "fixed-duplicate",
          "fixed-name-clash"],
 )

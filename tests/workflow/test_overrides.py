@@ -122,6 +122,11 @@ def test_budget_override_in_the_banner_and_refused_when_bad() -> None:
     typed = Config.from_dict(config)
     text = budget_statement(typed, typed.resolved())  # the budgets the run records in results/config.json
     assert "pickers for 60,000 steps" in text and "overridden by the config's budgets section" in text
+    # without a budgets section (the default config) the banner does not claim an override
+    raw = overridden()
+    check_config(raw)
+    plain = Config.from_dict(raw)
+    assert plain.budgets == {} and "overridden" not in budget_statement(plain, plain.resolved())
     with pytest.raises(ConfigError, match=r"budgets\.picker\.timesteps: 0 is less than the minimum of 1"):
         check_config(overridden("budgets={picker: {timesteps: 0}}"))
     with pytest.raises(ConfigError, match=r"budgets\.subpolicy: 'dqn' is not one of"):

@@ -101,9 +101,9 @@ properties:
           type: string
           enum: [similar, differ, fixed]
         fractions:
-          description: "differ: one fraction of the lead's return per other algo, in descending order of their best (paper: 1000/2024, 557/2024)"
+          description: "differ: one fraction of the lead's return per other algo, in descending order of their best (paper: 1000/2024, 557/2024); each a share of the lead's return, in (0, 1)"
           type: array
-          items: {type: number}
+          items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
           minItems: 1
         members:
           description: "fixed: members, each an external sub-policy name (results/{env}/external/{name}/summary.json) or a trained run '{algo}-{arch}/seed{seed}' with optional '@best' (default), '@final' or '@<step>'; member name: the string with '/' -> '-'"
