@@ -7,6 +7,7 @@ import hashlib
 import json
 import os
 import tempfile
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -105,6 +106,32 @@ def write_evaluations(out: str | os.PathLike, timesteps: Any, results: Any, leng
         for episode, (ret, length) in enumerate(zip(results[index], lengths[index])):
             rows.append(f"{int(step)},{index},{episode},{float(ret)!r},{int(length)}")
     write_text(out / "evaluations.csv", "\n".join(rows) + "\n")
+
+
+#: the timestamp every entry of a written archive gets (the zip format's earliest; torch.save uses it too)
+ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
+
+
+def stable_zip(path: str | os.PathLike) -> None:
+    """Rewrite the SB3 checkpoint zip at ``path`` so that equal content gives equal bytes, in place.
+
+    An SB3 save differs from run to run only by when it was made: each entry's modification time and
+    ``data``'s ``start_time`` (the wall clock, in ns, when ``learn`` started; it only feeds SB3's fps log and
+    is set again by the next ``learn``). Entries keep SB3's order and compression; their times become
+    :data:`ZIP_EPOCH` and ``start_time`` 0. SB3 loads the result as it loads its own."""
+    path = Path(path)
+    with zipfile.ZipFile(path) as source:
+        entries = [(info, source.read(info)) for info in source.infolist()]
+    with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w") as target:
+        for info, content in entries:
+            if info.filename == "data":
+                data = json.loads(content)
+                if "start_time" in data:
+                    data["start_time"] = 0
+                content = json.dumps(data, indent=4).encode()
+            fixed = zipfile.ZipInfo(info.filename, date_time=ZIP_EPOCH)
+            fixed.compress_type, fixed.external_attr = info.compress_type, info.external_attr
+            target.writestr(fixed, content)
 
 
 def sha256_file(path: str | os.PathLike, chunk: int = 1 << 20) -> str:

@@ -33,7 +33,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize, sync_envs_nor
 
 from picker.config import schema_default
 from picker.envspec import ALGOS, ARCHS, EnvSpec, check_noise, load_spec, resolve
-from picker.io import Divergence, atomic_path, package_versions, write_evaluations, write_json
+from picker.io import Divergence, atomic_path, package_versions, stable_zip, write_evaluations, write_json
 from picker.layout import run_record
 from picker.subpolicy import ObsNormalization, algo_class
 from picker.subpolicies.networks import policy_kwargs
@@ -202,6 +202,7 @@ class CheckpointEvaluation(BaseCallback):
         path = self.out / "checkpoints" / f"step{step:08d}.zip"
         with atomic_path(path) as tmp:
             self.model.save(tmp)
+            stable_zip(tmp)  # equal content, equal bytes: a checkpoint's sha256 can stand for it
         normalization = None
         train_env = self.model.get_env()
         if isinstance(train_env, VecNormalize):

@@ -65,6 +65,10 @@ def test_same_seed_same_weights_and_returns(tmp_path, algo):
     assert all(torch.equal(wa[k], wb[k]) for k in wa)
     assert not all(torch.equal(wa[k], wc[k]) for k in wa)  # the seed matters
     assert (a_args.out / "evaluations.csv").read_bytes() == (b_args.out / "evaluations.csv").read_bytes()
+    # byte-stable checkpoints (picker.io.stable_zip): the same seed gives the same zip, byte for byte, though the
+    # runs were made at different times; and SB3 loads it (above)
+    for x, y in zip(a["checkpoints"], b["checkpoints"]):
+        assert Path(x["path"]).read_bytes() == Path(y["path"]).read_bytes()
 
 
 @pytest.mark.slow
