@@ -37,7 +37,7 @@ VERDICTS = ("supported", "not supported", "inconclusive")
 TEXT_COLUMNS = ("env", "kind", "label", "scenario", "variant", "algo", "arch", "member", "phase", "metric",
                 "normalization", "baseline", "test", "claim_id", "claim", "verdict", "detail", "figure",
                 "quantity", "source", "name", "source_sha256", "sb3_version", "level", "unit", "needed", "run",
-                "message", "value")
+                "message", "value", "role", "part", "method", "assumes", "bound_kind", "seeds")
 
 #: how imports.csv spells ``within_tolerance`` (pandas writes True/False, empty without an expected return).
 WITHIN_TOLERANCE = {"True": True, "true": True, "False": False, "false": False}
@@ -112,9 +112,10 @@ def load_stats(stats_dir: str | Path) -> StatsBundle:
         files.append(path)
         if tables[name].empty and name not in OPTIONAL_TABLES:
             raise ReportError(f"{path} has no rows; the report cannot show {name} without data")
-    bad = sorted(set(tables["claims"]["verdict"]) - set(VERDICTS))
-    if bad:
-        raise ReportError(f"{stats_dir / 'claims.csv'}: verdict values {bad} unknown; accepted: {list(VERDICTS)}")
+    for name in ("claims", "claim_sequence"):  # a verdict the report cannot colour would be shown wrongly
+        bad = sorted(set(tables[name]["verdict"]) - set(VERDICTS))
+        if bad:
+            raise ReportError(f"{stats_dir / f'{name}.csv'}: verdict values {bad} unknown; accepted: {list(VERDICTS)}")
     metadata: dict[str, Any] = {}
     stats_json = stats_dir / "stats.json"
     if stats_json.exists():
