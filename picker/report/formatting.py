@@ -16,6 +16,7 @@ import pandas as pd
 
 from picker.report.data import StatsBundle, confidence, is_missing
 from picker.stats.claims import ONE_RUN
+from picker.stats.intervals import BETTING, CLOPPER_PEARSON, T, WELCH, t_level
 
 
 @dataclass
@@ -310,15 +311,53 @@ def tests_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
 VERDICT_CSS = {"supported": "ok", "not supported": "bad", "inconclusive": "warn"}
 
 
-def _evidence_text(r: pd.Series) -> str:
-    """"across runs · greedy share · 5 seeds": the level, the quantity and the samples behind a claims row."""
+#: the columns that name one claims row's claim: its part rows share them (claims.csv)
+CLAIM_KEY = ("claim_id", "env", "scenario", "variant", "level", "quantity")
+
+
+def _part_count(claims: pd.DataFrame, r: pd.Series) -> int:
+    """How many ``part`` rows the claim of row ``r`` has (0: a claim of one part, written without part rows)."""
+    parts = claims[claims["role"] == "part"]
+    for col in CLAIM_KEY:
+        parts = parts[parts[col] == r[col]]
+    return len(parts)
+
+
+def _evidence_text(r: pd.Series, n_parts: int = 0) -> str:
+    """"across runs · greedy share · 5 seeds · deciding part k6 (of 2 parts)": the level, the quantity, the samples
+    behind a claims row and, when the row names one, the part whose interval it shows (the one that decided it)."""
     n = _num(r["n"])
     count = f"{round(n)} {r['unit']}" if not math.isnan(n) and n > 0 else f"no {r['unit']}"
-    return f"{r['level']} · {r['quantity']} · {count}"
+    text = f"{r['level']} · {r['quantity']} · {count}"
+    if r["part"]:
+        text += f" · deciding part {r['part']}" + (f" (of {n_parts} parts)" if n_parts > 1 else "")
+    return text
 
 
 def _claim_scenario(r: pd.Series) -> Cell:
     return text_cell(r["scenario"] + (f" / {r['variant']}" if r.get("variant") else ""))
+
+
+def _verdict_cell(r: pd.Series) -> Cell:
+    return text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], ""))
+
+
+def _needed_cell(r: pd.Series) -> Cell:
+    return Cell(r["needed"] or "–", {"n_needed": _num(r["n_needed"])})
+
+
+def methods_sentence(meta: dict[str, Any]) -> str:
+    """Which interval each kind of quantity gets, and the rule that a verdict needs a method valid at its n.
+
+    Worded from the stats stage's own method records (:mod:`picker.stats.intervals`), so it stays what they say."""
+    ci = confidence(meta)
+    return (f"Methods (column method): a selection share lies in [0, 1] and gets a betting interval (“{BETTING.name}”), "
+            f"valid at every n for any distribution on [0, 1] ({BETTING.reference}); a return, or a "
+            f"difference of returns, a calibrated t or Welch interval (“{T.name}”, “{WELCH.name}”: quantile at "
+            f"{t_level(ci):.0%} for a {ci:.0%} interval), valid from {T.valid_from} samples each (runs, or episodes within run); a typical-run "
+            f"row, the fraction of runs beyond the bound (“{CLOPPER_PEARSON.name}”, {CLOPPER_PEARSON.reference}). "
+            f"A verdict is given only by a method valid at the n in hand; below that n the row is inconclusive and "
+            f"says how many it needs.")
 
 
 def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
@@ -327,35 +366,43 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
     head = claims[claims["headline"]]
     rows = []
     for _, r in head.iterrows():
-        evidence = _evidence_text(r) + (f" ({ONE_RUN})" if r["level"] == "within run" else "")
+        evidence = _evidence_text(r, _part_count(claims, r)) + (f" ({ONE_RUN})" if r["level"] == "within run" else "")
         rows.append([text_cell(r["claim_id"]), text_cell(r["claim"]), _claim_scenario(r), text_cell(evidence),
-                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
-                     text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], "")),
-                     Cell(r["needed"] or "–", {"n_needed": _num(r["n_needed"])})])
+                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3), text_cell(r["method"] or "–"),
+                     _verdict_cell(r), _needed_cell(r)])
     return Table(id="claims", title="Claims audit",
-                 caption=("The headline verdict of each claim of the paper: our measurement with its interval and the "
-                          "verdict the statistics stage derived from them. Evidence: across runs (seeds as samples) "
-                          "wherever every configuration has at least 2 seeds, else within run (the episodes of the "
-                          "final evaluation). Selection claims use the final greedy evaluation's share where the source "
-                          "has one. Beside an inconclusive verdict: the seeds (or episodes) at which an interval of the "
-                          "observed spread would decide it."),
-                 columns=["id", "claim", "scenario", "evidence", "measurement [CI]", "verdict", "what would decide it"],
-                 rows=rows, align="lp{0.22\\linewidth}lp{0.16\\linewidth}rlp{0.2\\linewidth}")
+                 caption=("The headline verdict of each claim of the paper: our measurement with its interval, the "
+                          "interval's method, and the verdict the statistics stage derived from them. Evidence: across "
+                          "runs (seeds as samples) wherever every configuration has at least 2 seeds, else within run "
+                          "(the episodes of the final evaluation). Selection claims use the final greedy evaluation's "
+                          "share where the source has one. A claim over several parts (picking terms, or comparisons "
+                          "such as k3 - ppo) is supported only if every part is; its row shows the interval of the part "
+                          "that decided the verdict, named in the evidence. " + methods_sentence(meta) + " Beside an "
+                          "inconclusive verdict: the seeds (or episodes) at which a valid interval of the observed "
+                          "spread would decide it. What each method assumes: the next table."),
+                 columns=["id", "claim", "scenario", "evidence", "measurement [CI]", "method", "verdict",
+                          "what would decide it"],
+                 rows=rows, align="lp{0.2\\linewidth}lp{0.16\\linewidth}rllp{0.2\\linewidth}")
 
 
 def claims_method_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
-    """How each headline verdict was measured (claims.csv ``detail``), beside the headline table."""
+    """How each headline verdict was measured (claims.csv ``detail``) and what its method assumes (``assumes``),
+    beside the headline table."""
     head = stats["claims"][stats["claims"]["headline"]]
     if head.empty:
         return None
-    rows = [[text_cell(r["claim_id"]), _claim_scenario(r), text_cell(r["detail"])] for _, r in head.iterrows()]
+    rows = [[text_cell(r["claim_id"]), _claim_scenario(r), text_cell(r["detail"]), text_cell(r["assumes"] or "–")]
+            for _, r in head.iterrows()]
     return Table(id="claims_method", title="How each headline verdict was measured",
-                 caption="The quantity, the bound and the interval behind each row of the claims audit.",
-                 columns=["id", "scenario", "how it was measured"], rows=rows, align="llp{0.75\\linewidth}")
+                 caption=("The quantity, the bound and the interval behind each row of the claims audit, and what "
+                          "the interval's method assumes (–: the row has no interval)."),
+                 columns=["id", "scenario", "how it was measured", "what its method assumes"], rows=rows,
+                 align="llp{0.45\\linewidth}p{0.3\\linewidth}")
 
 
 def claims_levels_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
-    """Every claim at every level of evidence and on every quantity measured (claims.csv, all rows)."""
+    """Every row of claims.csv: each claim at every level of evidence and on every quantity measured, each part of a
+    claim with several, and the C2/C3 typical-run rows; the headline rows marked."""
     claims = stats["claims"]
     if claims.empty:
         return None
@@ -363,20 +410,25 @@ def claims_levels_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | Non
     for _, r in claims.iterrows():
         n = _num(r["n"])
         rows.append([text_cell(r["claim_id"]), _claim_scenario(r), text_cell(r["level"]), text_cell(r["quantity"]),
+                     text_cell(r["role"]), text_cell(r["part"] or "–"),
                      Cell(f"{round(n)} {r['unit']}" if not math.isnan(n) else "–", {"n": n}),
-                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
-                     text_cell(r["verdict"], "verdict " + VERDICT_CSS.get(r["verdict"], "")),
-                     Cell(r["needed"] or "–", {"n_needed": _num(r["n_needed"])})])
+                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3), text_cell(r["method"] or "–"),
+                     _verdict_cell(r), _needed_cell(r)])
         css.append("headline" if r["headline"] else "")
     return Table(id="claims_levels", title="Claims at every level of evidence",
-                 caption=("Each claim across runs (one number per seed, t interval over seeds) and within run (the "
+                 caption=("Every row of claims.csv. Each claim across runs (one number per seed) and within run (the "
                           "episodes of the final evaluations pooled, or a published last curve point's mean, std and n; "
                           "it says nothing about seed-to-seed variation), and for C2/C3 on the greedy evaluation's and "
-                          "the training's selection share. Each level has its own verdict under the same rule; the row "
-                          "the headline rests on is marked."),
-                 columns=["id", "scenario", "level", "quantity", "n", "measurement [CI]", "verdict",
-                          "what would decide it"], rows=rows,
-                 align="lllllrlp{0.3\\linewidth}", row_css=css)
+                          "the training's selection share. Role claim: the claim's verdict, combining all its parts, "
+                          "with the interval of the part that decided it; role part: each part of a claim with several "
+                          "(a picking term, or a comparison such as k3 - ppo), judged alone; role typical (C2, C3): "
+                          "whether most runs are beyond the bound (the fraction of runs beyond it, supported if its "
+                          "interval lies above 0.5), another question than the paper's, which is about the mean, and "
+                          "never the headline. " + methods_sentence(meta) + " Each row has its own verdict under the "
+                          "same rule; the rows the headline rests on are marked (bold)."),
+                 columns=["id", "scenario", "level", "quantity", "role", "part", "n", "measurement [CI]", "method",
+                          "verdict", "what would decide it"], rows=rows,
+                 align="lllllllrllp{0.3\\linewidth}", row_css=css)
 
 
 def runs_table(stats: StatsBundle, kinds: tuple[str, ...], id_: str, title: str) -> Table | None:

@@ -244,7 +244,8 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
         *failed,
         Section("claims", "Claims audit",
                 "Each claim the paper makes, tested on this run's statistics. Verdicts come from the statistics stage, "
-                "not from text written in advance.", pick("claims", "claims_levels", "claims_method")),
+                "not from text written in advance; a verdict is given only where the interval's method is valid at "
+                "the number of runs (or episodes) in hand.", pick("claims", "claims_method", "claims_levels")),
         *imports,
         Section("mirrors", "Mirrors of the paper's figures",
                 "Figures 2 to 6 of the paper, recomputed here, with the paper's own numbers beside ours where it "

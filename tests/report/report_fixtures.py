@@ -17,6 +17,7 @@ import pandas as pd
 
 from picker import layout
 from picker.config import Config
+from picker.stats.intervals import BETTING, CLOPPER_PEARSON, T, WELCH, Method
 
 ENV = "AntBulletEnv-v0"
 MEMBERS = ("ppo", "trpo", "sac")
@@ -38,6 +39,74 @@ IMPORTS = (
          sb3_version="2.3.2", measured_mean=2410.0, measured_std=120.75, episodes=10, expected_return=2500.0,
          tolerance=150.0, within_tolerance=True),
 )
+
+
+#: the claims of the fixture, as claims.csv words them (the texts need not be the paper's)
+CLAIM_TEXT = {"C1": "Picker reward within +-20% of its sub-policies", "C2": "k=1 picks nearly evenly",
+              "C3": "k=6 picks the best sub-policy > 90% when they differ",
+              "C4": "k in 3..9 beats the best sub-policy when similar", "C5": "k too long hurts"}
+#: C2's bound with three members: the largest share at most 1/3 + 0.2
+EVEN = 1 / 3 + 0.2
+
+
+def claims_row(cid: str, scenario: str, level: str, quantity: str, measurement: float, lo: float, hi: float, n: int,
+               verdict: str, headline: bool = False, role: str = "claim", part: str = "",
+               methods: tuple[Method, ...] = (), bound: tuple[str, float, float] = ("", np.nan, np.nan),
+               n_needed: float = np.nan, needed: str = "") -> dict[str, Any]:
+    """One claims.csv row, with the method columns worded as the stats stage words them."""
+    kind, low, high = bound
+    return dict(claim_id=cid, claim=CLAIM_TEXT[cid], scenario=scenario, variant="paper", measurement=measurement,
+                ci_low=lo, ci_high=hi, verdict=verdict, detail=f"{cid} measured {quantity} {level}", env=ENV,
+                level=level, quantity=quantity, n=n, unit="seeds" if level == "across runs" else "episodes",
+                headline=headline, n_needed=n_needed, needed=needed, role=role, part=part,
+                method="; ".join(m.name for m in methods), assumes="; ".join(f"{m.name}: {m.assumes}" for m in methods),
+                bound_kind=kind, bound_low=low, bound_high=high)
+
+
+def make_claims() -> pd.DataFrame:
+    """claims.csv: a headline row per claim, C1 and C4 with a row per part, C2 and C3 with their typical-run rows.
+
+    12 seeds across runs (every method valid there); C5 within run has 5 episodes, too few for Welch."""
+    within = ("within", 0.8, 1.2)
+    above0, below0 = ("above", 0.0, np.nan), ("below", np.nan, 0.0)
+    most = ("above", 0.5, np.nan)  # typical run: most runs beyond the bound
+    across, inside = "across runs", "within run"
+    return pd.DataFrame([
+        claims_row("C1", "similar", across, "final return", 1.03, 0.95, 1.08, 12, "supported", True, part="k6",
+                   methods=(T,), bound=within),
+        claims_row("C1", "similar", across, "final return", 1.01, 0.93, 1.09, 12, "supported", role="part", part="k1",
+                   methods=(T,), bound=within),
+        claims_row("C1", "similar", across, "final return", 1.03, 0.95, 1.08, 12, "supported", role="part", part="k6",
+                   methods=(T,), bound=within),
+        claims_row("C1", "similar", inside, "final return", 1.03, 1.01, 1.05, 60, "supported", part="k6",
+                   methods=(T,), bound=within),
+        claims_row("C2", "differ", across, "greedy share", 0.36, 0.30, 0.45, 12, "supported", True, part="k1",
+                   methods=(BETTING,), bound=("below", np.nan, EVEN)),
+        claims_row("C2", "differ", across, "greedy share, typical run", 11 / 12, 0.615, 0.998, 12, "supported",
+                   role="typical", part="k1", methods=(CLOPPER_PEARSON,), bound=most),
+        claims_row("C2", "differ", inside, "training share", 0.36, np.nan, np.nan, 0, "inconclusive",
+                   needed="no honest within-run interval from training counts"),
+        claims_row("C3", "differ", across, "greedy share", 0.92, 0.85, 0.97, 12, "inconclusive", True, part="k6",
+                   methods=(BETTING,), bound=("above", 0.9, np.nan), n_needed=40.0,
+                   needed="40 seeds would decide it (supported) at the observed spread"),
+        claims_row("C3", "differ", across, "greedy share, typical run", 0.75, 0.428, 0.945, 12, "inconclusive",
+                   role="typical", part="k6", methods=(CLOPPER_PEARSON,), bound=most, n_needed=26.0,
+                   needed="26 seeds would decide it (supported) at the observed spread"),
+        claims_row("C4", "similar", across, "final return", 12.0, -30.0, 50.0, 12, "inconclusive", True, part="k3",
+                   methods=(WELCH,), bound=above0,
+                   needed="no affordable number of seeds (<= 50) decides this; the effect is within 12 of the bound (k3)"),
+        claims_row("C4", "similar", across, "final return", 12.0, -30.0, 50.0, 12, "inconclusive", role="part",
+                   part="k3", methods=(WELCH,), bound=above0),
+        claims_row("C4", "similar", across, "final return", 30.0, -10.0, 70.0, 12, "inconclusive", role="part",
+                   part="k6", methods=(WELCH,), bound=above0, n_needed=30.0,
+                   needed="30 seeds would decide it (supported) at the observed spread"),
+        claims_row("C5", "similar", across, "final return", 5.0, 1.0, 9.0, 12, "not supported", True,
+                   part="long - mid", methods=(WELCH,), bound=below0),
+        claims_row("C5", "similar", inside, "final return", 4.0, 0.5, 7.5, 5, "inconclusive", part="long - mid",
+                   methods=(WELCH,), bound=below0, n_needed=10.0,
+                   needed="inconclusive: 5 episodes is too few for a valid interval of this quantity (Welch (calibrated) "
+                          "is valid from 10); needs >= 10 episodes (not supported at the observed spread)"),
+    ])
 
 
 def _band(rng: np.random.Generator, centre: float, spread: float) -> tuple[float, float]:
@@ -163,29 +232,7 @@ def make_tables(
                                    variant="", term="", metric="iqm", estimate=mu / tmax, ci_low=mu / tmax - 0.02,
                                    ci_high=mu / tmax + 0.02, n_runs=len(seeds), normalization="best_member"))
 
-    def claim(cid: str, text: str, scenario: str, level: str, quantity: str, measurement: float, lo: float,
-              hi: float, n: int, verdict: str, headline: bool, n_needed: float = np.nan, needed: str = "") -> dict:
-        return dict(claim_id=cid, claim=text, scenario=scenario, variant="paper", measurement=measurement, ci_low=lo,
-                    ci_high=hi, verdict=verdict, detail=f"{cid} measured {quantity} {level}", env=ENV, level=level,
-                    quantity=quantity, n=n, unit="seeds" if level == "across runs" else "episodes", headline=headline,
-                    n_needed=n_needed, needed=needed)
-
-    claims = pd.DataFrame([
-        claim("C1", "Picker reward within +-20% of its sub-policies", "similar", "across runs", "final return", 1.03,
-              0.95, 1.08, 3, "supported", True),
-        claim("C1", "Picker reward within +-20% of its sub-policies", "similar", "within run", "final return", 1.03,
-              1.01, 1.05, 30, "supported", False),
-        claim("C2", "k=1 picks nearly evenly", "differ", "across runs", "greedy share", 0.34, 0.29, 0.39, 3,
-              "supported", True),
-        claim("C2", "k=1 picks nearly evenly", "differ", "within run", "training share", 0.36, np.nan, np.nan, 0,
-              "inconclusive", False, needed="no honest within-run interval from training counts"),
-        claim("C3", "k=6 picks the best sub-policy > 90% when they differ", "differ", "across runs", "greedy share",
-              0.92, 0.85, 0.97, 3, "inconclusive", True, 9.0, "9 seeds would decide it (supported) at the observed spread"),
-        claim("C4", "k in 3..9 beats the best sub-policy when similar", "similar", "across runs", "final return", 12.0,
-              -30.0, 50.0, 3, "inconclusive", True, np.nan,
-              "no affordable number of seeds (<= 50) decides this; the effect is within 12 of the bound (k3)"),
-        claim("C5", "k too long hurts", "similar", "across runs", "final return", 5.0, 1.0, 9.0, 3, "not supported", True),
-    ])
+    claims = make_claims()
     paper = []
     for member, reward in [("ppo", 2024), ("trpo", 1000), ("sac", 557)]:
         paper.append(dict(figure="4", scenario="differ", term=np.nan, member=member, quantity="subpolicy_reward",

@@ -22,15 +22,17 @@ from report_fixtures import write_fixture
 FIGURES = ["fig2_subpolicy_curves", "fig3_picker_curves", "fig4_selection_differ", "fig5_selection_similar",
            "fig6_reward_vs_term", "aggregates", "improvement", "profiles", "efficiency", "selection_time"]
 TABLES = ["fig4_selection_differ", "fig5_selection_similar", "fig6_similar", "fig6_sound_similar", "fig6_differ",
-          "fig6_sound_differ", "claims", "claims_levels", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
+          "fig6_sound_differ", "claims", "claims_method", "claims_levels", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
 
 
 class TableParser(HTMLParser):
-    """Collect every <table data-table=...> as rows of (text, attrs) cells, and every <img>."""
+    """Collect every <table data-table=...> as rows of (text, attrs) cells, the class of each of its rows, and
+    every <img>."""
 
     def __init__(self) -> None:
         super().__init__()
         self.tables: dict[str, list[list[tuple[str, dict[str, str]]]]] = {}
+        self.row_classes: dict[str, list[str]] = {}
         self.images: list[dict[str, str]] = []
         self._table: str | None = None
         self._cell: dict[str, str] | None = None
@@ -41,8 +43,10 @@ class TableParser(HTMLParser):
         if tag == "table":
             self._table = a.get("data-table")
             self.tables[self._table] = []
+            self.row_classes[self._table] = []
         elif tag == "tr" and self._table is not None:
             self.tables[self._table].append([])
+            self.row_classes[self._table].append(a.get("class", ""))
         elif tag == "td" and self._table is not None:
             self._cell, self._text = a, ""
         elif tag == "img":
@@ -74,6 +78,11 @@ def rendered(tmp_path_factory: pytest.TempPathFactory) -> dict:
 
 def _rows(parsed: TableParser, table: str) -> list[list[tuple[str, dict[str, str]]]]:
     return [r for r in parsed.tables[table] if r]
+
+
+def _row_classes(parsed: TableParser, table: str) -> list[str]:
+    """The class of each body row of ``table``, in the order of :func:`_rows`."""
+    return [css for r, css in zip(parsed.tables[table], parsed.row_classes[table]) if r]
 
 
 def test_every_figure_and_table_present(rendered: dict) -> None:
@@ -151,14 +160,49 @@ def test_selection_and_claims_numbers(rendered: dict) -> None:
     head = claims[claims["headline"].astype(str) == "True"]
     rows = _rows(rendered["parsed"], "claims")  # the headline table: one row per claim, the level it rests on
     assert len(rows) == len(head) < len(claims)
-    assert [r[5][0] for r in rows] == list(head["verdict"])
+    assert [r[6][0] for r in rows] == list(head["verdict"])
     for row, (_, c) in zip(rows, head.iterrows()):
         assert float(row[4][1]["data-value"]) == c["measurement"]
-        assert "verdict" in row[5][1]["class"]
+        assert "verdict" in row[6][1]["class"]
         assert row[3][0].startswith(c["level"])
-        assert row[6][0] == (c["needed"] if isinstance(c["needed"], str) and c["needed"] else "–")
+        assert row[7][0] == (c["needed"] if isinstance(c["needed"], str) and c["needed"] else "–")
     levels = _rows(rendered["parsed"], "claims_levels")  # every row, both levels
     assert [(r[0][0], r[2][0], r[3][0]) for r in levels] == list(zip(claims.claim_id, claims.level, claims.quantity))
+
+
+def test_every_headline_claim_shows_its_method_and_what_it_assumes(rendered: dict) -> None:
+    claims = rendered["tables"]["claims"]
+    head = claims[claims["headline"]]
+    rows = _rows(rendered["parsed"], "claims")
+    assert [r[5][0] for r in rows] == list(head["method"])  # the method column, row by row
+    assert all(r[5][0] and r[5][0] != "–" for r in rows)
+    for row, (_, c) in zip(rows, head.iterrows()):  # the evidence names the part whose interval is shown
+        assert f"deciding part {c['part']}" in row[3][0]
+    c1 = next(r for r in rows if r[0][0] == "C1")
+    assert c1[3][0].endswith("deciding part k6 (of 2 parts)")  # C1 across runs has part rows k1 and k6
+    # the table beside it: what each headline row's method assumes, in the same order
+    method = _rows(rendered["parsed"], "claims_method")
+    assert [(r[0][0], r[3][0]) for r in method] == list(zip(head["claim_id"], head["assumes"]))
+    assert method[0][3][0].startswith("t (calibrated): assumes the mean of runs is close to normal")
+    caption = rendered["html"].split('data-table="claims"', 1)[1].split('<p class="caption">', 1)[1]
+    assert "valid at every n" in caption and "Waudby-Smith &amp; Ramdas 2024" in caption
+    claims_section = rendered["html"].split('<section id="claims">', 1)[1].split("</section>", 1)[0]
+    assert "valid from 10 samples" in caption and "t interval over seeds" not in claims_section
+
+
+def test_claims_levels_lists_parts_and_typical_runs(rendered: dict) -> None:
+    claims = rendered["tables"]["claims"]
+    rows = _rows(rendered["parsed"], "claims_levels")
+    assert [(r[4][0], r[5][0]) for r in rows] == [(role, part or "–") for role, part in zip(claims.role, claims.part)]
+    assert {"part", "typical"} <= {r[4][0] for r in rows}
+    typical = [r for r in rows if r[4][0] == "typical"]
+    assert [(r[0][0], r[3][0], r[8][0]) for r in typical] == [("C2", "greedy share, typical run", "Clopper-Pearson"),
+                                                             ("C3", "greedy share, typical run", "Clopper-Pearson")]
+    assert [r[8][0] for r in rows] == [m or "–" for m in claims.method]
+    # the headline marking: exactly the headline rows, none of them a part or a typical row
+    marked = [css == "headline" for css in _row_classes(rendered["parsed"], "claims_levels")]
+    assert marked == list(claims.headline) and sum(marked) == 5
+    assert {r[4][0] for r, m in zip(rows, marked) if m} == {"claim"}
 
 
 def test_budget_statement_names_the_budget(rendered: dict, tmp_path: Path) -> None:
