@@ -325,12 +325,97 @@ def fig_selection_time(stats: StatsBundle, out: Path) -> Figure | None:
     return Figure("selection_time", "Selection shares over training", caption, pdf, png)
 
 
+#: verdict colours, shared with the HTML report's --ok / --bad / --warn (render passes them to the template)
+VERDICT_COLOURS = {"supported": "#1e7b3a", "not supported": "#b3261e", "inconclusive": "#a86400"}
+#: the columns that name one panel of the claim sequence: a claim (or its typical-run question) on one quantity
+SEQUENCE_PANEL = ("claim_id", "env", "scenario", "variant", "role", "quantity")
+
+
+def _sequence_title(key: tuple[str, ...], several_envs: bool) -> str:
+    """"C3 differ/paper greedy share" (the env in front only when the table has several)."""
+    claim_id, env, scenario, variant, _, quantity = key
+    where = f"{scenario}/{variant}" if variant else scenario
+    return f"{claim_id} {env + ' ' if several_envs else ''}{where} {quantity}"
+
+
+def _bound_lines(panel: pd.DataFrame) -> list[float]:
+    """The bound values a panel's rows are judged against: bound_low for above, bound_high for below, both for within."""
+    values: list[float] = []
+    for _, r in panel.iterrows():
+        if r["bound_kind"] in ("above", "within"):
+            values.append(float(r["bound_low"]))
+        if r["bound_kind"] in ("below", "within"):
+            values.append(float(r["bound_high"]))
+    return sorted({v for v in values if np.isfinite(v)})
+
+
+def _sequence_panel(ax: plt.Axes, panel: pd.DataFrame) -> None:
+    """One claim against n: each n's measurement with its interval, coloured by that n's verdict, and the bound.
+
+    Points whose interval is missing (no valid spread at that n) are drawn without a bar, so no n disappears."""
+    panel = panel.sort_values("n_seeds")
+    for verdict, colour in VERDICT_COLOURS.items():
+        rows = panel[(panel["verdict"] == verdict) & np.isfinite(panel["measurement"].astype(float))]
+        if rows.empty:
+            continue
+        x, y = rows["n_seeds"].astype(float), rows["measurement"].astype(float)
+        lo, hi = rows["ci_low"].astype(float), rows["ci_high"].astype(float)
+        barred = np.isfinite(lo) & np.isfinite(hi)
+        if barred.any():
+            err = np.clip(np.vstack([y[barred] - lo[barred], hi[barred] - y[barred]]), 0, None)
+            ax.errorbar(x[barred], y[barred], yerr=err, fmt="o", color=colour, ms=4, capsize=2, lw=1.2,
+                        label=verdict)
+        if (~barred).any():
+            ax.plot(x[~barred], y[~barred], "o", color=colour, ms=4, mfc="white", label=verdict)
+    for i, value in enumerate(_bound_lines(panel)):
+        ax.axhline(value, color="0.3", ls="--", lw=1, label="bound" if i == 0 else None)
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+
+
+def fig_claim_sequence(stats: StatsBundle, out: Path) -> Figure | None:
+    """How each across-runs verdict was reached: the claim recomputed on the first n picker seeds, against n.
+
+    Drawn from claim_sequence.csv only: every point is a row's measurement and interval as the stats stage wrote
+    them. One panel per claim (role claim) and per typical-run question (role typical); None if the table is empty."""
+    seq = stats["claim_sequence"]
+    if seq.empty:
+        return None
+    seq = seq[seq["role"].isin(["claim", "typical"])]
+    # a panel without a measurement at any n has nothing to show (claim_sequence.csv keeps such rows: no data)
+    panels = [(key, panel) for key, panel in seq.groupby(list(SEQUENCE_PANEL), sort=False)
+              if np.isfinite(panel["measurement"].astype(float)).any()]
+    if not panels:
+        return None
+    several_envs = seq["env"].nunique() > 1
+    fig, axes = _grid(len(panels), max_cols=4, height=2.3)
+    for ax, (key, panel) in zip(axes.flat, panels):
+        _sequence_panel(ax, panel)
+        methods = " / ".join(dict.fromkeys(m for m in panel["method"] if m)) or "no interval"
+        ax.set_title(f"{_sequence_title(key, several_envs)}\n{methods}", fontsize=8)
+        ax.set_xlabel("first n picker seeds", fontsize=8)
+        ax.set_ylabel("fraction of runs beyond" if key[SEQUENCE_PANEL.index("role")] == "typical" else "measurement",
+                      fontsize=8)
+        ax.tick_params(labelsize=7)
+    _figure_legend(fig, axes, title="verdict at that n")
+    caption = (f"Each claim across runs recomputed on the first n picker seeds (taken in order, never chosen), against "
+               f"n: the measurement with its {_ci(stats.metadata)}% interval, coloured by the verdict at that n "
+               f"(open points: no interval at that n), dashed lines the bound it is judged against. Each panel names "
+               f"its method; a t or Welch interval gives no verdict below the n it is valid from, however narrow it "
+               f"looks. Typical-run panels show the fraction of runs whose share is beyond the claim's bound, judged "
+               f"against one half (most runs). Each point is a fixed-n "
+               f"interval: viewed over n they are a picture of how the evidence accumulated, not a sequential test "
+               f"(stopping at the first n that looks decided is not covered at the stated confidence).")
+    pdf, png = _save(fig, out, "claim_sequence")
+    return Figure("claim_sequence", "The claims across runs on the first n picker seeds", caption, pdf, png)
+
+
 def build_figures(stats: StatsBundle, out_dir: str | Path, scenarios: dict[str, str]) -> dict[str, Figure]:
     """Draw every figure the tables allow into ``out_dir``; return them by id in report order."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     _style()
-    figures: list[Figure | None] = [fig2_subpolicy_curves(stats, out), fig3_picker_curves(stats, out)]
+    figures: list[Figure | None] = [fig_claim_sequence(stats, out), fig2_subpolicy_curves(stats, out),
+                                    fig3_picker_curves(stats, out)]
     if scenarios.get("differ"):
         figures.append(fig_selection(stats, out, scenarios["differ"], "4"))
     if scenarios.get("similar"):

@@ -23,7 +23,7 @@ import pandas as pd
 from picker.config import Config
 from picker.io import atomic_path, write_text
 from picker.report.data import ReportError, StatsBundle, is_missing
-from picker.report.figures import Figure, build_figures
+from picker.report.figures import VERDICT_COLOURS, Figure, build_figures
 from picker.report.provenance import Provenance
 from picker.report.formatting import Table, build_tables, failed_warnings, import_warnings
 
@@ -240,12 +240,19 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
                        "each is listed here, and every statistic of this report is computed without it.",
                        pick("failed_runs"), failed_warnings(stats), "Diverged.")]
               if "failed_runs" in tables else [])
+    # only when the figure was drawn: claim_sequence.csv has rows (a source with at least 2 picker seeds)
+    reached = ([Section("claims_reached", "How each verdict was reached",
+                        "The claims across runs recomputed on the first 2, 3, ... picker seeds, in seed order: how the "
+                        "interval and the verdict moved as seeds were added. A picture of the evidence, not a "
+                        "sequential test.", pick("claim_sequence"))]
+               if "claim_sequence" in figures else [])
     return [
         *failed,
         Section("claims", "Claims audit",
                 "Each claim the paper makes, tested on this run's statistics. Verdicts come from the statistics stage, "
                 "not from text written in advance; a verdict is given only where the interval's method is valid at "
                 "the number of runs (or episodes) in hand.", pick("claims", "claims_method", "claims_levels")),
+        *reached,
         *imports,
         Section("mirrors", "Mirrors of the paper's figures",
                 "Figures 2 to 6 of the paper, recomputed here, with the paper's own numbers beside ours where it "
@@ -285,7 +292,7 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     context = dict(title=title, budget=budget_statement(config, provenance.resolved),
                    facts=facts(config, stats, provenance), sections=sections, prov=provenance,
                    meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables),
-                   cost_table=tables.get("picker_cost"))
+                   cost_table=tables.get("picker_cost"), verdict_colours=VERDICT_COLOURS)
 
     html_env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates), autoescape=True,
                                   undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)

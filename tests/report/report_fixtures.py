@@ -109,6 +109,44 @@ def make_claims() -> pd.DataFrame:
     ])
 
 
+def _too_few(method: Method, n: int) -> str:
+    """claims.csv's words for a method not valid at n seeds; empty where it is."""
+    if method.valid_at(n):
+        return ""
+    return (f"inconclusive: {n} seeds is too few for a valid interval of this quantity ({method.name} is valid from "
+            f"{method.valid_from}); needs >= {method.valid_from} seeds")
+
+
+def make_claim_sequence() -> pd.DataFrame:
+    """claim_sequence.csv: the across-runs claim and typical rows on the first n = 2..4 seeds.
+
+    Five panels: C1 (t, invalid below 10 seeds: inconclusive throughout), C2 and its typical run, C3, and C5, whose
+    interval at n = 2 is missing (drawn as a point without a bar)."""
+    rows = []
+
+    def add(cid: str, scenario: str, quantity: str, role: str, part: str, method: Method,
+            bound: tuple[str, float, float], points: list[tuple[float, float, float, str]]) -> None:
+        kind, low, high = bound
+        for n, (measurement, lo, hi, verdict) in enumerate(points, start=2):
+            rows.append(dict(claim_id=cid, env=ENV, scenario=scenario, variant="paper", level="across runs",
+                             quantity=quantity, role=role, part=part, n_seeds=n,
+                             seeds=" ".join(str(s) for s in range(n)), n=n, measurement=measurement, ci_low=lo,
+                             ci_high=hi, verdict=verdict, method=method.name, bound_kind=kind, bound_low=low,
+                             bound_high=high, needed=_too_few(method, n)))
+
+    add("C1", "similar", "final return", "claim", "k6", T, ("within", 0.8, 1.2),
+        [(1.05, 0.70, 1.40, "inconclusive"), (1.02, 0.85, 1.19, "inconclusive"), (1.03, 0.90, 1.15, "inconclusive")])
+    add("C2", "differ", "greedy share", "claim", "k1", BETTING, ("below", np.nan, EVEN),
+        [(0.35, 0.0, 1.0, "inconclusive"), (0.36, 0.05, 0.80, "inconclusive"), (0.36, 0.12, 0.52, "supported")])
+    add("C2", "differ", "greedy share, typical run", "typical", "k1", CLOPPER_PEARSON, ("above", 0.5, np.nan),
+        [(1.0, 0.158, 1.0, "inconclusive"), (1.0, 0.292, 1.0, "inconclusive"), (1.0, 0.398, 1.0, "inconclusive")])
+    add("C3", "differ", "greedy share", "claim", "k6", BETTING, ("above", 0.9, np.nan),
+        [(0.93, 0.0, 1.0, "inconclusive"), (0.92, 0.31, 1.0, "inconclusive"), (0.80, 0.55, 0.88, "not supported")])
+    add("C5", "similar", "final return", "claim", "long - mid", WELCH, ("below", np.nan, 0.0),
+        [(8.0, np.nan, np.nan, "inconclusive"), (6.0, -20.0, 32.0, "inconclusive"), (5.0, -9.0, 19.0, "inconclusive")])
+    return pd.DataFrame(rows)
+
+
 def _band(rng: np.random.Generator, centre: float, spread: float) -> tuple[float, float]:
     half = abs(rng.normal(spread, spread / 4)) + 1e-3
     return centre - half, centre + half
@@ -259,7 +297,7 @@ def make_tables(
         "selections": pd.DataFrame(selections), "figure6": pd.DataFrame(figure6),
         "aggregates": pd.DataFrame(aggregates), "improvement": pd.DataFrame(improvement),
         "profiles": pd.DataFrame(profiles), "efficiency": pd.DataFrame(efficiency), "tests": pd.DataFrame(tests),
-        "claims": claims, "paper": pd.DataFrame(paper),
+        "claims": claims, "claim_sequence": make_claim_sequence(), "paper": pd.DataFrame(paper),
         "imports": pd.DataFrame(list(imports), columns=list(IMPORTS_COLUMNS)),
         "condition_match": pd.DataFrame([dict(env=ENV, scenario="similar", kind="oracle", label="similar/oracle",
                                               variant="", term=None, mean=1.0, ci_low=1.0, ci_high=1.0, n_seeds=2,

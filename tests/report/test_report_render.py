@@ -19,7 +19,7 @@ from picker.config import Config
 from picker.report.render import budget_statement, latex_escape, render
 from report_fixtures import write_fixture
 
-FIGURES = ["fig2_subpolicy_curves", "fig3_picker_curves", "fig4_selection_differ", "fig5_selection_similar",
+FIGURES = ["claim_sequence", "fig2_subpolicy_curves", "fig3_picker_curves", "fig4_selection_differ", "fig5_selection_similar",
            "fig6_reward_vs_term", "aggregates", "improvement", "profiles", "efficiency", "selection_time"]
 TABLES = ["fig4_selection_differ", "fig5_selection_similar", "fig6_similar", "fig6_sound_similar", "fig6_differ",
           "fig6_sound_differ", "claims", "claims_method", "claims_levels", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
@@ -205,6 +205,38 @@ def test_claims_levels_lists_parts_and_typical_runs(rendered: dict) -> None:
     assert {r[4][0] for r, m in zip(rows, marked) if m} == {"claim"}
 
 
+def _figure_in_tex(tex: str, fid: str) -> bool:
+    return f"\\includegraphics[width=\\linewidth,height=0.62\\textheight,keepaspectratio]{{figures/{fid}.pdf}}" in tex
+
+
+def test_claim_sequence_figure_follows_the_claims(rendered: dict) -> None:
+    html, tex = rendered["html"], rendered["paths"]["tex"].read_text()
+    after_claims = html.split('<section id="claims">', 1)[1].split("</section>", 1)[1]
+    reached = after_claims.split('<section id="claims_reached">', 1)
+    assert reached[0].strip() == "", "the section right after the claims audit says how each verdict was reached"
+    assert 'data-figure="claim_sequence"' in reached[1].split("</section>", 1)[0]
+    assert "not a sequential test" in html and "taken in order, never chosen" in html
+    assert _figure_in_tex(tex, "claim_sequence") and "\\label{sec:claims_reached}" in tex
+    assert tex.index("\\label{sec:claims}") < tex.index("\\label{sec:claims_reached}") < tex.index(
+        "figures/claim_sequence.pdf")
+    assert (rendered["out"] / "figures" / "claim_sequence.pdf").read_bytes()[:5] == b"%PDF-"
+
+
+def test_no_claim_sequence_no_figure(tmp_path: Path) -> None:
+    fx = write_fixture(tmp_path)
+    path = fx["stats_dir"] / "claim_sequence.csv"
+    pd.read_csv(path).iloc[:0].to_csv(path, index=False)  # a source with one picker seed: header only
+    stats = load_stats(fx["stats_dir"])
+    assert stats["claim_sequence"].empty
+    paths = render(stats, collect(fx["config_json"], fx["benchmarks"], stats.files, repo=tmp_path), tmp_path / "out",
+                   pdf=False)
+    html, tex = paths["html"].read_text(), paths["tex"].read_text()
+    assert 'data-figure="claim_sequence"' not in html and 'id="claims_reached"' not in html
+    assert "figures/claim_sequence.pdf" not in tex and "claims_reached" not in tex
+    assert not (tmp_path / "out" / "figures" / "claim_sequence.png").exists()
+    assert 'data-figure="fig6_reward_vs_term"' in html  # the rest of the report is still drawn
+
+
 def test_budget_statement_names_the_budget(rendered: dict, tmp_path: Path) -> None:
     assert "Small budget." in rendered["html"] and "“quick” budget" in rendered["html"]
     # the statement quotes the env spec's own budgets (ours, then the paper's)
@@ -273,6 +305,16 @@ def test_missing_table_and_bad_verdict(tmp_path: Path) -> None:
         load_stats(fx["stats_dir"])
 
 
+def test_claim_sequence_with_an_unknown_verdict_is_refused(tmp_path: Path) -> None:
+    fx = write_fixture(tmp_path)
+    path = fx["stats_dir"] / "claim_sequence.csv"
+    frame = pd.read_csv(path)
+    frame.loc[2, "verdict"] = "likely"
+    frame.to_csv(path, index=False)
+    with pytest.raises(ReportError, match=r"claim_sequence\.csv: verdict values \['likely'\] unknown"):
+        load_stats(fx["stats_dir"])
+
+
 def test_cli_reports_bad_input_without_traceback(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     code = report_cli.main(["--stats-dir", str(tmp_path / "nope"), "--config-json", str(tmp_path / "c.json"),
                             "--out-dir", str(tmp_path / "out"), "--benchmarks"])
@@ -310,7 +352,7 @@ def test_input_hashes_cover_every_input(rendered: dict) -> None:
             *rendered["benchmarks"]]
     expected = {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in read}
     shown = {path: digest for (path, _), (digest, _) in _rows(rendered["parsed"], "inputs")}
-    assert len(expected) == 1 + 16 + 4  # config.json, stats.json + 15 tables, 4 benchmark TSVs
+    assert len(expected) == 1 + 17 + 4  # config.json, stats.json + 16 tables, 4 benchmark TSVs
     assert shown == expected
     assert f"<dd>{'0' * 64}</dd>" in rendered["html"]  # the config sha256 the fixture's config.json states
 
