@@ -343,7 +343,12 @@ def _verdict_cell(r: pd.Series) -> Cell:
 
 
 def _needed_cell(r: pd.Series) -> Cell:
-    return Cell(r["needed"] or "–", {"n_needed": _num(r["n_needed"])})
+    """"What would decide it", and beside an inconclusive verdict what one more seed of the claim costs."""
+    text = r["needed"] or "–"
+    cost = _num(r.get("cpu_s_per_seed", math.nan))
+    if r["verdict"] == "inconclusive" and r["level"] == "across runs" and math.isfinite(cost):
+        text += f" (one more seed: {cost / 60:.1f} CPU-min over {fmt_int(r['configurations'])} configurations)"
+    return Cell(text, {"n_needed": _num(r["n_needed"]), "cpu_s_per_seed": cost})
 
 
 def methods_sentence(meta: dict[str, Any]) -> str:

@@ -16,7 +16,7 @@ is a row of its own (``role`` part). For C2 and C3 a ``role`` typical row asks t
 "in most runs the share is beyond the bound" (Clopper-Pearson on the fraction of runs beyond it); it
 never replaces the paper's claim, which is about the mean.
 
-Levels (:mod:`.evidence`): *across runs* (seeds as samples, t intervals) and *within run* (the
+Levels (:mod:`.evidence`): *across runs* (seeds as samples) and *within run* (the
 episodes of the final evaluations, or a published last curve point's mean/std/n; says nothing about
 seed-to-seed variation). Each (claim, env, scenario, variant) has one ``headline`` row: across runs
 wherever every configuration it uses has >= 2 seeds, within run otherwise.
@@ -29,8 +29,10 @@ paper's 500k steps the two nearly agree. Training counts have no within-run inte
 decisions are correlated, so they are not independent samples.
 
 Beside every inconclusive verdict, ``n_needed`` is the number of seeds (across runs) or episodes
-(within run) at which an interval of the observed spread would clear the bound
-(:func:`.evidence.n_needed`); ``needed`` says it in words, or why no affordable number would.
+(within run) at which a valid interval of the observed spread would clear the bound
+(:func:`.evidence.n_needed` for t/Welch, :func:`.intervals.betting_n_needed` for shares; never below the
+method's ``valid_from``); ``needed`` says it in words, or why no affordable number would, or that the
+picker curves still rise ("train longer").
 """
 
 from __future__ import annotations
