@@ -154,8 +154,8 @@ def judge(label: str, estimate: float, lo: float, hi: float, n: int, bound: Boun
     ``needed_at()`` (the betting interval of the observed values, repeated)."""
     margin, favourable = bound.margin(estimate)
     valid = method.valid_at(n)
-    if needed_at is not None:
-        has_spread = np.isfinite(lo) and np.isfinite(hi)
+    if needed_at is not None:  # one value says nothing of the spread to extrapolate from, whatever its interval
+        has_spread = n >= 2 and np.isfinite(lo) and np.isfinite(hi)
         needed = needed_at() if has_spread else None
     else:
         has_spread = half_at is not None and np.isfinite(half_at(max(n, 2)))

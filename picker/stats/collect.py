@@ -120,6 +120,14 @@ def picker_phase_seconds(summary_path: Path) -> dict[str, float] | None:
     return {phase: float(summary[key]) for phase, key in keys.items()}
 
 
+def picker_has_curve(summary_path: Path) -> bool:
+    """Whether a picker job ran curve evaluations: its summary.json ``curve`` (absent, as in older runs: yes)."""
+    if not summary_path.is_file():
+        return True
+    summary = ingest.read_json(summary_path)
+    return not (isinstance(summary, dict) and summary.get("curve") is False)
+
+
 def read_pipeline_file(path: str | Path, collection: Collection) -> None:
     """Read one listed file (and the curve/selection files beside it) into ``collection``."""
     path = Path(path)
@@ -175,7 +183,7 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
     run.label = label_of(kind, scenario=scenario, variant=run.variant, term=term, member=run.member)
     run.condition_match = ingest.condition_match(path, record, returns.size)
     if kind == "picker":
-        run.curve = ingest.read_curve(path.parent)
+        run.curve = ingest.read_curve(path.parent, points_expected=picker_has_curve(path.parent / "summary.json"))
         run.selections = ingest.read_selections_csv(path.parent / "selections.csv")
         run.final_episode_selections = ingest.episode_selections(path, record, returns.size)
         run.phase_seconds = picker_phase_seconds(path.parent / "summary.json")

@@ -106,8 +106,11 @@ def read_json(path: str | Path) -> Any:
         raise IngestError(path, f"malformed JSON ({exc})") from exc
 
 
-def read_evaluations_npz(path: str | Path) -> list[CurvePoint]:
-    """Our / SB3 / zoo ``evaluations.npz`` -> one CurvePoint per evaluation (std ddof=0 over its episodes)."""
+def read_evaluations_npz(path: str | Path, points_expected: bool = True) -> list[CurvePoint]:
+    """Our / SB3 / zoo ``evaluations.npz`` -> one CurvePoint per evaluation (std ddof=0 over its episodes).
+
+    ``points_expected`` False: a run made without curve evaluations (a picker seed past ``picker.curve_seeds``,
+    its summary.json ``curve: false``), whose file holds no points by design; empty is an error otherwise."""
     path = Path(path)
     if not path.is_file():
         raise IngestError(path, "missing file")
@@ -125,6 +128,8 @@ def read_evaluations_npz(path: str | Path) -> list[CurvePoint]:
         results = results[:, None]
     if results.ndim != 2 or results.shape[0] != steps.size:
         raise IngestError(path, f"results has shape {results.shape}; expected (n_eval={steps.size}, n_episodes)")
+    if steps.size == 0 and not points_expected:
+        return []
     if steps.size == 0 or results.shape[1] == 0:
         raise IngestError(path, "empty: no evaluation points or no episodes")
     _finite(path, "timesteps", steps.astype(np.float64))
@@ -307,9 +312,9 @@ def read_selections_csv(path: str | Path) -> pd.DataFrame:
     return frame[["phase", "step", "member", "decisions", "env_steps"]].copy()
 
 
-def read_curve(directory: str | Path) -> list[CurvePoint]:
+def read_curve(directory: str | Path, points_expected: bool = True) -> list[CurvePoint]:
     """The curve in a run folder: ``evaluations.npz``, or ``evaluations.csv`` when only that exists."""
     directory = Path(directory)
     if (directory / "evaluations.npz").is_file() or not (directory / "evaluations.csv").is_file():
-        return read_evaluations_npz(directory / "evaluations.npz")
+        return read_evaluations_npz(directory / "evaluations.npz", points_expected)
     return read_evaluations_csv(directory / "evaluations.csv")

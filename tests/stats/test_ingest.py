@@ -101,3 +101,18 @@ def test_final_json_and_selections(tmp_path: Path) -> None:
     sel.write_text("phase,step,member,decisions,env_steps\ntrain,10,ppo,2,10\nwarmup,10,ppo,1,1\n")
     with pytest.raises(IngestError, match="phase"):
         ingest.read_selections_csv(sel)
+
+
+def test_a_picker_run_without_curve_evaluations_reads_as_no_points(tmp_path: Path) -> None:
+    # a seed past picker.curve_seeds writes evaluations.npz with no points and says so in summary.json
+    from picker.io import write_evaluations, write_json
+    from picker.stats.collect import picker_has_curve
+
+    write_evaluations(tmp_path, [], np.zeros((0, 5)), np.zeros((0, 5), np.int64), decisions=[])
+    write_json(tmp_path / "summary.json", {"curve": False})
+    assert not picker_has_curve(tmp_path / "summary.json")
+    assert ingest.read_curve(tmp_path, points_expected=False) == []
+    # the same empty file where points are expected (an older run, a truncated write) is still refused
+    with pytest.raises(IngestError, match="empty: no evaluation points"):
+        ingest.read_curve(tmp_path)
+    assert picker_has_curve(tmp_path / "absent.json")
