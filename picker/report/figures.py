@@ -369,7 +369,11 @@ def _sequence_panel(ax: plt.Axes, panel: pd.DataFrame) -> None:
             ax.plot(x[~barred], y[~barred], "o", color=colour, ms=4, mfc="white", label=verdict)
     for i, value in enumerate(_bound_lines(panel)):
         ax.axhline(value, color="0.3", ls="--", lw=1, label="bound" if i == 0 else None)
-    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+    # seed counts are integers: one tick per n (a single n would otherwise get fractional ticks)
+    ns = sorted(int(n) for n in panel["n_seeds"].dropna().unique())
+    if ns:
+        ax.set_xlim(ns[0] - 0.5, ns[-1] + 0.5)
+        ax.set_xticks(ns if len(ns) <= 12 else ns[:: -(-len(ns) // 12)])
 
 
 def fig_claim_sequence(stats: StatsBundle, out: Path) -> Figure | None:
@@ -381,6 +385,9 @@ def fig_claim_sequence(stats: StatsBundle, out: Path) -> Figure | None:
     if seq.empty:
         return None
     seq = seq[seq["role"].isin(["claim", "typical"])]
+    # the headline quantity of a selection claim is its greedy share; the training share's rows stay in the tables
+    if seq["quantity"].str.startswith("greedy share").any():
+        seq = seq[~seq["quantity"].str.startswith("training share")]
     # a panel without a measurement at any n has nothing to show (claim_sequence.csv keeps such rows: no data)
     panels = [(key, panel) for key, panel in seq.groupby(list(SEQUENCE_PANEL), sort=False)
               if np.isfinite(panel["measurement"].astype(float)).any()]
