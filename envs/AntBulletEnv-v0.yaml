@@ -68,7 +68,7 @@ budgets:
       td3: {timesteps: 400, checkpoint_every: 200}
       tqc: {timesteps: 400, checkpoint_every: 200}
     picker: {timesteps: 2000, eval_every: 1000}
-  quick:   # sized so that config/config.yaml's whole DAG fits 45 minutes on 2 cores
+  quick:   # sized so that config/config.yaml's whole DAG fits 85-100 CPU-minutes (45-56 min on an idle 2-core machine)
     subpolicy:
       ppo: {timesteps: 80000, checkpoint_every: 20000}
       trpo: {timesteps: 80000, checkpoint_every: 20000}
