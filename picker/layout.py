@@ -170,7 +170,7 @@ TABLES: dict[str, Table] = {
     "claims": Table(("claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail", "env",
                      "variant", "level", "quantity", "n", "unit", "headline", "n_needed", "needed", "role", "part",
                      "method", "assumes", "bound_kind", "bound_low", "bound_high", "configurations",
-                     "cpu_s_per_seed")),
+                     "seed_cost_seconds")),
     "claim_sequence": Table(("claim_id", "env", "scenario", "variant", "level", "quantity", "role", "part", "n_seeds",
                              "seeds", "n", "measurement", "ci_low", "ci_high", "verdict", "method", "bound_kind",
                              "bound_low", "bound_high", "needed"), may_be_empty=True),

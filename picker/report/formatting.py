@@ -345,10 +345,10 @@ def _verdict_cell(r: pd.Series) -> Cell:
 def _needed_cell(r: pd.Series) -> Cell:
     """"What would decide it", and beside an inconclusive verdict what one more seed of the claim costs."""
     text = r["needed"] or "–"
-    cost = _num(r.get("cpu_s_per_seed", math.nan))
+    cost = _num(r.get("seed_cost_seconds", math.nan))
     if r["verdict"] == "inconclusive" and r["level"] == "across runs" and math.isfinite(cost):
         text += f" (one more seed: {cost / 60:.1f} CPU-min over {fmt_int(r['configurations'])} configurations)"
-    return Cell(text, {"n_needed": _num(r["n_needed"]), "cpu_s_per_seed": cost})
+    return Cell(text, {"n_needed": _num(r["n_needed"]), "seed_cost_seconds": cost})
 
 
 def methods_sentence(meta: dict[str, Any]) -> str:

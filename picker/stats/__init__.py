@@ -136,7 +136,7 @@ claims.csv
     ``affordable_episodes``, would). Verdict rule: supported if the whole interval of a method valid at
     its n is on the claim's side of its bound, not supported if it is wholly on the other side, else
     inconclusive (also with no interval, e.g. one seed); a claim over several parts is supported only if
-    every part is, not supported if any part is. ``configurations`` and ``cpu_s_per_seed``: the
+    every part is, not supported if any part is. ``configurations`` and ``seed_cost_seconds``: the
     configurations (pickers, baselines) the claim is computed from and the seconds one more seed of
     them costs (a picker's training + final evaluation from its summary.json, mean over its runs; an
     added seed runs no curve evaluations; a baseline's final evaluation estimated as the pickers').

@@ -708,7 +708,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         level = ACROSS if min_seeds >= 2 else WITHIN
         mine = rows.rows[first:]
         for r in mine:  # what one more seed of this claim's configurations costs
-            r["configurations"], r["cpu_s_per_seed"] = cost_per_seed(uses.get(r["claim_id"], []), final_eval_estimate)
+            r["configurations"], r["seed_cost_seconds"] = cost_per_seed(uses.get(r["claim_id"], []), final_eval_estimate)
         for cid in dict.fromkeys(r["claim_id"] for r in mine):
             candidates = [r for r in mine if r["claim_id"] == cid and r["level"] == level and r["role"] == "claim"]
             greedy = [r for r in candidates if r["quantity"] == GREEDY and r["n"] > 0]

@@ -231,6 +231,6 @@ def test_cost_of_one_more_seed_counts_what_the_claim_uses() -> None:
         run.phase_seconds = {"train": 20.0 if run.term == 6 else 40.0, "curve_eval": 99.0, "final_eval": 5.0}
     table = _claims(c)
     c3 = table[(table.claim_id == "C3") & (table.level == "across runs")].iloc[0]
-    assert c3.configurations == 1 and c3.cpu_s_per_seed == pytest.approx(25.0)  # C3 uses differ k6 alone
+    assert c3.configurations == 1 and c3.seed_cost_seconds == pytest.approx(25.0)  # C3 uses differ k6 alone
     c1 = table[(table.claim_id == "C1") & (table.level == "across runs")].iloc[0]
-    assert c1.configurations == 2 and c1.cpu_s_per_seed == pytest.approx(25.0 + 45.0)  # every term
+    assert c1.configurations == 2 and c1.seed_cost_seconds == pytest.approx(25.0 + 45.0)  # every term
