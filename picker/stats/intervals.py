@@ -32,6 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats as sps
 
+from picker.stats.evidence import Sample, interval, welch
+
 #: runs per sample from which the calibrated t and Welch intervals pass the coverage suite on returns
 #: (bimodal with 30% failed runs, 95%: 0.84 at n = 5, 0.91 at 7, 0.96 at 10)
 T_VALID_FROM = 10
@@ -207,8 +209,7 @@ def t_interval(x: Sequence[float] | np.ndarray, confidence: float = 0.95) -> tup
     a = np.asarray(x, dtype=np.float64).reshape(-1)
     if a.size < 2:
         return math.nan, math.nan
-    h = float(sps.t.ppf(0.5 + t_level(confidence) / 2, a.size - 1) * a.std(ddof=1) / math.sqrt(a.size))
-    return float(a.mean()) - h, float(a.mean()) + h
+    return interval(Sample.of(a), t_level(confidence))  # the claims' own formula (evidence.py), calibrated
 
 
 def welch_interval(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray,
@@ -220,13 +221,8 @@ def welch_interval(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndar
     a, b = np.asarray(a, dtype=np.float64).reshape(-1), np.asarray(b, dtype=np.float64).reshape(-1)
     if a.size < 2 or b.size < 2:
         return math.nan, math.nan
-    va, vb = a.var(ddof=1) / a.size, b.var(ddof=1) / b.size
-    diff = float(a.mean() - b.mean())
-    if va + vb == 0:
-        return diff, diff
-    df = (va + vb) ** 2 / (va ** 2 / (a.size - 1) + vb ** 2 / (b.size - 1))
-    h = float(sps.t.ppf(0.5 + t_level(confidence) / 2, df) * math.sqrt(va + vb))
-    return diff - h, diff + h
+    _, low, high = welch(Sample.of(a), Sample.of(b), t_level(confidence))  # evidence.py's, calibrated
+    return low, high
 
 
 def betting_n_needed(x: Sequence[float] | np.ndarray, bounds: tuple[float, float], decided, max_n: int,
