@@ -1,4 +1,4 @@
-# picker-bench: sub-policies -> scenarios -> pickers (+ baselines) -> statistics -> report.
+# picker-bench: sub-policies -> scenarios -> pickers (+ baselines) [-> audit, in waves] -> statistics -> report.
 # Run: snakemake --cores 2 [--configfile config/smoke.yaml]. Stages live in workflow/rules/.
 
 from snakemake.utils import min_version
@@ -33,6 +33,7 @@ include: "workflow/rules/imports.smk"
 include: "workflow/rules/scenarios.smk"
 include: "workflow/rules/pickers.smk"
 include: "workflow/rules/baselines.smk"
+include: "workflow/rules/audit.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/report.smk"
 

@@ -33,6 +33,11 @@ picker:
   variants:
     paper: {update: paper, observe: current}
 
+# the claims audit: picker.seeds is the first wave; then one seed per wave, in order, of only what a still-open
+# claim needs, until every claim is decided, none can be within max_seeds, or the next wave would take the planned
+# CPU (the job-cost model, the same on every machine) past max_cpu_hours. The first wave plans ~1.2 CPU-h.
+audit: {sequential: true, wave: 1, max_seeds: 12, max_cpu_hours: 1.45}
+
 stats:
   confidence: 0.95
   bootstrap_reps: 2000

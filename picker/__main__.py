@@ -19,6 +19,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "scenarios": ("picker.scenarios.cli", "choose a scenario's member sub-policies from trained checkpoints"),
     "pickers": ("picker.pickers.cli", "train and evaluate one picker"),
     "baselines": ("picker.baselines.cli", "evaluate a member alone, a uniform-random picker, random actions or the oracle"),
+    "audit": ("picker.audit.cli", "the sequential claims audit's look after one wave of picker seeds"),
     "stats": ("picker.stats.cli", "compute the tidy statistics tables from evaluation outputs"),
     "report": ("picker.report.cli", "render the HTML and LaTeX report from the statistics tables"),
 }

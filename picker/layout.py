@@ -35,6 +35,8 @@ ORACLE_DIR = "results/{env}/baselines/{scenario}/oracle/seed{seed}"
 #: the resolved config, its sha256 and package versions (written first; every later stage reads it)
 CONFIG_JSON = "results/config.json"
 STATS_DIR = "results/stats"
+#: the sequential audit's checkpoint after wave {wave}: the claims still open and the next wave's files
+AUDIT_WAVE_JSON = "results/audit/wave{wave}.json"
 STATS_JSON = "results/stats/stats.json"
 REPORT_DIR = "results/report"
 #: a run that diverged leaves this record in its folder instead of its outputs (picker/io.py)
@@ -170,7 +172,9 @@ TABLES: dict[str, Table] = {
     "claims": Table(("claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail", "env",
                      "variant", "level", "quantity", "n", "unit", "headline", "n_needed", "needed", "role", "part",
                      "method", "assumes", "bound_kind", "bound_low", "bound_high", "configurations",
-                     "seed_cost_seconds")),
+                     "seed_cost_seconds", "wave")),
+    "waves": Table(("wave", "n_seeds", "seeds", "new_seeds", "runs", "planned_cpu_seconds", "planned_cpu_total",
+                    "decided", "open", "pursued", "next_configurations", "next_cpu_seconds", "stop"), may_be_empty=True),
     "claim_sequence": Table(("claim_id", "env", "scenario", "variant", "level", "quantity", "role", "part", "n_seeds",
                              "seeds", "n", "measurement", "ci_low", "ci_high", "verdict", "method", "bound_kind",
                              "bound_low", "bound_high", "needed"), may_be_empty=True),

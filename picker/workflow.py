@@ -13,6 +13,7 @@ import json
 import os
 import shlex
 from collections.abc import Callable, Iterable
+from types import SimpleNamespace
 from typing import Any
 
 from snakemake.io import apply_wildcards
@@ -60,7 +61,7 @@ class Stages:
         """Wildcard -> the configured values it may take."""
         c = self.config
         return {"env": list(c.envs), "algo": list(c.algos), "arch": list(c.archs),
-                "seed": sorted(set(c.seeds) | set(c.picker_seeds)), "scenario": list(c.scenarios),
+                "seed": sorted(set(c.seeds) | set(c.audit.seeds(c.picker_seeds))), "scenario": list(c.scenarios),
                 "variant": list(c.variants), "term": list(c.terms), "member": self.members,
                 "name": [e["name"] for e in c.external_entries]}
 
@@ -259,11 +260,41 @@ class Stages:
         return [layout.SUBPOLICY_DIR.format(env=e, algo=a, arch=r, seed=s) for e in self._envs(env)
                 if e in c.subpolicy_envs for a in c.algos for r in c.archs for s in c.seeds]
 
-    def picker_dirs(self, env: str | None = None) -> list[str]:
+    def seeded_runs(self, seeds: Iterable[int], env: str | None = None) -> list[tuple[str, dict[str, Any]]]:
+        """(kind, identity fields) of every picker and baseline run at ``seeds``: what one picker seed costs."""
         c = self.config
-        return [layout.PICKER_DIR.format(env=e, scenario=name, variant=v, term=k, seed=d) for e in self._envs(env)
-                for name, s in c.scenarios.items() if e in s.envs for v in c.variants for k in c.terms
-                for d in c.picker_seeds]
+        out: list[tuple[str, dict[str, Any]]] = []
+        for e in self._envs(env):
+            if e not in self.picker_envs:
+                continue
+            for name, s in c.scenarios.items():
+                if e not in s.envs:
+                    continue
+                for d in seeds:
+                    out += [("picker", dict(env=e, scenario=name, variant=v, term=k, seed=d))
+                            for v in c.variants for k in c.terms]
+                    out += [("member", dict(env=e, scenario=name, member=m, seed=d)) for m in self.scenario_members(name)]
+                    out += [("random_picker", dict(env=e, scenario=name, term=k, seed=d)) for k in c.terms]
+                    out += [("oracle", dict(env=e, scenario=name, seed=d))] if s.oracle else []
+            out += [("random_actions", dict(env=e, seed=d)) for d in seeds]
+        return out
+
+    def job_seconds(self, kind: str, fields: dict[str, Any]) -> float:
+        """Expected seconds of one run of ``kind`` (picker or baseline) with identity ``fields`` (seed included or not:
+        a seed past the curve seeds runs no curve evaluations, so the default is such a seed)."""
+        wildcards = SimpleNamespace(**{"seed": -1, **fields})
+        return self.expected_seconds["pickers" if kind == "picker" else f"baselines_{kind}"](wildcards)
+
+    def first_wave_seconds(self) -> float:
+        """Expected CPU-seconds of everything the first wave of picker seeds runs, sub-policies included."""
+        c = self.config
+        train = sum(self.train_seconds(SimpleNamespace(env=e, algo=a)) for e in c.subpolicy_envs if e in c.envs
+                    for a in c.algos for _ in c.archs for _ in c.seeds)
+        return train + sum(self.job_seconds(kind, fields) for kind, fields in self.seeded_runs(c.picker_seeds))
+
+    def picker_dirs(self, env: str | None = None) -> list[str]:
+        return [layout.PICKER_DIR.format(**fields) for kind, fields in self.seeded_runs(self.config.picker_seeds, env)
+                if kind == "picker"]
 
     def failed_records(self) -> list[str]:
         """The failed.json of every configured run that diverged."""
@@ -290,22 +321,8 @@ class Stages:
         return [f"{d}/final.json" for d in self.picker_dirs(env) if not self.failed(d)]
 
     def baseline_finals(self, env: str | None = None) -> list[str]:
-        c = self.config
-        out = []
-        for e in self._envs(env):
-            if e not in self.picker_envs:
-                continue
-            for name, s in c.scenarios.items():
-                if e not in s.envs:
-                    continue
-                out += [layout.run_file("member", env=e, scenario=name, member=m, seed=d)
-                        for m in self.scenario_members(name) for d in c.picker_seeds]
-                out += [layout.run_file("random_picker", env=e, scenario=name, term=k, seed=d)
-                        for k in c.terms for d in c.picker_seeds]
-                if s.oracle:
-                    out += [layout.run_file("oracle", env=e, scenario=name, seed=d) for d in c.picker_seeds]
-            out += [layout.run_file("random_actions", env=e, seed=d) for d in c.picker_seeds]
-        return out
+        return [layout.run_file(kind, **fields) for kind, fields in self.seeded_runs(self.config.picker_seeds, env)
+                if kind != "picker"]
 
     def all_targets(self) -> list[str]:
         report = [f"{layout.REPORT_DIR}/report.html", f"{layout.REPORT_DIR}/report.pdf"]

@@ -170,7 +170,50 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
                         archs=list(config["subpolicies"]["archs"]), seeds=[int(s) for s in config["seeds"]])
     except ScenarioError as exc:
         raise ConfigError(f"{source}: {exc}") from exc
+    _check_audit(config, source)
     return config
+
+
+def _check_audit(config: dict[str, Any], source: str) -> None:
+    """A sequential audit takes seeds in order: picker.seeds must be consecutive and ascending (they are its first
+    wave; later waves continue after the last), and max_seeds must hold at least the first wave."""
+    audit = config.get("audit") or {}
+    if not audit.get("sequential"):
+        return
+    seeds = [int(s) for s in (config.get("picker") or {}).get("seeds") or config["seeds"]]
+    where = "picker.seeds" if (config.get("picker") or {}).get("seeds") else "seeds (picker.seeds not set)"
+    if seeds != list(range(seeds[0], seeds[0] + len(seeds))):
+        raise ConfigError(f"{source}: {where} is {seeds}; a sequential audit (audit.sequential: true) takes seeds in "
+                          f"order, so its first wave must be consecutive ascending seeds, e.g. "
+                          f"{list(range(seeds[0], seeds[0] + len(seeds)))}")
+    if int(audit["max_seeds"]) < len(seeds):
+        raise ConfigError(f"{source}: audit.max_seeds is {audit['max_seeds']}, fewer than the {len(seeds)} seeds of "
+                          f"the first wave ({where}: {seeds}); accepted: an integer >= {len(seeds)}")
+    if seeds[0] + int(audit["max_seeds"]) - 1 > 99999:
+        raise ConfigError(f"{source}: audit.max_seeds {audit['max_seeds']} from seed {seeds[0]} runs past seed 99999, "
+                          f"the largest picker seed accepted")
+
+
+@dataclass(frozen=True)
+class Audit:
+    """Config ``audit``: how the claims audit spends picker seeds (picker/audit/plan.py)."""
+
+    sequential: bool
+    wave: int
+    max_seeds: int
+    max_cpu_hours: float
+
+    def looks(self, first: tuple[int, ...]) -> tuple[int, ...]:
+        """The planned cumulative seed counts at which the audit looks: the first wave's, then ``wave`` more each
+        time, the last capped at ``max_seeds``. A fixed design looks once, at the first wave."""
+        n0 = len(first)
+        if not self.sequential:
+            return (n0,)
+        return tuple(range(n0, self.max_seeds, self.wave)) + (self.max_seeds,) if n0 < self.max_seeds else (n0,)
+
+    def seeds(self, first: tuple[int, ...]) -> tuple[int, ...]:
+        """Every picker seed the audit may run, in the order it takes them."""
+        return tuple(range(first[0], first[0] + self.looks(first)[-1])) if self.sequential else first
 
 
 # ---- the typed config: built once from the checked dict, every default applied ----
@@ -273,6 +316,7 @@ class Config:
     external: dict[str, Any]
     external_results: dict[str, Any]
     report_title: str | None
+    audit: Audit = Audit(False, 2, 12, 4.0)
 
     @classmethod
     def from_dict(cls, raw: dict[str, Any]) -> Config:
@@ -303,7 +347,8 @@ class Config:
             curve_seeds=picker_seeds if n_curve is None else picker_seeds[:int(n_curve)],
             terms=tuple(int(k) for k in picker.get("terms") or ()), variants=variants, td_update=picker["td_update"],
             stats=c["stats"], external=external, external_results=c.get("external_results") or {"only": False},
-            report_title=(c.get("report") or {}).get("title"))
+            report_title=(c.get("report") or {}).get("title"),
+            audit=Audit(**{k: v for k, v in (c.get("audit") or with_defaults("audit", {})).items()}))
 
     @property
     def external_entries(self) -> list[dict[str, Any]]:
@@ -338,7 +383,8 @@ class Config:
         return {"budgets": {env: self.env_budget(env) for env in self.envs},
                 "paper_budgets": {env: self._paper_budget(env) for env in self.envs},
                 "max_episode_steps": {env: self.specs[env].max_episode_steps for env in self.envs},
-                "picker_seeds": list(self.picker_seeds), "curve_seeds": list(self.curve_seeds), "subpolicy_envs": list(self.subpolicy_envs),
+                "picker_seeds": list(self.picker_seeds), "curve_seeds": list(self.curve_seeds),
+                "audit_seeds": list(self.audit.seeds(self.picker_seeds)), "audit_looks": list(self.audit.looks(self.picker_seeds)), "subpolicy_envs": list(self.subpolicy_envs),
                 "variants": {n: {"update": v.update, "observe": v.observe} for n, v in self.variants.items()}}
 
 

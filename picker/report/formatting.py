@@ -16,7 +16,7 @@ import pandas as pd
 
 from picker.report.data import StatsBundle, confidence, is_missing
 from picker.stats.claims import ONE_RUN
-from picker.stats.intervals import BETTING, CLOPPER_PEARSON, T, WELCH, t_level
+from picker.stats.intervals import BETTING, BETTING_CS, CLOPPER_PEARSON, T, T_SEQ, WELCH, t_level
 
 
 @dataclass
@@ -362,7 +362,21 @@ def methods_sentence(meta: dict[str, Any]) -> str:
             f"{t_level(ci):.0%} for a {ci:.0%} interval), valid from {T.valid_from} samples each (runs, or episodes within run); a typical-run "
             f"row, the fraction of runs beyond the bound (“{CLOPPER_PEARSON.name}”, {CLOPPER_PEARSON.reference}). "
             f"A verdict is given only by a method valid at the n in hand; below that n the row is inconclusive and "
-            f"says how many it needs.")
+            f"says how many it needs." + sequential_sentence(meta))
+
+
+def sequential_sentence(meta: dict[str, Any]) -> str:
+    """How a sequential audit keeps its intervals valid (nothing for a fixed design)."""
+    audit = meta.get("audit") or {}
+    if not audit.get("sequential"):
+        return ""
+    looks = ", ".join(str(n) for n in audit.get("looks") or [])
+    return (f" This run's audit is sequential: it looked at {looks} picker seeds (planned before any result) and "
+            f"stopped when no claim was left to decide or a cap was reached. So that stopping on what it saw keeps "
+            f"every interval valid, shares get the betting confidence sequence (“{BETTING_CS.name}”: valid "
+            f"uniformly over n), and the t, Welch and Clopper-Pearson intervals split alpha among the planned looks "
+            f"at which each is valid (Bonferroni: “{T_SEQ.name}”). A claim's rows come from the look that decided "
+            f"it (column wave).")
 
 
 def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
@@ -372,6 +386,8 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
     rows = []
     for _, r in head.iterrows():
         evidence = _evidence_text(r, _part_count(claims, r)) + (f" ({ONE_RUN})" if r["level"] == "within run" else "")
+        if (meta.get("audit") or {}).get("sequential"):
+            evidence += f" · from wave {fmt_int(r['wave'])}"
         rows.append([text_cell(r["claim_id"]), text_cell(r["claim"]), _claim_scenario(r), text_cell(evidence),
                      interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3), text_cell(r["method"] or "–"),
                      _verdict_cell(r), _needed_cell(r)])
@@ -563,6 +579,26 @@ def condition_match_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | N
                  columns=["scenario", "configuration", "steps on the condition's member", "seeds"], rows=rows)
 
 
+def waves_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """The claims audit's looks (waves.csv): seeds, runs, planned CPU, claims decided and still open, why it stopped."""
+    waves = stats["waves"]
+    if waves.empty:
+        return None
+    rows = [[int_cell(r["wave"]), text_cell(r["seeds"]), int_cell(r["runs"]), num_cell(r["planned_cpu_seconds"] / 3600, 2),
+             num_cell(r["planned_cpu_total"] / 3600, 2), text_cell(r["decided"] or "–"), text_cell(r["pursued"] or "–"),
+             text_cell(r["stop"] or f"next: {fmt_int(r['next_configurations'])} configurations")]
+            for _, r in waves.iterrows()]
+    return Table(id="waves", title="The claims audit, wave by wave",
+                 caption=("Each look of the claims audit: the picker seeds so far (always the first n, in order), the "
+                          "runs the wave added, the CPU-hours it and the run so far were planned to take (the job-cost "
+                          "model of the DAG, the same on every machine; the measured cost is under Provenance), the "
+                          "claims decided at this look, those still pursued (whose 'what would decide it' lies within "
+                          "audit.max_seeds), and what came next: the configurations the pursued claims use, or why the "
+                          "audit stopped. A fixed design (audit.sequential: false) has one look."),
+                 columns=["wave", "seeds", "runs", "CPU-h", "CPU-h so far", "decided", "pursued", "next"], rows=rows,
+                 align="rp{0.14\\linewidth}rrrp{0.18\\linewidth}p{0.18\\linewidth}p{0.2\\linewidth}")
+
+
 def picker_cost_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
     """Provenance: where the picker jobs' time went, per term (picker_cost.csv); None when no job recorded it."""
     cost = stats["picker_cost"]
@@ -597,5 +633,5 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
             runs_table(stats, ("member", "random_picker", "random_actions", "oracle"), "baseline_runs",
                        "Baselines: members alone, random pickers, random actions"),
             imports_table(stats, meta), imports_sources_table(stats, meta), failed_runs_table(stats, meta),
-            picker_cost_table(stats, meta), condition_match_table(stats, meta)]
+            picker_cost_table(stats, meta), condition_match_table(stats, meta), waves_table(stats, meta)]
     return {t.id: t for t in out if t is not None}

@@ -240,12 +240,18 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
                        "each is listed here, and every statistic of this report is computed without it.",
                        pick("failed_runs"), failed_warnings(stats), "Diverged.")]
               if "failed_runs" in tables else [])
-    # only when the figure was drawn: claim_sequence.csv has rows (a source with at least 2 picker seeds)
+    # only when there is something to show: the audit's waves, or claim_sequence.csv's rows (>= 2 picker seeds)
+    sequential = bool((stats.metadata.get("audit") or {}).get("sequential"))
     reached = ([Section("claims_reached", "How each verdict was reached",
-                        "The claims across runs recomputed on the first 2, 3, ... picker seeds, in seed order: how the "
-                        "interval and the verdict moved as seeds were added. A picture of the evidence, not a "
-                        "sequential test.", pick("claim_sequence"))]
-               if "claim_sequence" in figures else [])
+                        ("The audit's waves of picker seeds, each look's claims decided and still pursued, and why it "
+                         "stopped; then the claims across runs recomputed on the first 2, 3, ... picker seeds, in seed "
+                         "order, with this run's intervals: how each moved as seeds were added."
+                         if sequential else
+                         "The claims audit's single look (a fixed design); then the claims across runs recomputed on "
+                         "the first 2, 3, ... picker seeds, in seed order: how the interval and the verdict moved as "
+                         "seeds were added. A picture of the evidence, not a sequential test."),
+                        pick("waves", "claim_sequence"))]
+               if "claim_sequence" in figures or "waves" in tables else [])
     return [
         *failed,
         Section("claims", "Claims audit",

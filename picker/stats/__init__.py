@@ -150,11 +150,25 @@ claims.csv
     picker minus best member baseline (Welch interval) > 0, or minus the best member's reward (a
     constant) without baselines. C5 too long a term hurts: runs of terms > ``long_term`` (10) minus runs
     of terms in 3..9, Welch interval < 0.
+    ``wave``: the look of the claims audit the row comes from (picker/audit/: 0 for a fixed design; in a
+    sequential audit the look that decided the claim, or at which it was no longer pursued, or the last).
+    In a sequential audit (config ``audit.sequential``) the methods are the sequential ones: the betting
+    confidence sequence (``betting CS``) for shares, and t / Welch / Clopper-Pearson at alpha divided
+    among the planned looks at which each is valid ("... Bonferroni over looks").
+waves.csv
+    One row per look of the claims audit (picker/audit/plan.py; one row for a fixed design): ``wave``,
+    ``n_seeds`` and ``seeds`` (the first n picker seeds, in order), ``new_seeds`` and ``runs`` (the picker and
+    baseline runs the wave added), ``planned_cpu_seconds`` / ``planned_cpu_total`` (the job-cost model's
+    CPU-seconds of the wave and of the run so far, the first wave with its sub-policies: the same on every
+    machine, which is what keeps the waves reproducible), ``decided`` / ``open`` / ``pursued`` (claims as
+    "C3 env/scenario/variant", "; "-separated: decided at this look; still open; open and decidable within
+    ``audit.max_seeds``), ``next_configurations`` / ``next_cpu_seconds`` (what the next wave runs), and
+    ``stop`` (why the audit stopped here; empty while it goes on).
 claim_sequence.csv
     The across-runs claim and typical rows of claims.csv recomputed on the first n picker seeds, for
     n = 2 .. all (``n_seeds``, ``seeds``): seeds taken in order, never chosen. Each row's interval is its
-    method's fixed-n interval, so the table pictures how the evidence accumulated; it is not a
-    sequential test.
+    method's interval at that n (in a sequential audit the sequential one), so the table pictures how the
+    evidence accumulated; the verdicts are claims.csv's.
 paper.csv
     The paper's own numbers: ``figure`` (4, 5, 6), ``scenario``, ``term``, ``member``,
     ``quantity`` (subpolicy_reward, env_steps, share, final_reward, std, conf_min/avg/max; shares

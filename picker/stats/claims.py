@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -48,7 +48,8 @@ from scipy import stats as sps
 
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS, WITHIN, Sample, half_width, interval, n_needed, welch, welch_half_width
-from picker.stats.intervals import (BETTING, CLOPPER_PEARSON, T, WELCH, Method, betting_ci, betting_n_needed,
+from picker.stats.intervals import (BETTING, BETTING_CS, CLOPPER_PEARSON, CLOPPER_PEARSON_SEQ, T, T_SEQ, T_VALID_FROM,
+                                    WELCH, WELCH_SEQ, Method, betting_ci, betting_cs, betting_n_needed, bonferroni_level,
                                     clopper_pearson, t_level)
 from picker.stats.ingest import Run
 from picker.stats.tables import COLUMNS, Settings, best_member, per_seed_shares, run_score, scenario_rewards
@@ -331,32 +332,36 @@ class _Rows:
                           "method": "; ".join(m.name for m in methods),
                           "assumes": "; ".join(f"{m.name}: {m.assumes}" for m in methods),
                           "bound_kind": bound.kind if bound else "", "bound_low": bound.low if bound else math.nan,
-                          "bound_high": bound.high if bound else math.nan})
+                          "bound_high": bound.high if bound else math.nan, "wave": 0})
 
 
 def _one_sample_part(label: str, sample: Sample | None, bound: Bound, s: Settings, level: str) -> list[Part]:
-    """The calibrated t interval of a mean of returns (or of a ratio of returns)."""
+    """The calibrated t interval of a mean of returns (or of a ratio of returns); in a sequential audit at the
+    Bonferroni level over the planned looks at which it is valid."""
     if sample is None:
         return []
-    level_t = t_level(s.confidence)
+    level_t = t_level(s.confidence, s.looks_valid(T_VALID_FROM, sample.n))
     lo, hi = interval(sample, level_t)
     return [judge(label, sample.mean, lo, hi, sample.n, bound,
-                  lambda n, sd=sample.sd: half_width(sd, n, level_t), affordable(s, level), T)]
+                  lambda n, sd=sample.sd: half_width(sd, n, level_t), affordable(s, level), T_SEQ if s.looks else T)]
 
 
 def _bounded_part(label: str, values: np.ndarray, bound: Bound, s: Settings, level: str,
                   bounds: tuple[float, float] = (0.0, 1.0)) -> list[Part]:
-    """The betting interval of a mean of values within ``bounds`` (selection shares): valid at every n."""
+    """The betting interval of a mean of values within ``bounds`` (selection shares): valid at every n. In a
+    sequential audit the betting confidence sequence's row at this n: valid however the audit stops."""
     if values.size == 0:
         return []
-    lo, hi = betting_ci(values, bounds, s.confidence)
+    sequential = bool(s.looks)
+    lo, hi = betting_cs(values, bounds, s.confidence)[-1] if sequential else betting_ci(values, bounds, s.confidence)
     max_n = affordable(s, level)
 
     def needed() -> int | None:
         return betting_n_needed(values, bounds, lambda a, b: bound.verdict(a, b) != "inconclusive", max_n,
-                                s.confidence)
+                                s.confidence, sequence=sequential)
 
-    return [judge(label, float(values.mean()), lo, hi, int(values.size), bound, None, max_n, BETTING, needed)]
+    return [judge(label, float(values.mean()), lo, hi, int(values.size), bound, None, max_n,
+                  BETTING_CS if sequential else BETTING, needed)]
 
 
 def _typical_part(label: str, values: np.ndarray, beyond: Bound, s: Settings) -> list[Part]:
@@ -366,18 +371,20 @@ def _typical_part(label: str, values: np.ndarray, beyond: Bound, s: Settings) ->
     above = beyond.kind == "above"
     hits = values > beyond.low if above else values < beyond.high
     k, n = int(hits.sum()), int(values.size)
-    lo, hi = clopper_pearson(k, n, s.confidence)
+    level = bonferroni_level(s.confidence, len(s.looks) or 1)  # a sequential audit: alpha over every planned look
+    lo, hi = clopper_pearson(k, n, level)
     most = Bound("above", low=0.5)
     max_n = s.affordable_seeds
 
     def needed() -> int | None:  # runs like these, in the same proportion: the n at which CP clears 0.5
         for m in range(n, max_n + 1):
             j = round(k * m / n)
-            if most.verdict(*clopper_pearson(j, m, s.confidence)) != "inconclusive":
+            if most.verdict(*clopper_pearson(j, m, level)) != "inconclusive":
                 return m
         return None
 
-    return [judge(label, k / n, lo, hi, n, most, None, max_n, CLOPPER_PEARSON, needed)]
+    return [judge(label, k / n, lo, hi, n, most, None, max_n, CLOPPER_PEARSON_SEQ if s.looks else CLOPPER_PEARSON,
+                  needed)]
 
 
 def _two_sample_part(label: str, a: Sample | None, b: Sample | None, ref: float | None, bound: Bound, s: Settings,
@@ -389,10 +396,11 @@ def _two_sample_part(label: str, a: Sample | None, b: Sample | None, ref: float 
         if ref is None:
             return []
         return _one_sample_part(label, a.affine(ref), bound, s, level)
-    level_t = t_level(s.confidence)
+    level_t = t_level(s.confidence, s.looks_valid(T_VALID_FROM, min(a.n, b.n)))
     diff, lo, hi = welch(a, b, level_t)
     return [judge(label, diff, lo, hi, min(a.n, b.n), bound,
-                  lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, level_t), affordable(s, level), WELCH)]
+                  lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, level_t), affordable(s, level),
+                  WELCH_SEQ if s.looks else WELCH)]
 
 
 # ---------------- is the picker still learning? ----------------
@@ -560,10 +568,13 @@ def _over(level: str) -> str:
 
 
 def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: dict[str, str],
-                 variants: dict[str, dict[str, str]] | None = None) -> pd.DataFrame:
+                 variants: dict[str, dict[str, str]] | None = None,
+                 uses_out: dict[tuple[str, str, str, str], list[Run]] | None = None) -> pd.DataFrame:
     """One row per claim, (env, scenario, variant), level and quantity; ``headline`` marks the row each verdict rests on.
 
-    ``variants``: config ``picker.variants`` ({name: {update, observe}}), for C7's pairs of variants."""
+    ``variants``: config ``picker.variants`` ({name: {update, observe}}), for C7's pairs of variants.
+    ``uses_out``: if given, filled with (claim, env, scenario, variant) -> the runs the claim is computed from
+    (what the sequential audit runs more seeds of)."""
     rows = _Rows([], s)
     pickers: dict[tuple[str, str, str], dict[int, list[Run]]] = {}
     for run in c.runs:
@@ -709,6 +720,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         mine = rows.rows[first:]
         for r in mine:  # what one more seed of this claim's configurations costs
             r["configurations"], r["seed_cost_seconds"] = cost_per_seed(uses.get(r["claim_id"], []), final_eval_estimate)
+        if uses_out is not None:
+            uses_out.update({(cid, env, scenario, variant): runs for cid, runs in uses.items()})
         for cid in dict.fromkeys(r["claim_id"] for r in mine):
             candidates = [r for r in mine if r["claim_id"] == cid and r["level"] == level and r["role"] == "claim"]
             greedy = [r for r in candidates if r["quantity"] == GREEDY and r["n"] > 0]
@@ -738,7 +751,7 @@ def claims_sequence(c: Collection, selections: pd.DataFrame, s: Settings, scenar
         sub = Collection(runs=[r for r in c.runs if r.kind not in SEEDED_KINDS or r.seed in keep],
                          scenarios=c.scenarios, files=c.files, imports=c.imports, failed=c.failed)
         chosen = selections[selections.seed.isin(keep)] if not selections.empty else selections
-        table = claims_table(sub, chosen, s, scenario_rules, variants)
+        table = claims_table(sub, chosen, replace(s, n_seeds=n) if s.looks else s, scenario_rules, variants)
         table = table[(table.level == ACROSS) & table.role.isin(["claim", "typical"])].copy()
         table["n_seeds"] = n
         table["seeds"] = " ".join(str(x) for x in seeds[:n])

@@ -41,12 +41,20 @@ T_VALID_FROM = 10
 T_ALPHA_SHARE = 0.6
 
 
-def t_level(confidence: float) -> float:
-    """The level whose t quantile a ``confidence`` interval of returns uses: 1 - 0.6 (1 - confidence) (0.97 for 0.95).
+def t_level(confidence: float, looks: int = 1) -> float:
+    """The level whose t quantile a ``confidence`` interval of returns uses: 1 - 0.6 (1 - confidence) / looks
+    (0.97 for 0.95 and one look).
 
-    Why: skewed and bimodal returns make the plain t interval cover less than it says (0.943 for 0.95 at
-    n = 10-30 on the coverage suite's bimodal returns); this calibration, measured there, restores it."""
-    return 1 - T_ALPHA_SHARE * (1 - confidence)
+    Why 0.6: skewed and bimodal returns make the plain t interval cover less than it says (0.943 for 0.95 at
+    n = 10-30 on the coverage suite's bimodal returns); this calibration, measured there, restores it.
+    ``looks``: a sequential audit that may stop at any of ``looks`` planned looks spends alpha / looks at each
+    (Bonferroni), so that every look's interval covers at once with probability >= ``confidence``."""
+    return 1 - T_ALPHA_SHARE * (1 - confidence) / looks
+
+
+def bonferroni_level(confidence: float, looks: int = 1) -> float:
+    """1 - (1 - confidence) / looks: each look's level, so that all ``looks`` intervals cover at once."""
+    return 1 - (1 - confidence) / looks
 
 
 @dataclass(frozen=True)
@@ -73,7 +81,14 @@ T = Method("t (calibrated)", f"assumes the mean of runs is close to normal; quan
            f"shown from {T_VALID_FROM} runs on bimodal and heavy-tailed returns)", T_VALID_FROM, "Student 1908")
 WELCH = Method("Welch (calibrated)", f"assumes each sample's mean is close to normal; quantile at 97% for 95% "
                f"(coverage shown from {T_VALID_FROM} runs in each)", T_VALID_FROM, "Welch 1947")
-METHODS = {m.name: m for m in (BETTING, BETTING_CS, CLOPPER_PEARSON, T, WELCH)}
+#: the same intervals in a sequential audit: alpha split over the planned looks at which each is valid (Bonferroni)
+T_SEQ = Method("t (calibrated, Bonferroni over looks)", f"{T.assumes}; alpha divided among the audit's planned looks "
+               f"(from {T_VALID_FROM} runs)", T_VALID_FROM, f"{T.reference}; Bonferroni over planned looks")
+WELCH_SEQ = Method("Welch (calibrated, Bonferroni over looks)", f"{WELCH.assumes}; alpha divided among the audit's "
+                   f"planned looks (from {T_VALID_FROM} runs)", T_VALID_FROM, f"{WELCH.reference}; Bonferroni over planned looks")
+CLOPPER_PEARSON_SEQ = Method("Clopper-Pearson (Bonferroni over looks)", f"{CLOPPER_PEARSON.assumes}; alpha divided "
+                             "among the audit's planned looks", 1, f"{CLOPPER_PEARSON.reference}; Bonferroni over planned looks")
+METHODS = {m.name: m for m in (BETTING, BETTING_CS, CLOPPER_PEARSON, T, WELCH, T_SEQ, WELCH_SEQ, CLOPPER_PEARSON_SEQ)}
 
 
 def _check(x: Sequence[float] | np.ndarray, bounds: tuple[float, float]) -> np.ndarray:
@@ -226,17 +241,19 @@ def welch_interval(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndar
 
 
 def betting_n_needed(x: Sequence[float] | np.ndarray, bounds: tuple[float, float], decided, max_n: int,
-                     confidence: float = 0.95) -> int | None:
+                     confidence: float = 0.95, sequence: bool = False) -> int | None:
     """Smallest n <= ``max_n`` at which the betting CI of ``x`` repeated in order up to n satisfies ``decided``.
 
     "What would decide it" for a bounded quantity: if further runs look like these, in the same order,
-    how many runs until the interval clears the bound. ``decided(low, high) -> bool``. None if none does."""
+    how many runs until the interval clears the bound. ``decided(low, high) -> bool``. None if none does.
+    ``sequence``: the betting confidence sequence's row at n instead (a sequential audit's interval)."""
     a = np.asarray(x, dtype=np.float64).reshape(-1)
     if a.size == 0:
         return None
 
     def at(n: int) -> bool:
-        return bool(decided(*betting_ci(np.resize(a, n), bounds, confidence)))
+        z = np.resize(a, n)
+        return bool(decided(*(betting_cs(z, bounds, confidence)[-1] if sequence else betting_ci(z, bounds, confidence))))
 
     if not at(max_n):
         return None

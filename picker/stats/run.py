@@ -11,6 +11,7 @@ A missing or malformed file stops the command before any statistic, naming the f
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,7 @@ import pandas as pd
 from picker import layout
 from picker.config import Config
 from picker.io import atomic_path, read_json, write_json
+from picker.audit import plan as audit_mod
 from picker.stats import claims as claims_mod
 from picker.stats import collect as collect_mod
 from picker.stats import tables
@@ -64,17 +66,39 @@ def reference_scores(envs: list[str]) -> dict[str, dict[str, float]]:
     return out
 
 
+def settings(config: Config, collection: collect_mod.Collection) -> tables.Settings:
+    envs = sorted({r.env for r in collection.runs} | set(config.envs))
+    s = tables.Settings.from_config(config.stats, reference_scores(envs))
+    return replace(s, looks=config.audit.looks(config.picker_seeds)) if config.audit.sequential else s
+
+
+def run_audit(config: Config, collection: collect_mod.Collection, upto: int | None = None) -> audit_mod.Result:
+    """The claims audit (picker/audit/plan.py) on ``collection``, priced by the job-cost model of the DAG."""
+    from picker.workflow import Stages  # the job-cost model of the rules; imports Snakemake
+
+    stages = None if config.analysis_only else Stages(config, failed=lambda folder: False)
+    rules = {name: scenario.paper_role for name, scenario in config.scenarios.items()}
+    variants = {name: {"update": v.update, "observe": v.observe} for name, v in config.variants.items()}
+    return audit_mod.audit(collection, tables.selections_table(collection.runs), settings(config, collection), rules,
+                           variants, config.audit, config.picker_seeds, stages.job_seconds if stages else None,
+                           stages.first_wave_seconds() if stages else math.nan, upto)
+
+
 def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> dict[str, pd.DataFrame]:
     """Every table, from the listed files plus the config's external results."""
     if config.analysis_only:
         files = []
     collection = collect_mod.collect(files, config.external_results, base)
-    envs = sorted({r.env for r in collection.runs} | set(config.envs))
-    s = tables.Settings.from_config(config.stats, reference_scores(envs))
+    s = settings(config, collection)
     selections = tables.selections_table(collection.runs)
     # the paper's scenario each one stands for: its role (a fixed scenario built as the paper's), else its rule
     rules = {name: scenario.paper_role for name, scenario in config.scenarios.items()}
     variants = {name: {"update": v.update, "observe": v.observe} for name, v in config.variants.items()}
+    audited = run_audit(config, collection)
+    if audited.next_files:
+        raise ValueError(f"the sequential audit is not finished: after wave {int(audited.waves.wave.iloc[-1])} it plans "
+                         f"wave {int(audited.waves.wave.iloc[-1]) + 1} (seeds {audited.next_seeds}), whose results are "
+                         f"not among the inputs, e.g. {audited.next_files[0]}")
     out = {
         "episodes": tables.episodes_table(collection.runs),
         "evaluations": tables.evaluations_table(collection.runs),
@@ -85,7 +109,8 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> 
         "figure6": tables.figure6_table(collection, s),
         **tables.rliable_tables(collection, s),
         "tests": tables.tests_table(collection, s),
-        "claims": claims_mod.claims_table(collection, selections, s, rules, variants),
+        "claims": audited.claims,
+        "waves": audited.waves,
         "claim_sequence": claims_mod.claims_sequence(collection, selections, s, rules, variants),
         "paper": tables.paper_table(),
         "imports": tables.imports_table(collection),
@@ -101,6 +126,9 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> 
                             "synergy_terms": list(s.synergy_terms), "long_term": s.long_term, "oracle_share": s.oracle_share,
                             "affordable_seeds": s.affordable_seeds, "affordable_episodes": s.affordable_episodes},
         "n_runs": len(collection.runs), "files": collection.files,
+        "audit": {"sequential": config.audit.sequential, "wave": config.audit.wave, "max_seeds": config.audit.max_seeds,
+                  "max_cpu_hours": config.audit.max_cpu_hours, "looks": list(config.audit.looks(config.picker_seeds)),
+                  "stop": audited.stop},
     }])
     return out
 

@@ -47,6 +47,19 @@ class Settings:
     affordable_seeds: int = schema_default("stats.claims.affordable_seeds")  # claims: "seeds it would take" beyond this are not affordable
     affordable_episodes: int = schema_default("stats.claims.affordable_episodes")  # claims: likewise for episodes at the within-run level
     reference_scores: dict[str, dict[str, float]] = field(default_factory=dict)  # env -> {random, expert}
+    #: the sequential audit's planned cumulative seed counts (picker/audit/plan.py); () for a fixed design
+    looks: tuple[int, ...] = ()
+    #: picker seeds at the look the claims are computed at (the sequential audit's; 0 for a fixed design)
+    n_seeds: int = 0
+
+    def looks_valid(self, valid_from: int, n: int) -> int:
+        """How many of the planned looks a method valid from ``valid_from`` can decide at, for a part with ``n``
+        samples at this look (``n / n_seeds`` samples per seed, e.g. C5's runs of several terms): the number of
+        intervals a Bonferroni correction over looks divides alpha among. 1 for a fixed design."""
+        if not self.looks:
+            return 1
+        per_seed = max(1.0, n / self.n_seeds) if self.n_seeds else 1.0
+        return max(1, sum(1 for m in self.looks if m * per_seed >= valid_from))
 
     @classmethod
     def from_config(cls, section: dict[str, Any] | None, reference_scores: dict[str, dict[str, float]]) -> "Settings":

@@ -154,3 +154,49 @@ def test_welch_fails_at_four_runs() -> None:
     assert not WELCH.valid_at(4)
     assert cov < floor(sims), f"Welch at n=4 covered {cov:.3f}"
 
+
+
+# ---------------- the sequential audit: every look's interval covers at once ----------------
+#: planned looks of a sequential audit (audit.looks): the default config's (first wave 4, waves of 1, up to 12)
+#: and a long one (waves of 2 up to 30); t decides only at looks with n >= T_VALID_FROM
+SCHEDULES = {"default": tuple(range(4, 13)), "long": tuple(range(4, 31, 2))}
+
+
+@pytest.mark.parametrize("schedule", sorted(SCHEDULES))
+@pytest.mark.parametrize("shape", sorted(RETURNS))
+def test_sequential_t_covers_at_every_look_at_once(schedule: str, shape: str) -> None:
+    # the audit may stop at any look on what it sees, so what must hold is P(some valid look misses) <= 5%:
+    # each valid look's interval is the calibrated t at alpha / (number of valid looks) (t_level(c, looks))
+    from picker.stats.evidence import Sample, interval
+    from picker.stats.intervals import t_level
+
+    draw, mean = RETURNS[shape]
+    valid = [n for n in SCHEDULES[schedule] if n >= T_VALID_FROM]
+    level = t_level(NOMINAL, len(valid))
+    sims = 2000
+    x = draw(np.random.default_rng(11), (sims, max(valid)))
+    covered = np.ones(sims, dtype=bool)
+    for n in valid:
+        for i in range(sims):
+            if covered[i]:
+                lo, hi = interval(Sample.of(x[i, :n]), level)
+                covered[i] = lo <= mean <= hi
+    cov = float(covered.mean())
+    assert cov >= floor(sims), f"sequential t ({schedule}, {shape}, {len(valid)} looks) covered {cov:.3f} at once"
+
+
+def test_fixed_level_t_at_every_look_does_not_cover_at_once() -> None:
+    # without the split, looking at 10, 12, ..., 30 and stopping on what one sees misses more than 5% of the time
+    from picker.stats.evidence import Sample, interval
+    from picker.stats.intervals import t_level
+
+    valid = [n for n in SCHEDULES["long"] if n >= T_VALID_FROM]
+    sims = 2000
+    x = bimodal(np.random.default_rng(12), (sims, max(valid)))
+    missed = np.zeros(sims, dtype=bool)
+    for n in valid:
+        for i in range(sims):
+            if not missed[i]:
+                lo, hi = interval(Sample.of(x[i, :n]), t_level(NOMINAL))
+                missed[i] = not lo <= BIMODAL_MEAN <= hi
+    assert missed.mean() > 1 - floor(sims), f"fixed-level t over {len(valid)} looks missed only {missed.mean():.3f}"

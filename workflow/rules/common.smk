@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from picker import layout
-from picker.layout import (CONFIG_JSON, EXTERNAL_DIR, EXTERNAL_SOURCE_JSON, MEMBER_DIR, ORACLE_DIR, PICKER_DIR,
+from picker.layout import (AUDIT_WAVE_JSON, CONFIG_JSON, EXTERNAL_DIR, EXTERNAL_SOURCE_JSON, MEMBER_DIR, ORACLE_DIR, PICKER_DIR,
                            RANDOM_ACTIONS_DIR, RANDOM_PICKER_DIR, REPORT_DIR, SCENARIO_JSON, STATS_DIR, STATS_JSON,
                            SUBPOLICY_DIR, TABLES, bench_path, log_path)
 from picker.workflow import Stages, stage_benchmarks
@@ -33,3 +33,39 @@ def _alternatives(values):
 
 wildcard_constraints:
     **{name: _alternatives(values) for name, values in STAGES.wildcard_values().items()},
+
+
+# ---- the sequential claims audit (audit.smk; picker/audit/plan.py): waves of picker seeds ----
+def audit_record(wave):
+    """results/audit/wave{wave}.json, once the checkpoint of that wave has run (Snakemake re-evaluates after it)."""
+    with open(checkpoints.audit.get(wave=wave).output[0]) as handle:
+        return json.load(handle)
+
+
+def audit_later_files(wave=None):
+    """Result files of waves 1..wave (default: every wave the audit ran); [] for a fixed design."""
+    if not CONFIG.audit.sequential:
+        return []
+    files, w = [], 0
+    while wave is None or w < wave:
+        planned = audit_record(w)["next"]["files"]
+        if not planned:
+            break
+        files += planned
+        w += 1
+    return files
+
+
+def audit_inputs(wildcards):
+    """The checkpoint of wave {wave}: every result of waves 0..wave."""
+    first = [f for key, value in STAGES.stats_inputs().items() if key != "config" for f in value]
+    return {"config_json": CONFIG_JSON, "files": first + audit_later_files(int(wildcards.wave))}
+
+
+def stats_later_waves(wildcards):
+    return audit_later_files()
+
+
+def report_benchmarks(wildcards):
+    """Benchmark files of every job the report's results came from, later waves included."""
+    return stage_benchmarks(workflow.rules, STAGES.all_targets() + audit_later_files(), exclude=["all", "report"])

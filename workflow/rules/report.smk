@@ -7,7 +7,7 @@ rule report:
         stats=STATS_JSON,
         tables=[layout.table_path(name) for name in STATS_TABLES],
         config=CONFIG_JSON,
-        benchmarks=stage_benchmarks(workflow.rules, STAGES.all_targets(), exclude=["all", "report"]),
+        benchmarks=report_benchmarks,
         templates=["report/templates/report.html.j2", "report/templates/report.tex.j2"],
     output:
         html=report(

@@ -7,6 +7,7 @@ rule stats:
         unpack(STAGES.stats_inputs),
         config_json=CONFIG_JSON,
         external_results=STAGES.stats_external_files(),
+        later_waves=stats_later_waves,
     output:
         json=STATS_JSON,
         tables=[layout.table_path(name) for name in STATS_TABLES],

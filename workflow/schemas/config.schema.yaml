@@ -211,6 +211,15 @@ properties:
           oracle_share: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.8, description: "C6: the share of the oracle's return the picker must reach on the switching task"}
           affordable_seeds: {type: integer, minimum: 2, default: 50, description: "beside an inconclusive verdict: seeds it would take, up to this many (more: 'no affordable number')"}
           affordable_episodes: {type: integer, minimum: 2, default: 1000, description: "likewise for episodes at the within-run level"}
+  audit:
+    description: "how the claims audit spends seeds (picker/audit/plan.py): all of picker.seeds at once (sequential: false), or picker.seeds as the first wave, then waves of `wave` further seeds, in order, of only the configurations a still-open claim needs, until every claim is decided or a cap is reached"
+    type: object
+    additionalProperties: false
+    properties:
+      sequential: {type: boolean, default: false, description: "seeds in waves; intervals that stay valid when the audit stops on what it sees (betting confidence sequences for shares, Bonferroni over the planned looks for returns)"}
+      wave: {type: integer, minimum: 1, default: 2, description: "picker seeds per wave after the first (the first wave is picker.seeds)"}
+      max_seeds: {type: integer, minimum: 2, maximum: 1000, default: 12, description: "at most this many picker seeds per configuration, first wave included"}
+      max_cpu_hours: {type: number, exclusiveMinimum: 0, default: 4.0, description: "no wave starts that would take the run's planned CPU (the job-cost model of picker/resources.py, the same on every machine) past this many CPU-hours"}
   external_results:
     description: results from outside the pipeline (original Picker CSVs, SB3 / zoo evaluations.npz, ...)
     type: [object, "null"]

@@ -1,0 +1,26 @@
+"""Audit stage: the claims audit over picker seeds: one look at a fixed design, or seeds in waves until decided.
+
+Config ``audit`` (workflow/schemas/config.schema.yaml). With ``sequential: false`` (a fixed design) the
+claims are computed once, on every seed of ``picker.seeds``. With ``sequential: true``:
+
+- The first wave is ``picker.seeds`` (consecutive seeds); each later wave adds the next ``wave`` seeds in
+  order (never chosen), up to ``max_seeds`` per configuration. The planned looks are the cumulative seed
+  counts (:meth:`picker.config.Audit.looks`), fixed before any result is seen.
+- At each look the claims are recomputed on the seeds so far with intervals that stay valid however the
+  audit stops (:class:`picker.stats.tables.Settings` ``looks``): the betting confidence sequence for
+  shares (time-uniform: Waudby-Smith & Ramdas 2024; Howard et al., Ann. Statist. 2021), and for returns
+  the calibrated t / Welch interval at alpha divided among the planned looks at which it is valid
+  (Bonferroni: every look's interval covers at once), Clopper-Pearson likewise over every look.
+- A claim whose headline row is decided at a look keeps that look's rows (its verdict is frozen there;
+  the row's ``wave`` says which look). A claim still open is *pursued* if its "what would decide it" count
+  is within ``max_seeds``; otherwise it is left open (no affordable wave decides it at this cap).
+- The next wave runs only the configurations the pursued claims use (e.g. C3: "differ" k6 pickers), for
+  the next seeds. It does not start if it would take the run's planned CPU (the job-cost model of
+  :mod:`picker.resources`, the same on every machine, so the waves are too) past ``max_cpu_hours``.
+- The audit stops when no claim is pursued, at ``max_seeds``, or at the CPU cap: ``waves.csv`` says which.
+
+The Snakemake checkpoint ``audit`` (workflow/rules/audit.smk) runs :func:`picker.audit.plan.audit` after
+each wave (``python -m picker audit``, :mod:`picker.audit.cli`) and writes the next wave's files
+(``results/audit/wave{w}.json``); the stats stage runs the same function on every wave's results and
+writes ``waves.csv`` and the frozen claims.
+"""

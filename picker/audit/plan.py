@@ -1,0 +1,214 @@
+"""The claims audit's plan: its looks, what each decides, and the next wave (see :mod:`picker.audit`)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import pandas as pd
+
+from picker import layout
+from picker.config import Audit
+from picker.stats import claims as claims_mod
+from picker.stats.claims import SEEDED_KINDS
+from picker.stats.collect import Collection
+from picker.stats.evidence import ACROSS
+from picker.stats.ingest import Run
+from picker.stats.tables import COLUMNS, Settings
+
+#: a configuration: (run kind, ((field, value), ...)) with the kind's identity fields but the seed
+Configuration = tuple[str, tuple[tuple[str, Any], ...]]
+#: a claim: (claim id, env, scenario, variant)
+ClaimKey = tuple[str, str, str, str]
+#: seconds the job-cost model expects of one run of a configuration: cost(kind, fields) -> seconds
+Cost = Callable[[str, dict[str, Any]], float]
+
+
+def configuration(run: Run) -> Configuration:
+    """The configuration ``run`` is one seed of: its kind and identity fields (layout.identity_fields) but the seed."""
+    return run.kind, tuple((f, getattr(run, f)) for f in layout.identity_fields(run.kind) if f != "seed")
+
+
+def configuration_file(config: Configuration, seed: int) -> str:
+    """The identifying result file of ``config`` at ``seed`` (its final.json)."""
+    kind, fields = config
+    return layout.run_file(kind, **dict(fields), seed=seed)
+
+
+def configuration_label(config: Configuration) -> str:
+    kind, fields = config
+    return f"{kind}:" + "/".join(str(v) for _, v in fields)
+
+
+def claim_label(key: ClaimKey) -> str:
+    cid, env, scenario, variant = key
+    return f"{cid} {env}/{scenario}/{variant}"
+
+
+@dataclass
+class Result:
+    """What the audit concluded from the results in hand."""
+
+    #: the claims table: each claim's rows from the look that decided it, else from the last look
+    claims: pd.DataFrame
+    #: one row per look (waves.csv)
+    waves: pd.DataFrame
+    #: seeds and files of the next wave to run; empty when the audit has stopped
+    next_seeds: list[int] = field(default_factory=list)
+    next_files: list[str] = field(default_factory=list)
+    #: why the audit stopped ("" while a next wave is planned)
+    stop: str = ""
+
+
+def _subset(c: Collection, selections: pd.DataFrame, allowed: Callable[[Run], bool]) -> tuple[Collection, pd.DataFrame]:
+    runs = [r for r in c.runs if r.kind not in SEEDED_KINDS or allowed(r)]
+    sub = Collection(runs=runs, scenarios=c.scenarios, files=c.files, imports=c.imports, failed=c.failed)
+    if selections.empty:
+        return sub, selections
+    kept = {(r.env, r.scenario, r.variant, r.term, r.seed) for r in runs if r.kind == "picker"}
+    mask = [k in kept for k in zip(selections.env, selections.scenario, selections.variant, selections.term, selections.seed)]
+    return sub, selections[mask]
+
+
+def _claim_keys(table: pd.DataFrame) -> list[ClaimKey]:
+    heads = table[table.headline]
+    return list(dict.fromkeys(zip(heads.claim_id, heads.env, heads.scenario, heads.variant)))
+
+
+def _rows_of(table: pd.DataFrame, key: ClaimKey) -> pd.DataFrame:
+    cid, env, scenario, variant = key
+    return table[(table.claim_id == cid) & (table.env == env) & (table.scenario == scenario) & (table.variant == variant)]
+
+
+def _headline(table: pd.DataFrame, key: ClaimKey) -> pd.Series:
+    rows = _rows_of(table, key)
+    return rows[rows.headline].iloc[0]
+
+
+def pursued(row: pd.Series, n_seeds: int, max_seeds: int) -> bool:
+    """Whether more seeds may decide an open headline row: across runs, and its "what would decide it" count
+    (in the row's unit; runs of several terms count ``n / n_seeds`` runs per seed) within ``max_seeds``."""
+    if row["level"] != ACROSS or not math.isfinite(row["n_needed"]) or n_seeds == 0:
+        return False
+    per_seed = max(1.0, float(row["n"]) / n_seeds)
+    return float(row["n_needed"]) <= max_seeds * per_seed
+
+
+def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: dict[str, str],
+          variants: dict[str, dict[str, str]] | None, plan: Audit, first: tuple[int, ...],
+          cost: Cost | None = None, base_seconds: float = math.nan, upto: int | None = None) -> Result:
+    """Run the audit's looks on the results in ``c`` (picker seeds in ``plan``'s order from ``first``).
+
+    A later wave's runs count only for the configurations that wave planned (as the DAG runs them); a claim
+    leaves the audit for good once decided or not pursued, with its rows from that look. ``cost`` prices one
+    job of a configuration and ``base_seconds`` everything of the first wave (sub-policies included), both
+    from the job-cost model; without them the CPU cap is not applied. ``upto``: stop after this look (the
+    checkpoint of wave ``upto``); default: every look whose results are in ``c``."""
+    looks = plan.looks(first)
+    order = plan.seeds(first)
+    s_look = replace(s, looks=looks if plan.sequential else ())
+    present = {int(r.seed) for r in c.runs if r.kind in SEEDED_KINDS and r.seed is not None}
+    wave_of = {seed: k for k, n in enumerate(looks) for seed in order[(looks[k - 1] if k else 0):n]}
+    planned_configs: dict[int, set[Configuration]] = {}  # wave >= 1 -> the configurations it runs
+
+    def allowed(run: Run) -> bool:
+        k = wave_of.get(int(run.seed)) if run.seed is not None else None
+        return k is not None and (k == 0 or configuration(run) in planned_configs.get(k, set()))
+
+    closed: dict[ClaimKey, pd.DataFrame] = {}
+    last: pd.DataFrame | None = None
+    waves: list[dict[str, Any]] = []
+    planned = base_seconds
+    next_seeds: list[int] = []
+    next_files: list[str] = []
+    stop = ""
+    for k, n in enumerate(looks):
+        seeds = list(order[:n])
+        new = seeds[(looks[k - 1] if k else 0):]
+        if k > 0 and (k not in planned_configs or not present & set(new)):
+            break  # no wave k was planned, or its results are not in hand (yet)
+        sub, chosen = _subset(c, selections, allowed)
+        uses: dict[ClaimKey, list[Run]] = {}
+        table = claims_mod.claims_table(sub, chosen, replace(s_look, n_seeds=n), scenario_rules, variants, uses)
+        table["wave"] = k
+        last = table
+        decided_here, dropped, pursue = [], [], []
+        for key in _claim_keys(table):
+            if key in closed:
+                continue
+            head = _headline(table, key)
+            if head["verdict"] != "inconclusive":
+                decided_here.append(key)
+            elif plan.sequential and pursued(head, n, plan.max_seeds):
+                pursue.append(key)
+            else:
+                dropped.append(key)
+        for key in decided_here + dropped:
+            closed[key] = _rows_of(table, key).copy()
+        for key in dropped:
+            if plan.sequential and k < len(looks) - 1:
+                closed[key]["needed"] = [_said(n_, f"not pursued after wave {k}: no number of seeds within "
+                                                  f"audit.max_seeds = {plan.max_seeds} decides it at the observed spread")
+                                         for n_ in closed[key]["needed"]]
+        row = {"wave": k, "n_seeds": n, "seeds": " ".join(map(str, seeds)), "new_seeds": " ".join(map(str, new)),
+               "runs": sum(1 for r in sub.runs if r.kind in SEEDED_KINDS and r.seed in set(new)),
+               "planned_cpu_seconds": waves[-1]["next_cpu_seconds"] if k > 0 else base_seconds,
+               "decided": "; ".join(map(claim_label, decided_here)),
+               "open": "; ".join(map(claim_label, pursue + dropped)),
+               "pursued": "; ".join(map(claim_label, pursue)), "next_configurations": 0,
+               "next_cpu_seconds": 0.0, "stop": ""}
+        if k > 0:
+            planned += row["planned_cpu_seconds"]
+        row["planned_cpu_total"] = planned
+        waves.append(row)
+        next_seeds, next_files = [], []
+        if not plan.sequential:
+            stop = "fixed design: every seed of picker.seeds at once (audit.sequential: false)"
+        elif not pursue:
+            undecided = [key for key, rows in closed.items() if _headline(rows, key)["verdict"] == "inconclusive"]
+            stop = ("every claim decided" if not undecided else
+                    f"no open claim can be decided within audit.max_seeds = {plan.max_seeds} at the observed spread "
+                    f"(each one's 'what would decide it' says what would)")
+        elif k == len(looks) - 1:
+            stop = f"audit.max_seeds = {plan.max_seeds} reached"
+        else:
+            configs = sorted({configuration(r) for key in pursue for r in uses.get(key, [])}, key=configuration_label)
+            upcoming = list(order[n:looks[k + 1]])
+            price = (sum(cost(kind, dict(fields)) for kind, fields in configs) * len(upcoming)
+                     if cost is not None else math.nan)
+            if math.isfinite(price) and math.isfinite(planned) and planned + price > plan.max_cpu_hours * 3600:
+                stop = (f"audit.max_cpu_hours = {plan.max_cpu_hours:g} reached: wave {k + 1} ({price / 3600:.2f} CPU-h "
+                        f"planned) would take the run to {(planned + price) / 3600:.2f} CPU-h")
+            else:
+                next_seeds = upcoming
+                next_files = [configuration_file(cfg, seed) for seed in upcoming for cfg in configs]
+                planned_configs[k + 1] = set(configs)
+                row["next_configurations"], row["next_cpu_seconds"] = len(configs), price
+        row["stop"] = stop
+        if stop:
+            for key in pursue:  # open when the audit stopped: their rows from this last look, saying why
+                closed[key] = _rows_of(table, key).copy()
+                closed[key]["needed"] = [_said(n_, f"the audit stopped: {stop}") for n_ in closed[key]["needed"]]
+            break
+        if upto is not None and k >= upto:
+            break
+    if last is None:
+        return Result(pd.DataFrame(columns=COLUMNS["claims"]), pd.DataFrame(columns=COLUMNS["waves"]),
+                      stop="no results")
+    return Result(_frozen_claims(last, closed), pd.DataFrame(waves, columns=COLUMNS["waves"]),
+                  next_seeds, next_files, stop)
+
+
+def _said(needed: str, why: str) -> str:
+    return f"{needed}; {why}" if needed else why
+
+
+def _frozen_claims(last: pd.DataFrame, closed: dict[ClaimKey, pd.DataFrame]) -> pd.DataFrame:
+    """The last look's table, each closed claim's rows replaced by those of the look that closed it."""
+    parts = [closed.get(key, _rows_of(last, key)) for key in _claim_keys(last)]
+    done = set(_claim_keys(last))
+    rest = last[[k not in done for k in zip(last.claim_id, last.env, last.scenario, last.variant)]]
+    out = pd.concat(parts + [rest], ignore_index=True) if parts else rest.reset_index(drop=True)
+    return out[COLUMNS["claims"]]
