@@ -195,7 +195,7 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
         if upto is not None and k >= upto:
             break
     if last is None:
-        return Result(pd.DataFrame(columns=COLUMNS["claims"]), pd.DataFrame(columns=COLUMNS["waves"]),
+        return Result(pd.DataFrame(columns=COLUMNS["claims"] + ["seed_cost_seconds"]), pd.DataFrame(columns=COLUMNS["waves"]),
                       stop="no results")
     return Result(_frozen_claims(last, closed), pd.DataFrame(waves, columns=COLUMNS["waves"]),
                   next_seeds, next_files, stop)
@@ -211,4 +211,4 @@ def _frozen_claims(last: pd.DataFrame, closed: dict[ClaimKey, pd.DataFrame]) -> 
     done = set(_claim_keys(last))
     rest = last[[k not in done for k in zip(last.claim_id, last.env, last.scenario, last.variant)]]
     out = pd.concat(parts + [rest], ignore_index=True) if parts else rest.reset_index(drop=True)
-    return out[COLUMNS["claims"]]
+    return out[list(last.columns)]

@@ -379,9 +379,15 @@ def sequential_sentence(meta: dict[str, Any]) -> str:
             f"it (column wave).")
 
 
+def _claims_with_cost(stats: StatsBundle) -> pd.DataFrame:
+    """claims.csv with claim_cost.csv's seconds per added seed beside each row of its claim."""
+    cost = stats["claim_cost"][["claim_id", "env", "scenario", "variant", "seed_cost_seconds"]]
+    return stats["claims"].merge(cost, on=["claim_id", "env", "scenario", "variant"], how="left")
+
+
 def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
     """The headline verdict of every claim: one row per (claim, scenario, variant), at the level it rests on."""
-    claims = stats["claims"]
+    claims = _claims_with_cost(stats)
     head = claims[claims["headline"]]
     rows = []
     for _, r in head.iterrows():
@@ -424,7 +430,7 @@ def claims_method_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | Non
 def claims_levels_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
     """Every row of claims.csv: each claim at every level of evidence and on every quantity measured, each part of a
     claim with several, and the C2/C3 typical-run rows; the headline rows marked."""
-    claims = stats["claims"]
+    claims = _claims_with_cost(stats)
     if claims.empty:
         return None
     rows, css = [], []

@@ -136,10 +136,8 @@ claims.csv
     ``affordable_episodes``, would). Verdict rule: supported if the whole interval of a method valid at
     its n is on the claim's side of its bound, not supported if it is wholly on the other side, else
     inconclusive (also with no interval, e.g. one seed); a claim over several parts is supported only if
-    every part is, not supported if any part is. ``configurations`` and ``seed_cost_seconds``: the
-    configurations (pickers, baselines) the claim is computed from and the seconds one more seed of
-    them costs (a picker's training + final evaluation from its summary.json, mean over its runs; an
-    added seed runs no curve evaluations; a baseline's final evaluation estimated as the pickers').
+    every part is, not supported if any part is. ``configurations``: how many configurations (pickers,
+    baselines) the claim is computed from; the seconds one more seed of them costs are in claim_cost.csv.
     C1 picker within +-``within`` (20%) of its sub-policies: per term 1 + (score - base) / |base|
     with base = average member reward, bounds [0.8, 1.2]. C2 term 1 picks nearly evenly: the largest
     share <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by
@@ -155,6 +153,11 @@ claims.csv
     In a sequential audit (config ``audit.sequential``) the methods are the sequential ones: the betting
     confidence sequence (``betting CS``) for shares, and t / Welch / Clopper-Pearson at alpha divided
     among the planned looks at which each is valid ("... Bonferroni over looks").
+claim_cost.csv
+    Per claim (``claim_id``, ``env``, ``scenario``, ``variant``): ``configurations`` and ``seed_cost_seconds``,
+    the seconds one more seed of them costs (a picker's training + final evaluation from its summary.json,
+    mean over its runs; an added seed runs no curve evaluations; a baseline's final evaluation estimated as
+    the pickers'). A timing, so kept out of claims.csv, whose bytes depend on the results alone.
 waves.csv
     One row per look of the claims audit (picker/audit/plan.py; one row for a fixed design): ``wave``,
     ``n_seeds`` and ``seeds`` (the first n picker seeds, in order), ``new_seeds`` and ``runs`` (the picker and

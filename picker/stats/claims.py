@@ -729,7 +729,8 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             chosen[0]["headline"] = True
             if level == WITHIN:
                 chosen[0]["detail"] += f"; headline at the within-run level: {ONE_RUN}"
-    frame = pd.DataFrame(rows.rows, columns=COLUMNS["claims"])
+    # seed_cost_seconds, a timing, rides along for run.py to split into claim_cost.csv: claims.csv stays a pure result
+    frame = pd.DataFrame(rows.rows, columns=COLUMNS["claims"] + ["seed_cost_seconds"])
     frame["headline"] = frame["headline"].astype(bool)
     return frame
 

@@ -84,6 +84,14 @@ def run_audit(config: Config, collection: collect_mod.Collection, upto: int | No
                            stages.first_wave_seconds() if stages else math.nan, upto)
 
 
+def claim_cost(claims: pd.DataFrame) -> pd.DataFrame:
+    """claim_cost.csv: per claim, the configurations it uses and the measured seconds one more seed of them costs
+    (a timing, so kept out of claims.csv, whose bytes then depend on the results alone)."""
+    keys = ["claim_id", "env", "scenario", "variant"]
+    cost = claims[claims.headline][keys + ["configurations", "seed_cost_seconds"]].drop_duplicates(keys)
+    return cost.reset_index(drop=True)[tables.COLUMNS["claim_cost"]]
+
+
 def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> dict[str, pd.DataFrame]:
     """Every table, from the listed files plus the config's external results."""
     if config.analysis_only:
@@ -109,7 +117,8 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> 
         "figure6": tables.figure6_table(collection, s),
         **tables.rliable_tables(collection, s),
         "tests": tables.tests_table(collection, s),
-        "claims": audited.claims,
+        "claims": audited.claims[tables.COLUMNS["claims"]],
+        "claim_cost": claim_cost(audited.claims),
         "waves": audited.waves,
         "claim_sequence": claims_mod.claims_sequence(collection, selections, s, rules, variants),
         "paper": tables.paper_table(),
