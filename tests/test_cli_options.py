@@ -191,7 +191,7 @@ def _shell_commands() -> list[tuple[str, list[str]]]:
 def test_the_rules_flags_are_the_commands_options() -> None:
     calls = _shell_commands()
     assert {c for c, _ in calls} >= {"config", "subpolicies", "imports fetch", "imports convert", "scenarios", "pickers", "baselines",
-                                      "stats", "report"}
+                                      "audit", "stats", "report"}
     parsers = {prog.removeprefix("python -m picker "): p for name in STAGES for prog, p in _parsers(_stage_parser(name))}
     for command, flags in calls:
         known = {s for action in parsers[command]._actions for s in action.option_strings}
