@@ -186,6 +186,9 @@ def _check_audit(config: dict[str, Any], source: str) -> None:
         raise ConfigError(f"{source}: {where} is {seeds}; a sequential audit (audit.sequential: true) takes seeds in "
                           f"order, so its first wave must be consecutive ascending seeds, e.g. "
                           f"{list(range(seeds[0], seeds[0] + len(seeds)))}")
+    if len(seeds) < 2:
+        raise ConfigError(f"{source}: {where} is {seeds}; a sequential audit (audit.sequential: true) judges claims "
+                          f"across runs, which needs a first wave of at least 2 seeds, e.g. [{seeds[0]}, {seeds[0] + 1}]")
     if int(audit["max_seeds"]) < len(seeds):
         raise ConfigError(f"{source}: audit.max_seeds is {audit['max_seeds']}, fewer than the {len(seeds)} seeds of "
                           f"the first wave ({where}: {seeds}); accepted: an integer >= {len(seeds)}")

@@ -150,3 +150,38 @@ def test_the_same_results_give_the_same_waves() -> None:
     a, b = _audit(SEQUENTIAL), _audit(SEQUENTIAL)
     pd.testing.assert_frame_equal(a.waves, b.waves)
     pd.testing.assert_frame_equal(a.claims, b.claims)
+
+
+@pytest.mark.parametrize("picker_seeds, audit, message", [
+    ([0, 2, 3], {"sequential": True}, "picker.seeds is [0, 2, 3]; a sequential audit (audit.sequential: true) takes "
+                                      "seeds in order"),
+    ([5], {"sequential": True}, "needs a first wave of at least 2 seeds, e.g. [5, 6]"),
+    ([0, 1, 2, 3], {"sequential": True, "max_seeds": 3}, "audit.max_seeds is 3, fewer than the 4 seeds of the first wave"),
+    ([0, 1], {"sequential": True, "wave": 0}, "audit.wave: 0 is less than the minimum of 1"),
+    ([0, 1], {"sequential": "yes"}, "audit.sequential: 'yes' is not of type 'boolean'"),
+])
+def test_bad_audit_settings_are_refused_before_any_job(picker_seeds, audit, message) -> None:
+    import yaml
+
+    from picker.config import ConfigError, load_config
+
+    with open("config/smoke.yaml") as handle:
+        config = yaml.safe_load(handle)
+    config["picker"]["seeds"] = picker_seeds
+    config["audit"] = audit
+    with pytest.raises(ConfigError) as err:
+        load_config(config)
+    assert message in str(err.value)
+
+
+def test_a_fixed_design_accepts_any_seeds() -> None:
+    import yaml
+
+    from picker.config import load_config
+
+    with open("config/smoke.yaml") as handle:
+        config = yaml.safe_load(handle)
+    config["picker"]["seeds"] = [0, 7]
+    typed = load_config(config)
+    assert not typed.audit.sequential and typed.audit.looks(typed.picker_seeds) == (2,)
+    assert typed.audit.seeds(typed.picker_seeds) == (0, 7)
