@@ -11,7 +11,7 @@ import functools
 import hashlib
 import json
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -317,6 +317,8 @@ class Config:
     external_results: dict[str, Any]
     report_title: str | None
     audit: Audit = Audit(False, 2, 12, 4.0)
+    #: ``portable`` or ``machine``: which numerical paths jobs may choose by CPU (picker/reproducibility.py)
+    reproducibility: str = field(default_factory=lambda: schema_default("reproducibility"))
 
     @classmethod
     def from_dict(cls, raw: dict[str, Any]) -> Config:
@@ -348,7 +350,8 @@ class Config:
             terms=tuple(int(k) for k in picker.get("terms") or ()), variants=variants, td_update=picker["td_update"],
             stats=c["stats"], external=external, external_results=c.get("external_results") or {"only": False},
             report_title=(c.get("report") or {}).get("title"),
-            audit=Audit(**{k: v for k, v in (c.get("audit") or with_defaults("audit", {})).items()}))
+            audit=Audit(**{k: v for k, v in (c.get("audit") or with_defaults("audit", {})).items()}),
+            reproducibility=c["reproducibility"])
 
     @property
     def external_entries(self) -> list[dict[str, Any]]:

@@ -8,7 +8,7 @@ import re
 import sys
 from pathlib import Path
 
-from picker import layout
+from picker import layout, reproducibility
 from picker.layout import (AUDIT_WAVE_JSON, CONFIG_JSON, EXTERNAL_DIR, EXTERNAL_SOURCE_JSON, MEMBER_DIR, ORACLE_DIR, PICKER_DIR,
                            RANDOM_ACTIONS_DIR, RANDOM_PICKER_DIR, REPORT_DIR, SCENARIO_JSON, STATS_DIR, STATS_JSON,
                            SUBPOLICY_DIR, TABLES, bench_path, log_path)
@@ -18,6 +18,12 @@ from picker.workflow import Stages, stage_benchmarks
 # Rules call `python -m picker ...`; put this interpreter first on PATH so that `python` is the
 # one that runs Snakemake (a venv need not be activated), here and in cluster jobs.
 os.environ["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")])
+
+# Config `reproducibility` (picker/reproducibility.py): in portable mode every job runs with torch, MKL, numpy,
+# OpenBLAS and oneDNN on their generic x86-64 paths and one thread. They must be in the environment before a
+# job's python loads torch and numpy, so they are set here, once, and inherited by every job (a cluster job
+# re-reads this file on its node and sets them there too).
+reproducibility.pin_environment(CONFIG.reproducibility)
 
 STAGES = Stages(CONFIG)  # CONFIG: the typed config the Snakefile loaded (picker/config.py)
 EVAL = CONFIG.evaluation

@@ -50,6 +50,15 @@ properties:
     type: integer
     minimum: 1
     default: 1
+  reproducibility:
+    description: >
+      portable: every job runs with the CPU-dispatch and thread settings of picker/reproducibility.py
+      (torch, MKL, numpy, OpenBLAS and oneDNN on their generic x86-64 paths, one thread), so results are
+      bitwise equal on any x86-64 CPU with the same versions; machine: the libraries choose kernels by CPU,
+      results repeat on this CPU only. Recorded with the effective settings in results/config.json.
+    type: string
+    enum: [portable, machine]
+    default: portable
 
   subpolicies:
     type: object
