@@ -1,6 +1,7 @@
 """``python -m picker config``: check a config (schema, env specs, budgets, external entries, scenarios) and,
 with ``--out``, write the resolved config the later stages read (``results/config.json``: the checked config
-with the schema's defaults, its sha256, what it resolved per env, package versions and the install's pins).
+with the schema's defaults, its sha256, what it resolved per env, package versions, the install's pins and the
+reproducibility settings the job ran with).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import yaml
 from picker import cli
 from picker.config import SCHEMA_PATH, Config, ConfigError, check_config, config_sha256
 from picker.io import package_versions, sha256_file, write_json
+from picker.reproducibility import effective_settings
 
 
 @dataclass
@@ -49,17 +51,24 @@ def main(argv: list[str]) -> int:
         print(exc)
         return 1
     if opts.out:
+        typed = Config.from_dict(config)
+        settings = effective_settings(typed.reproducibility)
         constraints = SCHEMA_PATH.parents[2] / "constraints.txt"
         write_json(opts.out, {
             "config": config,
             "sha256": config_sha256(config),
-            "resolved": Config.from_dict(config).resolved(),
+            "resolved": typed.resolved(),
             "versions": package_versions(),
+            # what this job ran with; every job inherits the same environment from the Snakefile
+            "reproducibility": settings,
             "constraints": {"path": constraints.name, "sha256": sha256_file(constraints),
                             "pins": [line for line in constraints.read_text().splitlines()
                                      if line and not line.startswith("#")]}
             if constraints.is_file() else None,
         })
+        if settings["not_pinned"]:  # run by hand, not from the Snakefile that sets them
+            print(f"warning: reproducibility {typed.reproducibility}: {', '.join(settings['not_pinned'])} not as pinned "
+                  f"in picker/reproducibility.py; recorded as {settings['determinism']!r}", file=sys.stderr)
     print(f"{source}: ok")
     return 0
 

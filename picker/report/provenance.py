@@ -42,6 +42,19 @@ class Provenance:
     inputs: list[tuple[str, str]] = field(default_factory=list)  # (path, sha256)
     #: what the run resolved from the config and env specs (config.json ``resolved``: budgets per env, ...)
     resolved: dict[str, Any] = field(default_factory=dict)
+    #: config.json ``reproducibility``: the mode and settings the jobs ran with (picker/reproducibility.py)
+    reproducibility: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def determinism(self) -> str:
+        """The report's one line on reproducibility: mode and determinism class, e.g. ``portable: bitwise on
+        any x86-64 CPU with these versions``; a results tree from before the mode existed says so."""
+        if not self.reproducibility:
+            return "not recorded (results made before the reproducibility mode): on this CPU only"
+        line = f"{self.reproducibility['mode']}: {self.reproducibility['determinism']}"
+        if self.reproducibility.get("not_pinned"):
+            line += f" (not in effect: {', '.join(self.reproducibility['not_pinned'])})"
+        return line
 
     @property
     def typed_config(self) -> Config:
@@ -135,4 +148,5 @@ def collect(config_json: str | Path, benchmarks: list[Path], inputs: list[Path],
     return Provenance(config=resolved["config"], config_sha256=resolved["sha256"],
                       versions=dict(resolved.get("versions") or {}), git_commit=commit, git_dirty=dirty,
                       machine=machine_info(), stages=stage_times(benchmarks), inputs=hashed,
-                      resolved=dict(resolved.get("resolved") or {}))
+                      resolved=dict(resolved.get("resolved") or {}),
+                      reproducibility=dict(resolved.get("reproducibility") or {}))
