@@ -29,22 +29,27 @@ DETERMINISM = {
 }
 
 #: The environment of every job in portable mode. Measured on one machine (Xeon, AVX-512; torch 2.13,
-#: numpy 2.4.6), each knob alone against the default, in separate processes (see README, "Reproducibility"):
+#: numpy 2.4.6), each knob alone against the default, in separate processes (README, "Reproducibility:
+#: portable or machine"): what changes bits, and what it costs (SAC training, CPU time, bench/bench_portable.py).
 PORTABLE_ENV: dict[str, str] = {
-    # torch's ATen kernels (tanh, exp, Adam's foreach ops, the Linear epilogue) built for the baseline ISA
-    # instead of AVX2/AVX-512. Changes bits: (a @ b).tanh().sum() -2.290737152 native vs -2.290803909
-    # default, and a 4096-step PPO run's evaluations; avx2 and avx512 gave equal bits here.
+    # torch's ATen kernels built for the baseline ISA instead of AVX2/AVX-512. Changes bits (matmul, tanh,
+    # exp, Linear, an MLP's Adam steps): (a @ b).tanh().sum() -2.290737152 native vs -2.290803909
+    # default, and a 4096-step Pendulum PPO run's weights and evaluations; avx2 and avx512 gave equal bits
+    # here, but not under MKL_CBWR=COMPATIBLE. Cost: ~1.2x on SAC.
     "ATEN_CPU_CAPABILITY": "default",
     # MKL (torch's sgemm and vector math) on its code path that gives the same results on every Intel and
-    # compatible CPU. Changes bits on its own (matmul, tanh, exp) and still with ATEN_CPU_CAPABILITY pinned.
+    # compatible CPU. Changes bits on its own (matmul, tanh, exp; PPO's weights) and still with
+    # ATEN_CPU_CAPABILITY pinned. The costly knob: ~2.5x on SAC (its 256-unit layers are sgemm-bound).
     "MKL_CBWR": "COMPATIBLE",
     # numpy's dispatched SIMD loops off: only the X86_V2 baseline every numpy 2.4 wheel requires runs.
     # These are numpy 2.4's dispatch targets (numpy._core._multiarray_umath.__cpu_dispatch__; a test
     # checks that they still are); naming one the CPU lacks is accepted silently. Changes float64
-    # exp/tanh/log1p and float32 sin/exp/tanh bits; sin/cos float64 unchanged.
+    # exp/tanh/log1p and float32 sin/exp/tanh bits; float64 sin/cos, the ant's trajectories and PPO on
+    # Pendulum unchanged. No cost measured.
     "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR",
     # numpy's OpenBLAS (float64 dot/matmul, e.g. pybullet_envs' body-frame rotations) on its generic
-    # x86-64 kernels instead of the ones it picks for this CPU. Changes a 128x128 float32 matmul's bits.
+    # x86-64 kernels (core "Katmai" instead of "SkylakeX" here). Changes a 128x128 float32 matmul's bits and
+    # AntBulletEnv-v0's observations over 300 steps of fixed actions. No cost measured.
     "OPENBLAS_CORETYPE": "Prescott",
     # oneDNN capped at SSE4.1 (both spellings: oneDNN 3 reads ONEDNN_, older builds DNNL_). No effect
     # measured: torch's float32 Linear goes to MKL, not oneDNN. Pinned for any path that does reach it.
@@ -113,3 +118,17 @@ def effective_settings(mode: str, environ: MutableMapping[str, str] | None = Non
         "numpy_dispatch": dispatch,
         "numpy_dispatch_active": active,
     }
+
+
+def shell_exports(mode: str) -> str:
+    """``export NAME=value`` lines of ``mode``'s pins, for a command run by hand:
+    ``eval "$(python -m picker.reproducibility portable)"`` gives a shell what every job of the DAG gets."""
+    import shlex
+
+    return "\n".join(f"export {name}={shlex.quote(value)}" for name, value in pinned_environment(mode).items())
+
+
+if __name__ == "__main__":
+    import sys
+
+    print(shell_exports(sys.argv[1] if len(sys.argv) > 1 else "portable"))
