@@ -1,0 +1,151 @@
+"""Config ``reproducibility`` (picker/reproducibility.py): the schema's modes, the pinned variables, and the
+portable mode's promise checked by emulating a CPU with fewer features on this one."""
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from picker.config import Config, ConfigError, check_config, schema_default
+from picker.config import cli as config_cli
+from picker.reproducibility import (DETERMINISM, MODES, PORTABLE_ENV, ReproducibilityError, effective_settings,
+                                    pin_environment, pinned_environment)
+from picker.report.provenance import Provenance
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def smoke_config(**overrides):
+    config = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    config.update(overrides)
+    return config
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_schema_accepts_each_mode(mode):
+    config = check_config(smoke_config(reproducibility=mode), "smoke.yaml")
+    assert Config.from_dict(config).reproducibility == mode
+
+
+def test_schema_default_fills_the_mode():
+    config = check_config(smoke_config(), "smoke.yaml")
+    assert config["reproducibility"] == schema_default("reproducibility") in MODES
+    assert Config.from_dict(config).reproducibility == schema_default("reproducibility")
+
+
+def test_schema_rejects_another_mode_naming_value_and_accepted():
+    with pytest.raises(ConfigError, match=re.escape("reproducibility: 'bitwise' is not one of ['portable', 'machine']")
+                       + r".*accepted: \['portable', 'machine'\]"):
+        check_config(smoke_config(reproducibility="bitwise"), "smoke.yaml")
+
+
+def test_portable_pins_exactly_the_documented_variables():
+    environ = {"HOME": "/home/x", "ATEN_CPU_CAPABILITY": "avx512", "MKL_CBWR": "AVX2"}
+    before = dict(environ)
+    assert pin_environment("portable", environ) == PORTABLE_ENV
+    changed = {k for k in environ if environ[k] != before.get(k)}
+    assert changed == set(PORTABLE_ENV) and environ["HOME"] == "/home/x"
+    assert environ["ATEN_CPU_CAPABILITY"] == "default" and environ["MKL_CBWR"] == "COMPATIBLE"
+    readme = (ROOT / "README.md").read_text()
+    section = readme[readme.index("## Reproducibility: portable or machine"):]
+    assert [name for name in PORTABLE_ENV if name not in section] == []  # every knob is described
+
+
+def test_shell_exports_give_a_hand_run_the_same_pins():
+    from picker.reproducibility import shell_exports
+
+    lines = shell_exports("portable").splitlines()
+    assert lines[0] == "export ATEN_CPU_CAPABILITY=default" and len(lines) == len(PORTABLE_ENV)
+    assert "export NPY_DISABLE_CPU_FEATURES='X86_V3 X86_V4 AVX512_ICL AVX512_SPR'" in lines
+    assert shell_exports("machine") == ""
+
+
+def test_machine_mode_sets_nothing_and_an_unknown_mode_is_named():
+    environ = {"ATEN_CPU_CAPABILITY": "avx2"}
+    assert pin_environment("machine", environ) == {} and environ == {"ATEN_CPU_CAPABILITY": "avx2"}
+    with pytest.raises(ReproducibilityError, match=r"mode 'fast' .*accepted: portable, machine"):
+        pinned_environment("fast")
+
+
+def test_numpy_pin_names_every_dispatch_target_of_this_numpy():
+    """NPY_DISABLE_CPU_FEATURES must name numpy's dispatch targets; a numpy that renames them fails here."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__
+
+    assert sorted(PORTABLE_ENV["NPY_DISABLE_CPU_FEATURES"].split()) == sorted(__cpu_dispatch__)
+
+
+def test_config_json_records_the_settings_and_the_class(tmp_path, monkeypatch):
+    for name, value in PORTABLE_ENV.items():
+        monkeypatch.setenv(name, value)
+    configfile, out = tmp_path / "portable.yaml", tmp_path / "config.json"
+    configfile.write_text(yaml.safe_dump(smoke_config(reproducibility="portable")))
+    assert config_cli.main([str(configfile), "--out", str(out)]) == 0
+    recorded = json.loads(out.read_text())["reproducibility"]
+    assert recorded["mode"] == "portable" and recorded["determinism"] == DETERMINISM["portable"]
+    assert recorded["env"] == PORTABLE_ENV and recorded["not_pinned"] == []
+    assert {"torch_cpu_capability", "torch_threads", "numpy_dispatch", "numpy_dispatch_active"} <= set(recorded)
+
+
+def test_portable_settings_missing_from_the_environment_are_named():
+    settings = effective_settings("portable", {"MKL_CBWR": "COMPATIBLE"})
+    assert "ATEN_CPU_CAPABILITY" in settings["not_pinned"] and "MKL_CBWR" not in settings["not_pinned"]
+    assert settings["determinism"] == DETERMINISM["machine"]
+
+
+def test_report_states_mode_and_class():
+    prov = Provenance(config={}, config_sha256="0", versions={}, git_commit="x", git_dirty=False, machine={}, stages=[],
+                      reproducibility={"mode": "portable", "determinism": DETERMINISM["portable"], "not_pinned": []})
+    assert prov.determinism == "portable: bitwise on any x86-64 CPU with these versions"
+    assert "not recorded" in Provenance(config={}, config_sha256="0", versions={}, git_commit="x", git_dirty=False,
+                                        machine={}, stages=[]).determinism
+
+
+# ---- the promise, by emulation: another CPU's dispatch levels on this one ----
+PROBE = """
+import hashlib, json, numpy as np, torch
+from picker.reproducibility import effective_settings
+torch.set_num_threads(1)
+g = torch.Generator().manual_seed(0)
+a, b = torch.randn(128, 128, generator=g), torch.randn(128, 128, generator=g)
+x = np.random.default_rng(0).standard_normal(4096)
+print(json.dumps({"torch": (a @ b).tanh().sum().item().hex(), "numpy": hashlib.sha256(np.exp(x).tobytes()).hexdigest(),
+                  "settings": effective_settings(MODE)}))
+"""
+
+#: the caller's environment on an older CPU, emulated: torch's baseline kernels and numpy's baseline loops
+EMULATED_OLD_CPU = {"ATEN_CPU_CAPABILITY": "default", "NPY_DISABLE_CPU_FEATURES": PORTABLE_ENV["NPY_DISABLE_CPU_FEATURES"]}
+
+
+def probe(mode: str, caller: dict[str, str]) -> dict:
+    """The probe's bits in a fresh process: the caller's environment (``caller`` over this one without any pinned
+    variable), then ``mode``'s pins over it, as the Snakefile does."""
+    environ = {k: v for k, v in os.environ.items() if k not in PORTABLE_ENV}
+    environ.update(caller)
+    pin_environment(mode, environ)
+    out = subprocess.run([sys.executable, "-c", PROBE.replace("MODE", repr(mode))], env=environ, cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_portable_gives_the_same_bits_whatever_the_callers_cpu_level():
+    native, old = probe("portable", {}), probe("portable", EMULATED_OLD_CPU)
+    assert (native["torch"], native["numpy"]) == (old["torch"], old["numpy"])
+    for run in (native, old):
+        assert run["settings"]["not_pinned"] == [] and run["settings"]["torch_cpu_capability"] == "DEFAULT"
+        assert run["settings"]["numpy_dispatch_active"] == []
+        assert run["settings"]["determinism"] == DETERMINISM["portable"]
+
+
+def test_machine_mode_bits_follow_the_cpu_level():
+    native, old = probe("machine", {}), probe("machine", EMULATED_OLD_CPU)
+    if native["settings"]["torch_cpu_capability"] == "DEFAULT" and not native["settings"]["numpy_dispatch_active"]:
+        pytest.skip("this CPU's native level is the baseline already: nothing to emulate")
+    assert old["settings"]["torch_cpu_capability"] == "DEFAULT"
+    # expected to differ: the reason portable mode exists (issue 21); equal bits here would make it pointless
+    assert (native["torch"], native["numpy"]) != (old["torch"], old["numpy"])
