@@ -39,7 +39,7 @@ PORTABLE_ENV: dict[str, str] = {
     "ATEN_CPU_CAPABILITY": "default",
     # MKL (torch's sgemm and vector math) on its code path that gives the same results on every Intel and
     # compatible CPU. Changes bits on its own (matmul, tanh, exp; PPO's weights) and still with
-    # ATEN_CPU_CAPABILITY pinned. The costly knob: ~2.5x on SAC (its 256-unit layers are sgemm-bound).
+    # ATEN_CPU_CAPABILITY pinned. The costly knob: ~2.5x on SAC (whose 256-unit layers make it matmul-heavy).
     "MKL_CBWR": "COMPATIBLE",
     # numpy's dispatched SIMD loops off: only the X86_V2 baseline every numpy 2.4 wheel requires runs.
     # These are numpy 2.4's dispatch targets (numpy._core._multiarray_umath.__cpu_dispatch__; a test

@@ -56,7 +56,7 @@ properties:
       (torch, MKL, numpy, OpenBLAS and oneDNN on their generic x86-64 paths, one thread), so results are
       bitwise equal on any x86-64 CPU with the same versions; machine: the libraries choose kernels by CPU,
       results repeat on this CPU only. Recorded with the effective settings in results/config.json.
-      Default machine: portable measured 2.7x the CPU time of SAC training and 1.3-1.6x of picker training
+      Default machine: portable measured 2.7-3.4x the CPU time of SAC training and 1.2-1.7x of picker training
       (bench/bench_portable.py; README, "Reproducibility: portable or machine").
     type: string
     enum: [portable, machine]
