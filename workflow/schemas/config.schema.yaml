@@ -50,6 +50,17 @@ properties:
     type: integer
     minimum: 1
     default: 1
+  reproducibility:
+    description: >
+      portable: every job runs with the CPU-dispatch and thread settings of picker/reproducibility.py
+      (torch, MKL, numpy, OpenBLAS and oneDNN on their generic x86-64 paths, one thread), so results are
+      bitwise equal on any x86-64 CPU with the same versions; machine: the libraries choose kernels by CPU,
+      results repeat on this CPU only. Recorded with the effective settings in results/config.json.
+      Default machine: portable measured 2.7-3.4x the CPU time of SAC training and 1.2-1.7x of picker training
+      (bench/bench_portable.py; README, "Reproducibility: portable or machine").
+    type: string
+    enum: [portable, machine]
+    default: machine
 
   subpolicies:
     type: object
