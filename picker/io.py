@@ -6,6 +6,8 @@ import contextlib
 import hashlib
 import json
 import os
+import pickle
+import re
 import tempfile
 import zipfile
 from collections.abc import Iterator
@@ -115,23 +117,57 @@ ZIP_EPOCH = (1980, 1, 1, 0, 0, 0)
 def stable_zip(path: str | os.PathLike) -> None:
     """Rewrite the SB3 checkpoint zip at ``path`` so that equal content gives equal bytes, in place.
 
-    An SB3 save differs from run to run only by when it was made: each entry's modification time and
-    ``data``'s ``start_time`` (the wall clock, in ns, when ``learn`` started; it only feeds SB3's fps log and
-    is set again by the next ``learn``). Entries keep SB3's order and compression; their times become
-    :data:`ZIP_EPOCH` and ``start_time`` 0. SB3 loads the result as it loads its own."""
+    An SB3 save of the same training differs from run to run, and from process to process, in what is not
+    its content:
+    - each entry's modification time (set to :data:`ZIP_EPOCH`);
+    - ``data``'s ``start_time``: the wall clock, in ns, when ``learn`` started. It only feeds SB3's fps log
+      and is set again by the next ``learn``, so it becomes 0;
+    - the ``t`` of each episode in ``ep_info_buffer``: Monitor's wall-clock seconds since the env started.
+      SB3 only logs it; it becomes 0.0;
+    - the memory addresses in the readable repr SB3 writes beside each pickled class ("<function
+      ActorCriticPolicy.__init__ at 0x7f03d3a7ca40>"). SB3 loads the ``:serialized:`` pickle, never these;
+      they become "at 0x0".
+
+    Entries keep SB3's order and compression. SB3 loads the result as it loads its own."""
     path = Path(path)
     with zipfile.ZipFile(path) as source:
         entries = [(info, source.read(info)) for info in source.infolist()]
     with atomic_path(path) as tmp, zipfile.ZipFile(tmp, "w") as target:
         for info, content in entries:
             if info.filename == "data":
-                data = json.loads(content)
-                if "start_time" in data:
-                    data["start_time"] = 0
-                content = json.dumps(data, indent=4).encode()
+                content = json.dumps(_stable_data(json.loads(content)), indent=4).encode()
             fixed = zipfile.ZipInfo(info.filename, date_time=ZIP_EPOCH)
             fixed.compress_type, fixed.external_attr = info.compress_type, info.external_attr
             target.writestr(fixed, content)
+
+
+_ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
+
+
+def _stable_data(data: dict[str, Any]) -> dict[str, Any]:
+    """An SB3 ``data`` record without its wall-clock times and memory addresses (see :func:`stable_zip`)."""
+    if "start_time" in data:
+        data["start_time"] = 0
+    buffer = data.get("ep_info_buffer")
+    if isinstance(buffer, dict) and ":serialized:" in buffer:
+        import base64
+
+        import cloudpickle  # what SB3 serialises with
+
+        episodes = pickle.loads(base64.b64decode(buffer[":serialized:"]))
+        for episode in episodes:
+            if isinstance(episode, dict) and "t" in episode:
+                episode["t"] = 0.0
+        buffer[":serialized:"] = base64.b64encode(cloudpickle.dumps(episodes)).decode()
+
+    def scrub(value: Any) -> Any:
+        if isinstance(value, dict):
+            return {k: v if k == ":serialized:" else scrub(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [scrub(v) for v in value]
+        return _ADDRESS.sub(" at 0x0", value) if isinstance(value, str) else value
+
+    return scrub(data)
 
 
 def sha256_file(path: str | os.PathLike, chunk: int = 1 << 20) -> str:

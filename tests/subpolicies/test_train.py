@@ -167,3 +167,32 @@ def test_bad_budget_is_refused_before_training(tmp_path):
     with pytest.raises(ValueError, match="timesteps = -5; must be a positive integer"):
         train(args)
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.slow
+def test_checkpoint_bytes_equal_across_processes(tmp_path):
+    """Two processes train the same seed: their checkpoint zips are byte-identical (picker.io.stable_zip).
+
+    Run in separate processes, with whole episodes in the buffer, so that what differs between runs of the
+    same content can differ here: class reprs hold memory addresses, Monitor's episode info holds wall-clock
+    times. (Two runs in one process share addresses, and a run shorter than an episode has no episode info.)"""
+    import subprocess
+    import sys
+    import zipfile
+
+    outs = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        subprocess.run([sys.executable, "-m", "picker", "subpolicies", "--env", "Pendulum-v1", "--algo", "ppo",
+                        "--arch", "mlp", "--seed", "0", "--out", str(out), "--preset", "paper", "--budget", "smoke",
+                        "--timesteps", "1024", "--checkpoint-every", "512", "--eval-episodes", "1",
+                        "--eval-seed", "1000000", "--threads", "1"], check=True, capture_output=True)
+        outs.append(sorted((out / "checkpoints").glob("*.zip")))
+    assert outs[0] and [p.name for p in outs[0]] == [p.name for p in outs[1]]
+    data = json.loads(zipfile.ZipFile(outs[0][-1]).read("data"))
+    assert data["ep_info_buffer"][":serialized:"]  # whole episodes were recorded, so their times were there
+    assert " at 0x0>" in json.dumps(data["policy_class"])  # and the reprs held addresses
+    for x, y in zip(*outs):
+        assert x.read_bytes() == y.read_bytes(), f"{x.name}: the two processes' zips differ"
+    episodes = algo_class("ppo").load(outs[0][-1]).ep_info_buffer
+    assert episodes and all(e["t"] == 0.0 for e in episodes)
