@@ -141,6 +141,19 @@ def fig3_picker_curves(stats: StatsBundle, out: Path) -> Figure | None:
     return Figure("fig3_picker_curves", "Fig. 3: picker reward over training", caption, pdf, png)
 
 
+def member_colours(stats: StatsBundle) -> dict[str, Any]:
+    """One colour per member name for every figure of the report: the colorblind palette in sorted name order
+    over every member of the run (selection tables), so a member has the same colour in Fig. 4, Fig. 5 and the
+    selection-over-time figure whatever order each table lists members in (cycling past 10 members)."""
+    names = set()
+    for table in ("selection_summary", "selections"):
+        frame = stats[table]
+        if not frame.empty:
+            names |= {str(m) for m in frame["member"].dropna()}
+    palette = sns.color_palette("colorblind")
+    return {name: palette[i % len(palette)] for i, name in enumerate(sorted(names))}
+
+
 def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> Figure | None:
     """Fig. 4/5: env-step share per member and picking term, with interval whiskers across seeds."""
     summary = stats["selection_summary"]
@@ -150,7 +163,8 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
         return None
     variants = list(dict.fromkeys(summary["variant"]))
     fig, axes = _grid(len(variants), max_cols=2, height=3.2)
-    members = list(dict.fromkeys(summary["member"]))
+    members = sorted(dict.fromkeys(summary["member"]))
+    colours = member_colours(stats)
     terms = sorted(int(t) for t in summary["term"].dropna().unique())
     width = 0.8 / max(1, len(members))
     f6 = stats["figure6"]
@@ -160,7 +174,8 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
             m = group[group["member"] == member].set_index("term").reindex(terms)
             x = np.arange(len(terms)) + (i - (len(members) - 1) / 2) * width
             err = np.vstack([m["share_mean"] - m["share_ci_low"], m["share_ci_high"] - m["share_mean"]])
-            ax.bar(x, m["share_mean"], width, yerr=np.clip(err, 0, None), capsize=2, label=member)
+            ax.bar(x, m["share_mean"], width, yerr=np.clip(err, 0, None), capsize=2, label=member,
+                   color=colours[str(member)])
         for j, term in enumerate(terms):
             fr = f6[(f6["scenario"] == scenario) & (f6["variant"] == variant) & (f6["term"] == term)]
             if not fr.empty:
@@ -310,13 +325,12 @@ def fig_selection_time(stats: StatsBundle, out: Path) -> Figure | None:
         return None
     panels = list(sel.groupby(["scenario", "variant", "term"], sort=True).groups)
     fig, axes = _grid(len(panels), max_cols=3, height=2.6)
-    members = list(dict.fromkeys(sel["member"]))
-    palette = dict(zip(members, sns.color_palette("colorblind")))
+    palette = member_colours(stats)
     for ax, (scenario, variant, term) in zip(axes.flat, panels):
         group = sel[(sel["scenario"] == scenario) & (sel["variant"] == variant) & (sel["term"] == term)]
         for (member, seed), g in group.groupby(["member", "seed"], sort=False):
             first = seed == group["seed"].iloc[0]
-            ax.plot(g["step"], g["share"], color=palette[member], lw=1.2, alpha=0.8, label=member if first else None)
+            ax.plot(g["step"], g["share"], color=palette[str(member)], lw=1.2, alpha=0.8, label=member if first else None)
         ax.set(title=f"{scenario}/{variant}/k={int(term)}", xlabel="env steps", ylabel="share", ylim=(0, 1))
     _figure_legend(fig, axes, title="member")
     caption = ("Selection shares over training time: cumulative share of environment steps per member, "
