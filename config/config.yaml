@@ -1,5 +1,6 @@
 # picker-bench default configuration: a quick but complete run of the whole DAG
-# (every algorithm, both networks, every picking term): 85-100 CPU-minutes, 45-56 min on an idle 2-core machine.
+# (every algorithm, both networks, every picking term): the first wave 85-100 CPU-minutes, 45-56 min on an idle
+# 2-core machine; the audit's later waves (below) at most ~0.25 planned CPU-hours more.
 # Budgets (steps per sub-policy / picker) are named in each env spec: envs/<env>.yaml -> budgets.quick.
 # Sized from measured costs (one core each, 2 jobs at a time): the 12 sub-policies ~2,400 job-seconds;
 # per picker seed, 12 pickers (2 scenarios x 6 terms; k=1 ~66 s, k=6 ~36 s) ~520 s and its 19 baselines
