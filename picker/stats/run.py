@@ -72,15 +72,24 @@ def settings(config: Config, collection: collect_mod.Collection) -> tables.Setti
     return replace(s, looks=config.audit.looks(config.picker_seeds)) if config.audit.sequential else s
 
 
-def run_audit(config: Config, collection: collect_mod.Collection, upto: int | None = None) -> audit_mod.Result:
-    """The claims audit (picker/audit/plan.py) on ``collection``, priced by the job-cost model of the DAG."""
+def claim_roles(config: Config) -> tuple[dict[str, str], dict[str, dict[str, str]]]:
+    """(scenario -> the paper's scenario it stands for: its role, else its rule; variant -> {update, observe})."""
+    rules = {name: scenario.paper_role for name, scenario in config.scenarios.items()}
+    variants = {name: {"update": v.update, "observe": v.observe} for name, v in config.variants.items()}
+    return rules, variants
+
+
+def run_audit(config: Config, collection: collect_mod.Collection, upto: int | None = None,
+              s: tables.Settings | None = None, selections: pd.DataFrame | None = None) -> audit_mod.Result:
+    """The claims audit (picker/audit/plan.py) on ``collection``, priced by the job-cost model of the DAG.
+    ``s`` and ``selections``: the settings and selections table, if the caller has already computed them."""
     from picker.workflow import Stages  # the job-cost model of the rules; imports Snakemake
 
     stages = None if config.analysis_only else Stages(config, failed=lambda folder: False)
-    rules = {name: scenario.paper_role for name, scenario in config.scenarios.items()}
-    variants = {name: {"update": v.update, "observe": v.observe} for name, v in config.variants.items()}
-    return audit_mod.audit(collection, tables.selections_table(collection.runs), settings(config, collection), rules,
-                           variants, config.audit, config.picker_seeds, stages.job_seconds if stages else None,
+    rules, variants = claim_roles(config)
+    return audit_mod.audit(collection, tables.selections_table(collection.runs) if selections is None else selections,
+                           settings(config, collection) if s is None else s, rules, variants, config.audit,
+                           config.picker_seeds, stages.job_seconds if stages else None,
                            stages.first_wave_seconds() if stages else math.nan, upto)
 
 
@@ -99,10 +108,8 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> 
     collection = collect_mod.collect(files, config.external_results, base)
     s = settings(config, collection)
     selections = tables.selections_table(collection.runs)
-    # the paper's scenario each one stands for: its role (a fixed scenario built as the paper's), else its rule
-    rules = {name: scenario.paper_role for name, scenario in config.scenarios.items()}
-    variants = {name: {"update": v.update, "observe": v.observe} for name, v in config.variants.items()}
-    audited = run_audit(config, collection)
+    rules, variants = claim_roles(config)
+    audited = run_audit(config, collection, s=s, selections=selections)
     if audited.next_files:
         raise ValueError(f"the sequential audit is not finished: after wave {int(audited.waves.wave.iloc[-1])} it plans "
                          f"wave {int(audited.waves.wave.iloc[-1]) + 1} (seeds {audited.next_seeds}), whose results are "
