@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from picker import layout, reproducibility
+from picker.io import read_json
 from picker.layout import (AUDIT_WAVE_JSON, CONFIG_JSON, EXTERNAL_DIR, EXTERNAL_SOURCE_JSON, MEMBER_DIR, ORACLE_DIR, PICKER_DIR,
                            RANDOM_ACTIONS_DIR, RANDOM_PICKER_DIR, REPORT_DIR, SCENARIO_JSON, STATS_DIR, STATS_JSON,
                            SUBPOLICY_DIR, TABLES, bench_path, log_path)
@@ -44,8 +45,7 @@ wildcard_constraints:
 # ---- the sequential claims audit (audit.smk; picker/audit/plan.py): waves of picker seeds ----
 def audit_record(wave):
     """results/audit/wave{wave}.json, once the checkpoint of that wave has run (Snakemake re-evaluates after it)."""
-    with open(checkpoints.audit.get(wave=wave).output[0]) as handle:
-        return json.load(handle)
+    return read_json(checkpoints.audit.get(wave=wave).output[0])  # a damaged record is named, not a traceback
 
 
 def audit_later_files(wave=None):
