@@ -147,8 +147,12 @@ def run(opts: Args) -> Path:
     rows = result.selections + [{"phase": "final", "step": result.env_steps, "member": name, "decisions": int(d),
                                  "env_steps": int(s)} for name, d, s in zip(env.names, final.decisions, final.env_steps)]
     write_selections(out, rows)
+    # saved through a buffer: torch.save names its archive's entries after the file it writes to (here the atomic
+    # write's random temporary name), so the bytes would differ at equal weights; a buffer's archive is "archive/"
+    weights = io.BytesIO()
+    torch.save(result.qnet.state_dict(), weights)
     with atomic_path(out / "qnet.pt") as tmp:
-        torch.save(result.qnet.state_dict(), tmp)
+        tmp.write_bytes(weights.getvalue())
     wall = time.perf_counter() - started
     write_json(out / "summary.json", {
         "env": opts.env, "scenario": scenario["name"], "term": args.term,

@@ -97,13 +97,14 @@ def test_member_baseline_plays_the_pickers_final_episodes(tmp_path, scenario_jso
 
 
 def test_pick_seed_decides_the_run(tmp_path, scenario_json):
-    """Same seed: the same run, byte for byte in its tables; another seed: another Q-net and other exploration."""
+    """Same seed: the same run, byte for byte in its tables and its Q-net file (a sha256 can stand for it); another
+    seed: another Q-net and other exploration."""
     runs = {}
     for name, seed in [("a", "1"), ("b", "1"), ("c", "2")]:
         assert _pick(_pick_args(scenario_json, tmp_path / name, seed=seed)) == 0
         runs[name] = tmp_path / name
-    files = ("selections.csv", "evaluations.csv", "final.json")
-    assert all((runs["a"] / f).read_bytes() == (runs["b"] / f).read_bytes() for f in files)
+    files = ("selections.csv", "evaluations.csv", "final.json", "qnet.pt")
+    assert [f for f in files if (runs["a"] / f).read_bytes() != (runs["b"] / f).read_bytes()] == []
     qnets = {name: torch.load(folder / "qnet.pt") for name, folder in runs.items()}
     assert all(torch.equal(qnets["a"][k], qnets["b"][k]) for k in qnets["a"])
     assert any(not torch.equal(qnets["a"][k], qnets["c"][k]) for k in qnets["a"])  # Q-net init and updates
