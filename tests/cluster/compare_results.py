@@ -11,8 +11,10 @@ Both roots are project roots holding ``results/``. Compared, file by file, under
   project root in a string read as ``<root>`` (``results/config.json`` records file paths);
 - ``*.npz`` array by array: same names, dtypes, shapes and exactly equal values.
 
-Model files (``*.zip``, ``*.pt``) are not compared: zip archives embed file times. Their effect is
-in the tables: every evaluation return a checkpoint produces is in ``evaluations.csv``.
+Model files (``*.zip``, ``*.pt``) are compared only with ``--models``, byte for byte: checkpoints are
+written byte-stable (``picker.io.stable_zip``: fixed entry times and order), so equal bytes mean equal
+weights. Without it their effect is still in the tables: every evaluation return a checkpoint produces
+is in ``evaluations.csv``.
 
 Exit status 0 when both runs hold the same set of such files and all are equal, 1 otherwise,
 2 for bad arguments (a root without ``results/``, or no comparable file at all).
@@ -31,7 +33,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from picker.io import write_json
+from picker.io import sha256_file, write_json
 
 #: Keys that measure time or speed, not results: wall/train/eval seconds, throughput.
 TIMING_KEYS = frozenset({"wall_s", "train_s", "eval_s", "train_fps", "fps", "env_steps_per_s", "steps_per_s",
@@ -39,6 +41,7 @@ TIMING_KEYS = frozenset({"wall_s", "train_s", "eval_s", "train_fps", "fps", "env
 #: Suffixes that mark the same kind of key in stages that name theirs differently.
 TIMING_SUFFIXES = ("_wall_s", "_seconds", "_per_s", "_fps")
 COMPARED_SUFFIXES = (".csv", ".json", ".npz")
+MODEL_SUFFIXES = (".zip", ".pt")
 SKIPPED_DIRS = ("report",)
 
 
@@ -135,13 +138,21 @@ def compare_npz(a: Path, b: Path) -> str | None:
     return None
 
 
-def comparable_files(root: Path) -> set[str]:
-    """Paths (relative to ``root``) of the result tables under ``root/results``."""
+def compare_bytes(a: Path, b: Path) -> str | None:
+    """None if the two files hold the same bytes (model files: byte-stable by construction)."""
+    if sha256_file(a) == sha256_file(b):
+        return None
+    return f"sha256 {sha256_file(a)[:16]} != {sha256_file(b)[:16]} ({a.stat().st_size} and {b.stat().st_size} bytes)"
+
+
+def comparable_files(root: Path, models: bool = False) -> set[str]:
+    """Paths (relative to ``root``) of the result tables under ``root/results`` (and model files if ``models``)."""
     results = root / "results"
+    suffixes = COMPARED_SUFFIXES + (MODEL_SUFFIXES if models else ())
     found = set()
     for path in results.rglob("*"):
         rel = path.relative_to(results)
-        if path.is_file() and path.suffix in COMPARED_SUFFIXES and rel.parts[0] not in SKIPPED_DIRS:
+        if path.is_file() and path.suffix in suffixes and rel.parts[0] not in SKIPPED_DIRS:
             found.add(str(Path("results") / rel))
     return found
 
@@ -164,12 +175,13 @@ class Comparison:
         return self.compared > 0 and not (self.only_first or self.only_second or self.differences)
 
 
-def compare_runs(first: Path, second: Path) -> Comparison:
-    """Compare every result table of two project roots (see the module docstring for the rules)."""
+def compare_runs(first: Path, second: Path, models: bool = False) -> Comparison:
+    """Compare every result table (and with ``models`` every model file) of two project roots (see the module
+    docstring for the rules)."""
     for root in (first, second):
         if not (root / "results").is_dir():
             raise FileNotFoundError(f"{root}: no results/ folder; expected a project root after a DAG run")
-    files_a, files_b = comparable_files(first), comparable_files(second)
+    files_a, files_b = comparable_files(first, models), comparable_files(second, models)
     out = Comparison(only_first=sorted(files_a - files_b), only_second=sorted(files_b - files_a))
     dropped: set[str] = set()
     for rel in sorted(files_a & files_b):
@@ -179,6 +191,8 @@ def compare_runs(first: Path, second: Path) -> Comparison:
             diff = compare_csv(a, b, dropped)
         elif kind == "json":
             diff = compare_json(a, b, dropped, (first, second))
+        elif a.suffix in MODEL_SUFFIXES:
+            diff = compare_bytes(a, b)
         else:
             diff = compare_npz(a, b)
         out.compared += 1
@@ -197,9 +211,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("first", type=Path, help="project root of the first run (e.g. the local run)")
     parser.add_argument("second", type=Path, help="project root of the second run (e.g. the SLURM run)")
     parser.add_argument("--json", type=Path, help="also write the comparison here as JSON")
+    parser.add_argument("--models", action="store_true", help="also compare model files (*.zip, *.pt) byte for byte")
     args = parser.parse_args(argv)
     try:
-        result = compare_runs(args.first, args.second)
+        result = compare_runs(args.first, args.second, args.models)
     except FileNotFoundError as exc:
         print(f"compare: {exc}", file=sys.stderr)
         return 2

@@ -79,3 +79,16 @@ def test_own_root_paths_are_normalised_but_other_paths_are_not(tmp_path: Path) -
     assert compare_results.compare_runs(first, second).ok
     (second / "results" / "config.json").write_text(json.dumps({"constraints": {"path": "/elsewhere/c.txt"}}))
     assert not compare_results.compare_runs(first, second).ok
+
+
+def test_model_files_are_compared_byte_for_byte_only_with_models(tmp_path: Path) -> None:
+    first, second = make_run(tmp_path / "a"), make_run(tmp_path / "b")
+    for root, payload in ((first, b"weights-1"), (second, b"weights-2")):
+        (root / "results" / "Pendulum-v1" / "subpolicies" / "ppo-mlp" / "seed0" / "step00000512.zip").write_bytes(payload)
+    assert compare_results.compare_runs(first, second).ok  # tables only: the default
+    result = compare_results.compare_runs(first, second, models=True)
+    assert not result.ok and result.by_kind.get("zip") == 1
+    assert list(result.differences) == ["results/Pendulum-v1/subpolicies/ppo-mlp/seed0/step00000512.zip"]
+    assert compare_results.main([str(first), str(second), "--models"]) == 1
+    (second / "results" / "Pendulum-v1" / "subpolicies" / "ppo-mlp" / "seed0" / "step00000512.zip").write_bytes(b"weights-1")
+    assert compare_results.compare_runs(first, second, models=True).ok
