@@ -2,17 +2,14 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
+import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 
-_spec = importlib.util.spec_from_file_location("compare_results", Path(__file__).with_name("compare_results.py"))
-compare_results = importlib.util.module_from_spec(_spec)
-sys.modules["compare_results"] = compare_results  # dataclasses look their module up
-_spec.loader.exec_module(compare_results)
+from picker import compare as compare_results
 
 
 def make_run(root: Path, wall_s: float = 1.0, ret: float = -150.25, stats_wall: str = "3.5") -> Path:
@@ -92,3 +89,10 @@ def test_model_files_are_compared_byte_for_byte_only_with_models(tmp_path: Path)
     assert compare_results.main([str(first), str(second), "--models"]) == 1
     (second / "results" / "Pendulum-v1" / "subpolicies" / "ppo-mlp" / "seed0" / "step00000512.zip").write_bytes(b"weights-1")
     assert compare_results.compare_runs(first, second, models=True).ok
+
+
+def test_the_script_is_the_modules_command_line(tmp_path: Path) -> None:
+    first = make_run(tmp_path / "a")
+    script = Path(__file__).with_name("compare_results.py")
+    out = subprocess.run([sys.executable, str(script), str(first), str(first)], capture_output=True, text=True)
+    assert out.returncode == 0 and "4/4 result files identical" in out.stdout, out.stdout + out.stderr
