@@ -1,0 +1,122 @@
+"""``python -m picker verify`` (picker/verify.py): what it reruns, what it refuses before any compute, and how it
+reads a comparison ("bitwise equal" / "differs from step N"). The rerun itself runs in .ci/run on the smoke DAG."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from picker import verify
+from picker.config import cli as config_cli
+
+ROOT = Path(__file__).resolve().parents[1]
+SUB = "results/Pendulum-v1/subpolicies/ppo-mlp/seed0"
+PICK = "results/Pendulum-v1/pickers/differ/paper/k6/seed0"
+
+
+def recorded_run(root: Path) -> Path:
+    """A record of the smoke config: results/config.json, one sub-policy (two checkpoints), one picker."""
+    (root / "results").mkdir(parents=True)
+    assert config_cli.main([str(ROOT / "config" / "smoke.yaml"), "--out", str(root / "results" / "config.json")]) == 0
+    sub = root / SUB
+    (sub / "checkpoints").mkdir(parents=True)
+    (sub / "summary.json").write_text(json.dumps({"seed": 0, "wall_s": 3.0, "final": {"mean": -900.5}}))
+    np.savez(sub / "evaluations.npz", timesteps=np.array([512, 2048]), results=np.array([[-1200.0], [-900.5]]),
+             ep_lengths=np.array([[200], [200]]))
+    for step in (512, 2048):
+        (sub / "checkpoints" / f"step{step:08d}.zip").write_bytes(f"weights at {step}".encode())
+    pick = root / PICK
+    pick.mkdir(parents=True)
+    (pick / "final.json").write_text(json.dumps({"mean": -800.0, "returns": [-800.0]}))
+    (pick / "qnet.pt").write_bytes(b"q-net")
+    return root
+
+
+def test_the_record_is_found_from_a_root_its_results_or_its_report(tmp_path):
+    root = recorded_run(tmp_path / "run")
+    (root / "results" / "report").mkdir()
+    for given in (root, root / "results", root / "results" / "report"):
+        assert verify.project_root(given) == given if given == root else verify.project_root(given).resolve() == root.resolve()
+    with pytest.raises(verify.VerifyError, match=r"elsewhere: no results/config\.json found there; give a project root"):
+        verify.project_root(tmp_path / "elsewhere")
+    with pytest.raises(verify.VerifyError, match="no results/config.json"):
+        verify.project_root(root / "results" / "Pendulum-v1")  # inside results/, but not results/ itself
+
+
+def test_the_default_sample_is_the_cheapest_subpolicy_and_picker_of_the_config(tmp_path):
+    root = recorded_run(tmp_path / "run")
+    raw, config, _ = verify.recorded_config(root)
+    sub, pick = verify.default_jobs(config)
+    # the smoke config: ppo, trpo, sac x mlp, leaky; TRPO is the cheapest by picker/resources.py's model
+    assert sub == "results/Pendulum-v1/subpolicies/trpo-mlp/seed0"
+    assert pick.startswith("results/Pendulum-v1/pickers/similar/paper/k") and pick.endswith("/seed0")
+    assert pick == "results/Pendulum-v1/pickers/similar/paper/k6/seed0"  # k=6 costs less than k=1 (fewer decisions)
+
+
+def test_a_named_job_must_be_of_its_kind_and_in_the_record(tmp_path):
+    root = recorded_run(tmp_path / "run")
+    _, config, _ = verify.recorded_config(root)
+    jobs = verify.plan(root, config, SUB, PICK)
+    assert [(j.kind, j.folder, j.rule) for j in jobs] == [("subpolicy", SUB, "subpolicies"), ("picker", PICK, "pickers")]
+    assert jobs[0].upstream == ["results/config.json"]
+    # the picker's scratch tree gets the recorded scenario and every recorded sub-policy, so that nothing upstream reruns
+    assert "results/Pendulum-v1/scenarios/differ.json" in jobs[1].upstream and SUB in jobs[1].upstream
+    with pytest.raises(verify.VerifyError, match=r"--picker 'results/Pendulum-v1/subpolicies/ppo-mlp/seed0': a subpolicy "
+                                                 r"folder; expected results/\{env\}/pickers/"):
+        verify.plan(root, config, "", SUB)
+    with pytest.raises(verify.VerifyError, match=r"seed1/summary\.json is not in the record"):
+        verify.plan(root, config, SUB.replace("seed0", "seed1"), "")
+    with pytest.raises(verify.VerifyError, match="nothing to rerun"):
+        verify.plan(root, config, "", "")
+
+
+def test_bad_input_is_refused_before_any_rerun(tmp_path, capsys):
+    assert verify.main([str(tmp_path / "nowhere")]) == 2
+    assert "nowhere: no results/config.json" in capsys.readouterr().err
+    root = recorded_run(tmp_path / "run")
+    assert verify.main([str(root), "--subpolicy", "", "--picker", "results/Pendulum-v1/pickers/differ/paper/k6"]) == 2
+    assert "not a results folder" in capsys.readouterr().err
+    assert not (tmp_path / "run" / "results" / "Pendulum-v1" / "pickers" / "differ" / "paper" / "k1").exists()
+
+
+def rerun_of(root: Path, dest: Path) -> Path:
+    shutil.copytree(root, dest)
+    return dest
+
+
+def test_equal_outputs_read_bitwise_equal_whatever_the_wall_time(tmp_path):
+    root = recorded_run(tmp_path / "run")
+    rerun = rerun_of(root, tmp_path / "rerun")
+    (rerun / SUB / "summary.json").write_text(json.dumps({"seed": 0, "wall_s": 99.0, "final": {"mean": -900.5}}))
+    answer = verify.compare_job(root, rerun, "subpolicy", SUB)
+    assert answer.equal and answer.verdict == "bitwise equal (4 files)"
+
+
+def test_a_changed_curve_point_reads_differs_from_its_step(tmp_path):
+    root = recorded_run(tmp_path / "run")
+    rerun = rerun_of(root, tmp_path / "rerun")
+    np.savez(rerun / SUB / "evaluations.npz", timesteps=np.array([512, 2048]), results=np.array([[-1200.0], [-900.25]]),
+             ep_lengths=np.array([[200], [200]]))
+    (rerun / SUB / "checkpoints" / "step00002048.zip").write_bytes(b"other weights")
+    answer = verify.compare_job(root, rerun, "subpolicy", SUB)
+    assert not answer.equal and answer.first_step == 2048
+    assert answer.verdict == "differs from step 2048 (2 of 4 files)"
+    assert set(answer.differences) == {"evaluations.npz", "checkpoints/step00002048.zip"}
+
+
+def test_model_bytes_alone_are_named_as_such(tmp_path):
+    root = recorded_run(tmp_path / "run")
+    rerun = rerun_of(root, tmp_path / "rerun")
+    (rerun / SUB / "checkpoints" / "step00000512.zip").write_bytes(b"same weights, other archive")
+    assert verify.compare_job(root, rerun, "subpolicy", SUB).verdict == (
+        "differs in its model files' bytes only, from step 512 (every evaluation table is equal) (1 of 4 files)")
+    (rerun / PICK / "final.json").write_text(json.dumps({"mean": -800.0, "returns": [-801.0]}))
+    (rerun / PICK / "qnet.pt").unlink()
+    answer = verify.compare_job(root, rerun, "picker", PICK)
+    assert answer.missing == ["qnet.pt"] and answer.verdict == "differs: the rerun lacks qnet.pt"
+    (rerun / PICK / "qnet.pt").write_bytes(b"q-net")
+    assert verify.compare_job(root, rerun, "picker", PICK).verdict == "differs at the final evaluation (1 of 2 files)"
