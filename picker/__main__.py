@@ -22,7 +22,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "audit": ("picker.audit.cli", "the sequential claims audit's look after one wave of picker seeds"),
     "stats": ("picker.stats.cli", "compute the tidy statistics tables from evaluation outputs"),
     "report": ("picker.report.cli", "render the HTML and LaTeX report from the statistics tables"),
-    "verify": ("picker.verify", "rerun a sample of a recorded run's jobs and compare them bit for bit"),
+    "verify": ("picker.verify.cli", "rerun a sample of a recorded run's jobs and compare them bit for bit"),
 }
 
 #: the commands' names before each stage had one name everywhere (rule, .smk file, package, command)

@@ -1,4 +1,4 @@
-"""``python -m picker verify`` (picker/verify.py): what it reruns, what it refuses before any compute, and how it
+"""``python -m picker verify`` (picker/verify/cli.py): what it reruns, what it refuses before any compute, and how it
 reads a comparison ("bitwise equal" / "differs from step N"). The rerun itself runs in .ci/run on the smoke DAG."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from picker import verify
+from picker.verify import cli as verify
 from picker.config import cli as config_cli
 
 ROOT = Path(__file__).resolve().parents[1]

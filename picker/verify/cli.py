@@ -46,7 +46,7 @@ from picker.io import package_versions, read_json, write_json
 
 PROG = "python -m picker verify"
 #: where this checkout lives (its Snakefile, workflow/, envs/ and picker/ are what reruns)
-PROJECT = Path(__file__).resolve().parents[1]
+PROJECT = Path(__file__).resolve().parents[2]
 #: never copied into a scratch tree: run outputs and local environments
 NOT_TREE = ("results/", "logs/", "benchmarks/", ".snakemake/", ".venv/", ".git/")
 
