@@ -25,7 +25,7 @@ EXTERNAL_DIR = "results/{env}/external/{name}"
 EXTERNAL_SOURCE_JSON = "results/external-sources/{name}.json"
 #: a scenario's members with their checkpoints
 SCENARIO_JSON = "results/{env}/scenarios/{scenario}.json"
-#: one picker run: final.json, summary.json, evaluations.npz/.csv, selections.csv, qnet.pt
+#: one picker run: final.json, summary.json, evaluations.npz/.csv, selections.csv, qnet.pt, trace.npz
 PICKER_DIR = "results/{env}/pickers/{scenario}/{variant}/k{term}/seed{seed}"
 #: the baselines' final.json folders
 MEMBER_DIR = "results/{env}/baselines/{scenario}/member-{member}/seed{seed}"

@@ -256,6 +256,8 @@ class Evaluation:
     final_episodes: int
     seed: int
     final_seed: int
+    trace_episodes: int = 2
+    """the first final episodes of every picker recorded step by step (trace.npz)"""
 
 
 @dataclass(frozen=True)
@@ -347,7 +349,8 @@ class Config:
             budgets={k: v for k, v in (c.get("budgets") or {}).items() if v}, threads=int(c["threads"]),
             algos=tuple(c["subpolicies"].get("algos") or ()), archs=tuple(c["subpolicies"].get("archs") or ()),
             preset=c["subpolicies"]["preset"], subpolicy_envs=tuple(c["subpolicies"].get("envs") or envs),
-            evaluation=Evaluation(**{k: int(c["evaluation"][k]) for k in ("episodes", "final_episodes", "seed", "final_seed")}),
+            evaluation=Evaluation(**{k: int(c["evaluation"][k]) for k in ("episodes", "final_episodes", "seed", "final_seed",
+                                                                          "trace_episodes") if k in c["evaluation"]}),
             scenarios=scenarios, picker_seeds=picker_seeds,
             curve_seeds=picker_seeds if n_curve is None else picker_seeds[:int(n_curve)],
             terms=tuple(int(k) for k in picker.get("terms") or ()), variants=variants, td_update=picker["td_update"],

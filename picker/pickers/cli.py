@@ -53,6 +53,8 @@ class Args:
     """greedy episodes of the final evaluation"""
     final_seed: int = schema_default("evaluation.final_seed")
     """base; the run uses final_seed + 1000 * seed"""
+    trace_episodes: int = schema_default("evaluation.trace_episodes")
+    """the first final episodes recorded step by step in trace.npz (members, rewards, conditions, Q-values)"""
     threads: int = schema_default("threads")
     """torch intra-op threads"""
     td_update: str = field(default=schema_default("picker.td_update"), metadata={"choices": TD_UPDATES})

@@ -90,6 +90,8 @@ class PickerEnv(gym.Env):
         self._obs: np.ndarray | None = None
         self._condition: int | None = None  # the condition the next env step runs under, if the env says
         self._t = 0  # environment steps since reset, for members with a time feature
+        #: when a list, every env step appends (reward, condition it ran under or -1): a traced evaluation's record
+        self.step_log: list[tuple[float, int]] | None = None
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
@@ -118,6 +120,8 @@ class PickerEnv(gym.Env):
                 self.condition_steps += 1
                 self.matched_steps += int(self._condition == index)
             obs, reward, terminated, truncated, info = env.step(member.act(obs, self._t))
+            if self.step_log is not None:
+                self.step_log.append((float(reward), -1 if self._condition is None else int(self._condition)))
             self._condition = info.get("condition")
             steps += 1
             self._t += 1

@@ -234,6 +234,7 @@ def greedy_chooser(qnet: QNetwork) -> Callable[[np.ndarray], int]:
                     x.relu_()
         return int(q_view.argmax())
 
+    choose.q_values = q_view  # the Q-values of the last call (read by a traced evaluation)
     return choose
 
 
@@ -250,21 +251,31 @@ class Evaluation:
     #: (episodes,) share of each episode's env steps whose member was its condition's (members[i] for
     #: condition i); None unless the env reports conditions (a switching wrapper)
     condition_match: np.ndarray | None = None
+    #: the per-step record of the first ``trace_episodes`` episodes (:func:`evaluate`), else None
+    trace: dict[str, np.ndarray] | None = None
 
 
 def evaluate(env: PickerEnv, choose: Callable[[np.ndarray], int], episodes: int, seed: int,
-             observe: str = "current") -> Evaluation:
+             observe: str = "current", trace_episodes: int = 0) -> Evaluation:
     """Run ``episodes`` episodes choosing with ``choose(obs)``; the first reset uses ``seed``, later ones none.
 
-    ``observe="reset"`` feeds ``choose`` the episode's first observation at every decision.
+    ``observe="reset"`` feeds ``choose`` the episode's first observation at every decision. The first
+    ``trace_episodes`` episodes are recorded step by step in ``Evaluation.trace`` (:data:`TRACE_ARRAYS`): the
+    acting member and reward of every env step, the condition it ran under, where each decision began, and the
+    chooser's Q-values at each decision (``choose.q_values`` if it has them, else NaN). Recording changes nothing
+    the episodes compute.
     """
     returns = np.zeros(episodes, dtype=np.float64)
     lengths = np.zeros(episodes, dtype=np.int64)
     decisions = np.zeros(len(env.members), dtype=np.int64)
     per_episode = np.zeros((episodes, len(env.members)), dtype=np.int64)
     match = np.full(episodes, np.nan)
+    q_source = getattr(choose, "q_values", None)
+    steps_log: list[tuple[int, int, float, int, bool]] = []  # episode, member, reward, condition, decision start
+    decisions_log: list[tuple[int, int, np.ndarray]] = []  # episode, env step it began at, Q-values
     env.reset_counts()
     for episode in range(episodes):
+        traced = episode < trace_episodes
         obs, _ = env.reset(seed=seed if episode == 0 else None)
         first = obs
         done = False
@@ -272,15 +283,40 @@ def evaluate(env: PickerEnv, choose: Callable[[np.ndarray], int], episodes: int,
         while not done:
             action = choose(first if observe == "reset" else obs)
             decisions[action] += 1
+            if traced:
+                q = np.full(len(env.members), np.nan) if q_source is None else np.array(q_source, dtype=np.float64)
+                decisions_log.append((episode, int(lengths[episode]), q))
+                env.step_log = []
             obs, reward, terminated, truncated, info = env.step(action)
+            if traced:
+                steps_log += [(episode, action, r, c, i == 0) for i, (r, c) in enumerate(env.step_log)]
+                env.step_log = None
             returns[episode] += reward
             lengths[episode] += info["steps"]
             per_episode[episode, action] += info["steps"]
             done = terminated or truncated
         if env.condition_steps > conditioned:
             match[episode] = (env.matched_steps - matched) / (env.condition_steps - conditioned)
+    trace = None
+    if trace_episodes > 0:
+        n = len(env.members)
+        trace = {
+            "step_episode": np.array([s[0] for s in steps_log], dtype=np.int64),
+            "step_member": np.array([s[1] for s in steps_log], dtype=np.int64),
+            "step_reward": np.array([s[2] for s in steps_log], dtype=np.float64),
+            "step_condition": np.array([s[3] for s in steps_log], dtype=np.int64),
+            "step_decision": np.array([s[4] for s in steps_log], dtype=bool),
+            "decision_episode": np.array([d[0] for d in decisions_log], dtype=np.int64),
+            "decision_step": np.array([d[1] for d in decisions_log], dtype=np.int64),
+            "decision_q": np.array([d[2] for d in decisions_log], dtype=np.float64).reshape(-1, n),
+        }
     return Evaluation(returns, lengths, decisions, env.reset_counts(), per_episode,
-                      None if np.isnan(match).all() else match)
+                      None if np.isnan(match).all() else match, trace)
+
+
+#: the arrays of a traced evaluation (``trace.npz``; docs/results-layout.md), beside ``members``, ``seed``, ``term``
+TRACE_ARRAYS = ("step_episode", "step_member", "step_reward", "step_condition", "step_decision",
+                "decision_episode", "decision_step", "decision_q")
 
 
 @dataclass

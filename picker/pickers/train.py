@@ -18,7 +18,8 @@ import numpy as np
 import torch
 
 from picker.pickers.env import PickerEnv, PickerError
-from picker.pickers.learner import Evaluation, PickerArgs, TrainResult, args_dict, evaluate, greedy_chooser, train
+from picker.pickers.learner import (TRACE_ARRAYS, Evaluation, PickerArgs, TrainResult, args_dict, evaluate,
+                                    greedy_chooser, train)
 from picker.envspec import EnvSpec, SpecError, load_spec
 from picker.io import (Divergence, atomic_path, package_versions, read_json, write_evaluations, write_failure,
                        write_json, write_text)
@@ -85,6 +86,21 @@ def final_record(ev: Evaluation, names: list[str], eval_seed: int, selections: b
     return record
 
 
+def write_trace(out: Path, trace: dict[str, np.ndarray] | None, names: list[str], eval_seed: int, term: int) -> Path:
+    """``out/trace.npz``: the traced final episodes step by step (:data:`TRACE_ARRAYS`, docs/results-layout.md),
+    with the member ``names`` (step_member indexes them), the first episode's reset ``eval_seed`` and the ``term``.
+    Written even with no traced episode (empty arrays), so that the job's outputs do not depend on the option."""
+    arrays = dict(trace) if trace is not None else {
+        name: np.zeros((0, len(names)) if name == "decision_q" else 0, dtype=bool if name == "step_decision" else
+                       np.float64 if name in ("step_reward", "decision_q") else np.int64) for name in TRACE_ARRAYS}
+    path = out / "trace.npz"
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as handle:
+            np.savez_compressed(handle, members=np.array(names, dtype=str), eval_seed=np.int64(eval_seed),
+                                term=np.int64(term), **arrays)
+    return path
+
+
 def write_curve(out: Path, result: TrainResult, episodes: int) -> None:
     """``evaluations.npz`` (SB3 EvalCallback layout + ``decisions``) and the tidy ``evaluations.csv``; a run
     without curve evaluations (``--no-curve``) writes them with no points: results of shape (0, ``episodes``)."""
@@ -121,6 +137,8 @@ def run(opts: Args) -> Path:
                       td_update=opts.td_update).check()
     if opts.final_episodes < 1:
         raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
+    if opts.trace_episodes < 0:
+        raise PickerError(f"--trace-episodes {opts.trace_episodes} must be >= 0 (final episodes recorded step by step)")
     scenario, members = load_members(opts.scenario, spec)
     env = make_picker_env(spec, members, args.term, args.gamma)
     eval_env = make_picker_env(spec, members, args.term, args.gamma)
@@ -136,7 +154,8 @@ def run(opts: Args) -> Path:
 
     eval_seed = final_seed(opts.final_seed, opts.seed)
     t0 = time.perf_counter()
-    final = evaluate(eval_env, greedy_chooser(result.qnet), opts.final_episodes, eval_seed, args.observe)
+    final = evaluate(eval_env, greedy_chooser(result.qnet), opts.final_episodes, eval_seed, args.observe,
+                     trace_episodes=min(opts.trace_episodes, opts.final_episodes))
     final_seconds = time.perf_counter() - t0
     print(f"final ({opts.final_episodes} episodes from seed {eval_seed}): {final.returns.mean():.2f} +- "
           f"{final.returns.std():.2f}, selections {dict(zip(env.names, final.env_steps.tolist()))}", flush=True)
@@ -147,6 +166,7 @@ def run(opts: Args) -> Path:
     rows = result.selections + [{"phase": "final", "step": result.env_steps, "member": name, "decisions": int(d),
                                  "env_steps": int(s)} for name, d, s in zip(env.names, final.decisions, final.env_steps)]
     write_selections(out, rows)
+    write_trace(out, final.trace, env.names, eval_seed, args.term)
     # saved through a buffer: torch.save names its archive's entries after the file it writes to (here the atomic
     # write's random temporary name), so the bytes would differ at equal weights; a buffer's archive is "archive/"
     weights = io.BytesIO()

@@ -46,3 +46,14 @@ def pendulum_summaries(tmp_path, pendulum_zips) -> list[Path]:
         ckpts = [(1000 * (i + 1), pendulum_zips[algo], v) for i, v in enumerate(values)]
         paths.append(write_summary(tmp_path / "subpolicies" / f"{algo}-mlp" / f"seed{seed}", algo, "mlp", seed, ckpts))
     return paths
+
+
+@pytest.fixture
+def scenario_json(tmp_path, pendulum_summaries) -> Path:
+    """A "similar" scenario of the untrained ppo/trpo/sac summaries above."""
+    from picker.scenarios import cli as scenario
+
+    out = tmp_path / "scenarios" / "similar.json"
+    assert scenario.main(["--name", "similar", "--rule", "similar", "--algos", "ppo", "trpo", "sac",
+                          "--summaries", *map(str, pendulum_summaries), "--out", str(out)]) == 0
+    return out

@@ -12,15 +12,6 @@ import torch
 from picker.baselines import cli as baselines
 from picker.pickers import cli
 from picker.pickers import train as run
-from picker.scenarios import cli as scenario
-
-
-@pytest.fixture
-def scenario_json(tmp_path, pendulum_summaries):
-    out = tmp_path / "scenarios" / "similar.json"
-    assert scenario.main(["--name", "similar", "--rule", "similar", "--algos", "ppo", "trpo", "sac",
-                          "--summaries", *map(str, pendulum_summaries), "--out", str(out)]) == 0
-    return out
 
 
 def _pick(argv: list[str]) -> int:

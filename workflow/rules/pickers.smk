@@ -1,5 +1,6 @@
 # Picker stage: one job per (env, scenario, variant, picking term, seed): train the DQN picker,
-# write its greedy curve, selection counts, Q-network and final evaluation (picker/pickers/train.py).
+# write its greedy curve, selection counts, Q-network, final evaluation and the trace of its first final
+# episodes (picker/pickers/train.py).
 
 
 rule pickers:
@@ -12,6 +13,7 @@ rule pickers:
         csv=f"{PICKER_DIR}/evaluations.csv",
         selections=f"{PICKER_DIR}/selections.csv",
         qnet=f"{PICKER_DIR}/qnet.pt",
+        trace=f"{PICKER_DIR}/trace.npz",
     params:
         out=PICKER_DIR,
         budget=CONFIG.budget,
@@ -26,6 +28,7 @@ rule pickers:
         eval_seed=EVAL.seed,
         final_episodes=EVAL.final_episodes,
         final_seed=EVAL.final_seed,
+        trace_episodes=EVAL.trace_episodes,
     log:
         log_path("pickers", "{env}/{scenario}/{variant}/k{term}/seed{seed}"),
     benchmark:
@@ -43,5 +46,5 @@ rule pickers:
         " --timesteps {params.timesteps} --eval-every {params.eval_every}{params.curve}"
         " --eval-episodes {params.episodes} --eval-seed {params.eval_seed}"
         " --final-episodes {params.final_episodes} --final-seed {params.final_seed}"
-        " --td-update {params.td_update} --threads {threads} --variant {wildcards.variant} --out {params.out}"
+        " --trace-episodes {params.trace_episodes} --td-update {params.td_update} --threads {threads} --variant {wildcards.variant} --out {params.out}"
         " > {log} 2>&1"

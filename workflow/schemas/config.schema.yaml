@@ -95,6 +95,7 @@ properties:
       final_episodes: {type: integer, minimum: 1, default: 50, description: episodes of each final evaluation}
       seed: {type: integer, minimum: 1000000, default: 1000000, description: first reset seed of every curve evaluation}
       final_seed: {type: integer, minimum: 1000000, default: 2000000, description: final evaluation of run seed s starts at final_seed + 1000 * s}
+      trace_episodes: {type: integer, minimum: 0, default: 2, description: "the first episodes of every picker's final evaluation recorded step by step (trace.npz: acting member, reward, condition, Q-values)"}
     required: [episodes, final_episodes]
 
   # --- owned by the picker stage (workflow/rules/scenarios.smk, pickers.smk, baselines.smk) ---
