@@ -146,7 +146,7 @@ def member_colours(stats: StatsBundle) -> dict[str, Any]:
     over every member of the run (selection tables), so a member has the same colour in Fig. 4, Fig. 5 and the
     selection-over-time figure whatever order each table lists members in (cycling past 10 members)."""
     names = set()
-    for table in ("selection_summary", "selections"):
+    for table in ("selection_summary", "selections", "timeline"):
         frame = stats[table]
         if not frame.empty:
             names |= {str(m) for m in frame["member"].dropna()}
@@ -339,6 +339,71 @@ def fig_selection_time(stats: StatsBundle, out: Path) -> Figure | None:
     return Figure("selection_time", "Selection shares over training", caption, pdf, png)
 
 
+def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
+    """Who acts when: for each variant and term of ``scenario``, one strip per traced final episode of the first
+    picker seed, coloured by the acting member (the report's member colours), with ticks where decisions begin and,
+    on a switching env, the condition above; under it, every member's Q-value at each decision of the first
+    episode."""
+    segments = stats["timeline"]
+    segments = segments[segments["scenario"] == scenario] if not segments.empty else segments
+    if segments.empty:
+        return None
+    q_values = stats["timeline_q"]
+    q_values = q_values[q_values["scenario"] == scenario] if not q_values.empty else q_values
+    panels = sorted({(str(v), int(t)) for v, t in zip(segments["variant"], segments["term"])}, key=lambda vt: (vt[0], vt[1]))
+    episodes = sorted(int(e) for e in segments["episode"].unique())
+    conditioned = bool((segments["condition"] >= 0).any())
+    rows = len(episodes) * (2 if conditioned else 1)
+    strip_h, q_h = 0.28 * rows + 0.35, 1.25
+    fig = plt.figure(figsize=(WIDTH, len(panels) * (strip_h + q_h + 0.45) + 0.6), layout="constrained")
+    grid = fig.add_gridspec(2 * len(panels), 1, height_ratios=[strip_h, q_h] * len(panels))
+    colours = member_colours(stats)
+    greys = sns.color_palette("Greys", 6)
+    axes = []
+    for index, (variant, term) in enumerate(panels):
+        strip, qax = fig.add_subplot(grid[2 * index]), fig.add_subplot(grid[2 * index + 1])
+        axes += [strip, qax]
+        panel = segments[(segments["variant"] == variant) & (segments["term"] == term)]
+        seed = int(panel["seed"].min())
+        labels = []
+        for row, episode in enumerate(episodes):
+            ep = panel[panel["episode"] == episode]
+            y = rows - 1 - row * (2 if conditioned else 1)
+            for member, group in ep.groupby("member", sort=True):
+                strip.broken_barh(list(zip(group["start"], group["end"] - group["start"])), (y - 0.4, 0.8),
+                                  facecolors=colours.get(str(member), "grey"), edgecolors="none", lw=0,
+                                  label=str(member))
+            if term > 1:  # where each decision began (every step at k = 1: the colour changes say it all)
+                starts = np.arange(0, int(ep["end"].max()) if len(ep) else 0, term)
+                strip.vlines(starts, y - 0.4, y - 0.25, colors="black", lw=0.3)
+            labels.append((y, f"ep {episode}"))
+            if conditioned:
+                for _, seg in ep.iterrows():
+                    strip.broken_barh([(seg["start"], seg["end"] - seg["start"])], (y + 0.6, 0.8),
+                                      facecolors=greys[1 + int(seg["condition"]) % 5] if seg["condition"] >= 0 else "white",
+                                      edgecolors="none", lw=0)
+                labels.append((y + 1, f"ep {episode} condition"))
+        strip.set_yticks([y for y, _ in labels], [text for _, text in labels], fontsize=7)
+        strip.set(xlim=(0, float(panel["end"].max())), ylim=(-0.6, rows - 0.4),
+                  title=f"{scenario} / {variant} / k={term} (seed {seed})")
+        strip.tick_params(axis="x", labelbottom=False)
+        strip.grid(False)
+        qs = q_values[(q_values["variant"] == variant) & (q_values["term"] == term) & (q_values["episode"] == episodes[0])]
+        for member, group in qs.groupby("member", sort=True):
+            qax.plot(group["step"], group["q"], color=colours.get(str(member), "grey"), lw=0.9, label=str(member))
+        qax.set(xlim=strip.get_xlim(), xlabel="env step of the episode", ylabel=f"Q (ep {episodes[0]})")
+    _figure_legend(fig, np.array(axes), title="member")
+    caption = (f"Who acts when on {scenario}: each strip is one traced final-evaluation episode of the first picker "
+               "seed (the first evaluation.trace_episodes episodes), coloured by the member acting at each env step; "
+               "ticks mark where decisions begin (k > 1)"
+               + ("; above each episode, the condition it ran under" if conditioned else "")
+               + ". Below, each member's Q-value at every decision of the first traced episode. One seed, no "
+               "averaging: a picture of what a run did, not a statistic.")
+    fid = f"timeline_{scenario}"
+    pdf, png = _save(fig, out, fid)
+    return Figure(fid, f"Who acts when: {scenario}", caption, pdf, png)
+
+
 #: verdict colours, shared with the HTML report's --ok / --bad / --warn (render passes them to the template)
 VERDICT_COLOURS = {"supported": "#1e7b3a", "not supported": "#b3261e", "inconclusive": "#a86400"}
 #: the columns that name one panel of the claim sequence: a claim (or its typical-run question) on one quantity
@@ -443,4 +508,6 @@ def build_figures(stats: StatsBundle, out_dir: str | Path, scenarios: dict[str, 
         figures.append(fig_selection(stats, out, scenarios["similar"], "5"))
     figures += [fig6_reward_vs_term(stats, out), fig_aggregates(stats, out), fig_improvement(stats, out),
                 fig_profiles(stats, out), fig_efficiency(stats, out), fig_selection_time(stats, out)]
+    traced = stats["timeline"]["scenario"] if not stats["timeline"].empty else []
+    figures += [fig_timeline(stats, out, str(name)) for name in dict.fromkeys(traced)]
     return {f.id: f for f in figures if f is not None}

@@ -228,6 +228,7 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
 
     differ, similar = roles.get("differ", ""), roles.get("similar", "")
     f6_ids = [i for s in dict.fromkeys(stats["figure6"]["scenario"]) for i in (f"fig6_{s}", f"fig6_sound_{s}")]
+    timeline_ids = [f"timeline_{s}" for s in dict.fromkeys(stats["timeline"]["scenario"])] if "timeline" in stats.tables else []
     # only when the pipeline imported sub-policies (imports.csv has rows); warnings for those off their expected return
     imports = ([Section("imports", "Imported sub-policies",
                         "Sub-policies people already had, verified by sha256, converted to today's SB3 and "
@@ -267,9 +268,10 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
                      f"fig5_selection_{similar}", "fig6_reward_vs_term", *f6_ids)),
         Section("extensions", "Beyond the paper",
                 "Statistics no table of the paper has: rliable aggregates over runs, probability of improvement, "
-                "performance profiles, sample efficiency, selection over training time and significance tests.",
+                "performance profiles, sample efficiency, selection over training time, who acts when in the "
+                "traced final episodes, and significance tests.",
                 pick("condition_match", "aggregates", "improvement", "profiles", "efficiency", "selection_time",
-                     "tests", "baseline_runs")),
+                     *timeline_ids, "tests", "baseline_runs")),
     ]
 
 

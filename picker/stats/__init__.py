@@ -167,6 +167,14 @@ waves.csv
     "C3 env/scenario/variant", "; "-separated: decided at this look; still open; open and decidable within
     ``audit.max_seeds``), ``next_configurations`` / ``next_cpu_seconds`` (what the next wave runs), and
     ``stop`` (why the audit stopped here; empty while it goes on).
+timeline.csv
+    Who acts when, in the traced final episodes (the pickers' trace.npz, ``evaluation.trace_episodes`` of them) of
+    each picker configuration's first picker seed: one row per segment of an episode in which one ``member``
+    acted under one ``condition`` (-1 where the env reports none): env steps ``start`` (inclusive) to ``end``
+    (exclusive), the ``decisions`` begun in it and the ``reward`` it collected. A record, not a statistic.
+timeline_q.csv
+    The same episodes' Q-values: one row per decision (``step``, the env step it began at) and ``member``, with
+    ``q``, the greedy chooser's value of picking that member there.
 claim_sequence.csv
     The across-runs claim and typical rows of claims.csv recomputed on the first n picker seeds, for
     n = 2 .. all (``n_seeds``, ``seeds``): seeds taken in order, never chosen. Each row's interval is its

@@ -81,6 +81,8 @@ class Run:
     phase_seconds: dict[str, float] | None = None
     #: (final episodes,) share of each episode's env steps whose member was its condition's (switching envs only)
     condition_match: np.ndarray | None = None
+    #: a picker's traced final episodes (trace.npz, :func:`read_trace`; None when it has none)
+    trace: dict[str, np.ndarray] | None = None
 
     def keys(self) -> dict[str, Any]:
         """The identifying columns shared by every table."""
@@ -310,6 +312,36 @@ def read_selections_csv(path: str | Path) -> pd.DataFrame:
         raise IngestError(path, "negative selection counts")
     frame["member"] = frame["member"].astype(str)
     return frame[["phase", "step", "member", "decisions", "env_steps"]].copy()
+
+
+#: the arrays a picker's trace.npz holds (picker.pickers.learner.TRACE_ARRAYS, and the run's member names)
+TRACE_KEYS = ("members", "step_episode", "step_member", "step_reward", "step_condition", "step_decision",
+              "decision_episode", "decision_step", "decision_q")
+
+
+def read_trace(path: str | Path) -> dict[str, np.ndarray] | None:
+    """A picker's ``trace.npz`` (its traced final episodes step by step), or None when the run has none (a run made
+    before traces were recorded); a damaged or inconsistent file raises IngestError naming it."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: np.asarray(data[k]) for k in data.files}
+    except Exception as exc:  # zip / format errors come in many types
+        raise IngestError(path, f"not a readable .npz, truncated or damaged ({type(exc).__name__}: {exc})") from exc
+    missing = [k for k in TRACE_KEYS if k not in arrays]
+    if missing:
+        raise IngestError(path, f"missing arrays {missing}; expected {', '.join(TRACE_KEYS)} (picker/pickers/train.py)")
+    n_steps, n_members = arrays["step_member"].size, arrays["members"].size
+    if any(arrays[k].size != n_steps for k in ("step_episode", "step_reward", "step_condition", "step_decision")):
+        raise IngestError(path, "the step_* arrays differ in length")
+    if arrays["decision_q"].shape != (arrays["decision_step"].size, n_members):
+        raise IngestError(path, f"decision_q has shape {arrays['decision_q'].shape}; expected "
+                                f"({arrays['decision_step'].size}, {n_members}) (decisions, members)")
+    if n_steps and not (0 <= arrays["step_member"].min() and arrays["step_member"].max() < n_members):
+        raise IngestError(path, f"step_member indexes outside the {n_members} members")
+    return arrays
 
 
 def read_curve(directory: str | Path, points_expected: bool = True) -> list[CurvePoint]:

@@ -133,6 +133,8 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> 
         "failed": tables.failed_table(collection),
         "picker_cost": tables.picker_cost_table(collection.runs),
         "condition_match": tables.condition_match_table(collection.runs, s),
+        "timeline": tables.timeline_table(collection.runs),
+        "timeline_q": tables.timeline_q_table(collection.runs),
     }
     out["_meta"] = pd.DataFrame([{  # carried to stats.json, not written as a table
         "seeds": sorted({r.seed for r in collection.runs if r.seed is not None}),

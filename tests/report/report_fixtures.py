@@ -305,7 +305,35 @@ def make_tables(
         "picker_cost": pd.DataFrame([dict(env=ENV, term=k, n_runs=len(seeds) * len(variants), train_seconds=120.0 / k,
                                           curve_eval_seconds=40.0, final_eval_seconds=10.0,
                                           curve_eval_share=40.0 / (120.0 / k + 50.0)) for k in terms]),
+        **traced_tables(terms, variants, seeds, rng),
     }
+
+
+def traced_tables(terms: tuple[int, ...], variants: tuple[str, ...], seeds: tuple[int, ...],
+                  rng: np.random.Generator) -> dict[str, pd.DataFrame]:
+    """timeline.csv and timeline_q.csv as the stats stage computes them (picker.stats.tables) from traced pickers:
+    two 1,000-step episodes per run, the first member for 40 decisions, then a hand-over to the second."""
+    from picker.stats.ingest import Run
+    from picker.stats.tables import timeline_q_table, timeline_table
+
+    runs = []
+    for scenario in ("similar", "differ"):
+        for variant in variants:
+            for k in terms:
+                for seed in seeds:
+                    decisions = -(-1000 // k)
+                    chosen = np.where(np.arange(decisions) < 40, 0, 1 + (np.arange(decisions) % 7 == 0))
+                    member = np.repeat(chosen, k)[:1000]
+                    q = rng.normal(size=(decisions, 3)) + np.eye(3)[chosen] * 3
+                    trace = {"members": np.array(["ppo", "trpo", "sac"]),
+                             "step_episode": np.repeat([0, 1], 1000), "step_member": np.tile(member, 2),
+                             "step_reward": np.ones(2000), "step_condition": np.full(2000, -1),
+                             "step_decision": np.tile(np.arange(1000) % k == 0, 2),
+                             "decision_episode": np.repeat([0, 1], decisions),
+                             "decision_step": np.tile(np.arange(decisions) * k, 2), "decision_q": np.vstack([q, q])}
+                    runs.append(Run("pipeline", ENV, "picker", f"{scenario}/{variant}/k{k}", scenario=scenario,
+                                    variant=variant, term=k, seed=seed, trace=trace))
+    return {"timeline": timeline_table(runs), "timeline_q": timeline_q_table(runs)}
 
 
 def make_config(budget: str, terms: tuple[int, ...], variants: tuple[str, ...], seeds: tuple[int, ...]) -> dict[str, Any]:

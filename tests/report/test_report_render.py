@@ -20,7 +20,8 @@ from picker.report.render import budget_statement, latex_escape, render
 from report_fixtures import write_fixture
 
 FIGURES = ["claim_sequence", "fig2_subpolicy_curves", "fig3_picker_curves", "fig4_selection_differ", "fig5_selection_similar",
-           "fig6_reward_vs_term", "aggregates", "improvement", "profiles", "efficiency", "selection_time"]
+           "fig6_reward_vs_term", "aggregates", "improvement", "profiles", "efficiency", "selection_time",
+           "timeline_similar", "timeline_differ"]
 TABLES = ["fig4_selection_differ", "fig5_selection_similar", "fig6_similar", "fig6_sound_similar", "fig6_differ",
           "fig6_sound_differ", "claims", "claims_method", "claims_levels", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
 
@@ -352,7 +353,7 @@ def test_input_hashes_cover_every_input(rendered: dict) -> None:
             *rendered["benchmarks"]]
     expected = {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in read}
     shown = {path: digest for (path, _), (digest, _) in _rows(rendered["parsed"], "inputs")}
-    assert len(expected) == 1 + 17 + 4  # config.json, stats.json + 16 tables, 4 benchmark TSVs
+    assert len(expected) == 1 + 19 + 4  # config.json, stats.json + 18 tables, 4 benchmark TSVs
     assert shown == expected
     assert f"<dd>{'0' * 64}</dd>" in rendered["html"]  # the config sha256 the fixture's config.json states
 
