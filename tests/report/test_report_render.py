@@ -376,3 +376,13 @@ def test_latex_report_compiles(rendered: dict) -> None:
         info = subprocess.run(["pdfinfo", str(pdf)], capture_output=True, text=True, check=True).stdout
         pages = int(re.search(r"Pages:\s+(\d+)", info).group(1))
     assert 5 <= pages <= 40, f"unexpected page count {pages}"
+
+
+def test_timeline_figures_in_both_formats_under_beyond_the_paper(rendered: dict) -> None:
+    html, tex = rendered["html"], rendered["paths"]["tex"].read_text()
+    extensions = html.split('<section id="extensions">', 1)[1].split("</section>", 1)[0]
+    for scenario in ("similar", "differ"):
+        assert f'data-figure="timeline_{scenario}"' in extensions
+        assert _figure_in_tex(tex, f"timeline_{scenario}")
+    assert "Who acts when" in html and "Who acts when" in tex
+    assert "not a statistic" in html  # one seed, no averaging: the caption says so
