@@ -368,7 +368,7 @@ def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
         labels = []
         for row, episode in enumerate(episodes):
             ep = panel[panel["episode"] == episode]
-            y = rows - 1 - row * (2 if conditioned else 1)
+            y = (len(episodes) - 1 - row) * (2 if conditioned else 1)  # its condition, if any, on the row above
             for member, group in ep.groupby("member", sort=True):
                 strip.broken_barh(list(zip(group["start"], group["end"] - group["start"])), (y - 0.4, 0.8),
                                   facecolors=colours.get(str(member), "grey"), edgecolors="none", lw=0,
@@ -396,7 +396,7 @@ def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
     caption = (f"Who acts when on {scenario}: each strip is one traced final-evaluation episode of the first picker "
                "seed (the first evaluation.trace_episodes episodes), coloured by the member acting at each env step; "
                "ticks mark where decisions begin (k > 1)"
-               + ("; above each episode, the condition it ran under" if conditioned else "")
+               + ("; above each episode, the condition it ran under (one grey shade per condition)" if conditioned else "")
                + ". Below, each member's Q-value at every decision of the first traced episode. One seed, no "
                "averaging: a picture of what a run did, not a statistic.")
     fid = f"timeline_{scenario}"

@@ -312,7 +312,8 @@ def make_tables(
 def traced_tables(terms: tuple[int, ...], variants: tuple[str, ...], seeds: tuple[int, ...],
                   rng: np.random.Generator) -> dict[str, pd.DataFrame]:
     """timeline.csv and timeline_q.csv as the stats stage computes them (picker.stats.tables) from traced pickers:
-    two 1,000-step episodes per run, the first member for 40 decisions, then a hand-over to the second."""
+    two 1,000-step episodes per run, the first member for 40 decisions, then a hand-over to the second; on
+    "similar" the env reports a condition (0 for the first 500 steps, then 1), as a switching env does."""
     from picker.stats.ingest import Run
     from picker.stats.tables import timeline_q_table, timeline_table
 
@@ -327,7 +328,9 @@ def traced_tables(terms: tuple[int, ...], variants: tuple[str, ...], seeds: tupl
                     q = rng.normal(size=(decisions, 3)) + np.eye(3)[chosen] * 3
                     trace = {"members": np.array(["ppo", "trpo", "sac"]),
                              "step_episode": np.repeat([0, 1], 1000), "step_member": np.tile(member, 2),
-                             "step_reward": np.ones(2000), "step_condition": np.full(2000, -1),
+                             "step_reward": np.ones(2000),
+                             "step_condition": np.tile(np.arange(1000) >= 500, 2).astype(int) if scenario == "similar"
+                             else np.full(2000, -1),
                              "step_decision": np.tile(np.arange(1000) % k == 0, 2),
                              "decision_episode": np.repeat([0, 1], decisions),
                              "decision_step": np.tile(np.arange(decisions) * k, 2), "decision_q": np.vstack([q, q])}

@@ -386,3 +386,6 @@ def test_timeline_figures_in_both_formats_under_beyond_the_paper(rendered: dict)
         assert _figure_in_tex(tex, f"timeline_{scenario}")
     assert "Who acts when" in html and "Who acts when" in tex
     assert "not a statistic" in html  # one seed, no averaging: the caption says so
+    # the switching-like scenario's caption names the condition strips; the other has none
+    captions = {s: extensions.split(f'data-figure="timeline_{s}"', 1)[1].split("</figure>", 1)[0] for s in ("similar", "differ")}
+    assert "the condition it ran under" in captions["similar"] and "condition" not in captions["differ"]
