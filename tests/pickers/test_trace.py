@@ -78,3 +78,28 @@ def test_a_negative_trace_count_is_refused_naming_it(tmp_path, scenario_json, ca
             "--timesteps", "400", "--out", str(tmp_path / "p"), "--trace-episodes", "-1"]
     assert cli.main(argv) != 0
     assert "--trace-episodes -1 must be >= 0" in capsys.readouterr().err
+
+
+def test_retrace_writes_a_run_made_without_traces_the_trace_it_would_have_recorded(tmp_path, scenario_json):
+    from tools import retrace
+
+    _, traced = pick(scenario_json, tmp_path / "traced", "--trace-episodes", "2")
+    folder = tmp_path / "runs" / "pickers" / "similar" / "paper" / "k6" / "seed1"
+    pick(scenario_json, folder, "--trace-episodes", "0")
+    summary = json.loads((folder / "summary.json").read_text())
+    (folder / "trace.npz").unlink()  # as a run made before traces: no file
+    (tmp_path / "runs" / "scenarios").mkdir()
+    (tmp_path / "runs" / "scenarios" / "similar.json").write_bytes(scenario_json.read_bytes())
+    assert summary["scenario"] == "similar"
+    assert "replay equals final.json (3 episodes); wrote trace.npz" in retrace.retrace(folder, 2)
+    with np.load(folder / "trace.npz", allow_pickle=False) as npz:
+        assert [name for name in traced if not np.array_equal(npz[name], traced[name])] == []
+    assert "left as it is" in retrace.retrace(folder, 2)
+    # a run that does not reproduce is refused and gets no trace
+    (folder / "trace.npz").unlink()
+    final = json.loads((folder / "final.json").read_text())
+    final["returns"][1] += 1e-9
+    (folder / "final.json").write_text(json.dumps(final))
+    with pytest.raises(ValueError, match=r"differs from final.json \(episode 1"):
+        retrace.retrace(folder, 2)
+    assert not (folder / "trace.npz").exists()
