@@ -22,6 +22,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "audit": ("picker.audit.cli", "the sequential claims audit's look after one wave of picker seeds"),
     "stats": ("picker.stats.cli", "compute the tidy statistics tables from evaluation outputs"),
     "report": ("picker.report.cli", "render the HTML and LaTeX report from the statistics tables"),
+    "watch": ("picker.watch.cli", "replay a traced final episode of a picker (or a member alone) as an mp4"),
     "verify": ("picker.verify.cli", "rerun a sample of a recorded run's jobs and compare them bit for bit"),
 }
 

@@ -50,10 +50,12 @@ class EnvSpec:
     reference_scores: dict[str, float] | None = None
     path: Path = field(default=Path("."))
 
-    def make(self, seed: int | None = None, wrappers: bool = True) -> gym.Env:
-        """A fresh env (registration import, time limit, spec wrappers); reset with ``seed`` if given."""
+    def make(self, seed: int | None = None, wrappers: bool = True, render_mode: str | None = None) -> gym.Env:
+        """A fresh env (registration import, time limit, spec wrappers); reset with ``seed`` if given.
+        ``render_mode`` ("rgb_array": off-screen frames) is passed to gymnasium only when given."""
         importlib.import_module(self.module)
-        env = gym.make(self.id, max_episode_steps=self.max_episode_steps)
+        kwargs = {"render_mode": render_mode} if render_mode else {}
+        env = gym.make(self.id, max_episode_steps=self.max_episode_steps, **kwargs)
         if wrappers:
             for i, wrapper in enumerate(self.wrappers):
                 try:

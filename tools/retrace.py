@@ -4,7 +4,8 @@
 
 A RUN_DIR is a picker folder (results/{env}/pickers/{scenario}/{variant}/k{term}/seed{seed}) holding final.json,
 summary.json and qnet.pt. The run's recorded scenario, members and Q-network are loaded and its final evaluation is
-replayed from its recorded reset seed with the greedy chooser, as picker/pickers/train.py ran it, tracing the first
+replayed from its recorded reset seed with the greedy chooser, as picker/pickers/train.py ran it (on an env reset
+once before when the run had curve evaluations, as its eval env had been), tracing the first
 ``--episodes`` episodes. The replay is accepted only if every episode's return and length equal final.json's bit
 for bit (the run reproduces on this machine and software); otherwise nothing is written and the exit status is 1.
 An existing trace.npz is never overwritten. ``--check-only`` replays and compares without writing.
@@ -16,11 +17,12 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from picker.io import read_json
 from picker.pickers import train as run
-from picker.pickers.learner import QNetwork, evaluate, greedy_chooser
+from picker.pickers.learner import QNetwork, evaluate, greedy_chooser, replay_env_warm_up
 
 
 def retrace(folder: Path, episodes: int, write: bool = True) -> str:
@@ -41,6 +43,9 @@ def retrace(folder: Path, episodes: int, write: bool = True) -> str:
     env = run.make_picker_env(spec, members, term, float(hyper.get("gamma", 0.99)))
     qnet = QNetwork(env.observation_space.shape[0], len(members), tuple(hyper.get("hidden", (128, 128))))
     qnet.load_state_dict(torch.load(folder / "qnet.pt", weights_only=True))
+    with np.load(folder / "evaluations.npz", allow_pickle=False) as curve:  # curve points reset the eval env before
+        resets_before = int(curve["timesteps"].size)
+    replay_env_warm_up(env, resets_before, int(final["eval_seed"]))
     n = int(final["episodes"])
     replay = evaluate(env, greedy_chooser(qnet), n, int(final["eval_seed"]), observe, trace_episodes=min(episodes, n))
     if replay.returns.tolist() != final["returns"] or replay.lengths.tolist() != final["lengths"]:

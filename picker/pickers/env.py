@@ -92,9 +92,13 @@ class PickerEnv(gym.Env):
         self._t = 0  # environment steps since reset, for members with a time feature
         #: when a list, every env step appends (reward, condition it ran under or -1): a traced evaluation's record
         self.step_log: list[tuple[float, int]] | None = None
+        #: resets so far: a bullet env's first reset starts ~1e-7 away from its later resets with the same seed (it
+        #: builds the scene), so a replay of an evaluation must know whether the env had been reset before
+        self.resets = 0
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
+        self.resets += 1
         self._obs, self._t = obs, 0
         self._condition = info.get("condition")
         return obs, info

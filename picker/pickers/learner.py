@@ -271,6 +271,7 @@ def evaluate(env: PickerEnv, choose: Callable[[np.ndarray], int], episodes: int,
     per_episode = np.zeros((episodes, len(env.members)), dtype=np.int64)
     match = np.full(episodes, np.nan)
     q_source = getattr(choose, "q_values", None)
+    resets_before = getattr(env, "resets", 0)
     steps_log: list[tuple[int, int, float, int, bool]] = []  # episode, member, reward, condition, decision start
     decisions_log: list[tuple[int, int, np.ndarray]] = []  # episode, env step it began at, Q-values
     env.reset_counts()
@@ -309,6 +310,8 @@ def evaluate(env: PickerEnv, choose: Callable[[np.ndarray], int], episodes: int,
             "decision_episode": np.array([d[0] for d in decisions_log], dtype=np.int64),
             "decision_step": np.array([d[1] for d in decisions_log], dtype=np.int64),
             "decision_q": np.array([d[2] for d in decisions_log], dtype=np.float64).reshape(-1, n),
+            # 1 if the env had been reset before this evaluation (a replay warms a fresh env up likewise), else 0
+            "env_reset_before": np.int64(resets_before > 0),
         }
     return Evaluation(returns, lengths, decisions, env.reset_counts(), per_episode,
                       None if np.isnan(match).all() else match, trace)
@@ -316,7 +319,15 @@ def evaluate(env: PickerEnv, choose: Callable[[np.ndarray], int], episodes: int,
 
 #: the arrays of a traced evaluation (``trace.npz``; docs/results-layout.md), beside ``members``, ``seed``, ``term``
 TRACE_ARRAYS = ("step_episode", "step_member", "step_reward", "step_condition", "step_decision",
-                "decision_episode", "decision_step", "decision_q")
+                "decision_episode", "decision_step", "decision_q", "env_reset_before")
+
+
+def replay_env_warm_up(env: Any, resets_before: int, seed: int) -> None:
+    """Bring a fresh env to the state an evaluation started from: a throwaway reset if the recorded env had been
+    reset before (a bullet env's first reset differs from its later ones; after one, every reset of a seed is
+    the same whatever happened in between)."""
+    if resets_before > 0:
+        env.reset(seed=seed)
 
 
 @dataclass

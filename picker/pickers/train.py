@@ -92,7 +92,8 @@ def write_trace(out: Path, trace: dict[str, np.ndarray] | None, names: list[str]
     Written even with no traced episode (empty arrays), so that the job's outputs do not depend on the option."""
     arrays = dict(trace) if trace is not None else {
         name: np.zeros((0, len(names)) if name == "decision_q" else 0, dtype=bool if name == "step_decision" else
-                       np.float64 if name in ("step_reward", "decision_q") else np.int64) for name in TRACE_ARRAYS}
+                       np.float64 if name in ("step_reward", "decision_q") else np.int64)
+        for name in TRACE_ARRAYS if name != "env_reset_before"} | {"env_reset_before": np.int64(0)}
     path = out / "trace.npz"
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as handle:

@@ -10,7 +10,7 @@ import pytest
 
 from picker.pickers import cli
 from picker.pickers import train as run
-from picker.pickers.learner import TRACE_ARRAYS, evaluate
+from picker.pickers.learner import TRACE_ARRAYS, evaluate, replay_env_warm_up
 
 
 def pick(scenario_json, out, *extra: str, term: str = "6") -> tuple[dict, dict]:
@@ -51,6 +51,8 @@ def test_a_replay_of_the_recorded_decisions_equals_the_trace(tmp_path, scenario_
     spec = run.load_spec("Pendulum-v1")
     _, members = run.load_members(scenario_json, spec)
     env = run.make_picker_env(spec, members, term=6)
+    assert int(trace["env_reset_before"]) > 0  # the curve evaluations reset the eval env before the final one
+    replay_env_warm_up(env, int(trace["env_reset_before"]), int(trace["eval_seed"]))
     recorded = iter(trace["step_member"][trace["step_decision"]].tolist())
     replay = evaluate(env, lambda obs: next(recorded), 2, int(trace["eval_seed"]), trace_episodes=2).trace
     for name in ("step_episode", "step_member", "step_reward", "step_condition", "step_decision", "decision_step"):
@@ -70,7 +72,8 @@ def test_tracing_changes_nothing_the_run_computes(tmp_path, scenario_json):
     assert untraced == traced
     for name in ("selections.csv", "evaluations.csv", "qnet.pt"):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
-    assert all(empty[name].shape[0] == 0 for name in TRACE_ARRAYS) and empty["decision_q"].shape == (0, 3)
+    assert all(empty[name].shape[0] == 0 for name in TRACE_ARRAYS if name != "env_reset_before")
+    assert empty["decision_q"].shape == (0, 3)
 
 
 def test_a_negative_trace_count_is_refused_naming_it(tmp_path, scenario_json, capsys):
