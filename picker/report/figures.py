@@ -147,8 +147,8 @@ def member_colours(stats: StatsBundle) -> dict[str, Any]:
     selection-over-time figure whatever order each table lists members in (cycling past 10 members)."""
     names = set()
     for table in ("selection_summary", "selections", "timeline"):
-        frame = stats[table]
-        if not frame.empty:
+        frame = stats.tables.get(table)
+        if frame is not None and not frame.empty:
             names |= {str(m) for m in frame["member"].dropna()}
     palette = sns.color_palette("colorblind")
     return {name: palette[i % len(palette)] for i, name in enumerate(sorted(names))}

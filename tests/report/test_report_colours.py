@@ -50,3 +50,26 @@ def test_selection_figures_draw_each_member_in_its_colour(tmp_path, monkeypatch)
     assert set(drawn) == {"ppo", "sac", "trpo"}
     for member, seen in drawn.items():
         assert seen == {tuple(colours[member])}, f"{member} drawn in {seen}"
+
+
+def test_the_timeline_draws_each_member_in_its_colour(tmp_path, monkeypatch) -> None:
+    drawn: dict[str, set] = {}
+    original = matplotlib.axes.Axes.broken_barh
+
+    def record(self, *args, **kwargs):
+        if kwargs.get("label"):
+            drawn.setdefault(str(kwargs["label"]), set()).add(tuple(kwargs["facecolors"]))
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(matplotlib.axes.Axes, "broken_barh", record)
+    stats = _bundle(["trpo", "sac", "ppo"])
+    stats.tables["timeline"] = pd.DataFrame([
+        {"env": "Ant", "scenario": "differ", "variant": "paper", "term": 6, "seed": 0, "episode": e, "start": lo,
+         "end": hi, "member": m, "condition": -1, "decisions": 1, "reward": 1.0}
+        for e in (0, 1) for lo, hi, m in ((0, 18, "ppo"), (18, 600, "trpo"), (600, 1000, "sac"))])
+    stats.tables["timeline_q"] = pd.DataFrame(columns=["env", "scenario", "variant", "term", "seed", "episode", "step",
+                                                       "member", "q"])
+    assert figures.fig_timeline(stats, tmp_path, "differ") is not None
+    colours = figures.member_colours(stats)
+    assert set(drawn) == {"ppo", "sac", "trpo"}
+    assert all(seen == {tuple(colours[m])} for m, seen in drawn.items())
