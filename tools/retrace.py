@@ -20,24 +20,17 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from picker.io import read_json
 from picker.pickers import train as run
 from picker.pickers.learner import QNetwork, evaluate, greedy_chooser, replay_env_warm_up
+from picker.watch.cli import WatchError, load_run
 
 
 def retrace(folder: Path, episodes: int, write: bool = True) -> str:
     """Replay one run's final evaluation; return what happened (raises ValueError when it does not reproduce)."""
-    final, summary = read_json(folder / "final.json"), read_json(folder / "summary.json")
     if write and (folder / "trace.npz").exists():
         return "has a trace.npz already: left as it is"
-    scenario_path = Path(summary["scenario_path"]) if "scenario_path" in summary else None
-    parts = folder.resolve().parts
-    env_name = str(summary["env"])
-    if scenario_path is None:  # results/{env}/pickers/{scenario}/... -> results/{env}/scenarios/{scenario}.json
-        pickers = len(parts) - 1 - parts[::-1].index("pickers")
-        scenario_path = Path(*parts[:pickers]) / "scenarios" / f"{summary['scenario']}.json"
-    spec = run.load_spec(env_name)
-    _, members = run.load_members(scenario_path, spec)
+    loaded = load_run(folder)  # summary, final record, spec and members (the scenario beside its pickers/ folder)
+    final, summary, spec, members = loaded.final, loaded.summary, loaded.spec, loaded.members
     hyper = summary["hyperparams"]
     term, observe = int(summary["term"]), str(summary["variant"]["observe"])
     env = run.make_picker_env(spec, members, term, float(hyper.get("gamma", 0.99)))
@@ -69,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     for folder in args.runs:
         try:
             print(f"{folder}: {retrace(folder, args.episodes, not args.check_only)}", flush=True)
-        except (ValueError, OSError, KeyError) as exc:
+        except (ValueError, OSError, KeyError, WatchError) as exc:
             print(f"retrace: {exc}", file=sys.stderr)
             status = 1
     return status
