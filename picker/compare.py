@@ -147,6 +147,18 @@ def compare_bytes(a: Path, b: Path) -> str | None:
     return f"sha256 {sha256_file(a)[:16]} != {sha256_file(b)[:16]} ({a.stat().st_size} and {b.stat().st_size} bytes)"
 
 
+def compare_file(a: Path, b: Path, dropped: set[str], roots: tuple[Path, Path] | None = None) -> str | None:
+    """None if two result files are equal by the rules of their kind (the module docstring), else the first
+    difference; timing keys dropped go to ``dropped``."""
+    if a.suffix == ".csv":
+        return compare_csv(a, b, dropped)
+    if a.suffix == ".json":
+        return compare_json(a, b, dropped, roots)
+    if a.suffix in MODEL_SUFFIXES:
+        return compare_bytes(a, b)
+    return compare_npz(a, b)
+
+
 def comparable_files(root: Path, models: bool = False) -> set[str]:
     """Paths (relative to ``root``) of the result tables under ``root/results`` (and model files if ``models``)."""
     results = root / "results"
@@ -189,14 +201,7 @@ def compare_runs(first: Path, second: Path, models: bool = False) -> Comparison:
     for rel in sorted(files_a & files_b):
         a, b = first / rel, second / rel
         kind = a.suffix.lstrip(".")
-        if kind == "csv":
-            diff = compare_csv(a, b, dropped)
-        elif kind == "json":
-            diff = compare_json(a, b, dropped, (first, second))
-        elif a.suffix in MODEL_SUFFIXES:
-            diff = compare_bytes(a, b)
-        else:
-            diff = compare_npz(a, b)
+        diff = compare_file(a, b, dropped, (first, second))
         out.compared += 1
         out.by_kind[kind] = out.by_kind.get(kind, 0) + 1
         out.stats_tables += rel.startswith("results/stats/")

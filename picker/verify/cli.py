@@ -40,7 +40,7 @@ import numpy as np
 import yaml
 
 from picker import cli, layout
-from picker.compare import MODEL_SUFFIXES, compare_bytes, compare_csv, compare_json, compare_npz
+from picker.compare import COMPARED_SUFFIXES, MODEL_SUFFIXES, compare_file
 from picker.config import Config, ConfigError, check_config
 from picker.io import package_versions, read_json, write_json
 
@@ -299,20 +299,13 @@ def compare_job(root: Path, tree: Path, kind: str, folder: str) -> Answer:
     for path in sorted(p for p in recorded_dir.rglob("*") if p.is_file()):
         rel = path.relative_to(recorded_dir)
         other = rerun_dir / rel
-        if path.suffix not in (".csv", ".json", ".npz", ".zip", ".pt"):
+        if path.suffix not in COMPARED_SUFFIXES + MODEL_SUFFIXES:
             continue
         answer.files += 1
         if not other.is_file():
             answer.missing.append(str(rel))
             continue
-        if path.suffix == ".csv":
-            diff = compare_csv(path, other, dropped)
-        elif path.suffix == ".json":
-            diff = compare_json(path, other, dropped, (root, tree))
-        elif path.suffix == ".npz":
-            diff = compare_npz(path, other)
-        else:
-            diff = compare_bytes(path, other)
+        diff = compare_file(path, other, dropped, (root, tree))
         if diff is None:
             continue
         answer.differences[str(rel)] = diff

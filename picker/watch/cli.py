@@ -109,12 +109,18 @@ def load_run(folder: str | Path) -> Loaded:
 
 
 def read_trace(folder: Path) -> dict[str, np.ndarray]:
+    from picker.stats.ingest import IngestError
+    from picker.stats.ingest import read_trace as read_checked
+
     path = folder / "trace.npz"
-    if not path.is_file():
+    try:
+        trace = read_checked(path)  # the stats stage's reader: a damaged or inconsistent file is named
+    except IngestError as exc:
+        raise WatchError(str(exc)) from exc
+    if trace is None:
         raise WatchError(f"{path} does not exist: the run traced no final episode (evaluation.trace_episodes 0, or a "
                          "run made before traces: python tools/retrace.py RUN_DIR writes one)")
-    with np.load(path, allow_pickle=False) as npz:
-        return {name: npz[name] for name in npz.files}
+    return trace
 
 
 def member_colour(names: list[str], name: str) -> tuple[int, int, int]:
