@@ -31,6 +31,7 @@ PICKER_DIR = "results/{env}/pickers/{scenario}/{variant}/k{term}/seed{seed}"
 MEMBER_DIR = "results/{env}/baselines/{scenario}/member-{member}/seed{seed}"
 RANDOM_PICKER_DIR = "results/{env}/baselines/{scenario}/random/k{term}/seed{seed}"
 RANDOM_ACTIONS_DIR = "results/{env}/baselines/random-actions/seed{seed}"
+#: the oracle of a switching scenario: final.json and trace.npz (its traced final episodes, as a picker's)
 ORACLE_DIR = "results/{env}/baselines/{scenario}/oracle/seed{seed}"
 #: the resolved config, its sha256 and package versions (written first; every later stage reads it)
 CONFIG_JSON = "results/config.json"

@@ -36,6 +36,8 @@ class Args:
     """episodes to play (those of the pickers' final evaluation)"""
     final_seed: int = schema_default("evaluation.final_seed")
     """base; episodes start at final_seed + 1000 * seed"""
+    trace_episodes: int = schema_default("evaluation.trace_episodes")
+    """oracle: record the first TRACE_EPISODES final episodes step by step in trace.npz beside --out (as a picker's)"""
     threads: int = schema_default("threads")
     """torch threads (member forwards)"""
     out: str

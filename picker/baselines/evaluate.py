@@ -11,6 +11,8 @@ come from the policies, not the episodes.
 * ``oracle``: on an env whose wrapper alternates conditions and shows the current one as an
   indicator at the end of the observation (picker/wrappers.py), plays ``members[i]`` while the
   indicator shows condition ``i``, re-reading it every step: the upper bound of picking by observation.
+  Its first ``--trace-episodes`` final episodes are kept step by step in ``trace.npz`` beside ``final.json``, as
+  a picker's (term 1, no Q-values).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import torch
 
 from picker.pickers.env import PickerError
 from picker.pickers.learner import Evaluation, evaluate
-from picker.pickers.train import final_record, final_seed, load_members, make_picker_env
+from picker.pickers.train import final_record, final_seed, load_members, make_picker_env, write_trace
 from picker.envspec import load_spec
 from picker.io import write_json
 from picker.layout import run_record
@@ -92,6 +94,8 @@ def run(opts: Args) -> dict[str, Any]:
     eval_seed = final_seed(opts.final_seed, opts.seed)
     if opts.final_episodes < 1:
         raise PickerError(f"--final-episodes {opts.final_episodes} must be >= 1")
+    if opts.trace_episodes < 0:
+        raise PickerError(f"--trace-episodes {opts.trace_episodes} must be >= 0 (final episodes recorded step by step)")
     if opts.kind == "random-actions":
         ev = random_actions(opts.env, opts.final_episodes, eval_seed, action_seed=opts.seed)
         record = final_record(ev, [], eval_seed, selections=False)
@@ -123,9 +127,12 @@ def run(opts: Args) -> dict[str, Any]:
             env = make_picker_env(spec, members, opts.term)
             rng = np.random.default_rng(opts.seed)
             choose = lambda obs: int(rng.integers(len(names)))  # noqa: E731
-        ev = evaluate(env, choose, opts.final_episodes, eval_seed)
+        traced = opts.trace_episodes if opts.kind == "oracle" else 0
+        ev = evaluate(env, choose, opts.final_episodes, eval_seed, trace_episodes=min(traced, opts.final_episodes))
         record = final_record(ev, names, eval_seed, selections=opts.kind in ("random-picker", "oracle"))
         env.close()
+        if opts.kind == "oracle":  # who acts when, beside the pickers' traces (the timeline's oracle strip)
+            write_trace(Path(opts.out).parent, ev.trace, names, eval_seed, 1)
     record["run"] = run_record(opts.kind.replace("-", "_"), **identity)
     write_json(Path(opts.out), record)
     print(f"{opts.kind} {opts.member or ''} {opts.env} seed {opts.seed}: {record['mean']:.2f} +- {record['std']:.2f} "

@@ -350,13 +350,16 @@ def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
         return None
     q_values = stats["timeline_q"]
     q_values = q_values[q_values["scenario"] == scenario] if not q_values.empty else q_values
-    panels = sorted({(str(v), int(t)) for v, t in zip(segments["variant"], segments["term"])}, key=lambda vt: (vt[0], vt[1]))
+    # the oracle (switching envs: the member of the current condition at every step) last, with no Q-values
+    panels = sorted({(str(v), int(t)) for v, t in zip(segments["variant"], segments["term"])},
+                    key=lambda vt: (vt[0] == "oracle", vt[0], vt[1]))
     episodes = sorted(int(e) for e in segments["episode"].unique())
     conditioned = bool((segments["condition"] >= 0).any())
     rows = len(episodes) * (2 if conditioned else 1)
     strip_h, q_h = 0.28 * rows + 0.35, 1.25
-    fig = plt.figure(figsize=(WIDTH, len(panels) * (strip_h + q_h + 0.45) + 0.6), layout="constrained")
-    grid = fig.add_gridspec(2 * len(panels), 1, height_ratios=[strip_h, q_h] * len(panels))
+    heights = [h for variant, _ in panels for h in (strip_h, 0.01 if variant == "oracle" else q_h)]
+    fig = plt.figure(figsize=(WIDTH, sum(heights) + 0.45 * len(panels) + 0.6), layout="constrained")
+    grid = fig.add_gridspec(2 * len(panels), 1, height_ratios=heights)
     colours = member_colours(stats)
     greys = sns.color_palette("Greys", 6)
     axes = []
@@ -385,9 +388,13 @@ def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
                 labels.append((y + 1, f"ep {episode} condition"))
         strip.set_yticks([y for y, _ in labels], [text for _, text in labels], fontsize=7)
         strip.set(xlim=(0, float(panel["end"].max())), ylim=(-0.6, rows - 0.4),
-                  title=f"{scenario} / {variant} / k={term} (seed {seed})")
+                  title=f"{scenario} / {variant}" + ("" if variant == "oracle" else f" / k={term}") + f" (seed {seed})")
         strip.tick_params(axis="x", labelbottom=False)
         strip.grid(False)
+        if variant == "oracle":
+            strip.tick_params(axis="x", labelbottom=True)
+            qax.set_visible(False)
+            continue
         qs = q_values[(q_values["variant"] == variant) & (q_values["term"] == term) & (q_values["episode"] == episodes[0])]
         for member, group in qs.groupby("member", sort=True):
             qax.plot(group["step"], group["q"], color=colours.get(str(member), "grey"), lw=0.9, label=str(member))
@@ -397,6 +404,8 @@ def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
                "seed (the first evaluation.trace_episodes episodes), coloured by the member acting at each env step; "
                "ticks mark where decisions begin (k > 1)"
                + ("; above each episode, the condition it ran under (one grey shade per condition)" if conditioned else "")
+               + ("; the oracle's strip (the member of the current condition at every step) last, on the same episodes"
+                  if any(v == "oracle" for v, _ in panels) else "")
                + ". Below, each member's Q-value at every decision of the first traced episode. One seed, no "
                "averaging: a picture of what a run did, not a statistic.")
     fid = f"timeline_{scenario}"

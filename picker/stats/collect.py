@@ -187,6 +187,7 @@ def read_pipeline_file(path: str | Path, collection: Collection) -> None:
         run.selections = ingest.read_selections_csv(path.parent / "selections.csv")
         run.final_episode_selections = ingest.episode_selections(path, record, returns.size)
         run.phase_seconds = picker_phase_seconds(path.parent / "summary.json")
+    if kind in ("picker", "oracle"):
         run.trace = ingest.read_trace(path.parent / "trace.npz")
     collection.runs.append(run)
 

@@ -494,30 +494,37 @@ def paper_table() -> pd.DataFrame:
 
 # ---------------- who acts when: the traced final episodes ----------------
 def _traced_first_seeds(runs: list[Run]) -> list[Run]:
-    """The traced picker runs of the first (lowest) seed of each configuration, in a fixed order."""
+    """The traced picker (and oracle) runs of the first (lowest) seed of each configuration, in a fixed order."""
     first: dict[tuple, Run] = {}
     for run in runs:
-        if run.kind == "picker" and run.trace is not None and run.trace["step_member"].size:
-            key = (run.env, run.scenario, run.variant, run.term)
+        if run.kind in ("picker", "oracle") and run.trace is not None and run.trace["step_member"].size:
+            key = (run.env, run.scenario, *_timeline_panel(run))
             if key not in first or run.seed < first[key].seed:
                 first[key] = run
     return [first[key] for key in sorted(first, key=str)]
 
 
+def _timeline_panel(run: Run) -> tuple[str, int]:
+    """(variant, term) of a traced run in the timeline tables: the oracle reads as variant "oracle" at term 1 (it
+    re-reads the condition every step)."""
+    return ("oracle", 1) if run.kind == "oracle" else (run.variant, int(run.term))
+
+
 def timeline_table(runs: list[Run]) -> pd.DataFrame:
     """The traced final episodes of each picker configuration's first seed as segments: env steps ``start``
     (inclusive) to ``end`` (exclusive) of an episode in which one ``member`` acted under one ``condition`` (-1: the env
-    reports none), with the ``decisions`` begun and the ``reward`` summed in it. Read from each run's trace.npz; a
-    timeline, not a statistic (the report draws it)."""
+    reports none), with the ``decisions`` begun and the ``reward`` summed in it. Read from each run's trace.npz (the
+    oracle's too, as variant "oracle" at term 1); a timeline, not a statistic (the report draws it)."""
     rows = []
     for run in _traced_first_seeds(runs):
         t, names = run.trace, [str(n) for n in run.trace["members"]]
+        variant, term = _timeline_panel(run)
         for episode in np.unique(t["step_episode"]):
             at = np.flatnonzero(t["step_episode"] == episode)
             member, condition = t["step_member"][at], t["step_condition"][at]
             change = np.flatnonzero((np.diff(member) != 0) | (np.diff(condition) != 0)) + 1
             for lo, hi in zip(np.r_[0, change], np.r_[change, at.size]):
-                rows.append({"env": run.env, "scenario": run.scenario, "variant": run.variant, "term": run.term,
+                rows.append({"env": run.env, "scenario": run.scenario, "variant": variant, "term": term,
                              "seed": run.seed, "episode": int(episode), "start": int(lo), "end": int(hi),
                              "member": names[int(member[lo])], "condition": int(condition[lo]),
                              "decisions": int(t["step_decision"][at[lo:hi]].sum()),
@@ -527,12 +534,13 @@ def timeline_table(runs: list[Run]) -> pd.DataFrame:
 
 def timeline_q_table(runs: list[Run]) -> pd.DataFrame:
     """The Q-value of every member at every decision of the same traced episodes as :func:`timeline_table`
-    (``step``: the episode's env step the decision began at)."""
+    (``step``: the episode's env step the decision began at); the oracle has none."""
     rows = []
-    for run in _traced_first_seeds(runs):
+    for run in (r for r in _traced_first_seeds(runs) if r.kind == "picker"):
         t, names = run.trace, [str(n) for n in run.trace["members"]]
+        variant, term = _timeline_panel(run)
         for (episode, step), q in zip(zip(t["decision_episode"], t["decision_step"]), t["decision_q"]):
-            rows += [{"env": run.env, "scenario": run.scenario, "variant": run.variant, "term": run.term,
+            rows += [{"env": run.env, "scenario": run.scenario, "variant": variant, "term": term,
                       "seed": run.seed, "episode": int(episode), "step": int(step), "member": name, "q": float(v)}
                      for name, v in zip(names, q)]
     return _frame("timeline_q", rows)

@@ -313,7 +313,8 @@ def traced_tables(terms: tuple[int, ...], variants: tuple[str, ...], seeds: tupl
                   rng: np.random.Generator) -> dict[str, pd.DataFrame]:
     """timeline.csv and timeline_q.csv as the stats stage computes them (picker.stats.tables) from traced pickers:
     two 1,000-step episodes per run, the first member for 40 decisions, then a hand-over to the second; on
-    "similar" the env reports a condition (0 for the first 500 steps, then 1), as a switching env does."""
+    "similar" the env reports a condition (0 for the first 500 steps, then 1), as a switching env does, and an
+    oracle plays the condition's member."""
     from picker.stats.ingest import Run
     from picker.stats.tables import timeline_q_table, timeline_table
 
@@ -336,6 +337,13 @@ def traced_tables(terms: tuple[int, ...], variants: tuple[str, ...], seeds: tupl
                              "decision_step": np.tile(np.arange(decisions) * k, 2), "decision_q": np.vstack([q, q])}
                     runs.append(Run("pipeline", ENV, "picker", f"{scenario}/{variant}/k{k}", scenario=scenario,
                                     variant=variant, term=k, seed=seed, trace=trace))
+    # the oracle of the conditioned scenario: the member of the current condition at every step, no Q-values
+    condition = np.tile(np.arange(1000) >= 500, 2).astype(int)
+    oracle = {"members": np.array(["ppo", "trpo"]), "step_episode": np.repeat([0, 1], 1000), "step_member": condition,
+              "step_reward": np.ones(2000), "step_condition": condition, "step_decision": np.ones(2000, bool),
+              "decision_episode": np.repeat([0, 1], 1000), "decision_step": np.tile(np.arange(1000), 2),
+              "decision_q": np.full((2000, 2), np.nan)}
+    runs.append(Run("pipeline", ENV, "oracle", "similar/oracle", scenario="similar", seed=seeds[0], trace=oracle))
     return {"timeline": timeline_table(runs), "timeline_q": timeline_q_table(runs)}
 
 

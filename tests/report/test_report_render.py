@@ -389,3 +389,4 @@ def test_timeline_figures_in_both_formats_under_beyond_the_paper(rendered: dict)
     # the switching-like scenario's caption names the condition strips; the other has none
     captions = {s: extensions.split(f'data-figure="timeline_{s}"', 1)[1].split("</figure>", 1)[0] for s in ("similar", "differ")}
     assert "the condition it ran under" in captions["similar"] and "condition" not in captions["differ"]
+    assert "the oracle&#39;s strip" in captions["similar"] and "oracle" not in captions["differ"]

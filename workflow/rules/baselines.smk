@@ -75,15 +75,18 @@ rule baselines_random_actions:
 
 
 # The oracle of a fixed scenario with `oracle: true`: members[i] while the observation's indicator
-# shows condition i (picker/baselines/evaluate.py), on the same final episodes as the pickers.
+# shows condition i (picker/baselines/evaluate.py), on the same final episodes as the pickers; its first
+# evaluation.trace_episodes episodes step by step in trace.npz, as a picker's.
 rule baselines_oracle:
     input:
         scenario=SCENARIO_JSON,
     output:
-        f"{ORACLE_DIR}/final.json",
+        final=f"{ORACLE_DIR}/final.json",
+        trace=f"{ORACLE_DIR}/trace.npz",
     params:
         final_episodes=EVAL.final_episodes,
         final_seed=EVAL.final_seed,
+        trace_episodes=EVAL.trace_episodes,
     log:
         log_path("baselines_oracle", "{env}/{scenario}/oracle/seed{seed}"),
     benchmark:
@@ -98,4 +101,4 @@ rule baselines_oracle:
     shell:
         "python -m picker baselines oracle --env {wildcards.env} --scenario {input.scenario}"
         " --seed {wildcards.seed} --final-episodes {params.final_episodes}"
-        " --final-seed {params.final_seed} --out {output} > {log} 2>&1"
+        " --final-seed {params.final_seed} --trace-episodes {params.trace_episodes} --out {output.final} > {log} 2>&1"
