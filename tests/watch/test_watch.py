@@ -19,13 +19,9 @@ from picker.watch import cli as watch
 ENV = "AntBulletEnv-v0"
 
 
-@pytest.fixture(scope="module")
-def ant_run(tmp_path_factory) -> Path:
-    """results/AntBulletEnv-v0/{scenarios/similar.json, pickers/similar/paper/k3/seed0}: two untrained members."""
-    root = tmp_path_factory.mktemp("antrun")
-    results = root / "results" / ENV
-    spec = load_spec(ENV)
-    env = spec.make()
+def write_scenario(results: Path, env_name: str) -> Path:
+    """results/{env}/scenarios/similar.json over two untrained members (ppo, trpo) built on the env's spaces."""
+    env = load_spec(env_name).make()
     members = []
     for algo in ("ppo", "trpo"):
         path = results / "subpolicies" / f"{algo}.zip"
@@ -38,6 +34,14 @@ def ant_run(tmp_path_factory) -> Path:
     scenario = results / "scenarios" / "similar.json"
     scenario.parent.mkdir(parents=True)
     scenario.write_text(json.dumps({"name": "similar", "rule": "similar", "target": 0.0, "members": members}))
+    return scenario
+
+
+@pytest.fixture(scope="module")
+def ant_run(tmp_path_factory) -> Path:
+    """results/AntBulletEnv-v0/{scenarios/similar.json, pickers/similar/paper/k3/seed0}: two untrained members."""
+    results = tmp_path_factory.mktemp("antrun") / "results" / ENV
+    scenario = write_scenario(results, ENV)
     run = results / "pickers" / "similar" / "paper" / "k3" / "seed0"
     assert pickers_cli.main(["--env", ENV, "--scenario", str(scenario), "--term", "3", "--seed", "0", "--budget", "smoke",
                              "--timesteps", "60", "--eval-every", "30", "--eval-episodes", "1", "--final-episodes", "2",
@@ -77,10 +81,63 @@ def test_a_member_alone_on_the_same_episode(ant_run, tmp_path):
     assert len(frames_of(out)) == 6  # (an untrained ant alone lasts longer than 6 steps)
 
 
+def test_poster_and_stills_beside_the_video_and_the_random_picker(ant_run, tmp_path, capsys):
+    from PIL import Image
+
+    out = tmp_path / "random.mp4"
+    assert watch.main([str(ant_run), "--actor", "random", "--steps", "9", "--stills", "3", "--out", str(out)]) == 0
+    assert "(random)" in capsys.readouterr().out
+    frames = frames_of(out)
+    assert len(frames) == 9
+    poster = np.asarray(Image.open(out.with_suffix(".poster.png")))
+    stills = np.asarray(Image.open(out.with_suffix(".stills.png")))
+    height = 240 + watch.BANNER
+    assert poster.shape == (height, 320, 3) and stills.shape == (height, 3 * 320 + 2 * 4, 3)
+    # the random picker draws a member at each decision of the run's term (3): held for 3 steps, seeded by the run
+    loaded, trace = watch.load_run(ant_run), watch.read_trace(ant_run)
+    first = watch.replay(loaded, trace, 0, watch.actor_of("random", loaded, ["ppo", "trpo"]), 9)
+    again = watch.replay(loaded, trace, 0, watch.actor_of("random", loaded, ["ppo", "trpo"]), 9)
+    assert first.members == again.members and all(first.members[i] == first.members[i - i % 3] for i in range(9))
+    assert watch.banner_texts(first, ["ppo", "trpo"], 3, watch.actor_of("random", loaded, ["ppo", "trpo"]))[0].endswith(
+        "k=3  (random)")
+
+
+@pytest.mark.slow
+def test_an_oracle_run_replays_its_record_and_names_the_conditions_member(tmp_path, capsys):
+    """The oracle baseline on the switching ant writes trace.npz; watch replays the oracle folder bit for bit and
+    each frame's banner names the member of the recorded condition."""
+    from picker.baselines import cli as baselines_cli
+
+    env_name = "AntSwitchingLame-v0"
+    results = tmp_path / "results" / env_name
+    scenario = write_scenario(results, env_name)
+    folder = results / "baselines" / "similar" / "oracle" / "seed0"
+    assert baselines_cli.main(["oracle", "--env", env_name, "--scenario", str(scenario), "--seed", "0",
+                               "--final-episodes", "2", "--trace-episodes", "1", "--out", str(folder / "final.json")]) == 0
+    final = json.loads((folder / "final.json").read_text())
+    with np.load(folder / "trace.npz") as npz:
+        assert sorted(set(npz["step_episode"].tolist())) == [0]
+        at = npz["step_episode"] == 0
+        counts = {str(n): int((npz["step_member"][at] == i).sum()) for i, n in enumerate(npz["members"])}
+        assert counts == final["episode_selections"][0]
+        assert (npz["step_member"][at] == npz["step_condition"][at]).all()  # members[i] in condition i
+    out = tmp_path / "oracle.mp4"
+    assert watch.main([str(folder), "--steps", "12", "--out", str(out)]) == 0  # the recorded oracle, checked
+    assert "(oracle)" in capsys.readouterr().out and len(frames_of(out)) == 12
+    loaded = watch.load_run(folder)
+    replayed = watch.replay(loaded, watch.read_trace(folder), 0, None, 12)
+    texts = watch.banner_texts(replayed, ["ppo", "trpo"], 1, watch.actor_of("", loaded, ["ppo", "trpo"]))
+    assert all(t.startswith(f"{['ppo', 'trpo'][c]}  step {i}  k=1  condition {c}") for i, (t, c) in
+               enumerate(zip(texts, replayed.conditions)))
+    assert watch.main([str(folder), "--actor", "picker", "--out", str(tmp_path / "x.mp4")]) == 2
+    assert "accepted on this oracle run: oracle, random, member:ppo" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("argv, message", [
     (["--episode", "2"], r"--episode 2: the trace holds episodes \[0, 1\]"),
-    (["--actor", "member:sac"], r"--actor 'member:sac': accepted: picker, member:ppo, member:trpo"),
-    (["--steps", "0"], r"--steps 0 and --fps 30 must be >= 1"),
+    (["--actor", "member:sac"], r"--actor .member:sac.: accepted on this picker run: picker, random, member:ppo, member:trpo"),
+    (["--actor", "oracle"], r"--actor .oracle.: accepted on this picker run: picker, random, member:ppo"),
+    (["--steps", "0"], r"--steps 0, --fps 30 and --stills 6 must be >= 1"),
 ])
 def test_bad_options_are_refused_naming_them(ant_run, tmp_path, capsys, argv, message):
     assert watch.main([str(ant_run), *argv, "--out", str(tmp_path / "x.mp4")]) == 2
