@@ -1,4 +1,5 @@
-# picker-bench: sub-policies -> scenarios -> pickers (+ baselines) [-> audit, in waves] -> statistics -> report.
+# picker-bench: sub-policies -> scenarios -> pickers (+ baselines) [-> audit, in waves] -> statistics -> report
+# [+ videos: target `videos`, or report.videos: true].
 # Run: snakemake --cores 2 [--configfile config/smoke.yaml]. Stages live in workflow/rules/.
 
 from snakemake.utils import min_version
@@ -36,6 +37,7 @@ include: "workflow/rules/baselines.smk"
 include: "workflow/rules/audit.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/videos.smk"
 
 
 rule all:

@@ -56,3 +56,4 @@ stats:
 
 report:
   title: "Beyond the paper: lame ants, a switching task and a synergy test"
+  videos: true               # the videos target in the run: switching and synergy pickers at k=1 and k=6 (seed 0), and the oracle

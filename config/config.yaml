@@ -48,4 +48,4 @@ stats:
 
 # external_results: {only: true, runs: [...], scenarios: [...]}  re-analyses published results; see picker/stats/__init__.py
 
-report: {}                   # title: "..." overrides "Picker reproduction on <envs>"; outputs in results/report/
+report: {}                   # title: "..." overrides "Picker reproduction on <envs>"; videos: true adds the videos target (results/report/videos/)

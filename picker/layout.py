@@ -40,6 +40,11 @@ STATS_DIR = "results/stats"
 AUDIT_WAVE_JSON = "results/audit/wave{wave}.json"
 STATS_JSON = "results/stats/stats.json"
 REPORT_DIR = "results/report"
+#: the first traced final episode of a run replayed on video (python -m picker watch; workflow/rules/videos.smk):
+#: episode0.mp4, episode0.poster.png (its middle frame), episode0.stills.png (evenly spaced frames side by side)
+PICKER_VIDEO = "results/videos/{env}/pickers/{scenario}/{variant}/k{term}/seed{seed}/episode0.mp4"
+ORACLE_VIDEO = "results/videos/{env}/baselines/{scenario}/oracle/seed{seed}/episode0.mp4"
+VIDEO_EXTRAS = (".poster.png", ".stills.png")
 #: a run that diverged leaves this record in its folder instead of its outputs (picker/io.py)
 FAILED_JSON = "failed.json"
 

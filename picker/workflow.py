@@ -175,12 +175,15 @@ class Stages:
     def scenario_args(self, wildcards: Any) -> str:
         """Command-line options of the scenario's rule, from config ``scenarios.<name>``."""
         spec = self.scenario(wildcards)
+        # only when set: the default (env) leaves the commands, and so the results, of existing runs as they were
+        observe = " --member-observation own" if spec.member_observation == "own" else ""
         if spec.rule == "fixed":
-            return f"--env {shlex.quote(wildcards.env)} --members " + " ".join(shlex.quote(m) for m in spec.members)
+            return (f"--env {shlex.quote(wildcards.env)} --members " + " ".join(shlex.quote(m) for m in spec.members)
+                    + observe)
         args = "--algos " + " ".join(self.config.algos)
         if spec.rule == "differ":
             args += " --fractions " + " ".join(str(float(f)) for f in spec.fractions)
-        return args
+        return args + observe
 
     # ---- pickers ----
     def picker_budget(self, wildcards: Any) -> dict[str, int]:
@@ -324,13 +327,52 @@ class Stages:
         return [layout.run_file(kind, **fields) for kind, fields in self.seeded_runs(self.config.picker_seeds, env)
                 if kind != "picker"]
 
+    def video_terms(self) -> list[int]:
+        """The picking terms the videos show: the smallest and the middle one (``terms[len // 2]`` sorted)."""
+        terms = sorted(self.config.terms)
+        return list(dict.fromkeys([terms[0], terms[len(terms) // 2]])) if terms else []
+
+    def video_files(self) -> list[str]:
+        """The videos target: episode 0 of the first picker seed of every scenario's picker (first variant) at
+        :meth:`video_terms`, and of its oracle where it has one; pickers that diverged have none."""
+        c = self.config
+        if c.analysis_only or not c.picker_seeds or not c.variants:
+            return []
+        seed, variant = c.picker_seeds[0], next(iter(c.variants))
+        out = []
+        for e in self.picker_envs:
+            for name, s in c.scenarios.items():
+                if e not in s.envs:
+                    continue
+                for k in self.video_terms():
+                    folder = layout.PICKER_DIR.format(env=e, scenario=name, variant=variant, term=k, seed=seed)
+                    if not self.failed(folder):
+                        out.append(layout.PICKER_VIDEO.format(env=e, scenario=name, variant=variant, term=k, seed=seed))
+                if s.oracle:
+                    out.append(layout.ORACLE_VIDEO.format(env=e, scenario=name, seed=seed))
+        return out
+
+    def video_steps_arg(self, wildcards: Any = None) -> str:
+        """The watch command's ``--steps`` option for ``report.video_steps`` ("" for the whole episode)."""
+        steps = self.config.report_video_steps
+        return f" --steps {int(steps)}" if steps else ""
+
+    def report_videos(self, wildcards: Any = None) -> list[str]:
+        """The videos the report embeds: :meth:`video_files` when ``report.videos`` is on, else none."""
+        return self.video_files() if self.config.report_videos else []
+
+    def report_video_args(self, wildcards: Any = None) -> str:
+        """The report command's ``--videos`` option ("" without videos)."""
+        videos = self.report_videos()
+        return (" --videos " + " ".join(shlex.quote(v) for v in videos)) if videos else ""
+
     def all_targets(self) -> list[str]:
         report = [f"{layout.REPORT_DIR}/report.html", f"{layout.REPORT_DIR}/report.pdf"]
         if self.config.analysis_only:
             # re-analysing published runs: statistics and report only, nothing trained or evaluated
             return [layout.STATS_JSON] + report
         return ([layout.CONFIG_JSON] + self.subpolicy_summaries() + self.external_summaries() + self.scenario_files()
-                + self.picker_finals() + self.baseline_finals() + [layout.STATS_JSON] + report)
+                + self.picker_finals() + self.baseline_finals() + [layout.STATS_JSON] + self.report_videos() + report)
 
 
 def stage_benchmarks(rules: Iterable[Any], products: Iterable[str], exclude: Iterable[str] = ()) -> list[str]:

@@ -271,6 +271,8 @@ class Scenario:
     members: tuple[str, ...] = ()
     role: str | None = None
     oracle: bool = False
+    #: ``member_observation``: env (every member sees this env's observation) or own (its training env's)
+    member_observation: str = "env"
 
     @property
     def paper_role(self) -> str:
@@ -321,6 +323,10 @@ class Config:
     external: dict[str, Any]
     external_results: dict[str, Any]
     report_title: str | None
+    #: ``report.videos``: the videos target is part of the run and the report embeds it
+    report_videos: bool = False
+    #: ``report.video_steps``: the videos render only the first N env steps (None: the whole episode)
+    report_video_steps: int | None = None
     audit: Audit = Audit(False, 2, 12, 4.0)
     #: ``portable`` or ``machine``: which numerical paths jobs may choose by CPU (picker/reproducibility.py)
     reproducibility: str = field(default_factory=lambda: schema_default("reproducibility"))
@@ -336,7 +342,7 @@ class Config:
             name: Scenario(name=name, rule=spec["rule"], envs=tuple(spec.get("envs") or envs),
                            fractions=tuple(float(f) for f in spec.get("fractions") or ()),
                            members=tuple(str(m) for m in spec.get("members") or ()), role=spec.get("role"),
-                           oracle=bool(spec["oracle"]))
+                           oracle=bool(spec["oracle"]), member_observation=str(spec.get("member_observation") or "env"))
             for name, spec in (c.get("scenarios") or {}).items()}
         variants = {name: Variant(name, v["update"], v["observe"])
                     for name, v in (picker.get("variants") or with_defaults("picker.variants", DEFAULT_VARIANTS)).items()}
@@ -356,6 +362,8 @@ class Config:
             terms=tuple(int(k) for k in picker.get("terms") or ()), variants=variants, td_update=picker["td_update"],
             stats=c["stats"], external=external, external_results=c.get("external_results") or {"only": False},
             report_title=(c.get("report") or {}).get("title"),
+            report_videos=bool((c.get("report") or {}).get("videos")),
+            report_video_steps=(c.get("report") or {}).get("video_steps"),
             audit=Audit(**{k: v for k, v in (c.get("audit") or with_defaults("audit", {})).items()}),
             reproducibility=c["reproducibility"])
 

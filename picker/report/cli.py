@@ -39,6 +39,8 @@ class Args:
     """git work tree whose commit the report records"""
     no_pdf: bool = False
     """write report.tex but do not compile it"""
+    videos: list[str] | None = None
+    """the videos stage's mp4s (results/videos/...; poster and stills PNGs beside each) to embed"""
 
 
 def parser() -> argparse.ArgumentParser:
@@ -56,7 +58,7 @@ def main(argv: list[str]) -> int:
                               + (f" and {len(missing) - 5} more" if len(missing) > 5 else ""))
         stats = load_stats(args.stats_dir)
         provenance = collect(args.config_json, benchmarks, stats.files, repo=args.repo)
-        paths = render(stats, provenance, args.out_dir, args.templates, pdf=not args.no_pdf)
+        paths = render(stats, provenance, args.out_dir, args.templates, pdf=not args.no_pdf, videos=args.videos or [])
     except ReportError as exc:
         print(f"report: {exc}", file=sys.stderr)
         return 1

@@ -26,6 +26,7 @@ from picker.report.data import ReportError, StatsBundle, is_missing
 from picker.report.figures import VERDICT_COLOURS, Figure, build_figures
 from picker.report.provenance import Provenance
 from picker.report.formatting import Table, build_tables, failed_warnings, import_warnings
+from picker.report.videos import Video, build_videos
 
 TEMPLATES = Path(__file__).resolve().parent.parent.parent / "report" / "templates"
 
@@ -72,7 +73,7 @@ class Section:
     id: str
     title: str
     intro: str
-    items: list[Figure | Table]
+    items: list[Figure | Table | Video]
     warnings: list[str] = field(default_factory=list)
     warning_label: str = "Outside tolerance."
 
@@ -276,17 +277,22 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
 
 
 def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, templates: str | Path = TEMPLATES,
-           pdf: bool = True) -> dict[str, Path]:
+           pdf: bool = True, videos: list[str | Path] = ()) -> dict[str, Path]:
     """Write the whole report into ``out_dir``; return the written paths by name."""
     out = Path(out_dir)
     templates = Path(templates)
     if not (templates / "report.html.j2").exists() or not (templates / "report.tex.j2").exists():
         raise ReportError(f"templates directory {templates} lacks report.html.j2 / report.tex.j2")
+    watched = build_videos(list(videos), out)  # checked (and copied) before any figure is drawn
     config = provenance.typed_config
     roles = scenario_roles(config, stats)
     tables = build_tables(stats, roles)
     figures = build_figures(stats, out / "figures", roles)
     sections = build_sections(stats, figures, tables, roles)
+    if watched:
+        sections.append(Section("videos", "Watch the runs",
+                                "Traced final episodes replayed on video: who acts when, frame by frame. The HTML plays "
+                                "each video; the PDF shows a strip of its stills.", watched))
     for table in tables.values():
         write_text(out / "tables" / f"{table.id}.tex", latex_tabular(table))
 
@@ -306,11 +312,13 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
                                   undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     html_env.filters["data_uri"] = lambda p: "data:image/png;base64," + base64.b64encode(Path(p).read_bytes()).decode()
     html_env.tests["table"] = lambda x: isinstance(x, Table)
+    html_env.tests["video"] = lambda x: isinstance(x, Video)
     html = html_env.get_template("report.html.j2").render(**context)
     write_text(out / "report.html", html)
 
     tex_env = _latex_env(templates)
     tex_env.tests["table"] = lambda x: isinstance(x, Table)
+    tex_env.tests["video"] = lambda x: isinstance(x, Video)
     tex = tex_env.get_template("report.tex.j2").render(**context)
     write_text(out / "report.tex", tex)
     paths = {"html": out / "report.html", "tex": out / "report.tex", "tables": out / "tables",

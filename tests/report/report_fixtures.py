@@ -399,3 +399,24 @@ def write_fixture(
         benches.append(path)
     return {"root": root, "stats_dir": stats_dir, "stats_json": stats_json, "config_json": config_json,
             "benchmarks": benches, "tables": tables, "config": config}
+
+
+def write_videos(root: Path) -> list[Path]:
+    """What the videos stage writes for one picker and one oracle (python -m picker watch): a 3-frame mp4 each, its
+    poster and its stills strip, at the layout's paths under ``root``."""
+    import imageio.v2 as imageio
+    from PIL import Image
+
+    from picker import layout
+
+    paths = [root / layout.PICKER_VIDEO.format(env=ENV, scenario="similar", variant="paper", term=1, seed=0),
+             root / layout.ORACLE_VIDEO.format(env=ENV, scenario="similar", seed=0)]
+    for i, path in enumerate(paths):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        frames = [np.full((32, 48, 3), 40 * (i + j), np.uint8) for j in range(3)]
+        with imageio.get_writer(path, fps=30, codec="libx264", macro_block_size=2, ffmpeg_log_level="error") as writer:
+            for frame in frames:
+                writer.append_data(frame)
+        Image.fromarray(frames[1]).save(path.with_suffix(".poster.png"))
+        Image.fromarray(np.concatenate(frames, axis=1)).save(path.with_suffix(".stills.png"))
+    return paths

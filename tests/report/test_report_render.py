@@ -17,7 +17,7 @@ from picker.report.data import ReportError, load_stats
 from picker.report.provenance import collect, git_state, stage_times
 from picker.config import Config
 from picker.report.render import budget_statement, latex_escape, render
-from report_fixtures import write_fixture
+from report_fixtures import write_fixture, write_videos
 
 FIGURES = ["claim_sequence", "fig2_subpolicy_curves", "fig3_picker_curves", "fig4_selection_differ", "fig5_selection_similar",
            "fig6_reward_vs_term", "aggregates", "improvement", "profiles", "efficiency", "selection_time",
@@ -71,10 +71,12 @@ def rendered(tmp_path_factory: pytest.TempPathFactory) -> dict:
     fx = write_fixture(root, terms=(1, 3, 6), variants=("paper", "smdp"))
     stats = load_stats(fx["stats_dir"])
     prov = collect(fx["config_json"], fx["benchmarks"], stats.files, repo=root)
-    paths = render(stats, prov, root / "out", pdf=False)
+    videos = write_videos(root)
+    paths = render(stats, prov, root / "out", pdf=False, videos=videos)
     parser = TableParser()
     parser.feed(paths["html"].read_text())
-    return {**fx, "paths": paths, "html": paths["html"].read_text(), "parsed": parser, "out": root / "out"}
+    return {**fx, "paths": paths, "html": paths["html"].read_text(), "parsed": parser, "out": root / "out",
+            "videos": videos, "stats": stats, "prov": prov}
 
 
 def _rows(parsed: TableParser, table: str) -> list[list[tuple[str, dict[str, str]]]]:
@@ -390,3 +392,31 @@ def test_timeline_figures_in_both_formats_under_beyond_the_paper(rendered: dict)
     captions = {s: extensions.split(f'data-figure="timeline_{s}"', 1)[1].split("</figure>", 1)[0] for s in ("similar", "differ")}
     assert "the condition it ran under" in captions["similar"] and "condition" not in captions["differ"]
     assert "the oracle&#39;s strip" in captions["similar"] and "oracle" not in captions["differ"]
+
+
+def test_videos_play_in_the_html_and_show_their_stills_in_the_latex(rendered: dict) -> None:
+    html, tex, out = rendered["html"], rendered["paths"]["tex"].read_text(), rendered["out"]
+    section = html.split('<section id="videos">', 1)[1].split("</section>", 1)[0]
+    ids = ["video_AntBulletEnv-v0_similar_paper_k1_seed0", "video_AntBulletEnv-v0_similar_oracle_seed0"]
+    for vid, source in zip(ids, rendered["videos"]):
+        block = section.split(f'<figure id="{vid}">', 1)[1].split("</figure>", 1)[0]
+        poster = re.search(r'poster="data:image/png;base64,([^"]+)"', block).group(1)
+        assert base64.b64decode(poster) == source.with_suffix(".poster.png").read_bytes()  # embedded, no network
+        assert f'<source src="videos/{vid}.mp4" type="video/mp4">' in block
+        assert (out / "videos" / f"{vid}.mp4").read_bytes() == source.read_bytes()  # beside report.html
+        assert f"\\includegraphics[width=\\linewidth]{{figures/{vid}-stills.png}}" in tex
+        assert (out / "figures" / f"{vid}-stills.png").read_bytes() == source.with_suffix(".stills.png").read_bytes()
+    assert "Watch: similar / paper / k=1" in section and "Watch: similar / oracle" in section
+    assert "\\section{Watch the runs}" in tex
+
+
+def test_a_video_outside_the_layout_or_without_its_stills_is_refused_naming_it(rendered: dict, tmp_path) -> None:
+    stray = tmp_path / "clip.mp4"
+    stray.write_bytes(b"")
+    with pytest.raises(ReportError, match=r"--videos .*clip.mp4: not a video of the layout; accepted: results/"):
+        render(rendered["stats"], rendered["prov"], tmp_path / "out", pdf=False, videos=[stray])
+    lacking = write_videos(tmp_path)[0]
+    lacking.with_suffix(".stills.png").unlink()
+    with pytest.raises(ReportError, match=r"--videos: files not found: .*episode0.stills.png \(run the videos target\)"):
+        render(rendered["stats"], rendered["prov"], tmp_path / "out", pdf=False, videos=[lacking])
+

@@ -30,4 +30,6 @@ def test_every_old_rule_maps_to_a_rule_of_the_workflow() -> None:
     rules = set()
     for smk in (Path(__file__).resolve().parents[2] / "workflow" / "rules").glob("*.smk"):
         rules |= {line.split()[1].rstrip(":") for line in smk.read_text().splitlines() if line.startswith("rule ")}
-    assert set(RENAMED.values()) == rules
+    assert set(RENAMED.values()) <= rules  # every old name lands on a rule that exists
+    # and every rule of the stages the rename covered has its old name (the videos stage came after it)
+    assert rules - set(RENAMED.values()) == {"videos", "videos_picker", "videos_oracle"}

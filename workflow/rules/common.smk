@@ -10,9 +10,9 @@ from pathlib import Path
 
 from picker import layout, reproducibility
 from picker.io import read_json
-from picker.layout import (AUDIT_WAVE_JSON, CONFIG_JSON, EXTERNAL_DIR, EXTERNAL_SOURCE_JSON, MEMBER_DIR, ORACLE_DIR, PICKER_DIR,
-                           RANDOM_ACTIONS_DIR, RANDOM_PICKER_DIR, REPORT_DIR, SCENARIO_JSON, STATS_DIR, STATS_JSON,
-                           SUBPOLICY_DIR, TABLES, bench_path, log_path)
+from picker.layout import (AUDIT_WAVE_JSON, CONFIG_JSON, EXTERNAL_DIR, EXTERNAL_SOURCE_JSON, MEMBER_DIR, ORACLE_DIR,
+                           ORACLE_VIDEO, PICKER_DIR, PICKER_VIDEO, RANDOM_ACTIONS_DIR, RANDOM_PICKER_DIR, REPORT_DIR,
+                           SCENARIO_JSON, STATS_DIR, STATS_JSON, SUBPOLICY_DIR, TABLES, VIDEO_EXTRAS, bench_path, log_path)
 from picker.workflow import Stages, stage_benchmarks
 
 

@@ -1,4 +1,5 @@
-# report stage: the statistics tables -> results/report/ (self-contained HTML, LaTeX bundle, PDF).
+# report stage: the statistics tables -> results/report/ (self-contained HTML, LaTeX bundle, PDF); with
+# report.videos, the videos stage's mp4s beside it (results/report/videos/) and their stills in the PDF.
 # picker/report/ formats what results/stats/ holds; it recomputes no statistic.
 
 
@@ -9,6 +10,9 @@ rule report:
         config=CONFIG_JSON,
         benchmarks=report_benchmarks,
         templates=["report/templates/report.html.j2", "report/templates/report.tex.j2"],
+        videos=STAGES.report_videos,
+    params:
+        videos=STAGES.report_video_args,
     output:
         html=report(
             f"{REPORT_DIR}/report.html",
@@ -44,4 +48,4 @@ rule report:
         cpus_per_task=1,
     shell:
         "python -m picker report --stats-dir $(dirname {input.stats}) --config-json {input.config}"
-        " --out-dir $(dirname {output.html}) --benchmarks {input.benchmarks} > {log} 2>&1"
+        " --out-dir $(dirname {output.html}) --benchmarks {input.benchmarks}{params.videos} > {log} 2>&1"

@@ -137,6 +137,16 @@ properties:
           description: "fixed scenarios on an env whose wrapper alternates conditions with an indicator in the observation (picker/wrappers.py): also evaluate the oracle that plays members[i] while the indicator shows condition i (the upper bound of picking by observation)"
           type: boolean
           default: false
+        member_observation:
+          description: >
+            what a member trained on another env observes here: env (the observation of this env, indicator
+            entries included, as the picker sees it) or own (the observation its training env gave it: this env's
+            indicator entries replaced by its training env's constant indicator, or dropped if it had none);
+            recorded in the scenario's JSON. own is the fair switching task: a lame skill never sees the other
+            condition's indicator, which it was never trained on
+          type: string
+          enum: [env, own]
+          default: env
       allOf:
         - if: {properties: {rule: {const: differ}}}
           then: {required: [fractions]}
@@ -284,6 +294,18 @@ properties:
         type: string
         minLength: 1
         description: report title (default "Picker reproduction on <envs>")
+      videos:
+        type: boolean
+        default: false
+        description: >
+          render the videos target (workflow/rules/videos.smk: episode 0 of the first picker seed of each scenario at
+          the smallest and the middle term, and the oracle on switching scenarios) as part of the run and embed them
+          in the report (HTML video with a poster frame, LaTeX still strips); off by default, as it adds minutes
+      video_steps:
+        type: [integer, "null"]
+        minimum: 1
+        default: null
+        description: "render only the first video_steps env steps of each video's episode (null: the whole episode)"
 
   # --- owned by the external sub-policies stage (workflow/rules/imports.smk) ---
   external:
