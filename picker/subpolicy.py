@@ -171,6 +171,8 @@ class SubPolicy:
         normalization: observation normalisation statistics, if the policy was trained with them.
         time_feature: append the time feature, if the policy was trained with it.
         info: provenance (checkpoint path, sha256, algo, step, measured return, ...).
+        view: maps the env's observation to the one the policy was trained on, first (a scenario's
+            ``member_observation: own``: :func:`picker.pickers.train.own_observation`); None: the env's as it is.
     """
 
     name: str
@@ -179,6 +181,7 @@ class SubPolicy:
     normalization: ObsNormalization | None = None
     time_feature: TimeFeature | None = None
     info: dict[str, Any] = field(default_factory=dict)
+    view: Callable[[np.ndarray], np.ndarray] | None = None
 
     def __post_init__(self) -> None:
         self.policy.set_training_mode(False)
@@ -191,6 +194,8 @@ class SubPolicy:
     def preprocess(self, obs: np.ndarray, t: int) -> np.ndarray:
         """The observation this policy was trained on, from the env's observation at step ``t``."""
         obs = np.asarray(obs, np.float32)
+        if self.view is not None:
+            obs = self.view(obs)
         if self.normalization is not None and self.time_feature is not None:
             # VecNormalize wraps the TimeFeature env, so the feature is normalised too
             return self.normalization(self.time_feature(obs, t))

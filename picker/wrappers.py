@@ -145,22 +145,28 @@ class LameJoints(gym.Wrapper):
 class SwitchingJoints(gym.Wrapper):
     """A robot whose lame joints change within each episode; the current condition's indicator is observed.
 
-    Condition ``c = (t // every) % len(conditions)`` holds for the ``t``-th action after reset
-    (``t = 0, 1, ...``): condition 0 from reset, the next one from action ``every`` on, and so on
-    round. The observation after ``t`` actions carries the indicator of the condition the next
-    action is taken under, so a policy sees the switch as soon as it happens; ``info["condition"]``
-    gives the same index.
+    Condition ``c = (start + t // every) % len(conditions)`` holds for the ``t``-th action after reset
+    (``t = 0, 1, ...``): condition ``start`` from reset, the next one from action ``every`` on, and so
+    on round. ``start`` is 0, or with ``start="random"`` drawn uniformly at each reset from the
+    wrapper's own generator (seeded by ``reset(seed=...)``, so the same reset seeds give the same
+    conditions, and the env's own random stream is not touched): each member alone then meets every
+    condition first equally often. The observation after ``t`` actions carries the indicator of the
+    condition the next action is taken under, so a policy sees the switch as soon as it happens;
+    ``info["condition"]`` gives the same index.
 
     :param env: a pybullet_envs_gymnasium walker, e.g. ``AntBulletEnv-v0``
     :param conditions: ``[{joints: [...], indicator: [...]}, ...]``: the joints each condition
         disables and its indicator (distinct, of one length, numbers in [0, 1]; one-hot by convention)
     :param every: environment steps each condition lasts
+    :param start: ``"first"`` (condition 0 at every reset) or ``"random"``
     """
 
-    def __init__(self, env: gym.Env, conditions: list[dict[str, Any]], every: int):
+    def __init__(self, env: gym.Env, conditions: list[dict[str, Any]], every: int, start: str = "first"):
         super().__init__(env)
         if not isinstance(every, int) or isinstance(every, bool) or every < 1:
             raise ValueError(f"every = {every!r}; must be a positive integer (environment steps per condition)")
+        if start not in ("first", "random"):
+            raise ValueError(f"start = {start!r}; accepted: 'first' (condition 0 at every reset) or 'random'")
         if not isinstance(conditions, Sequence) or isinstance(conditions, str) or len(conditions) < 1:
             raise ValueError(f"conditions = {conditions!r}; must be a non-empty list of {{joints: [...], indicator: [...]}}")
         self.every = every
@@ -176,17 +182,26 @@ class SwitchingJoints(gym.Wrapper):
         if len({v.tobytes() for v in self.indicators}) < len(self.indicators):
             raise ValueError(f"conditions' indicators {[v.tolist() for v in self.indicators]} repeat; each condition needs its own")
         self.observation_space = with_indicator(env.observation_space, len(self.indicators[0]))
+        self.start = start
         self.t = 0
+        self.first = 0  # the condition at reset
+        self._starts: np.random.Generator | None = None
 
     @property
     def condition(self) -> int:
         """Index of the condition the next action is taken under."""
-        return (self.t // self.every) % len(self.indicators)
+        return (self.first + self.t // self.every) % len(self.indicators)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         obs, info = self.env.reset(seed=seed, options=options)
         self.t = 0
-        return _observe(obs, self.indicators[0]), {**info, "condition": 0}
+        if self.start == "random":
+            if seed is not None or self._starts is None:
+                # its own stream: seeded by the reset seed (or, never seeded, by one draw of the env's)
+                self._starts = np.random.default_rng(seed if seed is not None
+                                                     else int(self.env.unwrapped.np_random.integers(2**63)))
+            self.first = int(self._starts.integers(len(self.indicators)))
+        return _observe(obs, self.indicators[self.first]), {**info, "condition": self.first}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(_lamed(action, self.lame[self.condition]))

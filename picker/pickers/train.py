@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import io
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -35,8 +36,43 @@ def final_seed(base: int, run_seed: int) -> int:
     return int(base) + 1000 * int(run_seed)
 
 
+def spec_indicator(spec: EnvSpec) -> tuple[int, np.ndarray | None]:
+    """(width, constant) of the indicator ``spec``'s wrappers append to the observation (picker/wrappers.py): a
+    LameJoints indicator is constant; a SwitchingJoints one varies (constant None); no indicator: (0, None)."""
+    for wrapper in spec.wrappers:
+        kwargs = wrapper.get("kwargs") or {}
+        if kwargs.get("conditions"):
+            return len(kwargs["conditions"][0]["indicator"]), None
+        if kwargs.get("indicator") is not None:
+            return len(kwargs["indicator"]), np.asarray(kwargs["indicator"], np.float32)
+    return 0, None
+
+
+def own_observation(spec: EnvSpec, trained_on: EnvSpec) -> tuple[Callable[[np.ndarray], np.ndarray] | None, str]:
+    """How a member trained on ``trained_on`` sees an observation of ``spec`` when it sees its own: the indicator
+    entries of ``spec`` replaced by ``trained_on``'s constant indicator, or dropped if it appended none. (view, what
+    it sees, for the record); view None where nothing changes (no indicator here, or the same one it trained with).
+    Raises PickerError where no such view exists."""
+    width, here = spec_indicator(spec)
+    trained_width, constant = spec_indicator(trained_on)
+    if width == 0 or (here is not None and constant is not None and np.array_equal(here, constant)):
+        return None, "this env's observation (the one it was trained on)"
+    if trained_width == 0:
+        return (lambda obs: obs[:-width]), f"this env's observation without its {width} indicator entries"
+    if constant is None:
+        return None, f"this env's observation ({trained_on.name} showed it varying indicators too)"
+    if trained_width != width:
+        raise PickerError(f"member_observation own: {trained_on.name} appends a {trained_width}-entry indicator, "
+                          f"{spec.name} a {width}-entry one; a member cannot see its own observation here")
+    tail = constant.copy()
+    return ((lambda obs: np.concatenate([obs[:-width], tail])),
+            f"this env's observation with its own indicator {tail.tolist()} ({trained_on.name}) in place of this env's")
+
+
 def load_members(scenario_path: str | Path, spec: EnvSpec) -> tuple[dict[str, Any], list[SubPolicy]]:
-    """The scenario record and its members, loaded against ``spec``'s action space."""
+    """The scenario record and its members, loaded against ``spec``'s action space; with the scenario's
+    ``member_observation: own``, each member trained on another env sees that env's observation
+    (:func:`own_observation`; what it sees is in its ``info["observes"]``)."""
     path = Path(scenario_path)
     if not path.is_file():
         raise PickerError(f"scenario file {path} does not exist; build it with `python -m picker scenarios`")
@@ -51,7 +87,10 @@ def load_members(scenario_path: str | Path, spec: EnvSpec) -> tuple[dict[str, An
             checkpoint = Path(record["checkpoint"])
             if not checkpoint.is_file():
                 raise PickerError(f"{path}: member {record.get('name')!r} names checkpoint {checkpoint}, which does not exist")
-            members.append(SubPolicy.from_record(record, action_space))
+            member = SubPolicy.from_record(record, action_space)
+            if scenario.get("member_observation") == "own" and record.get("source_env") not in (None, spec.name):
+                member.view, member.info["observes"] = own_observation(spec, load_spec(str(record["source_env"])))
+            members.append(member)
     finally:
         probe.close()
     return scenario, members

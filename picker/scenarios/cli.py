@@ -33,6 +33,9 @@ class Args:
     """fixed: member references (external names, '{algo}-{arch}/seed{seed}[@best|@final|@<step>]')"""
     env: str | None = None
     """env spec name the scenario's pickers run on (fixed: where unprefixed members were trained)"""
+    member_observation: str = field(default="env", metadata={"choices": ("env", "own")})
+    """what a member trained on another env observes: env (this env's observation) or own (its training env's:
+    this env's indicator replaced by its own, or dropped); recorded in the scenario JSON"""
     out: str
     """scenario JSON to write"""
 
@@ -48,6 +51,7 @@ def main(argv: list[str]) -> int:
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
+    scenario["member_observation"] = args.member_observation
     write_json(args.out, scenario)
     for m in scenario["members"]:
         print(f"{args.name}: {m['name']:<8} {m['algo']}-{m['arch']} seed{m['seed']} step {m['step']}: "

@@ -134,6 +134,32 @@ def test_switch_happens_every_n_steps_and_the_indicator_follows():
     assert (recorder.seen[-1][front] == 0).all()
 
 
+def test_a_random_start_condition_is_drawn_per_reset_from_the_reset_seed_and_leaves_the_ant_as_it_is():
+    every = 5
+    acts = actions(2 * every)
+    starts = {}
+    for seed in range(12):
+        env = SwitchingJoints(ant(), conditions=CONDITIONS, every=every, start="random")
+        obs, info = env.reset(seed=seed)
+        first = info["condition"]
+        assert obs[-2:].tolist() == CONDITIONS[first]["indicator"] and env.condition == first
+        for t, a in enumerate(acts):
+            _, _, _, _, info = env.step(a)
+            assert info["condition"] == (first + (t + 1) // every) % 2  # then round as from condition 0
+        later = [env.reset()[1]["condition"] for _ in range(3)]  # unseeded resets continue the wrapper's stream
+        starts[seed] = [first, *later]
+        again = SwitchingJoints(ant(), conditions=CONDITIONS, every=every, start="random")
+        assert [again.reset(seed=seed)[1]["condition"], *[again.reset()[1]["condition"] for _ in range(3)]] == starts[seed]
+    firsts = [v[0] for v in starts.values()]
+    assert 0 < sum(firsts) < len(firsts)  # both conditions start some episodes
+    # the body's own observations are those of a start="first" ant under the same seed: its stream is untouched
+    plain, random_start = (SwitchingJoints(ant(), conditions=CONDITIONS, every=every, start=s) for s in ("first", "random"))
+    for seed in (3, None, None):
+        np.testing.assert_array_equal(random_start.reset(seed=seed)[0][:28], plain.reset(seed=seed)[0][:28])
+    with pytest.raises(ValueError, match=r"start = 'last'; accepted: 'first' \(condition 0 at every reset\) or 'random'"):
+        SwitchingJoints(ant(), conditions=CONDITIONS, every=every, start="last")
+
+
 def test_condition_of():
     indicators = [[1, 0], [0, 1]]
     assert condition_of(np.array([5.0, -2.0, 1, 0], np.float32), indicators) == 0

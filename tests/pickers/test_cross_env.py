@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -45,6 +46,15 @@ def test_members_come_from_their_own_envs_runs() -> None:
     assert stage.scenario_summaries(_Wildcards(env="Switch-v0", scenario="switch")) == [
         "results/Front-v0/subpolicies/ppo-mlp/seed0/summary.json",
         "results/Hind-v0/subpolicies/ppo-mlp/seed0/summary.json"]
+
+
+def test_member_observation_own_reaches_the_scenario_command_and_env_leaves_it_as_it_was() -> None:
+    members = ["Front-v0:ppo-mlp/seed0", "Hind-v0:ppo-mlp/seed0"]
+    wildcards = _Wildcards(env="Switch-v0", scenario="switch")
+    assert "member-observation" not in _stage(members).scenario_args(wildcards)  # the default: commands unchanged
+    own = _stage(members)
+    own.config.scenarios["switch"] = replace(own.config.scenarios["switch"], member_observation="own")
+    assert own.scenario_args(wildcards).endswith(" --member-observation own")
 
 
 def test_a_member_whose_spaces_differ_from_the_pickers_env_is_refused() -> None:
