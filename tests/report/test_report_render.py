@@ -282,7 +282,7 @@ def test_latex_escape() -> None:
 def test_rendering_is_deterministic(rendered: dict) -> None:
     stats = load_stats(rendered["stats_dir"])
     prov = collect(rendered["config_json"], rendered["benchmarks"], stats.files, repo=rendered["root"])
-    again = render(stats, prov, rendered["root"] / "again", pdf=False)
+    again = render(stats, prov, rendered["root"] / "again", pdf=False, videos=rendered["videos"])
     assert again["html"].read_bytes() == rendered["paths"]["html"].read_bytes()
     assert again["tex"].read_bytes() == rendered["paths"]["tex"].read_bytes()
 
