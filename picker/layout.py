@@ -103,7 +103,7 @@ def identity(path: str | Path, record: Any) -> tuple[str, dict[str, Any]] | None
     return parse(path)
 
 
-def _regex(template: str, name: str) -> re.Pattern[str]:
+def template_regex(template: str, name: str) -> re.Pattern[str]:
     """A template (relative to ``results/``) as a regex with one named group per field; matches at a path's end."""
     relative = template.removeprefix(f"{RESULTS}/")
     out, pos = [], 0
@@ -118,8 +118,8 @@ def _regex(template: str, name: str) -> re.Pattern[str]:
 
 _PATTERNS: list[tuple[str, re.Pattern[str]]] = (
     # the most specific first: "random-actions" would also match the member/oracle templates' {scenario}
-    [("random_actions", _regex(RANDOM_ACTIONS_DIR, "final.json"))]
-    + [(kind, _regex(folder, name)) for kind, (folder, name) in RUN_FILES.items() if kind != "random_actions"]
+    [("random_actions", template_regex(RANDOM_ACTIONS_DIR, "final.json"))]
+    + [(kind, template_regex(folder, name)) for kind, (folder, name) in RUN_FILES.items() if kind != "random_actions"]
     + [("scenario", re.compile(r"(?:^|/)(?P<env>[^/]+)/scenarios/(?P<scenario>[^/]+)\.json$")),
        ("failed", re.compile(rf"(?:^|/)(?P<env>[^/]+)/(?:subpolicies|pickers)/.+/{re.escape(FAILED_JSON)}$"))]
 )

@@ -4,7 +4,6 @@ poster frame; the LaTeX/PDF shows the strip of stills, each frame's banner namin
 
 from __future__ import annotations
 
-import re
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,7 +11,9 @@ from pathlib import Path
 from picker import layout
 from picker.report.data import ReportError
 
-_TEMPLATES = ((layout.PICKER_VIDEO, "picker"), (layout.ORACLE_VIDEO, "oracle"))
+#: (kind, the layout's regex of its video path: one group per field)
+_PATTERNS = tuple((kind, layout.template_regex(str(Path(template).parent), Path(template).name))
+                  for template, kind in ((layout.PICKER_VIDEO, "picker"), (layout.ORACLE_VIDEO, "oracle")))
 
 
 @dataclass(frozen=True)
@@ -30,11 +31,8 @@ class Video:
 
 def _fields(path: Path) -> tuple[str, dict[str, str]]:
     """(kind, fields) of a video path by the layout's templates; raises ReportError naming what is accepted."""
-    text = path.as_posix()
-    for template, kind in _TEMPLATES:
-        pattern = re.escape(template.removeprefix(f"{layout.RESULTS}/"))
-        pattern = re.sub(r"\\\{(\w+)\\\}", lambda m: rf"(?P<{m.group(1)}>[^/]+)", pattern)
-        match = re.search(rf"(?:^|/){pattern}$", text)
+    for kind, pattern in _PATTERNS:
+        match = pattern.search(path.as_posix())
         if match:
             return kind, match.groupdict()
     raise ReportError(f"--videos {path}: not a video of the layout; accepted: {layout.PICKER_VIDEO} or "

@@ -188,11 +188,13 @@ class Replay:
 @dataclass(frozen=True)
 class Actor:
     """Who acts in a replay: ``choose(obs)`` picks a member at each decision, held for ``term`` env steps; None
-    plays the run's recorded decisions. ``label`` names it in the banner and the file name."""
+    plays the run's recorded decisions. ``label`` names it in the file name, ``who`` in the banner ("" for the
+    run's own decisions)."""
 
     label: str
     term: int
     choose: Callable[[np.ndarray], int] | None = None
+    who: str = ""
 
     @property
     def recorded(self) -> bool:
@@ -215,28 +217,24 @@ def actor_of(name: str, loaded: Loaded, names: list[str]) -> Actor:
         return Actor(own, loaded.term)
     if name.startswith("member:") and name.split(":", 1)[1] in names:
         index = names.index(name.split(":", 1)[1])
-        return Actor(names[index], 1, lambda obs: index)
+        return Actor(names[index], 1, lambda obs: index, "alone")
     if name == "random":
         rng = np.random.default_rng(loaded.seed)
-        return Actor("random", loaded.term, lambda obs: int(rng.integers(len(names))))
+        return Actor("random", loaded.term, lambda obs: int(rng.integers(len(names))), "random")
     if name == "oracle" and own == "picker" and switching:
         try:
-            return Actor("oracle", 1, oracle_chooser(loaded.spec, len(names)))
+            return Actor("oracle", 1, oracle_chooser(loaded.spec, len(names)), "oracle")
         except PickerError as exc:
             raise WatchError(f"--actor oracle: {exc}") from exc
     raise WatchError(f"--actor {name!r}: accepted on this {own} run: " + ", ".join(accepted))
 
 
-def replay(loaded: Loaded, trace: dict[str, np.ndarray], episode: int, actor: Actor | int | None,
-           steps: int | None) -> Replay:
-    """Episodes 0..``episode`` of the final evaluation from its reset seed; frames of ``episode`` only.
-    ``actor``: an :class:`Actor`; None (the recorded decisions) or a member index (that member alone) for short."""
+def replay(loaded: Loaded, trace: dict[str, np.ndarray], episode: int, actor: Actor, steps: int | None) -> Replay:
+    """Episodes 0..``episode`` of the final evaluation from its reset seed, played by ``actor``; frames of
+    ``episode`` only."""
     from picker.pickers.env import PickerEnv
     from picker.pickers.learner import replay_env_warm_up
 
-    if not isinstance(actor, Actor):
-        actor = (Actor(loaded.kind, loaded.term) if actor is None
-                 else Actor(str(actor), 1, lambda obs, index=int(actor): index))
     capture = FrameCapture(loaded.spec.make(render_mode="rgb_array"))
     env = PickerEnv(capture, loaded.members, actor.term)
     out = Replay([], [], [], [])
@@ -275,12 +273,10 @@ def replay(loaded: Loaded, trace: dict[str, np.ndarray], episode: int, actor: Ac
     return out
 
 
-def banner_texts(result: Replay, names: list[str], term: int, actor: Actor | int | None) -> list[str]:
+def banner_texts(result: Replay, names: list[str], actor: Actor) -> list[str]:
     """Each frame's banner: the acting member, the env step, the term, the condition, and who chose (a member alone,
     the random picker or the oracle; nothing for the run's own decisions)."""
-    if not isinstance(actor, Actor):
-        actor = Actor("picker", term) if actor is None else Actor(names[int(actor)], 1, lambda obs: int(actor))
-    who = ("" if actor.recorded else "  (alone)" if actor.label in names else f"  ({actor.label})")
+    who = f"  ({actor.who})" if actor.who else ""
     return [f"{names[m]}  step {t}  k={actor.term}" + (f"  condition {c}" if c >= 0 else "") + who
             for t, (m, c) in enumerate(zip(result.members, result.conditions))]
 
@@ -333,7 +329,7 @@ def main(argv: list[str]) -> int:
     except WatchError as exc:
         print(f"watch: {exc}", file=sys.stderr)
         return 1
-    texts = banner_texts(result, names, loaded.term, actor)
+    texts = banner_texts(result, names, actor)
     frames = [overlay(frame, text, member_colour(names, names[m]))
               for frame, text, m in zip(result.frames, texts, result.members)]
     out = Path(args.out or loaded.folder / f"watch-episode{args.episode}-{actor.label}.mp4")

@@ -70,8 +70,10 @@ def test_a_traced_episode_renders_headless_with_each_frame_naming_its_member(ant
         banner = frame[2:watch.BANNER - 2, 150:310].reshape(-1, 3).astype(float)  # right of the text
         nearest = np.argmin(np.abs(colours - np.median(banner, axis=0)).sum(axis=1))
         assert nearest == member  # the banner's colour is the recorded member's (after H.264)
-    replayed = watch.replay(watch.load_run(ant_run), watch.read_trace(ant_run), 1, None, 24)
-    texts = watch.banner_texts(replayed, names, 3, None)
+    loaded = watch.load_run(ant_run)
+    recorded_actor = watch.actor_of("", loaded, names)  # the run's own decisions
+    replayed = watch.replay(loaded, watch.read_trace(ant_run), 1, recorded_actor, 24)
+    texts = watch.banner_texts(replayed, names, recorded_actor)
     assert [t.split()[0] for t in texts] == [names[m] for m in recorded] and texts[5].split()[1:3] == ["step", "5"]
 
 
@@ -98,7 +100,7 @@ def test_poster_and_stills_beside_the_video_and_the_random_picker(ant_run, tmp_p
     first = watch.replay(loaded, trace, 0, watch.actor_of("random", loaded, ["ppo", "trpo"]), 9)
     again = watch.replay(loaded, trace, 0, watch.actor_of("random", loaded, ["ppo", "trpo"]), 9)
     assert first.members == again.members and all(first.members[i] == first.members[i - i % 3] for i in range(9))
-    assert watch.banner_texts(first, ["ppo", "trpo"], 3, watch.actor_of("random", loaded, ["ppo", "trpo"]))[0].endswith(
+    assert watch.banner_texts(first, ["ppo", "trpo"], watch.actor_of("random", loaded, ["ppo", "trpo"]))[0].endswith(
         "k=3  (random)")
 
 
@@ -125,8 +127,9 @@ def test_an_oracle_run_replays_its_record_and_names_the_conditions_member(tmp_pa
     assert watch.main([str(folder), "--steps", "12", "--out", str(out)]) == 0  # the recorded oracle, checked
     assert "(oracle)" in capsys.readouterr().out and len(frames_of(out)) == 12
     loaded = watch.load_run(folder)
-    replayed = watch.replay(loaded, watch.read_trace(folder), 0, None, 12)
-    texts = watch.banner_texts(replayed, ["ppo", "trpo"], 1, watch.actor_of("", loaded, ["ppo", "trpo"]))
+    recorded_actor = watch.actor_of("", loaded, ["ppo", "trpo"])
+    replayed = watch.replay(loaded, watch.read_trace(folder), 0, recorded_actor, 12)
+    texts = watch.banner_texts(replayed, ["ppo", "trpo"], recorded_actor)
     assert all(t.startswith(f"{['ppo', 'trpo'][c]}  step {i}  k=1  condition {c}") for i, (t, c) in
                enumerate(zip(texts, replayed.conditions)))
     assert watch.main([str(folder), "--actor", "picker", "--out", str(tmp_path / "x.mp4")]) == 2
