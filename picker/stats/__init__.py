@@ -124,7 +124,8 @@ claims.csv
     fraction of runs beyond it, above 0.5 to be supported: another question than the paper's, never the
     headline), ``part`` (the part whose interval a claim row shows: the one that decided its verdict),
     ``method`` and ``assumes`` (the interval's method and what it assumes: betting CI for shares, valid at
-    every n; t / Welch, calibrated, valid from 10 runs per sample, for returns), ``bound_kind`` /
+    every n; Hoeffding for shares of episodes pooled over several runs, whose means differ (within run);
+    t / Welch, calibrated, valid from 10 runs per sample, for returns), ``bound_kind`` /
     ``bound_low`` / ``bound_high`` (the bound the shown interval is judged against), ``headline`` (the
     claim row the verdict rests on: across runs where every configuration has >= 2 seeds, else within
     run; for C2/C3 the greedy share where the source has one), ``n_needed`` and ``needed`` (beside an
@@ -151,7 +152,7 @@ claims.csv
     ``wave``: the look of the claims audit the row comes from (picker/audit/: 0 for a fixed design; in a
     sequential audit the look that decided the claim, or at which it was no longer pursued, or the last).
     In a sequential audit (config ``audit.sequential``) the methods are the sequential ones: the betting
-    confidence sequence (``betting CS``) for shares, and t / Welch / Clopper-Pearson at alpha divided
+    confidence sequence (``betting CS``) for shares across runs, and Hoeffding / t / Welch / Clopper-Pearson at alpha divided
     among the planned looks at which each is valid ("... Bonferroni over looks").
 claim_cost.csv
     Per claim (``claim_id``, ``env``, ``scenario``, ``variant``): ``configurations`` and ``seed_cost_seconds``,

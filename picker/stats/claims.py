@@ -9,7 +9,8 @@ quantity; needs >= M". A claim over several terms is supported only if every ter
 if any term is.
 
 Methods (claims.csv ``method`` and ``assumes``): bounded quantities (selection shares) get the betting
-interval (valid at every n for any distribution on [0, 1]); returns and their differences get t /
+interval (valid at every n for any distribution on [0, 1]), except episodes pooled over several runs
+(within run), whose means differ from run to run: those get Hoeffding's interval; returns and their differences get t /
 Welch intervals, calibrated and valid from 10 runs per sample. Each claim row shows the interval of the
 part that decided its verdict (``part``; ``role`` claim); with several parts (terms, members) each part
 is a row of its own (``role`` part). For C2 and C3 a ``role`` typical row asks the other question,
@@ -48,9 +49,10 @@ from scipy import stats as sps
 
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS, WITHIN, Sample, half_width, interval, n_needed, welch, welch_half_width
-from picker.stats.intervals import (BETTING, BETTING_CS, CLOPPER_PEARSON, CLOPPER_PEARSON_SEQ, T, T_SEQ, T_VALID_FROM,
-                                    WELCH, WELCH_SEQ, Method, betting_ci, betting_cs, betting_n_needed, bonferroni_level,
-                                    clopper_pearson, t_level)
+from picker.stats.intervals import (BETTING, BETTING_CS, CLOPPER_PEARSON, CLOPPER_PEARSON_SEQ, HOEFFDING,
+                                    HOEFFDING_SEQ, T, T_SEQ, T_VALID_FROM, WELCH, WELCH_SEQ, Method, betting_ci,
+                                    betting_cs, betting_n_needed, bonferroni_level, clopper_pearson,
+                                    hoeffding_half_width, hoeffding_interval, t_level)
 from picker.stats.ingest import Run
 from picker.stats.tables import COLUMNS, Settings, best_member, per_seed_shares, run_score, scenario_rewards
 
@@ -347,12 +349,23 @@ def _one_sample_part(label: str, sample: Sample | None, bound: Bound, s: Setting
 
 
 def _bounded_part(label: str, values: np.ndarray, bound: Bound, s: Settings, level: str,
-                  bounds: tuple[float, float] = (0.0, 1.0)) -> list[Part]:
+                  bounds: tuple[float, float] = (0.0, 1.0), runs: int = 1) -> list[Part]:
     """The betting interval of a mean of values within ``bounds`` (selection shares): valid at every n. In a
-    sequential audit the betting confidence sequence's row at this n: valid however the audit stops."""
+    sequential audit the betting confidence sequence's row at this n: valid however the audit stops.
+
+    ``runs`` > 1: the values are episodes pooled over that many runs, each run's with its own mean. The betting
+    processes assume one common mean (fed one run's block after another, the sequence excludes the average),
+    so these get Hoeffding's interval, which needs only independence: Bonferroni over the planned looks in a
+    sequential audit."""
     if values.size == 0:
         return []
     sequential = bool(s.looks)
+    if runs > 1:
+        level_h = bonferroni_level(s.confidence, s.looks_valid(HOEFFDING.valid_from, int(values.size)))
+        lo, hi = hoeffding_interval(values, bounds, level_h)
+        return [judge(label, float(values.mean()), lo, hi, int(values.size), bound,
+                      lambda n: hoeffding_half_width(n, bounds, level_h), affordable(s, level),
+                      HOEFFDING_SEQ if sequential else HOEFFDING)]
     lo, hi = betting_cs(values, bounds, s.confidence)[-1] if sequential else betting_ci(values, bounds, s.confidence)
     max_n = affordable(s, level)
 
@@ -536,9 +549,10 @@ def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, ru
             per_episode = np.concatenate([
                 (frame[who].to_numpy(np.float64) / frame.sum(axis=1).to_numpy(np.float64))[frame.sum(axis=1) > 0]
                 for frame, who in episodes])
-            parts = _bounded_part(f"k{term}", per_episode, bound, s, WITHIN)
+            parts = _bounded_part(f"k{term}", per_episode, bound, s, WITHIN, runs=len(episodes))
+            how = "Hoeffding interval" if len(episodes) > 1 else "betting interval"
             rows.add(cid, key, WITHIN, quantity, parts, parts[0].estimate, parts[0].lo, parts[0].hi,
-                     f"{base}; betting interval over {per_episode.size} final-evaluation episodes of {len(episodes)} "
+                     f"{base}; {how} over {per_episode.size} final-evaluation episodes of {len(episodes)} "
                      f"run(s) pooled (each episode's share is one sample)")
         else:
             rows.add(cid, key, WITHIN, quantity, [], float(values.mean()) if values.size else math.nan, math.nan,

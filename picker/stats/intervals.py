@@ -10,6 +10,11 @@ errors on every distribution shaped like picker results. Below that, the verdict
   shares, condition match). Valid for *every* distribution on the bounds at *every* n; the price
   is width at small n. Waudby-Smith & Ramdas, "Estimating means of bounded random variables by
   betting", JRSS-B 2024, Sections 4-5 (hedged capital process, predictable plug-in bets).
+- :func:`hoeffding_interval`: the mean of bounded values that need not share one mean: the within-run
+  level's episodes pooled over several runs (each run's episodes have that run's own mean; the interval
+  is for their average). The betting processes assume one common mean and, fed the runs one block after
+  another, exclude the average (the coverage suite: 0.52-0.74 for the sequence on 4-12 pooled runs).
+  Hoeffding's bound needs only independence and the bounds. Hoeffding, JASA 1963, Theorem 2.
 - :func:`clopper_pearson`: a fraction of runs (how many runs are beyond a bound). Exact binomial;
   valid at every n. Clopper & Pearson, Biometrika 1934.
 - :func:`t_interval` / :func:`welch_interval`: means and differences of returns (unbounded).
@@ -75,6 +80,10 @@ BETTING = Method("betting CI", "independent runs with values within their declar
 BETTING_CS = Method("betting CS", "independent runs with values within their declared bounds; no shape assumed; "
                     "valid at every number of runs at once (the audit may stop on what it sees)", 1,
                     "Waudby-Smith & Ramdas 2024")
+HOEFFDING = Method("Hoeffding", "independent episodes with values within their declared bounds, pooled over runs "
+                   "whose means may differ (the interval is for their average); no shape assumed", 1, "Hoeffding 1963")
+HOEFFDING_SEQ = Method("Hoeffding (Bonferroni over looks)", f"{HOEFFDING.assumes}; alpha divided among the audit's "
+                       "planned looks", 1, f"{HOEFFDING.reference}; Bonferroni over planned looks")
 CLOPPER_PEARSON = Method("Clopper-Pearson", "independent runs; counts the runs beyond the bound (exact binomial)", 1,
                          "Clopper & Pearson 1934")
 T = Method("t (calibrated)", f"assumes the mean of runs is close to normal; quantile at 97% for 95% (coverage "
@@ -88,7 +97,8 @@ WELCH_SEQ = Method("Welch (calibrated, Bonferroni over looks)", f"{WELCH.assumes
                    f"planned looks (from {T_VALID_FROM} runs)", T_VALID_FROM, f"{WELCH.reference}; Bonferroni over planned looks")
 CLOPPER_PEARSON_SEQ = Method("Clopper-Pearson (Bonferroni over looks)", f"{CLOPPER_PEARSON.assumes}; alpha divided "
                              "among the audit's planned looks", 1, f"{CLOPPER_PEARSON.reference}; Bonferroni over planned looks")
-METHODS = {m.name: m for m in (BETTING, BETTING_CS, CLOPPER_PEARSON, T, WELCH, T_SEQ, WELCH_SEQ, CLOPPER_PEARSON_SEQ)}
+METHODS = {m.name: m for m in (BETTING, BETTING_CS, HOEFFDING, HOEFFDING_SEQ, CLOPPER_PEARSON, T, WELCH, T_SEQ,
+                               WELCH_SEQ, CLOPPER_PEARSON_SEQ)}
 
 
 def _check(x: Sequence[float] | np.ndarray, bounds: tuple[float, float]) -> np.ndarray:
@@ -201,6 +211,30 @@ def betting_cs(x: Sequence[float] | np.ndarray, bounds: tuple[float, float] = (0
         # one grid step outward, so the reported interval contains the exact set
         out[t] = max(grid[kept[0]] - step, 0.0), min(grid[kept[-1]] + step, 1.0)
     return lo + (hi - lo) * out
+
+
+def hoeffding_half_width(n: int, bounds: tuple[float, float] = (0.0, 1.0), confidence: float = 0.95) -> float:
+    """Half-width of :func:`hoeffding_interval` at n values: (hi - lo) sqrt(log(2 / alpha) / (2 n))."""
+    if n < 1:
+        return math.inf
+    return (float(bounds[1]) - float(bounds[0])) * math.sqrt(math.log(2 / (1 - confidence)) / (2 * n))
+
+
+def hoeffding_interval(x: Sequence[float] | np.ndarray, bounds: tuple[float, float] = (0.0, 1.0),
+                       confidence: float = 0.95) -> tuple[float, float]:
+    """Two-sided Hoeffding interval for the average of the means of independent values within ``bounds``.
+
+    Method: Hoeffding's inequality, P(|mean - E mean| >= h) <= 2 exp(-2 n h^2 / (hi - lo)^2) for independent
+    values in [lo, hi] (Hoeffding 1963, Theorem 2); it does not need the values to share one mean, so it holds
+    for episodes pooled over runs whose means differ, in any order. The mean +- h, clipped to the bounds.
+    Returns (lo, hi) of the bounds for an empty sample."""
+    z = _check(x, bounds)
+    lo, hi = float(bounds[0]), float(bounds[1])
+    if z.size == 0:
+        return lo, hi
+    mean = lo + (hi - lo) * float(z.mean())
+    h = hoeffding_half_width(z.size, bounds, confidence)
+    return max(lo, mean - h), min(hi, mean + h)
 
 
 def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:

@@ -11,6 +11,9 @@ Shapes:
   (Beta(30, 1), mean 0.968), 25% are torn between two (Beta(10, 10), mean 0.5). True mean 0.851.
 - ``bimodal``: returns where 30% of seeds never learn: N(1000, 100) w.p. 0.7, N(200, 60) w.p. 0.3.
 - ``heavy``: heavy-tailed returns, 500 + 100 * Student-t with 3 degrees of freedom.
+- ``pooled``: the within-run level's episodes, pooled over runs whose means differ. Each run's mean is
+  drawn from ``shares`` (or ``bimodal`` for returns) and its 10 episodes scatter around it; the target is
+  the average of the runs' means, for the runs at hand.
 
 Simulation sizes: 500 samples per case for the betting methods (direct calls; they cover 0.99+), 4,000
 for t and Welch. The plain t interval's shortfall on bimodal returns is small but real (0.943 at n = 10,
@@ -26,8 +29,8 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from picker.stats.intervals import (BETTING, T, T_VALID_FROM, WELCH, betting_ci, betting_cs, clopper_pearson,
-                                    t_interval, welch_interval)
+from picker.stats.intervals import (BETTING, HOEFFDING, T, T_VALID_FROM, WELCH, betting_ci, betting_cs,
+                                    clopper_pearson, hoeffding_interval, t_interval, welch_interval)
 
 NS = (3, 4, 5, 7, 10, 20, 30)
 NOMINAL = 0.95
@@ -200,3 +203,65 @@ def test_fixed_level_t_at_every_look_does_not_cover_at_once() -> None:
                 lo, hi = interval(Sample.of(x[i, :n]), t_level(NOMINAL))
                 missed[i] = not lo <= BIMODAL_MEAN <= hi
     assert missed.mean() > 1 - floor(sims), f"fixed-level t over {len(valid)} looks missed only {missed.mean():.3f}"
+
+
+# ---------------- within run: episodes pooled over runs whose means differ ----------------
+#: runs pooled at the within-run level, 10 final episodes each: 2, the default's first wave (4), its later looks
+POOLED_RUNS = (2, 4, 7, 12)
+EPISODES = 10
+
+
+def pooled_shares(rng: np.random.Generator, sims: int, runs: int) -> tuple[np.ndarray, np.ndarray]:
+    """(sims, runs * EPISODES) episode shares, run after run as claims.py pools them, and each draw's target: the
+    average of its runs' means. A run's mean is a ``shares`` draw; its episodes are Beta around it (40 in all)."""
+    mu = np.clip(shares(rng, (sims, runs)), 1e-3, 1 - 1e-3)
+    x = rng.beta(40 * mu[..., None], 40 * (1 - mu[..., None]), (sims, runs, EPISODES))
+    return x.reshape(sims, -1), mu.mean(axis=1)
+
+
+@pytest.mark.parametrize("runs", POOLED_RUNS)
+def test_hoeffding_covers_pooled_shares(runs: int) -> None:
+    sims = 4000
+    x, target = pooled_shares(np.random.default_rng(500 + runs), sims, runs)
+    cov = float(np.mean([lo <= m <= hi for (lo, hi), m in zip(map(hoeffding_interval, x), target)]))
+    assert HOEFFDING.valid_at(runs * EPISODES)
+    assert cov >= floor(sims), f"Hoeffding on {runs} pooled runs covered {cov:.3f}"
+
+
+@pytest.mark.parametrize("runs", POOLED_RUNS)
+def test_hoeffding_covers_pooled_two_point_episodes(runs: int) -> None:
+    # each episode all or nothing (share 1 or 0) with its run's own probability: the bounds' least favourable shape
+    sims = 4000
+    rng = np.random.default_rng(600 + runs)
+    p = shares(rng, (sims, runs))
+    x = (rng.random((sims, runs, EPISODES)) < p[..., None]).astype(float).reshape(sims, -1)
+    cov = float(np.mean([lo <= m <= hi for (lo, hi), m in zip(map(hoeffding_interval, x), p.mean(axis=1))]))
+    assert cov >= floor(sims), f"Hoeffding on {runs} pooled two-point runs covered {cov:.3f}"
+
+
+@pytest.mark.parametrize("runs", (4, 12))
+def test_betting_cs_fails_on_pooled_runs(runs: int) -> None:
+    # the method the within-run level used before: the sequence assumes one common mean, and fed one run's block
+    # after another it excludes their average (100 draws: covered 0.71 at 4 runs, 0.59 at 12)
+    sims = 100
+    x, target = pooled_shares(np.random.default_rng(700 + runs), sims, runs)
+    cov = float(np.mean([cs[-1, 0] <= m <= cs[-1, 1] for cs, m in zip(map(betting_cs, x), target)]))
+    assert cov < floor(sims), f"the betting CS on {runs} pooled runs covered {cov:.3f}"
+
+
+@pytest.mark.parametrize("runs", POOLED_RUNS)
+def test_t_and_welch_cover_pooled_returns(runs: int) -> None:
+    # within-run returns: each run's mean a bimodal draw (some seeds never learn), its episodes N(mean, 50); the
+    # pooled sd holds the runs' spread too, so t errs wide, not narrow. Welch: against a member's pooled episodes
+    sims = 2000
+    rng = np.random.default_rng(800 + runs)
+    mu = bimodal(rng, (sims, runs))
+    x = rng.normal(mu[..., None], 50, (sims, runs, EPISODES)).reshape(sims, -1)
+    base = rng.normal(800, 20, (sims, runs))
+    y = rng.normal(base[..., None], 50, (sims, runs, EPISODES)).reshape(sims, -1)
+    assert T.valid_at(runs * EPISODES) and WELCH.valid_at(runs * EPISODES)
+    cov_t = float(np.mean([lo <= m <= hi for (lo, hi), m in zip(map(t_interval, x), mu.mean(axis=1))]))
+    cov_w = float(np.mean([lo <= d <= hi for (lo, hi), d in
+                           zip(map(welch_interval, x, y), mu.mean(axis=1) - base.mean(axis=1))]))
+    assert cov_t >= floor(sims), f"t on {runs} pooled runs' returns covered {cov_t:.3f}"
+    assert cov_w >= floor(sims), f"Welch on {runs} pooled runs' returns covered {cov_w:.3f}"

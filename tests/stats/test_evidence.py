@@ -122,7 +122,9 @@ def test_c3_greedy_share_across_runs_by_hand() -> None:
     row = c3.loc[("within run", "greedy share")]
     shares = [1.0, .96, .92, .92, .98, .94, .90, .90]  # the recorded episodes of the two runs, pooled
     assert row.n == 8 and row.measurement == pytest.approx(np.mean(shares))
-    assert (row.ci_low, row.ci_high) == pytest.approx(betting_ci(shares))
+    # pooled over 2 runs whose means differ: Hoeffding, mean +- sqrt(log(2 / 0.05) / (2 * 8)) = 0.94 +- 0.480
+    assert row.method == "Hoeffding" and "Hoeffding interval over 8" in row.detail
+    assert (row.ci_low, row.ci_high) == pytest.approx((0.94 - math.sqrt(math.log(40) / 16), 1.0))
     assert "epsilon-greedy exploration" in c3.loc[("across runs", "greedy share")].detail
 
 
