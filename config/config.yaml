@@ -1,11 +1,12 @@
 # picker-bench default configuration: a quick but complete run of the whole DAG
-# (every algorithm, both networks, every picking term): the first wave 85-100 CPU-minutes, 45-56 min on an idle
-# 2-core machine; the audit's later waves (below) at most ~0.25 planned CPU-hours more.
+# (every algorithm, both networks, every picking term). Measured end to end (2026-12-18, idle 2-core AMD EPYC):
+# 1 h 15 min wall, 8,078 s user CPU: the first wave ~64 min, the audit's later waves (below) ~11 min.
 # Budgets (steps per sub-policy / picker) are named in each env spec: envs/<env>.yaml -> budgets.quick.
 # Sized from measured costs (one core each, 2 jobs at a time): the 12 sub-policies ~2,400 job-seconds;
-# per picker seed, 12 pickers (2 scenarios x 6 terms; k=1 ~66 s, k=6 ~36 s) ~520 s and its 19 baselines
-# ~160 s. The claims are about picker runs, so the compute left after the sub-policies goes to picker
-# seeds (4) rather than to final episodes (10, was 50) or more sub-policy seeds.
+# per picker seed, 12 pickers (2 scenarios x 6 terms) and its 19 baselines; measured 2026-12-18: a picker
+# ~37 s wall, ~92 s on the curve seeds (10 curve points), a baseline 10-15 s. The claims are about picker
+# runs, so the compute left after the sub-policies goes to picker seeds (4) rather than to final episodes
+# (10, was 50) or more sub-policy seeds.
 
 envs: [AntBulletEnv-v0]
 budget: quick                # smoke | quick | paper, looked up in every env spec
