@@ -360,14 +360,13 @@ def _bounded_part(label: str, values: np.ndarray, bound: Bound, s: Settings, lev
     if values.size == 0:
         return []
     sequential = bool(s.looks)
+    max_n = affordable(s, level)
     if runs > 1:
         level_h = bonferroni_level(s.confidence, s.looks_valid(HOEFFDING.valid_from, int(values.size)))
         lo, hi = hoeffding_interval(values, bounds, level_h)
         return [judge(label, float(values.mean()), lo, hi, int(values.size), bound,
-                      lambda n: hoeffding_half_width(n, bounds, level_h), affordable(s, level),
-                      HOEFFDING_SEQ if sequential else HOEFFDING)]
+                      lambda n: hoeffding_half_width(n, bounds, level_h), max_n, HOEFFDING_SEQ if sequential else HOEFFDING)]
     lo, hi = betting_cs(values, bounds, s.confidence)[-1] if sequential else betting_ci(values, bounds, s.confidence)
-    max_n = affordable(s, level)
 
     def needed() -> int | None:
         return betting_n_needed(values, bounds, lambda a, b: bound.verdict(a, b) != "inconclusive", max_n,

@@ -13,7 +13,7 @@ errors on every distribution shaped like picker results. Below that, the verdict
 - :func:`hoeffding_interval`: the mean of bounded values that need not share one mean: the within-run
   level's episodes pooled over several runs (each run's episodes have that run's own mean; the interval
   is for their average). The betting processes assume one common mean and, fed the runs one block after
-  another, exclude the average (the coverage suite: 0.52-0.74 for the sequence on 4-12 pooled runs).
+  another, exclude the average (the coverage suite: the sequence covers 0.71 on 4 pooled runs, 0.59 on 12).
   Hoeffding's bound needs only independence and the bounds. Hoeffding, JASA 1963, Theorem 2.
 - :func:`clopper_pearson`: a fraction of runs (how many runs are beyond a bound). Exact binomial;
   valid at every n. Clopper & Pearson, Biometrika 1934.
