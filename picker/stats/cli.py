@@ -29,6 +29,8 @@ class Args:
     """output folder for the tables"""
     base: str = "."
     """folder that relative external_results paths start from"""
+    threads: int = 1
+    """processes for the rliable bootstrap tables (the same tables for any number)"""
 
 
 def parser() -> argparse.ArgumentParser:
@@ -40,7 +42,9 @@ def main(argv: list[str]) -> int:
     try:
         config, sha = run_mod.read_config(args.config)
         files = list(args.files) or collect_mod.discover(args.results, config)
-        out = run_mod.compute(config, files, args.base)
+        if args.threads < 1:
+            raise ValueError(f"--threads {args.threads}: the number of processes must be >= 1")
+        out = run_mod.compute(config, files, args.base, args.threads)
     except (IngestError, ValueError) as exc:
         print(f"stats: {exc}", file=sys.stderr)
         return 1

@@ -101,8 +101,9 @@ def claim_cost(claims: pd.DataFrame) -> pd.DataFrame:
     return cost.reset_index(drop=True)[tables.COLUMNS["claim_cost"]]
 
 
-def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> dict[str, pd.DataFrame]:
-    """Every table, from the listed files plus the config's external results."""
+def compute(config: Config, files: list[str | Path], base: str | Path = ".", workers: int = 1) -> dict[str, pd.DataFrame]:
+    """Every table, from the listed files plus the config's external results (the rliable bootstrap on
+    ``workers`` processes; the tables are the same for any number)."""
     if config.analysis_only:
         files = []
     collection = collect_mod.collect(files, config.external_results, base)
@@ -122,7 +123,7 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".") -> 
         "selection_summary": tables.selection_summary_table(selections, s),
         "selections": selections,
         "figure6": tables.figure6_table(collection, s),
-        **tables.rliable_tables(collection, s),
+        **tables.rliable_tables(collection, s, workers),
         "tests": tables.tests_table(collection, s),
         "claims": audited.claims[tables.COLUMNS["claims"]],
         "claim_cost": claim_cost(audited.claims),

@@ -6,6 +6,7 @@ Column meanings are documented in ``picker/stats/__init__.py``.
 from __future__ import annotations
 
 import itertools
+import multiprocessing
 
 from dataclasses import dataclass, field
 from typing import Any
@@ -318,23 +319,30 @@ def figure6_table(c: Collection, s: Settings) -> pd.DataFrame:
 
 
 # ---------------- rliable ----------------
-def rliable_tables(c: Collection, s: Settings) -> dict[str, pd.DataFrame]:
-    """aggregates, improvement, profiles, efficiency: normalised scores, runs = seeds."""
-    agg_rows, imp_rows, prof_rows, eff_rows = [], [], [], []
-    for (env, scenario), configs in sorted(_scenario_configs(c).items()):
-        rnd, ref, norm = normalization(c, env, scenario, s)
-        scores = {}
-        for label, runs in sorted(configs.items()):
-            values = [run_score(r) for r in runs if np.isfinite(run_score(r))]
-            if values:
-                scores[label] = agg.normalize(np.array(values)[:, None], rnd, ref)
-        info = {label: runs[0] for label, runs in configs.items()}
+#: the four rliable tables, in the order :func:`rliable_tables` returns them; each is filled per (env, scenario)
+RLIABLE_TABLES = ("aggregates", "improvement", "profiles", "efficiency")
+
+
+def _rliable_rows(c: Collection, s: Settings, env: str, scenario: str, table: str) -> list[dict[str, Any]]:
+    """One (env, scenario)'s rows of one rliable table. Every rliable call seeds its own bootstrap
+    (:func:`picker.stats.aggregate.seeded_global_rng` with ``s.seed``), so the rows do not depend on what ran before."""
+    configs = _scenario_configs(c)[(env, scenario)]
+    rnd, ref, norm = normalization(c, env, scenario, s)
+    scores = {}
+    for label, runs in sorted(configs.items()):
+        values = [run_score(r) for r in runs if np.isfinite(run_score(r))]
+        if values:
+            scores[label] = agg.normalize(np.array(values)[:, None], rnd, ref)
+    info = {label: runs[0] for label, runs in configs.items()}
+    rows: list[dict[str, Any]] = []
+    if table == "aggregates":
         for label, result in agg.aggregate_metrics(scores, s.bootstrap_reps, s.confidence, s.seed).items():
             for metric, (est, lo, hi) in result.items():
-                agg_rows.append({"env": env, "scenario": scenario, "label": label, "kind": info[label].kind,
-                                 "variant": info[label].variant, "term": info[label].term, "metric": metric,
-                                 "estimate": est, "ci_low": lo, "ci_high": hi, "n_runs": scores[label].shape[0],
-                                 "normalization": norm})
+                rows.append({"env": env, "scenario": scenario, "label": label, "kind": info[label].kind,
+                             "variant": info[label].variant, "term": info[label].term, "metric": metric,
+                             "estimate": est, "ci_low": lo, "ci_high": hi, "n_runs": scores[label].shape[0],
+                             "normalization": norm})
+    elif table == "improvement":
         best, _ = best_member(c, env, scenario)
         best_label = f"{scenario}/member-{best}"
         if best and best_label in scores:
@@ -342,17 +350,19 @@ def rliable_tables(c: Collection, s: Settings) -> dict[str, pd.DataFrame]:
                 if info[label].kind not in ("picker", "random_picker"):
                     continue
                 p, lo, hi = agg.probability_of_improvement(x, scores[best_label], s.bootstrap_reps, s.confidence, s.seed)
-                imp_rows.append({"env": env, "scenario": scenario, "label": label, "variant": info[label].variant,
-                                 "term": info[label].term, "baseline": best_label, "probability": p, "ci_low": lo,
-                                 "ci_high": hi, "n_a": x.shape[0], "n_b": scores[best_label].shape[0]})
+                rows.append({"env": env, "scenario": scenario, "label": label, "variant": info[label].variant,
+                             "term": info[label].term, "baseline": best_label, "probability": p, "ci_low": lo,
+                             "ci_high": hi, "n_a": x.shape[0], "n_b": scores[best_label].shape[0]})
+    elif table == "profiles":
         if scores:
             allv = np.concatenate([v.ravel() for v in scores.values()])
             taus = np.linspace(min(0.0, allv.min()), max(1.0, allv.max()), int(s.profile_points))
             for label, (frac, lo, hi) in agg.performance_profile(scores, taus, s.bootstrap_reps, s.confidence,
                                                                  s.seed).items():
                 for j, tau in enumerate(taus):
-                    prof_rows.append({"env": env, "scenario": scenario, "label": label, "tau": float(tau),
-                                      "fraction": float(frac[j]), "ci_low": float(lo[j]), "ci_high": float(hi[j])})
+                    rows.append({"env": env, "scenario": scenario, "label": label, "tau": float(tau),
+                                 "fraction": float(frac[j]), "ci_low": float(lo[j]), "ci_high": float(hi[j])})
+    elif table == "efficiency":
         for label, runs in sorted(configs.items()):
             curved = [r for r in runs if r.curve]
             if not curved:
@@ -367,11 +377,45 @@ def rliable_tables(c: Collection, s: Settings) -> dict[str, pd.DataFrame]:
             iqm, lo, hi = agg.sample_efficiency({label: agg.normalize(curves, rnd, ref)}, s.bootstrap_reps,
                                                 s.confidence, s.seed)[label]
             for j, st in enumerate(common):
-                eff_rows.append({"env": env, "scenario": scenario, "label": label, "variant": info[label].variant,
-                                 "term": info[label].term, "step": st, "iqm": float(iqm[j]), "ci_low": float(lo[j]),
-                                 "ci_high": float(hi[j]), "n_runs": len(curved), "normalization": norm})
-    return {"aggregates": _frame("aggregates", agg_rows), "improvement": _frame("improvement", imp_rows),
-            "profiles": _frame("profiles", prof_rows), "efficiency": _frame("efficiency", eff_rows)}
+                rows.append({"env": env, "scenario": scenario, "label": label, "variant": info[label].variant,
+                             "term": info[label].term, "step": st, "iqm": float(iqm[j]), "ci_low": float(lo[j]),
+                             "ci_high": float(hi[j]), "n_runs": len(curved), "normalization": norm})
+    else:
+        raise ValueError(f"unknown rliable table {table!r}; accepted: {', '.join(RLIABLE_TABLES)}")
+    return rows
+
+
+#: what a forked worker of :func:`rliable_tables` reads (set in the parent just before the fork, never pickled)
+_FORKED: tuple[Collection, Settings] | None = None
+
+
+def _forked_rows(task: tuple[str, str, str]) -> list[dict[str, Any]]:
+    c, s = _FORKED  # type: ignore[misc]
+    return _rliable_rows(c, s, *task)
+
+
+def rliable_tables(c: Collection, s: Settings, workers: int = 1) -> dict[str, pd.DataFrame]:
+    """aggregates, improvement, profiles, efficiency: normalised scores, runs = seeds.
+
+    The bootstrap is ~90% of the stats job's CPU (2,000 resamples of every configuration, rliable's metric
+    called once per resample). Each (env, scenario, table) is independent and seeds its own bootstrap, so with
+    ``workers`` > 1 they run in that many forked processes; the rows, and so the bytes, are the same as with one.
+    """
+    tasks = [(env, scenario, table) for env, scenario in sorted(_scenario_configs(c)) for table in RLIABLE_TABLES]
+    if workers > 1 and len(tasks) > 1 and "fork" in multiprocessing.get_all_start_methods():
+        global _FORKED
+        _FORKED = (c, s)
+        try:
+            with multiprocessing.get_context("fork").Pool(min(workers, len(tasks))) as pool:
+                results = pool.map(_forked_rows, tasks, chunksize=1)
+        finally:
+            _FORKED = None
+    else:
+        results = [_rliable_rows(c, s, *task) for task in tasks]
+    rows: dict[str, list[dict[str, Any]]] = {table: [] for table in RLIABLE_TABLES}
+    for (_, _, table), part in zip(tasks, results):
+        rows[table].extend(part)
+    return {table: _frame(table, rows[table]) for table in RLIABLE_TABLES}
 
 
 # ---------------- hypothesis tests ----------------

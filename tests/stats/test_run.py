@@ -77,6 +77,26 @@ def test_same_inputs_same_numbers(results_tree: tuple[Path, list[Path]]) -> None
         assert (root / "a" / f"{name}.csv").read_text() == (root / "b" / f"{name}.csv").read_text(), name
 
 
+def test_bootstrap_workers_change_no_byte(results_tree: tuple[Path, list[Path]]) -> None:
+    """The rliable tables' parts run on forked processes with --threads > 1: the same rows in the same order."""
+    root, files = results_tree
+    assert _run(root, files, "one") == 0
+    assert cli.main(["--config", str(root / "results/config.json"), "--results", str(root / "results"),
+                     "--out", str(root / "three"), "--threads", "3", *map(str, files)]) == 0
+    for name in ("aggregates", "improvement", "profiles", "efficiency"):
+        one = (root / "one" / f"{name}.csv").read_text()
+        assert one.count("\n") > 1, f"{name}.csv has no rows: the comparison would prove nothing"
+        assert (root / "three" / f"{name}.csv").read_text() == one, name
+    assert (root / "three" / "stats.json").read_bytes() == (root / "one" / "stats.json").read_bytes()
+
+
+def test_threads_below_one_is_refused(results_tree: tuple[Path, list[Path]], capsys) -> None:
+    root, files = results_tree
+    assert cli.main(["--config", str(root / "results/config.json"), "--out", str(root / "zero"), "--threads", "0",
+                     *map(str, files)]) == 1
+    assert "--threads 0" in capsys.readouterr().err and not (root / "zero").exists()
+
+
 def test_missing_and_malformed_inputs_name_the_file(results_tree: tuple[Path, list[Path]], capsys) -> None:
     root, files = results_tree
     picker_final = next(f for f in files if "pickers" in str(f))
