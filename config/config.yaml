@@ -10,7 +10,7 @@
 
 envs: [AntBulletEnv-v0]
 budget: quick                # smoke | quick | paper, looked up in every env spec
-seeds: [0, 1]                # training seeds of the sub-policies (runs of Figure 2)
+seeds: [0]                   # training seeds of the sub-policies (Figure 2's runs: one per algorithm and network, as the paper's)
 threads: 1                   # torch threads per job; run jobs in parallel instead
 
 subpolicies:
@@ -30,15 +30,17 @@ scenarios:
 
 picker:
   seeds: [0, 1, 2, 3]        # run seeds of the pickers and their baselines: the runs of every claim across runs
-  curve_seeds: 2             # only seeds 0 and 1 get curve evaluations (Figs 3, 5); every seed gets the final one
+  curve_seeds: 1             # only seed 0 gets curve evaluations (Figs 3, 5: one run per term, as the paper's); every seed gets the final one
   terms: [1, 3, 6, 9, 12, 15]
   variants:
     paper: {update: paper, observe: current}
 
 # the claims audit: picker.seeds is the first wave; then one seed per wave, in order, of only what a still-open
 # claim needs, until every claim is decided, none can be within max_seeds, or the next wave would take the planned
-# CPU (the job-cost model, the same on every machine) past max_cpu_hours. The first wave plans ~1.2 CPU-h.
-audit: {sequential: true, wave: 1, max_seeds: 12, max_cpu_hours: 1.45}
+# CPU (the job-cost model, the same on every machine) past max_cpu_hours. The first wave plans 0.71 CPU-h and a wave
+# of one seed ~0.04 (the model reads ~1.6x low on an AMD EPYC), so the cap leaves room for about one wave: the
+# 45-minute budget of issue 20. Raise it for an audit that can decide: the return claims need >= 10 seeds.
+audit: {sequential: true, wave: 1, max_seeds: 12, max_cpu_hours: 0.76}
 
 stats:
   confidence: 0.95

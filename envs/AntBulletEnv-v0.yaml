@@ -68,18 +68,22 @@ budgets:
       td3: {timesteps: 400, checkpoint_every: 200}
       tqc: {timesteps: 400, checkpoint_every: 200}
     picker: {timesteps: 2000, eval_every: 1000}
-  quick:   # sized so that config/config.yaml's whole DAG fits 85-100 CPU-minutes (45-56 min on an idle 2-core machine)
+  quick:   # config/config.yaml's budget, sized (issue 20 item 7) for its whole sequential DAG in 45 min on 2 idle cores
     subpolicy:
       ppo: {timesteps: 80000, checkpoint_every: 20000}
       trpo: {timesteps: 80000, checkpoint_every: 20000}
-      sac: {timesteps: 12000, checkpoint_every: 4000}
+      # 8k, was 12k: measured 2026-12-18 (2 seeds x 2 networks), SAC's mean return was 373 at 8k and 368 at 12k,
+      # and its last 4k steps (and their checkpoint) were ~13% of the sub-policy stage's CPU
+      sac: {timesteps: 8000, checkpoint_every: 2000}
       a2c: {timesteps: 80000, checkpoint_every: 20000}
       ddpg: {timesteps: 12000, checkpoint_every: 4000}
       td3: {timesteps: 12000, checkpoint_every: 4000}
       tqc: {timesteps: 12000, checkpoint_every: 4000}
-    # 10 curve points (Fig. 3) of 5 greedy episodes each, as the paper's curve evaluations had; measured: k=1 ~44 s
-    # of training, k=6 ~17 s; a 5-episode evaluation ~3.5 s. Only picker.curve_seeds seeds get curves
-    picker: {timesteps: 20000, eval_every: 2000, eval_episodes: 5}
+    # 10 curve points (Fig. 3) of 5 greedy episodes each, as the paper's curve evaluations had. 10k steps, was 20k:
+    # measured 2026-12-18 (default run, 2 curve seeds), every term's mean curve was flat from the first point
+    # (2k steps) to the last, e.g. differ k=1 855 -> 868, similar k=6 666 -> 631; training was ~60% of a picker
+    # job without curves. Only picker.curve_seeds seeds get curves
+    picker: {timesteps: 10000, eval_every: 1000, eval_episodes: 5}
   paper:
     subpolicy:
       ppo: {timesteps: 1000000, checkpoint_every: 20000}

@@ -48,7 +48,7 @@ def test_shipped_configs_are_valid(path):
         (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed0", "sac-cnn/seed1"]}),
          r"scenarios\.mine\.members\[1\]: 'sac-cnn/seed1' names arch 'cnn', .*; subpolicies\.archs: \['mlp', 'leaky'\]"),
         (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed7@final"]}),
-         r"'ppo-mlp/seed7@final' names seed 7, which is not trained by this config; seeds: \[0, 1\]"),
+         r"'ppo-mlp/seed7@final' names seed 7, which is not trained by this config; seeds: \[0\]"),
         (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed0@latest"]}),
          r"scenarios\.mine\.members\[0\]: 'ppo-mlp/seed0@latest' has selector '@latest'; accepted: '@best' \(default\), '@final' or '@<step>'"),
         (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed0", "ppo-mlp/seed0@best"]}),
@@ -91,6 +91,7 @@ def test_new_algos_pass_the_config_check():
 
 def test_fixed_scenario_may_mix_trained_and_external_members():
     config = copy.deepcopy(load())
+    config["seeds"] = [0, 1]
     config["external"] = {"subpolicies": [{"name": "sac-zoo", "algo": "sac", "zip": "x.zip"}]}
     config["scenarios"]["mix"] = {"rule": "fixed", "members": ["ppo-mlp/seed0", "sac-zoo", "trpo-leaky/seed1@final",
                                                                "ppo-mlp/seed1@40000"]}
