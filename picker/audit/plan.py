@@ -149,9 +149,8 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
             closed[key] = _rows_of(table, key).copy()
         for key in dropped:
             if plan.sequential and k < len(looks) - 1:
-                closed[key]["needed"] = [_said(n_, f"not pursued after wave {k}: no number of seeds within "
-                                                  f"audit.max_seeds = {plan.max_seeds} decides it at the observed spread")
-                                         for n_ in closed[key]["needed"]]
+                closed[key] = _explained(closed[key], f"not pursued after wave {k}: no number of seeds within "
+                                                      f"audit.max_seeds = {plan.max_seeds} decides it at the observed spread")
         row = {"wave": k, "n_seeds": n, "seeds": " ".join(map(str, seeds)), "new_seeds": " ".join(map(str, new)),
                "runs": sum(1 for r in sub.runs if r.kind in SEEDED_KINDS and r.seed in set(new)),
                "planned_cpu_seconds": waves[-1]["next_cpu_seconds"] if k > 0 else base_seconds,
@@ -179,8 +178,8 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
             price = (sum(cost(kind, dict(fields)) for kind, fields in configs) * len(upcoming)
                      if cost is not None else math.nan)
             if math.isfinite(price) and math.isfinite(planned) and planned + price > plan.max_cpu_hours * 3600:
-                stop = (f"audit.max_cpu_hours = {plan.max_cpu_hours:g} reached: wave {k + 1} ({price / 3600:.2f} CPU-h "
-                        f"planned) would take the run to {(planned + price) / 3600:.2f} CPU-h")
+                stop = (f"audit.max_cpu_hours = {plan.max_cpu_hours:g} reached: wave {k + 1} ({price / 3600:.3f} CPU-h "
+                        f"planned) would take the run to {(planned + price) / 3600:.3f} CPU-h")
             else:
                 next_seeds = upcoming
                 next_files = [configuration_file(cfg, seed) for seed in upcoming for cfg in configs]
@@ -189,8 +188,7 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
         row["stop"] = stop
         if stop:
             for key in pursue:  # open when the audit stopped: their rows from this last look, saying why
-                closed[key] = _rows_of(table, key).copy()
-                closed[key]["needed"] = [_said(n_, f"the audit stopped: {stop}") for n_ in closed[key]["needed"]]
+                closed[key] = _explained(_rows_of(table, key).copy(), f"the audit stopped: {stop}")
             break
         if upto is not None and k >= upto:
             break
@@ -203,6 +201,14 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
 
 def _said(needed: str, why: str) -> str:
     return f"{needed}; {why}" if needed else why
+
+
+def _explained(rows: pd.DataFrame, why: str) -> pd.DataFrame:
+    """``rows`` with ``why`` added to what would decide each inconclusive row; a decided row (a within-run or part
+    row of a claim whose headline is open) keeps its own, since nothing more is needed for it."""
+    rows = rows.copy()
+    rows["needed"] = [_said(n_, why) if v == "inconclusive" else n_ for n_, v in zip(rows["needed"], rows["verdict"])]
+    return rows
 
 
 def _frozen_claims(last: pd.DataFrame, closed: dict[ClaimKey, pd.DataFrame]) -> pd.DataFrame:

@@ -144,6 +144,10 @@ def test_cpu_cap_stops_before_a_wave_that_would_pass_it() -> None:
     assert list(waves.planned_cpu_total) == [3000.0, 3400.0]
     assert "audit.max_cpu_hours = 1 reached" in waves.stop.iloc[-1] and result.next_files == []
     assert "the audit stopped: audit.max_cpu_hours" in _headline(result, "C1").needed
+    assert "(0.111 CPU-h planned) would take the run to 1.056 CPU-h" in waves.stop.iloc[-1]
+    decided = result.claims[result.claims.verdict != "inconclusive"]
+    assert not decided.empty, "no decided row: the next check would prove nothing"
+    assert not decided.needed.fillna("").str.contains("the audit stopped").any()
 
 
 def test_the_same_results_give_the_same_waves() -> None:
