@@ -1,12 +1,13 @@
 # picker-bench default configuration: a quick but complete run of the whole DAG
-# (every algorithm, both networks, every picking term). Measured end to end (2026-12-18, idle 2-core AMD EPYC):
-# 1 h 15 min wall, 8,078 s user CPU: the first wave ~64 min, the audit's later waves (below) ~11 min.
+# (every algorithm, both networks, every picking term, a sequential claims audit). Measured end to end
+# (2026-12-18, clean clone, idle 2-core AMD EPYC): 34 min 11 s wall, 3,664 s user CPU, 144 jobs: sub-policies
+# ~10.5 min, the first wave of picker seeds ~20 min, one audit wave ~1 min, stats and report ~1.7 min.
+# It was 1 h 15 min before this sizing (issue 20 item 7: 45 min): two sub-policy seeds, SAC 12k steps, pickers 20k,
+# curves on two seeds, an audit cap of 1.45 planned CPU-h.
 # Budgets (steps per sub-policy / picker) are named in each env spec: envs/<env>.yaml -> budgets.quick.
-# Sized from measured costs (one core each, 2 jobs at a time): the 12 sub-policies ~2,400 job-seconds;
-# per picker seed, 12 pickers (2 scenarios x 6 terms) and its 19 baselines; measured 2026-12-18: a picker
-# ~37 s wall, ~92 s on the curve seeds (10 curve points), a baseline 10-15 s. The claims are about picker
-# runs, so the compute left after the sub-policies goes to picker seeds (4) rather than to final episodes
-# (10, was 50) or more sub-policy seeds.
+# Measured per job (wall, one core each, 2 jobs at a time): PPO 188 s, TRPO 172, SAC 218; a picker 23 s, 64 s on
+# the curve seed (10 curve points); a baseline 9-12 s. The claims are about picker runs, so the compute left
+# after the sub-policies goes to picker seeds (4) rather than to final episodes (10, was 50) or sub-policy seeds.
 
 envs: [AntBulletEnv-v0]
 budget: quick                # smoke | quick | paper, looked up in every env spec
@@ -51,4 +52,4 @@ stats:
 
 # external_results: {only: true, runs: [...], scenarios: [...]}  re-analyses published results; see picker/stats/__init__.py
 
-report: {}                   # title: "..." overrides "Picker reproduction on <envs>"; videos: true adds the videos target (results/report/videos/)
+report: {videos: true}        # the videos target in the run (issue 22): seed 0's pickers at the smallest and middle term; title: "..." overrides "Picker reproduction on <envs>"

@@ -75,10 +75,10 @@ budgets:
       # 8k, was 12k: measured 2026-12-18 (2 seeds x 2 networks), SAC's mean return was 373 at 8k and 368 at 12k,
       # and its last 4k steps (and their checkpoint) were ~13% of the sub-policy stage's CPU
       sac: {timesteps: 8000, checkpoint_every: 2000}
-      a2c: {timesteps: 80000, checkpoint_every: 20000}
-      ddpg: {timesteps: 12000, checkpoint_every: 4000}
-      td3: {timesteps: 12000, checkpoint_every: 4000}
-      tqc: {timesteps: 12000, checkpoint_every: 4000}
+      a2c: {timesteps: 80000, checkpoint_every: 20000}   # each family takes its leader's steps (PPO's, SAC's)
+      ddpg: {timesteps: 8000, checkpoint_every: 2000}
+      td3: {timesteps: 8000, checkpoint_every: 2000}
+      tqc: {timesteps: 8000, checkpoint_every: 2000}
     # 10 curve points (Fig. 3) of 5 greedy episodes each, as the paper's curve evaluations had. 10k steps, was 20k:
     # measured 2026-12-18 (default run, 2 curve seeds), every term's mean curve was flat from the first point
     # (2k steps) to the last, e.g. differ k=1 855 -> 868, similar k=6 666 -> 631; training was ~60% of a picker
