@@ -29,6 +29,9 @@ reproducibility.pin_environment(CONFIG.reproducibility)
 STAGES = Stages(CONFIG)  # CONFIG: the typed config the Snakefile loaded (picker/config.py)
 EVAL = CONFIG.evaluation
 THREADS = CONFIG.threads
+# processes of the stats job's rliable bootstrap (its tables are the same for any number): 2, or 1 on a 1-CPU host,
+# where a 2-CPU request could never be scheduled (e.g. the single-node test SLURM of tests/cluster/)
+STATS_THREADS = min(2, os.cpu_count() or 1)
 #: rule -> expected seconds of one job; tools/scale_estimate.py sums them
 EXPECTED_SECONDS = STAGES.expected_seconds
 STATS_TABLES = list(TABLES)

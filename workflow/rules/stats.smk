@@ -17,11 +17,11 @@ rule stats:
         "benchmarks/stats.tsv"
     conda:
         "../envs/picker.yaml"
-    threads: 2  # the rliable bootstrap's (env, scenario, table) parts run in parallel; the tables do not change
+    threads: STATS_THREADS  # the rliable bootstrap's (env, scenario, table) parts in parallel; the tables do not change
     resources:
         runtime=STAGES.stats_runtime(),
         mem_mb=4000,
-        cpus_per_task=2,
+        cpus_per_task=STATS_THREADS,
     shell:
         "python -m picker stats --config {input.config_json} --results results"
         " --out $(dirname {output.json}) --threads {threads} {input} > {log} 2>&1"
