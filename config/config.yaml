@@ -1,7 +1,8 @@
 # picker-bench default configuration: a quick but complete run of the whole DAG
 # (every algorithm, both networks, every picking term, a sequential claims audit). Measured end to end
 # (2026-12-18, clean clone, idle 2-core AMD EPYC): 34 min 11 s wall, 3,664 s user CPU, 144 jobs: sub-policies
-# ~10.5 min, the first wave of picker seeds ~20 min, one audit wave ~1 min, stats and report ~1.7 min.
+# ~10.5 min, the first wave of picker seeds ~20 min, one audit wave ~1 min, stats and report ~1.7 min; with its four
+# videos (report: videos below) 35 min 53 s, 3,837 s user CPU, 148 jobs.
 # It was 1 h 15 min before this sizing (issue 20 item 7: 45 min): two sub-policy seeds, SAC 12k steps, pickers 20k,
 # curves on two seeds, an audit cap of 1.45 planned CPU-h.
 # Budgets (steps per sub-policy / picker) are named in each env spec: envs/<env>.yaml -> budgets.quick.
