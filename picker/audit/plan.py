@@ -188,7 +188,7 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
         row["stop"] = stop
         if stop:
             for key in pursue:  # open when the audit stopped: their rows from this last look, saying why
-                closed[key] = _explained(_rows_of(table, key).copy(), f"the audit stopped: {stop}")
+                closed[key] = _explained(_rows_of(table, key), f"the audit stopped: {stop}")
             break
         if upto is not None and k >= upto:
             break

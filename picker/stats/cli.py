@@ -40,10 +40,10 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str]) -> int:
     args = cli.from_namespace(Args, parser().parse_args(argv))
     try:
-        config, sha = run_mod.read_config(args.config)
-        files = list(args.files) or collect_mod.discover(args.results, config)
         if args.threads < 1:
             raise ValueError(f"--threads {args.threads}: the number of processes must be >= 1")
+        config, sha = run_mod.read_config(args.config)
+        files = list(args.files) or collect_mod.discover(args.results, config)
         out = run_mod.compute(config, files, args.base, args.threads)
     except (IngestError, ValueError) as exc:
         print(f"stats: {exc}", file=sys.stderr)
