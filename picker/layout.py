@@ -178,7 +178,7 @@ TABLES: dict[str, Table] = {
     "claims": Table(("claim_id", "claim", "scenario", "measurement", "ci_low", "ci_high", "verdict", "detail", "env",
                      "variant", "level", "quantity", "n", "unit", "headline", "n_needed", "needed", "role", "part",
                      "method", "assumes", "bound_kind", "bound_low", "bound_high", "configurations",
-                     "wave")),
+                     "wave", "question", "mean")),
     "claim_cost": Table(("claim_id", "env", "scenario", "variant", "configurations", "seed_cost_seconds"),
                         may_be_empty=True),
     "waves": Table(("wave", "n_seeds", "seeds", "new_seeds", "runs", "planned_cpu_seconds", "planned_cpu_total",

@@ -48,11 +48,12 @@ import pandas as pd
 from scipy import stats as sps
 
 from picker.stats.collect import Collection
-from picker.stats.evidence import ACROSS, WITHIN, Sample, half_width, interval, n_needed, welch, welch_half_width
-from picker.stats.intervals import (BETTING, BETTING_CS, CLOPPER_PEARSON, CLOPPER_PEARSON_SEQ, HOEFFDING,
-                                    HOEFFDING_SEQ, T, T_SEQ, T_VALID_FROM, WELCH, WELCH_SEQ, Method, betting_ci,
-                                    betting_cs, betting_n_needed, bonferroni_level, clopper_pearson,
-                                    hoeffding_half_width, hoeffding_interval, t_level)
+from picker.stats.evidence import ACROSS, WITHIN, n_needed
+from picker.stats.intervals import (BETTING, BETTING_CS, HOEFFDING, HOEFFDING_SEQ, NO_MEAN, SIGN, SIGN_SEQ, T, Method,
+                                    betting_ci, betting_cs, betting_n_needed, bonferroni_level, hoeffding_half_width,
+                                    hoeffding_interval)
+from picker.stats.signtest import (agreeing_needed, count_beyond_from_moments, fraction_interval, sign_verdict,
+                                   tail)
 from picker.stats.ingest import Run
 from picker.stats.tables import COLUMNS, Settings, best_member, per_seed_shares, run_score, scenario_rewards
 
@@ -140,6 +141,8 @@ class Part:
     has_spread: bool
     method: Method = T
     bound: Bound = Bound("above", low=0.0)
+    #: a typical-run part's mean of the values it counts (the estimate beside the fraction beyond)
+    value_mean: float = math.nan
 
     @property
     def valid(self) -> bool:
@@ -207,6 +210,11 @@ def what_decides(parts: list[Part], unit: str, max_n: int) -> tuple[float, str]:
         return math.nan, ""
     if not parts:
         return math.nan, "no data for this claim"
+    if all(p.method is NO_MEAN for p in parts):
+        return math.nan, (f"no valid interval for the mean at n = {min(p.n for p in parts)} (returns are unbounded); "
+                          f"the typical-run row decides")
+    if all(p.method in (SIGN, SIGN_SEQ) for p in parts):
+        return sign_what_decides(parts, unit)
     too_few = _too_few(parts, unit)
     if not all(p.has_spread for p in parts):
         if unit == "seeds":
@@ -236,28 +244,27 @@ def what_decides(parts: list[Part], unit: str, max_n: int) -> tuple[float, str]:
     return math.nan, unaffordable(min((p for p in parts if p.needed is None), key=lambda p: p.margin))
 
 
-# ---------------- samples of a configuration's runs ----------------
-def run_sample(run: Run) -> Sample | None:
-    """A run's episodes: its final evaluation, else its last curve point (mean, std ddof 0, n); None if neither."""
-    if run.final_returns is not None:
-        return Sample.of(run.final_returns)
-    if run.curve and run.curve[-1].n_episodes:
-        p = run.curve[-1]
-        return Sample.of(p.returns) if p.returns is not None else Sample.from_point(p.mean, p.std, int(p.n_episodes))
-    return None
+def sign_what_decides(parts: list[Part], unit: str) -> tuple[float, str]:
+    """(total n, words) beside an open sign-test claim: how many more agreeing seeds (or episodes) would decide it.
+
+    A claim is not supported as soon as one part is, so the part whose majority is against the claim and needs
+    the fewest decides that way; otherwise every part must reach its boundary, the largest n among them."""
+    n_now = min(p.n for p in parts)
+    against = [p for p in parts if not p.favourable and p.needed is not None]
+    if against:
+        p = min(against, key=lambda q: q.needed)
+        return float(p.needed), (f"+{p.needed - p.n} {unit} not beyond the bound ({p.label}) would decide it: "
+                                 f"not supported at {p.needed}")
+    if all(p.favourable and p.needed is not None for p in parts):
+        n = max(p.needed for p in parts)
+        return float(n), f"+{n - n_now} agreeing {unit} (beyond the bound) would decide it: supported at {n}"
+    split = [p for p in parts if p.needed is None]
+    p = min(split, key=lambda q: q.margin) if split else parts[0]
+    return math.nan, (f"the {unit} so far split ({p.label}: {p.estimate:.0%} of {p.n} beyond): no affordable number "
+                      f"of agreeing {unit} decides it")
 
 
-def within_sample(runs: list[Run]) -> Sample | None:
-    """The episodes of ``runs`` pooled (one run: its own episodes); None if no run has episodes."""
-    samples = [s for s in (run_sample(r) for r in runs) if s is not None]
-    return Sample.pooled(samples) if samples else None
-
-
-def level_sample(runs: list[Run], level: str) -> Sample | None:
-    """The sample ``runs`` give at ``level``: one score per run across runs, their pooled episodes within run."""
-    return Sample.of([run_score(r) for r in runs]) if level == ACROSS else within_sample(runs)
-
-
+# ---------------- a configuration's runs ----------------
 def affordable(s: Settings, level: str) -> int:
     """The most seeds (across runs) or episodes (within run) a "what would decide it" may ask for."""
     return s.affordable_seeds if level == ACROSS else s.affordable_episodes
@@ -289,6 +296,11 @@ def training_decisions(run: Run) -> float:
     return float(train[steps == steps.max()]["decisions"].sum(min_count=1))
 
 
+def _mean_of(part: Part | None, measurement: float) -> float:
+    """The estimate a row reports as ``mean``: a typical-run part's mean of its values, else the measurement."""
+    return part.value_mean if part is not None and math.isfinite(part.value_mean) else measurement
+
+
 @dataclass
 class _Rows:
     rows: list[dict[str, Any]]
@@ -296,7 +308,7 @@ class _Rows:
 
     def add(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
             measurement: float, lo: float, hi: float, detail: str, note: str = "", runs_unit: str = "seeds",
-            role: str = "claim", rising: str = "") -> None:
+            role: str = "claim", rising: str = "", question: str = "") -> None:
         """One ``role`` row (claim | typical) from ``parts``, showing the deciding part's interval, and with
         several parts one ``part`` row each. ``measurement``/``lo``/``hi`` are used only when there are no parts."""
         env, scenario, variant = key
@@ -308,18 +320,22 @@ class _Rows:
                 detail += f"; the interval shown is {shown.label}'s, the part that decided the verdict"
         methods = list(dict.fromkeys(p.method for p in parts)) or ([shown.method] if shown else [])
         self._append(cid, key, level, quantity, parts, measurement, lo, hi, detail, note, unit, role,
-                     shown.label if shown else "", methods, shown.bound if shown else None, rising)
+                     shown.label if shown else "", methods, shown.bound if shown else None, rising, question,
+                     _mean_of(shown, measurement))
         if len(parts) > 1:
             for p in parts:
                 self._append(cid, key, level, quantity, [p], p.estimate, p.lo, p.hi,
                              f"part {p.label} of {cid} ({level}, {quantity})", "", unit, "part", p.label, [p.method],
-                             p.bound)
+                             p.bound, question=question, mean=_mean_of(p, p.estimate))
 
     def _append(self, cid: str, key: tuple[str, str, str], level: str, quantity: str, parts: list[Part],
                 measurement: float, lo: float, hi: float, detail: str, note: str, unit: str, role: str, part: str,
-                methods: list[Method], bound: Bound | None, rising: str = "") -> None:
+                methods: list[Method], bound: Bound | None, rising: str = "", question: str = "",
+                mean: float = math.nan) -> None:
         env, scenario, variant = key
         needed_n, needed = what_decides(parts, unit, affordable(self.s, level))
+        if rising and parts and all(p.method is NO_MEAN for p in parts):
+            rising = ""  # said on the typical row, which is the one that can be decided
         if rising and combine([p.verdict for p in parts]) == "inconclusive":
             needed = f"{rising}; {needed}" if needed else rising
         if note and not parts:
@@ -334,18 +350,8 @@ class _Rows:
                           "method": "; ".join(m.name for m in methods),
                           "assumes": "; ".join(f"{m.name}: {m.assumes}" for m in methods),
                           "bound_kind": bound.kind if bound else "", "bound_low": bound.low if bound else math.nan,
-                          "bound_high": bound.high if bound else math.nan, "wave": 0})
-
-
-def _one_sample_part(label: str, sample: Sample | None, bound: Bound, s: Settings, level: str) -> list[Part]:
-    """The calibrated t interval of a mean of returns (or of a ratio of returns); in a sequential audit at the
-    Bonferroni level over the planned looks at which it is valid."""
-    if sample is None:
-        return []
-    level_t = t_level(s.confidence, s.looks_valid(T_VALID_FROM, sample.n))
-    lo, hi = interval(sample, level_t)
-    return [judge(label, sample.mean, lo, hi, sample.n, bound,
-                  lambda n, sd=sample.sd: half_width(sd, n, level_t), affordable(s, level), T_SEQ if s.looks else T)]
+                          "bound_high": bound.high if bound else math.nan, "wave": 0,
+                          "question": question or CLAIMS[cid], "mean": mean})
 
 
 def _bounded_part(label: str, values: np.ndarray, bound: Bound, s: Settings, level: str,
@@ -376,43 +382,202 @@ def _bounded_part(label: str, values: np.ndarray, bound: Bound, s: Settings, lev
                   BETTING_CS if sequential else BETTING, needed)]
 
 
-def _typical_part(label: str, values: np.ndarray, beyond: Bound, s: Settings) -> list[Part]:
-    """Whether most runs are beyond ``beyond``: Clopper-Pearson on the fraction of runs beyond it, above 0.5."""
+def _mean_parts(label: str, values: np.ndarray, bound: Bound) -> list[Part]:
+    """The mean of returns (or of a ratio or difference of returns) as an estimate only: no valid interval exists
+    for the mean of unbounded values at these n (:data:`.intervals.NO_MEAN`), so the part is never decided."""
     if values.size == 0:
         return []
-    above = beyond.kind == "above"
-    hits = values > beyond.low if above else values < beyond.high
-    k, n = int(hits.sum()), int(values.size)
-    level = bonferroni_level(s.confidence, len(s.looks) or 1)  # a sequential audit: alpha over every planned look
-    lo, hi = clopper_pearson(k, n, level)
-    most = Bound("above", low=0.5)
-    max_n = s.affordable_seeds
-
-    def needed() -> int | None:  # runs like these, in the same proportion: the n at which CP clears 0.5
-        for m in range(n, max_n + 1):
-            j = round(k * m / n)
-            if most.verdict(*clopper_pearson(j, m, level)) != "inconclusive":
-                return m
-        return None
-
-    return [judge(label, k / n, lo, hi, n, most, None, max_n, CLOPPER_PEARSON_SEQ if s.looks else CLOPPER_PEARSON,
-                  needed)]
+    mean = float(values.mean())
+    margin, favourable = bound.margin(mean)
+    return [Part(label, mean, math.nan, math.nan, int(values.size), "inconclusive", float(margin), bool(favourable),
+                 None, False, NO_MEAN, bound)]
 
 
-def _two_sample_part(label: str, a: Sample | None, b: Sample | None, ref: float | None, bound: Bound, s: Settings,
-                     level: str) -> list[Part]:
-    """a - b (calibrated Welch), or a - ref (calibrated t) when there is no sample b but a constant reference."""
-    if a is None:
+def beyond(values: np.ndarray, bound: Bound) -> np.ndarray:
+    """Which values lie strictly on the claim's side of ``bound`` (a value at the bound is not beyond it)."""
+    if bound.kind == "above":
+        return values > bound.low
+    if bound.kind == "below":
+        return values < bound.high
+    return (values > bound.low) & (values < bound.high)
+
+
+MOST = Bound("above", low=0.5)
+
+
+def _sign_from_counts(label: str, k_low: int, k_high: int, n: int, s: Settings, parts: int, looks: tuple[int, ...],
+                      max_n: int, method: Method) -> Part:
+    """The sign test's part for a count of values beyond the bound known to lie in [k_low, k_high] of n (exact
+    counts: k_low = k_high): supported only if k_low reaches the boundary, not supported only if n - k_high does.
+    The interval is the one-sided Clopper-Pearson pair at the boundary's own levels, so lower > 1/2 exactly when
+    supported and upper < 1/2 exactly when not supported."""
+    alpha = 1 - s.confidence
+    up = sign_verdict(k_low, n, alpha, parts, looks)
+    down = sign_verdict(k_high, n, alpha, parts, looks)
+    verdict = ("supported" if up.verdict == "supported" else
+               "not supported" if down.verdict == "not supported" else "inconclusive")
+    slack = 1 + 1e-9
+    level_for = tail(n, up.need_for) * slack if up.need_for is not None else tail(n, n) / slack
+    level_against = tail(n, down.need_against) * slack if down.need_against is not None else tail(n, n) / slack
+    lo, _ = fraction_interval(k_low, n, level_for, level_against)
+    _, hi = fraction_interval(k_high, n, level_for, level_against)
+    estimate = (k_low + k_high) / 2 / n
+    needed = None
+    if verdict == "inconclusive" and k_low == k_high:
+        found = agreeing_needed(k_low, n, alpha, parts, looks, max_n)
+        if found is not None:
+            needed = found[0]
+            estimate_side = found[1] == "supported"
+        else:
+            estimate_side = estimate > 0.5
+    else:
+        estimate_side = estimate > 0.5
+    return Part(label, float(estimate), float(lo), float(hi), int(n), verdict, abs(estimate - 0.5), bool(estimate_side),
+                needed, True, method, MOST)
+
+
+def _sign_parts(label: str, values: np.ndarray, bound: Bound, s: Settings, parts: int, level: str = ACROSS) -> list[Part]:
+    """Whether most runs (across runs: one value per seed, seeds in order) or most episodes of one run (within
+    run) are beyond ``bound``: the exact sign test (:mod:`.signtest`); group-sequential over the audit's looks
+    across runs. Episodes pooled over several runs, whose rates of landing beyond differ, get Hoeffding's
+    interval on the indicators instead (valid for independent values with different means)."""
+    if values.size == 0:
         return []
-    if b is None:
-        if ref is None:
-            return []
-        return _one_sample_part(label, a.affine(ref), bound, s, level)
-    level_t = t_level(s.confidence, s.looks_valid(T_VALID_FROM, min(a.n, b.n)))
-    diff, lo, hi = welch(a, b, level_t)
-    return [judge(label, diff, lo, hi, min(a.n, b.n), bound,
-                  lambda n, sa=a.sd, sb=b.sd: welch_half_width(sa, sb, n, level_t), affordable(s, level),
-                  WELCH_SEQ if s.looks else WELCH)]
+    hits = beyond(values, bound)
+    k, n = int(hits.sum()), int(hits.size)
+    if level == ACROSS:
+        part = _sign_from_counts(label, k, k, n, s, parts, s.looks, s.affordable_seeds, SIGN_SEQ if s.looks else SIGN)
+    else:
+        part = _sign_from_counts(label, k, k, n, s, parts, (), s.affordable_episodes, SIGN)
+    return [replace(part, value_mean=float(values.mean()))]
+
+
+def _pooled_sign_parts(label: str, values: np.ndarray, runs: int, bound: Bound, s: Settings, parts: int) -> list[Part]:
+    """Within run, episodes of ``runs`` runs pooled: one run's are the exact sign test's; several runs' get
+    Hoeffding's interval on the fraction beyond (at 1 - 2 alpha / parts, so each verdict errs at most alpha)."""
+    if runs <= 1:
+        return _sign_parts(label, values, bound, s, parts, WITHIN)
+    if values.size == 0:
+        return []
+    hits = beyond(values, bound).astype(np.float64)
+    level = replace(s, confidence=1 - 2 * (1 - s.confidence) / max(parts, 1))
+    return [replace(p, value_mean=float(values.mean())) for p in _bounded_part(label, hits, MOST, level, WITHIN, runs=runs)]
+
+
+def count_bounds(mean: float, std: float, n: int, bound: Bound) -> tuple[int, int]:
+    """(fewest, most) of n values with this mean and population std that can lie strictly beyond ``bound``
+    (:func:`.signtest.count_beyond_from_moments`, Cantelli on the values' own distribution)."""
+    if bound.kind in ("above", "below"):
+        edge = bound.low if bound.kind == "above" else bound.high
+        above = bound.kind == "above"
+        low = count_beyond_from_moments(mean, std, n, edge, above)
+        high = n - count_beyond_from_moments(mean, std, n, edge, not above)
+        return low, high
+    outside_low = n - count_beyond_from_moments(mean, std, n, bound.low, True)  # at most this many at or below low
+    outside_high = n - count_beyond_from_moments(mean, std, n, bound.high, False)  # at or above high
+    low = max(0, n - outside_low - outside_high)
+    surely_out = max(count_beyond_from_moments(mean, std, n, bound.low, False),
+                     count_beyond_from_moments(mean, std, n, bound.high, True))
+    return low, n - surely_out
+
+
+def _moments_parts(label: str, moments: list[tuple[float, float, int]], bound: Bound, s: Settings,
+                   parts: int) -> list[Part]:
+    """One run's episodes known only by their mean, std and n (a published curve point): the sign test on the
+    range of counts beyond the bound those moments allow."""
+    if len(moments) != 1:
+        return []
+    mean, std, n = moments[0]
+    k_low, k_high = count_bounds(mean, std, n, bound)
+    return [replace(_sign_from_counts(label, k_low, k_high, n, s, parts, (), s.affordable_episodes, SIGN),
+                    value_mean=float(mean))]
+
+
+@dataclass(frozen=True)
+class Values:
+    """One part's values: ``seeds`` {seed: value} (across runs), ``episodes`` the per-episode values of the same
+    runs pooled, paired by episode where two sides are compared, from ``runs`` runs (None where some run has
+    none), and ``moments`` [(mean, std ddof 0, n)] for runs known only by a curve point's moments."""
+
+    seeds: dict[int, float]
+    episodes: np.ndarray | None
+    runs: int
+    moments: list[tuple[float, float, int]]
+
+    def across(self) -> np.ndarray:
+        return np.array([self.seeds[k] for k in sorted(self.seeds)], dtype=np.float64)
+
+
+def _seeded(runs: list[Run]) -> dict[int, Run]:
+    return {int(r.seed) if r.seed is not None else -1: r for r in runs}
+
+
+def paired_values(a: list[list[Run]], b: list[list[Run]] | None = None, ref: float = 0.0, b_scale: float = 1.0,
+                  shift: float = 0.0, scale: float = 1.0) -> Values:
+    """shift + scale * (mean over the groups ``a`` - b_scale * (mean over the groups ``b``, or ``ref``)), per seed
+    that every group has (a picker seed s and its baselines of seed s share their final-evaluation episodes),
+    and per episode of those seeds, episode i with episode i."""
+    groups = [_seeded(g) for g in a] + [_seeded(g) for g in (b or [])]
+    na = len(a)
+    common = sorted(set.intersection(*(set(g) for g in groups))) if groups else []
+
+    def value(parts: list) -> Any:
+        first = sum(parts[:na]) / na
+        second = sum(parts[na:]) / (len(parts) - na) if b else ref
+        return shift + scale * (first - b_scale * second)
+
+    seeds: dict[int, float] = {}
+    episodes: list[np.ndarray] = []
+    moments: list[tuple[float, float, int]] = []
+    complete = True
+    for seed in common:
+        runs = [g[seed] for g in groups]
+        scores = [run_score(r) for r in runs]
+        if not all(np.isfinite(scores)):
+            continue
+        seeds[seed] = float(value(scores))
+        finals = [r.final_returns for r in runs]
+        if all(f is not None for f in finals) and len({f.size for f in finals}) == 1:
+            episodes.append(np.asarray(value([np.asarray(f, dtype=np.float64) for f in finals])))
+        elif not b and na == 1 and runs[0].final_returns is None and runs[0].curve and runs[0].curve[-1].n_episodes:
+            point = runs[0].curve[-1]
+            if point.returns is not None:
+                episodes.append(np.asarray(value([np.asarray(point.returns, dtype=np.float64)])))
+            else:
+                moments.append((float(value([point.mean])), abs(scale) * float(point.std), int(point.n_episodes)))
+        else:
+            complete = False
+    pooled = np.concatenate(episodes) if episodes and complete and not moments else None
+    return Values(seeds, pooled, len(episodes), moments)
+
+
+def return_rows(rows: "_Rows", cid: str, key: tuple[str, str, str], quantity: str, parts: list[tuple[str, Values]],
+                bound: Bound, question: str, detail: str, rising: str = "", runs_unit: str = "seeds") -> None:
+    """A return claim's rows at both levels: the mean (an estimate, no interval: :data:`.intervals.NO_MEAN`) and
+    the typical run (``question``: the sign test over seeds, or over one run's episodes), the headline's."""
+    m = len(parts)
+    for level in (ACROSS, WITHIN):
+        means, typical = [], []
+        for label, v in parts:
+            if level == ACROSS:
+                means += _mean_parts(label, v.across(), bound)
+                typical += _sign_parts(label, v.across(), bound, rows.s, m)
+            elif v.episodes is not None:
+                means += _mean_parts(label, v.episodes, bound)
+                typical += _pooled_sign_parts(label, v.episodes, v.runs, bound, rows.s, m)
+            elif v.moments:
+                mean, _, n = v.moments[0]
+                means += _mean_parts(label, np.full(n, mean), bound)
+                typical += _moments_parts(label, v.moments, bound, rows.s, m)
+        over = "seeds" if level == ACROSS else "episodes"
+        rows.add(cid, key, level, quantity, means, math.nan, math.nan, math.nan, rising=rising, runs_unit=runs_unit,
+                 detail=f"mean of {detail}, over {over}; an estimate only: {NO_MEAN.assumes}")
+        who = "seeds" if level == ACROSS else "episodes (of one run: the sign test; of several pooled: Hoeffding)"
+        rows.add(cid, key, level, f"{quantity}, typical run", typical, math.nan, math.nan, math.nan, rising=rising,
+                 role="typical", question=question if level == ACROSS else question.replace("runs", "episodes"),
+                 detail=f"fraction of {who} whose {detail} is beyond the bound; supported if most are (exact sign test"
+                 f"{', group-sequential over the audit looks' if rows.s.looks and level == ACROSS else ''}); "
+                 f"{m} part(s): supported only if every part is, not supported if any part is at alpha / {m}")
 
 
 # ---------------- is the picker still learning? ----------------
@@ -531,12 +696,16 @@ def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, ru
         parts = _bounded_part(f"k{term}", values, bound, s, ACROSS)
         rows.add(cid, key, ACROSS, quantity, parts, float(values.mean()) if values.size else math.nan,
                  math.nan, math.nan, f"{base}; betting interval over {values.size} seeds (shares lie in [0, 1])")
-        # the typical run, its own question: is the share beyond the bound in most runs?
-        typical = _typical_part(f"k{term}", values, bound, s)
+        # the typical run, the headline's question: is the share beyond the bound in most runs?
+        edge = bound.low if bound.kind == "above" else bound.high
+        question = (f"most runs pick {member if member else 'their most-picked member'} "
+                    f"{'more than' if bound.kind == 'above' else 'at most'} {edge:.0%} of the time at term {term}"
+                    f"{'' if phase == 'final' else ' (over all training)'}")
+        typical = _sign_parts(f"k{term}", values, bound, s, 1)
         rows.add(cid, key, ACROSS, f"{quantity}, typical run", typical, math.nan, math.nan, math.nan,
                  f"fraction of seeds whose {base.split(';')[0]} is beyond the bound; supported if most runs are "
-                 f"(Clopper-Pearson interval above 0.5); another question than the paper's, which is about the mean",
-                 role="typical")
+                 f"(exact sign test{', group-sequential over the audit looks' if s.looks else ''})",
+                 role="typical", question=question)
         # within run: greedy per-episode shares; none for training counts
         if phase == "train":
             rows.add(cid, key, WITHIN, quantity, [], float(values.mean()) if values.size else math.nan, math.nan,
@@ -553,6 +722,11 @@ def _share_claim(rows: _Rows, cid: str, key: tuple[str, str, str], term: int, ru
             rows.add(cid, key, WITHIN, quantity, parts, parts[0].estimate, parts[0].lo, parts[0].hi,
                      f"{base}; {how} over {per_episode.size} final-evaluation episodes of {len(episodes)} "
                      f"run(s) pooled (each episode's share is one sample)")
+            typical = _pooled_sign_parts(f"k{term}", per_episode, len(episodes), bound, s, 1)
+            rows.add(cid, key, WITHIN, f"{quantity}, typical run", typical, math.nan, math.nan, math.nan,
+                     f"fraction of final-evaluation episodes whose share is beyond the bound ({len(episodes)} run(s); "
+                     f"one run: exact sign test, several pooled: Hoeffding on the fraction)", role="typical",
+                     question=question.replace("most runs", "most episodes"))
         else:
             rows.add(cid, key, WITHIN, quantity, [], float(values.mean()) if values.size else math.nan, math.nan,
                      math.nan, f"{base}; no per-episode selections recorded",
@@ -564,20 +738,11 @@ def _oracle_runs(c: Collection, env: str, scenario: str) -> list[Run]:
             and r.final_returns is not None]
 
 
-def _beats_parts(by_term: dict[int, list[Run]], terms: list[int], member_runs: dict[str, list[Run]],
-                 s: Settings, level: str) -> list[Part]:
-    """picker minus each member alone (Welch), above 0, at every term."""
-    parts = []
-    for t in terms:
-        a = level_sample(by_term[t], level)
-        for member, runs in sorted(member_runs.items()):
-            parts += _two_sample_part(f"k{t} - {member}", a, level_sample(runs, level), None, Bound("above", low=0.0),
-                                      s, level)
-    return parts
-
-
-def _over(level: str) -> str:
-    return "seeds" if level == ACROSS else "episodes"
+def _beats_parts(by_term: dict[int, list[Run]], terms: list[int],
+                 member_runs: dict[str, list[Run]]) -> list[tuple[str, Values]]:
+    """picker minus each member alone, paired by seed and episode, at every term."""
+    return [(f"k{t} - {member}", paired_values([by_term[t]], [runs])) for t in terms
+            for member, runs in sorted(member_runs.items())]
 
 
 def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: dict[str, str],
@@ -611,18 +776,12 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         if rewards:
             base = float(np.mean(list(rewards.values())))
             bound = Bound("within", 1 - s.within, 1 + s.within)
-            for level in (ACROSS, WITHIN):
-                parts = []
-                for term in terms:
-                    sample = level_sample(by_term[term], level)
-                    if sample is not None:
-                        ratio = sample.affine(base, 1 / abs(base))  # relative to |base|: negative returns keep direction
-                        parts += _one_sample_part(f"k{term}", Sample(1 + ratio.mean, ratio.sd, ratio.n), bound, s, level)
-                uses["C1"] = [r for t in terms for r in by_term[t]]
-                rows.add("C1", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
-                         detail=f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}; per term a "
-                         f"calibrated t interval over {_over(level)}; bounds "
-                         f"[{1 - s.within:g}, {1 + s.within:g}]; terms {terms}")
+            parts = [(f"k{t}", paired_values([by_term[t]], ref=base, shift=1.0, scale=1 / abs(base))) for t in terms]
+            uses["C1"] = [r for t in terms for r in by_term[t]]
+            return_rows(rows, "C1", key, quantity, parts, bound, rising=rising,
+                        question=f"most runs within +-{s.within:.0%} of the sub-policies' average reward, at every term",
+                        detail=f"1 + (picker - base) / |base|, base = sub-policies' average reward {base:.1f}; bounds "
+                        f"[{1 - s.within:g}, {1 + s.within:g}]; terms {terms}")
 
         # C2: term 1, the largest share at most 1/M + tolerance
         if 1 in by_term:
@@ -642,7 +801,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             _share_claim(rows, "C3", key, 6, by_term[6], shares, best, Bound("above", low=s.greedy_share),
                          f" (the best member, scenario reward {rewards[best]:.1f})")
 
-        # C4: similar scenarios, every term in the synergy range beats the best member
+        # C4: similar scenarios, every term in the synergy range beats the best member, paired by seed
         low_t, high_t = s.synergy_terms
         mid_terms = [t for t in terms if low_t <= t <= high_t]
         if rule == "similar" and mid_terms:
@@ -650,51 +809,46 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             name, _ = best_member(c, env, scenario)
             ref = max(rewards.values()) if rewards else None
             if name or ref is not None:
-                against = (f"the best member baseline {name} (Welch interval)" if name
-                           else f"the best scenario member's reward {ref:.1f} (a constant; t interval of the picker)")
-                for level in (ACROSS, WITHIN):
-                    parts = []
-                    for t in mid_terms:
-                        a = level_sample(by_term[t], level)
-                        b = level_sample(member_runs[name], level) if name else None
-                        parts += _two_sample_part(f"k{t}", a, b, ref, Bound("above", low=0.0), s, level)
-                    uses["C4"] = [r for t in mid_terms for r in by_term[t]] + (member_runs.get(name, []) if name else [])
-                    rows.add("C4", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
-                             detail=f"picker minus {against}, over {_over(level)}; terms "
-                             f"{mid_terms}; supported only if every term's interval is above 0")
+                against = (f"the best member baseline {name} of the same seed, on the same episodes (paired)" if name
+                           else f"the best scenario member's reward {ref:.1f} (a constant)")
+                parts = [(f"k{t}", paired_values([by_term[t]], [member_runs[name]]) if name
+                          else paired_values([by_term[t]], ref=float(ref))) for t in mid_terms]
+                uses["C4"] = [r for t in mid_terms for r in by_term[t]] + (member_runs.get(name, []) if name else [])
+                return_rows(rows, "C4", key, quantity, parts, Bound("above", low=0.0), rising=rising,
+                            question=f"most runs beat {name or 'the best member'} on the same episodes, at every term "
+                            f"{mid_terms[0]}-{mid_terms[-1]}",
+                            detail=f"picker minus {against}; terms {mid_terms}; above 0")
 
-        # C5: runs of long terms minus runs of terms in the synergy range, below 0
+        # C5: per seed, the mean return of its long-term runs minus that of its synergy-range runs, below 0
         long_terms = [t for t in terms if t > s.long_term]
         if long_terms and mid_terms:
-            long_runs = [r for t in long_terms for r in by_term[t]]
-            mid_runs = [r for t in mid_terms for r in by_term[t]]
-            for level in (ACROSS, WITHIN):
-                a, b = level_sample(long_runs, level), level_sample(mid_runs, level)
-                parts = _two_sample_part("long - mid", a, b, None, Bound("below", high=0.0), s, level)
-                uses["C5"] = long_runs + mid_runs
-                rows.add("C5", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
-                         detail=f"mean return of runs with terms {long_terms} minus runs with terms {mid_terms}, calibrated Welch "
-                         f"interval over {'runs (each one seed of one term)' if level == ACROSS else 'their episodes pooled'}"
-                         f"; supported if below 0", runs_unit="runs")
+            uses["C5"] = [r for t in long_terms + mid_terms for r in by_term[t]]
+            values = paired_values([by_term[t] for t in long_terms], [by_term[t] for t in mid_terms])
+            return_rows(rows, "C5", key, quantity, [("long - mid", values)], Bound("below", high=0.0), rising=rising,
+                        question=f"in most seeds the terms {long_terms} do worse than the terms {mid_terms}",
+                        detail=f"per seed, mean return of its runs with terms {long_terms} minus its runs with terms "
+                        f"{mid_terms} (the same seed's runs share their final-evaluation episodes: paired); below 0")
 
         # C6: switching scenarios: every term beats every member alone and reaches oracle_share of the oracle
         if rule == "switching":
             member_runs, oracle_runs = _member_runs(c, env, scenario), _oracle_runs(c, env, scenario)
-            for level in (ACROSS, WITHIN):
-                parts = []
-                if oracle_runs:  # without the oracle half of the claim is unmeasured: no parts, inconclusive
-                    parts = _beats_parts(by_term, terms, member_runs, s, level)
-                    oracle = level_sample(oracle_runs, level)
-                    for t in terms:
-                        parts += _two_sample_part(f"k{t} - {s.oracle_share:g} oracle", level_sample(by_term[t], level),
-                                                  oracle.affine(0.0, s.oracle_share) if oracle else None, None,
-                                                  Bound("above", low=0.0), s, level)
-                uses["C6"] = ([r for t in terms for r in by_term[t]] + [r for v in member_runs.values() for r in v]
-                              + oracle_runs)
-                rows.add("C6", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
-                         detail=f"picker minus each member alone and picker minus {s.oracle_share:g} x the oracle (Welch, over "
-                         f"{_over(level)}); terms {terms}; supported only if every interval is above 0",
-                         note="" if oracle_runs else "no oracle baseline: set oracle: true on the scenario")
+            parts = []
+            if oracle_runs:  # without the oracle half of the claim is unmeasured: no parts, inconclusive
+                parts = _beats_parts(by_term, terms, member_runs)
+                parts += [(f"k{t} - {s.oracle_share:g} oracle", paired_values([by_term[t]], [oracle_runs],
+                                                                               b_scale=s.oracle_share)) for t in terms]
+            uses["C6"] = ([r for t in terms for r in by_term[t]] + [r for v in member_runs.values() for r in v]
+                          + oracle_runs)
+            if parts:
+                return_rows(rows, "C6", key, quantity, parts, Bound("above", low=0.0), rising=rising,
+                            question=f"most runs beat every member alone and reach {s.oracle_share:.0%} of the "
+                            f"oracle, at every term",
+                            detail=f"picker minus each member alone and picker minus {s.oracle_share:g} x the oracle, "
+                            f"each of the same seed on the same episodes (paired); terms {terms}; above 0")
+            else:
+                for level in (ACROSS, WITHIN):
+                    rows.add("C6", key, level, quantity, [], math.nan, math.nan, math.nan, "no oracle baseline",
+                             note="no oracle baseline: set oracle: true on the scenario")
 
         # C7: switching scenarios: a variant that observes the current observation minus its observe-reset twin
         if rule == "switching" and variants and variant in variants and variants[variant]["observe"] == "reset":
@@ -703,29 +857,29 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                      and spec["update"] == update and (env, scenario, v) in pickers]
             for twin in twins:
                 current = pickers[(env, scenario, twin)]
-                for level in (ACROSS, WITHIN):
-                    parts = []
-                    for t in terms:
-                        if t in current:
-                            parts += _two_sample_part(f"k{t}: {twin} - {variant}", level_sample(current[t], level),
-                                                      level_sample(by_term[t], level), None, Bound("above", low=0.0),
-                                                      s, level)
-                    uses["C7"] = [r for t in terms for r in by_term[t] + current.get(t, [])]
-                    rows.add("C7", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
-                             detail=f"variant {twin} (observe: current) minus {variant} (observe: reset), same update "
-                             f"{update!r}; Welch over {_over(level)}; terms {terms}; supported only if every term's "
-                             f"interval is above 0")
+                parts = [(f"k{t}: {twin} - {variant}", paired_values([current[t]], [by_term[t]]))
+                         for t in terms if t in current]
+                uses["C7"] = [r for t in terms for r in by_term[t] + current.get(t, [])]
+                return_rows(rows, "C7", key, quantity, parts, Bound("above", low=0.0), rising=rising,
+                            question=f"in most seeds {twin} (observe: current) beats {variant} (observe: reset), at "
+                            f"every term",
+                            detail=f"variant {twin} (observe: current) minus {variant} (observe: reset), same update "
+                            f"{update!r}, same seed and episodes (paired); terms {terms}; above 0")
 
         # C8: synergy scenarios: every term beats each member alone
         if rule == "synergy":
             member_runs = _member_runs(c, env, scenario)
-            for level in (ACROSS, WITHIN):
-                parts = _beats_parts(by_term, terms, member_runs, s, level)
-                uses["C8"] = [r for t in terms for r in by_term[t]] + [r for v in member_runs.values() for r in v]
-                rows.add("C8", key, level, quantity, parts, math.nan, math.nan, math.nan, rising=rising,
-                         detail=f"picker minus each member alone (Welch, over {_over(level)}); terms {terms}; supported only "
-                         f"if every interval is above 0",
-                         note="" if member_runs else "no member baselines")
+            uses["C8"] = [r for t in terms for r in by_term[t]] + [r for v in member_runs.values() for r in v]
+            parts = _beats_parts(by_term, terms, member_runs)
+            if parts:
+                return_rows(rows, "C8", key, quantity, parts, Bound("above", low=0.0), rising=rising,
+                            question="most runs beat each member alone on the same episodes, at every term",
+                            detail=f"picker minus each member alone, same seed and episodes (paired); terms {terms}; "
+                            f"above 0")
+            else:
+                for level in (ACROSS, WITHIN):
+                    rows.add("C8", key, level, quantity, [], math.nan, math.nan, math.nan, "no member baselines",
+                             note="no member baselines")
 
         # headline: across runs where every configuration has >= 2 seeds; greedy share where the source has one
         min_seeds = min(len(v) for v in by_term.values())
@@ -736,9 +890,11 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
         if uses_out is not None:
             uses_out.update({(cid, env, scenario, variant): runs for cid, runs in uses.items()})
         for cid in dict.fromkeys(r["claim_id"] for r in mine):
-            candidates = [r for r in mine if r["claim_id"] == cid and r["level"] == level and r["role"] == "claim"]
-            greedy = [r for r in candidates if r["quantity"] == GREEDY and r["n"] > 0]
-            chosen = greedy or [r for r in candidates if r["quantity"] != GREEDY] or candidates
+            candidates = [r for r in mine if r["claim_id"] == cid and r["level"] == level and r["role"] == "typical"]
+            candidates = candidates or [r for r in mine if r["claim_id"] == cid and r["level"] == level
+                                        and r["role"] == "claim"]
+            greedy = [r for r in candidates if r["quantity"].startswith(GREEDY) and r["n"] > 0]
+            chosen = greedy or [r for r in candidates if not r["quantity"].startswith(GREEDY)] or candidates
             chosen[0]["headline"] = True
             if level == WITHIN:
                 chosen[0]["detail"] += f"; headline at the within-run level: {ONE_RUN}"

@@ -97,8 +97,21 @@ WELCH_SEQ = Method("Welch (calibrated, Bonferroni over looks)", f"{WELCH.assumes
                    f"planned looks (from {T_VALID_FROM} runs)", T_VALID_FROM, f"{WELCH.reference}; Bonferroni over planned looks")
 CLOPPER_PEARSON_SEQ = Method("Clopper-Pearson (Bonferroni over looks)", f"{CLOPPER_PEARSON.assumes}; alpha divided "
                              "among the audit's planned looks", 1, f"{CLOPPER_PEARSON.reference}; Bonferroni over planned looks")
+#: the headline rows' method (picker/stats/signtest.py): exact for every distribution at every n
+SIGN = Method("sign test (exact)", "independent runs; counts the runs strictly beyond the bound (ties count as not beyond), "
+              "so no shape is assumed; one-sided at alpha each way (at most one verdict can be wrong); a claim over "
+              "parts is supported only if every part is (intersection-union), not supported if any part is at "
+              "alpha / parts (Bonferroni, Holm's first step)", 1, "Clopper & Pearson 1934; Berger 1982; Holm 1979")
+SIGN_SEQ = Method("sign test (exact, group-sequential)", f"{SIGN.assumes}; the boundary is fixed in advance over the "
+                  "audit's planned looks, its exact probability of ever crossing at most alpha", 1,
+                  f"{SIGN.reference}; Lan & DeMets 1983; as AdaStop (Mathieu et al. 2024)")
+#: returns and their differences are unbounded: no interval of their mean passes the coverage suite on every shape
+NO_MEAN = Method("no valid interval for the mean", "returns are unbounded: no interval of their mean holds on every "
+                 "shape at these n (the calibrated t covers 0.67-0.80 at n = 10 when 10-20% of seeds collapse; "
+                 "tests/stats/test_coverage.py), so the mean is an estimate only and no verdict rests on it",
+                 10 ** 9, "Bahadur & Savage 1956")
 METHODS = {m.name: m for m in (BETTING, BETTING_CS, HOEFFDING, HOEFFDING_SEQ, CLOPPER_PEARSON, T, WELCH, T_SEQ,
-                               WELCH_SEQ, CLOPPER_PEARSON_SEQ)}
+                               WELCH_SEQ, CLOPPER_PEARSON_SEQ, SIGN, SIGN_SEQ, NO_MEAN)}
 
 
 def _check(x: Sequence[float] | np.ndarray, bounds: tuple[float, float]) -> np.ndarray:

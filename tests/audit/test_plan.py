@@ -4,12 +4,13 @@ sequential one, taken in order, running only what an open claim needs, with verd
 The fixture is a "differ" scenario (members a 1000, b 500, c 250: scenario base 583.3) with pickers at
 terms 1 and 6 on seeds 0..15, all present: the audit must count a later wave's run only for the
 configurations that wave planned, as the DAG would have run them.
-- k6 pickers pick a in a share 0.5 + 0.01 * (seed % 3) of greedy steps: C3 (above 0.9) is not supported,
-  and the betting confidence sequence says so from a few seeds on.
-- k1 pickers pick evenly (0.34 / 0.33 / 0.33): C2 (at most 1/3 + 0.2) is supported once the sequence's
-  upper end is below 0.533, at 14 seeds.
-- returns 583.3 + 5 * (seed % 4 - 1.5): C1 (within +-20% of the base) holds, but calibrated t is valid
-  only from 10 seeds, so C1 waits for the look at 10.
+- k6 pickers pick a in a share 0.5 + 0.01 * (seed % 3) of greedy steps: C3 (above 0.9) fails in every seed, so it
+  is not supported at the first look whose boundary 6 of 6 can reach (the group-sequential sign test over the looks
+  4, 6, ..., 14 at alpha 0.05: none at 4, then 6 of 6, 7 of 8, 9 of 10, 10 of 12, 12 of 14).
+- k1 pickers pick evenly (0.34 / 0.33 / 0.33) but for seeds 1 and 5, which pick a 0.8: C2 (at most 1/3 + 0.2) holds
+  in 4 of 6, 6 of 8, 8 of 10 and 10 of 12 seeds: supported at 12.
+- returns 583.3 + 5 * (seed % 4 - 1.5), but seed 4 collapses to 150 at both terms: C1 (within +-20% of the base)
+  holds in 5 of 6 seeds, then 7 of 8: supported at 8.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ def _picker(term: int, seed: int, share_a: float) -> Run:
     greedy = {"a": share_a, "b": rest, "c": rest}
     rows = [{"phase": phase, "step": 6000.0, "member": m, "decisions": f * 1000 / term, "env_steps": f * 1000}
             for phase in ("train", "final") for m, f in greedy.items()]
-    ret = BASE + 5 * (seed % 4 - 1.5)
+    ret = 150.0 if seed == 4 else BASE + 5 * (seed % 4 - 1.5)
     return Run("pipeline", "Ant", "picker", f"differ/paper/k{term}", scenario="differ", variant="paper", term=term,
                seed=seed, final_returns=np.array([ret - 1, ret, ret + 1]), selections=pd.DataFrame(rows))
 
@@ -47,7 +48,7 @@ def _collection(seeds=range(16)) -> Collection:
         {"name": "a", "mean": 1000.0}, {"name": "b", "mean": 500.0}, {"name": "c", "mean": 250.0}]}}
     for seed in seeds:
         c.runs.append(_picker(6, seed, 0.5 + 0.01 * (seed % 3)))
-        c.runs.append(_picker(1, seed, 0.34))
+        c.runs.append(_picker(1, seed, 0.8 if seed in (1, 5) else 0.34))
     return c
 
 
@@ -73,7 +74,7 @@ def test_fixed_design_is_one_look_at_the_first_wave() -> None:
     assert result.next_files == [] and result.stop.startswith("fixed design")
     direct = claims.claims_table(c, selections_table(c.runs), Settings(), {"differ": "differ"})
     pd.testing.assert_frame_equal(result.claims.reset_index(drop=True), direct.reset_index(drop=True))
-    assert set(direct.method) >= {"betting CI", "t (calibrated)"}
+    assert set(direct.method) >= {"betting CI", "sign test (exact)", "no valid interval for the mean"}
 
 
 def test_planned_looks_and_seed_order() -> None:
@@ -87,53 +88,53 @@ def test_sequential_waves_decide_in_order_and_freeze_verdicts() -> None:
     result = _audit(SEQUENTIAL)
     waves = result.waves.set_index("wave")
     # seeds are always the first n in order; each wave adds the next two
-    assert [waves.loc[k, "seeds"] for k in waves.index] == [" ".join(map(str, range(n))) for n in (4, 6, 8, 10, 12, 14)]
-    # C3 is decided (not supported) at the first look, C1 (returns) when t becomes valid at 10 seeds, C2 at 14
+    assert [waves.loc[k, "seeds"] for k in waves.index] == [" ".join(map(str, range(n))) for n in (4, 6, 8, 10, 12)]
+    # C3 is decided (not supported) at 6 of 6, C1 at 7 of 8, C2 at 10 of 12
     decided = {cid: (row.verdict, int(row.wave), int(row.n)) for cid in ("C1", "C2", "C3")
                for row in [_headline(result, cid)]}
-    assert decided == {"C3": ("not supported", 0, 4), "C1": ("supported", 3, 10), "C2": ("supported", 5, 14)}
-    assert waves.loc[5, "stop"] == "every claim decided" and result.next_files == []
-    assert [waves.loc[k, "decided"] for k in (0, 3, 5)] == [f"{cid} Ant/differ/paper" for cid in ("C3", "C1", "C2")]
-    assert _headline(result, "C1").method == "t (calibrated, Bonferroni over looks)"
-    # the shares use the betting confidence sequence; a claim decided earlier keeps that look's interval
-    c3 = _headline(result, "C3")
+    assert decided == {"C3": ("not supported", 1, 6), "C1": ("supported", 2, 8), "C2": ("supported", 4, 12)}
+    assert waves.loc[4, "stop"] == "every claim decided" and result.next_files == []
+    assert [waves.loc[k, "decided"] for k in (1, 2, 4)] == [f"{cid} Ant/differ/paper" for cid in ("C3", "C1", "C2")]
+    assert _headline(result, "C1").method == "sign test (exact, group-sequential)"
+    assert _headline(result, "C1").quantity == "final return, typical run"
+    # the shares' mean keeps the betting confidence sequence (valid at every look), on a row of its own
+    c3 = result.claims[(result.claims.claim_id == "C3") & (result.claims.role == "claim")
+                       & (result.claims.level == "across runs") & (result.claims.quantity == "greedy share")].iloc[0]
     assert c3.method == "betting CS"
-    shares = [0.5 + 0.01 * (seed % 3) for seed in range(4)]
+    shares = [0.5 + 0.01 * (seed % 3) for seed in range(6)]
     assert (c3.ci_low, c3.ci_high) == pytest.approx(tuple(betting_cs(shares)[-1]))
-    assert c3.ci_high < 0.9
     # every row of a claim (its parts and typical rows too) comes from the look that decided it
     rows = result.claims[result.claims.claim_id == "C3"]
-    assert set(rows.wave) == {0} and len(rows) > 1
+    assert set(rows.wave) == {1} and len(rows) > 1
 
 
 def test_a_wave_runs_only_what_open_claims_use() -> None:
-    # after the look at 4 seeds C3 is decided; C1 (every term) and C2 (k1) are pursued: both terms run
+    # after the look at 4 seeds nothing is decided; C1 (every term), C2 (k1) and C3 (k6) are pursued: both terms run
     first = _audit(SEQUENTIAL, upto=0)
     assert first.next_seeds == [4, 5] and first.stop == ""
     assert {f.rsplit("/seed", 1)[0] for f in first.next_files} == {"results/Ant/pickers/differ/paper/k1",
                                                                  "results/Ant/pickers/differ/paper/k6"}
-    # after the look at 10 seeds C1 is decided too: only C2's k1 pickers run on
-    fourth = _audit(SEQUENTIAL, upto=3)
-    assert fourth.next_files == ["results/Ant/pickers/differ/paper/k1/seed10/final.json",
-                                 "results/Ant/pickers/differ/paper/k1/seed11/final.json"]
-    # a claim no affordable wave decides is not pursued: with max_seeds 8, C1 (valid from 10) and C2 (14) drop
-    result = _audit(Audit(sequential=True, wave=2, max_seeds=8, max_cpu_hours=100.0))
-    assert list(result.waves.wave) == [0] and "no open claim can be decided within audit.max_seeds = 8" in result.stop
-    c1 = _headline(result, "C1")
-    assert c1.verdict == "inconclusive" and "too few for a valid interval" in c1.needed
-    assert "not pursued after wave 0: no number of seeds within audit.max_seeds = 8" in c1.needed
+    # after the look at 8 seeds C1 and C3 are decided: only C2's k1 pickers run on
+    third = _audit(SEQUENTIAL, upto=2)
+    assert third.next_files == ["results/Ant/pickers/differ/paper/k1/seed8/final.json",
+                                "results/Ant/pickers/differ/paper/k1/seed9/final.json"]
+    # a claim no affordable wave decides is not pursued: with max_seeds 6, C2 at 3 of 4 could reach at most 5 of 6
+    result = _audit(Audit(sequential=True, wave=2, max_seeds=6, max_cpu_hours=100.0))
+    c2 = _headline(result, "C2")
+    assert c2.verdict == "inconclusive" and int(c2.wave) == 0
+    assert "not pursued after wave 0: no number of seeds within audit.max_seeds = 6" in c2.needed
 
 
 def test_later_runs_of_configurations_not_planned_are_ignored() -> None:
-    # the k6 runs of seeds 10-13 exist in the collection, but after the look at 10 only k1 was planned:
-    # C1 and C3 keep their earlier rows, and no k6 run past seed 9 enters any look
+    # the k6 runs of seeds 8-13 exist in the collection, but after the look at 8 only k1 was planned:
+    # C1 and C3 keep their earlier rows, and no k6 run past seed 7 enters any look
     result = _audit(SEQUENTIAL)
-    assert int(_headline(result, "C3").n) == 4 and int(_headline(result, "C1").n) == 10
-    assert result.waves.set_index("wave").loc[4, "runs"] == 2  # wave 4: k1 at seeds 10 and 11 only
+    assert int(_headline(result, "C3").n) == 6 and int(_headline(result, "C1").n) == 8
+    assert result.waves.set_index("wave").loc[3, "runs"] == 2  # wave 3: k1 at seeds 8 and 9 only
     # a planned wave whose results are missing ends the looks there (the stats stage then refuses to finish)
-    c = _collection(range(12))
+    c = _collection(range(10))
     partial = _audit(SEQUENTIAL, c)
-    assert list(partial.waves.wave) == [0, 1, 2, 3, 4] and partial.next_seeds == [12, 13]
+    assert list(partial.waves.wave) == [0, 1, 2, 3] and partial.next_seeds == [10, 11]
 
 
 def test_cpu_cap_stops_before_a_wave_that_would_pass_it() -> None:

@@ -43,46 +43,59 @@ def _table(c: Collection, role: str) -> "claims.pd.DataFrame":
     return claims.claims_table(c, selections_table(c.runs), Settings(), {"switch": role}, VARIANTS)
 
 
-def _row(table, cid: str, level: str = "across runs", variant: str = "paper"):
-    return table[(table.claim_id == cid) & (table.level == level) & (table.variant == variant)].iloc[0]
+def _row(table, cid: str, level: str = "across runs", variant: str = "paper", role: str = "typical"):
+    """The claim's typical-run row (the headline's question) at ``level``, or its ``role`` row."""
+    return table[(table.claim_id == cid) & (table.level == level) & (table.variant == variant)
+                 & (table.role == role)].iloc[0]
+
+
+def _part(table, cid: str, part: str, role_of: str = ", typical run"):
+    rows = table[(table.claim_id == cid) & (table.level == "across runs") & (table.role == "part")
+                 & (table.part == part)]
+    return rows[rows.quantity.str.endswith(role_of)].iloc[0] if role_of else rows[~rows.quantity.str.contains("typical")].iloc[0]
 
 
 def test_c6_supported_when_the_picker_beats_both_members_and_80_percent_of_the_oracle() -> None:
-    row = _row(_table(_switching(picker_level=700.0, oracle_level=800.0), "switching"), "C6")
-    # per-seed scores (episode means): picker 700..709 (mean 704.5); hind 504.5; 0.8 x oracle = 0.8 x 804.5 = 643.6
-    # the part closest to its bound decides: picker - 0.8 oracle = 704.5 - 643.6 = 60.9
-    assert row.measurement == pytest.approx(60.9)
-    assert row.verdict == "supported" and row.n == 10 and row.part == "k1 - 0.8 oracle"
-    assert row.method == "Welch (calibrated)" and "close to normal" in row.assumes
+    table = _table(_switching(picker_level=700.0, oracle_level=800.0), "switching")
+    row = _row(table, "C6")
+    # per seed s (episode means): picker 700 + s, hind 500 + s, 0.8 x oracle = 0.8 x (800 + s): every seed beats
+    # all three on the same episodes, 10 of 10; the one-sided sign test needs 9 of 10 (P(Bin(10, 1/2) >= 9) = 0.011)
+    assert row.verdict == "supported" and row.n == 10 and row.measurement == 1.0 and row.headline
+    assert row.method == "sign test (exact)" and "no shape is assumed" in row.assumes
+    assert row.ci_low > 0.5
+    oracle = _part(table, "C6", "k1 - 0.8 oracle", role_of="")  # the mean of the paired differences, no interval
+    assert oracle["mean"] == pytest.approx(60.9) and math.isnan(oracle.ci_low)
+    assert oracle.method == "no valid interval for the mean"
 
 
-def test_c6_on_three_seeds_is_too_few_for_a_valid_interval() -> None:
-    # the same effect on 3 seeds: the Welch interval clears 0, but it is not valid at n = 3
-    row = _row(_table(_switching(picker_level=700.0, oracle_level=800.0, seeds=3), "switching"), "C6")
-    assert math.isfinite(row.ci_low) and row.ci_low > 0
-    assert row.verdict == "inconclusive"
-    assert row.needed.startswith("inconclusive: 3 seeds is too few for a valid interval of this quantity")
-    assert "needs >= 10 seeds" in row.needed and row.n_needed == 10
+def test_c6_on_three_seeds_needs_two_more_agreeing_seeds() -> None:
+    # the same effect on 3 seeds: 3 of 3 has p = 1/8, and 5 of 5 (p = 1/32) is the first that decides
+    table = _table(_switching(picker_level=700.0, oracle_level=800.0, seeds=3), "switching")
+    row = _row(table, "C6")
+    assert row.verdict == "inconclusive" and row.n_needed == 5
+    assert row.needed.startswith("+2 agreeing seeds (beyond the bound) would decide it: supported at 5")
+    mean = _row(table, "C6", role="claim")
+    assert mean.verdict == "inconclusive" and math.isnan(mean.ci_low)
+    assert mean.needed.startswith("no valid interval for the mean at n = 3")
 
 
 def test_c6_not_supported_below_80_percent_of_the_oracle() -> None:
     row = _row(_table(_switching(picker_level=600.0, oracle_level=800.0), "switching"), "C6")
-    # 604.5 - 643.6 = -39.1, Welch half-width ~ 2.4 x sqrt(9.17/10 + 0.64 x 9.17/10) ~ 3.0: wholly below 0
-    assert row.measurement == pytest.approx(-39.1)
-    assert row.verdict == "not supported"
+    # 600 + s - 0.8 (800 + s) < 0 on every seed: 10 of 10 not beyond, at alpha / 3 parts = 0.0167 (needs 9 of 10)
+    assert row.verdict == "not supported" and row.measurement == 0.0 and row.ci_high < 0.5
 
 
 def test_c6_without_an_oracle_is_inconclusive_and_says_why() -> None:
     c = _switching(picker_level=700.0, oracle_level=800.0)
     c.runs = [r for r in c.runs if r.kind != "oracle"]
-    row = _row(_table(c, "switching"), "C6")
+    row = _row(_table(c, "switching"), "C6", role="claim")
     assert row.verdict == "inconclusive" and "oracle: true" in row.needed
 
 
 def test_c7_compares_observe_current_with_its_observe_reset_twin() -> None:
     table = _table(_switching(picker_level=700.0, oracle_level=800.0, reset_level=450.0), "switching")
     row = _row(table, "C7", variant="original")
-    assert row.measurement == pytest.approx(250.0) and row.verdict == "supported"  # 704.5 - 454.5
+    assert row["mean"] == pytest.approx(250.0) and row.verdict == "supported"  # 700 + s - (450 + s) on every seed
     assert "C7" not in set(table[table.variant == "paper"].claim_id)  # judged once, on the reset variant's row
 
 
@@ -90,10 +103,12 @@ def test_c8_on_a_synergy_scenario_and_no_beyond_claims_elsewhere() -> None:
     c = _switching(picker_level=495.0, oracle_level=800.0)
     c.runs = [r for r in c.runs if r.kind != "oracle"]
     row = _row(_table(c, "synergy"), "C8")
-    # picker 499.5 - hind 504.5 = -5 with Welch half ~ t_{0.985,18} x sqrt(2 x 9.17 / 10) = 2.38 x 1.35 = 3.2
-    assert row.measurement == pytest.approx(-5.0) and row.verdict == "not supported"
+    # picker 495 + s - hind 500 + s = -5 on every seed: 10 of 10 not beyond, at alpha / 2 parts (needs 9 of 10)
+    assert row["mean"] == pytest.approx(-5.0) and row.verdict == "not supported"
     within = _row(_table(c, "synergy"), "C8", level="within run")
-    assert within.n == 30 and math.isfinite(within.ci_low)
+    # 30 episodes of 10 runs, paired episode by episode (each -5): Hoeffding on the fraction beyond, [0, 0.248]
+    assert within.n == 30 and within.ci_low == 0.0 and within.ci_high == pytest.approx(0.248, abs=1e-3)
+    assert within.verdict == "not supported" and "Hoeffding" in within.method
     assert not {"C6", "C7", "C8"} & set(_table(c, "fixed").claim_id)
 
 

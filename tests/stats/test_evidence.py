@@ -107,7 +107,7 @@ def test_c3_greedy_share_across_runs_by_hand() -> None:
     assert row.measurement == pytest.approx(0.97) and row.method == "betting CI"
     assert (row.ci_low, row.ci_high) == pytest.approx(betting_ci([0.95, 0.97, 0.99]))
     assert 0.0 <= row.ci_low < 0.9 and row.ci_high == 1.0
-    assert row.verdict == "inconclusive" and bool(row.headline) and row.n == 3
+    assert row.verdict == "inconclusive" and not bool(row.headline) and row.n == 3  # the headline: typical run
     # runs like these would need 66 seeds to clear 0.9 (betting_n_needed with max 200): more than the 50 affordable
     assert betting_n_needed([0.95, 0.97, 0.99], (0, 1), lambda lo, hi: lo > 0.9, 200) == 66
     assert math.isnan(row.n_needed) and "no affordable number of seeds (<= 50)" in row.needed
@@ -128,27 +128,30 @@ def test_c3_greedy_share_across_runs_by_hand() -> None:
     assert "epsilon-greedy exploration" in c3.loc[("across runs", "greedy share")].detail
 
 
-def test_c3_typical_run_is_its_own_row() -> None:
-    # 3 of 3 seeds above 0.9: Clopper-Pearson low = 0.025^(1/3) = 0.292, not above 0.5; six such runs would
-    # give 0.025^(1/6) = 0.541 > 0.5 (five: 0.478), so 6 seeds decide it
+def test_c3_typical_run_is_the_headline() -> None:
+    # 3 of 3 seeds above 0.9: the one-sided exact sign test's p = 1/8 > 0.05; 5 of 5 (p = 1/32) is the first
+    # count that decides, so 2 more agreeing seeds would
     typical = _claims(_differ(), "typical")
     row = typical[(typical.claim_id == "C3") & (typical.quantity == "greedy share, typical run")].iloc[0]
-    assert row.measurement == 1.0 and row.method == "Clopper-Pearson"
-    assert row.ci_low == pytest.approx(0.025 ** (1 / 3)) and row.verdict == "inconclusive"
-    assert row.n_needed == 6 and not bool(row.headline)
+    assert row.measurement == 1.0 and row.method == "sign test (exact)" and bool(row.headline)
+    assert row.ci_low == pytest.approx(0.5, abs=1e-6) and row.ci_low < 0.5 and row.verdict == "inconclusive"
+    assert row.n_needed == 5 and row.needed.startswith("+2 agreeing seeds")
+    assert row["mean"] == pytest.approx(0.97) and "most runs pick a more than 90%" in row.question
 
 
 def test_headline_is_within_run_with_one_seed() -> None:
-    table = _claims(_differ(n_seeds=1))
+    table = _claims(_differ(n_seeds=1), "typical")
     head = table[table.headline]
     assert set(head.level) == {"within run"}
     assert head.groupby("claim_id").size().max() == 1  # one headline per claim
     c1 = table[(table.claim_id == "C1")].set_index("level")
-    assert math.isnan(c1.loc["across runs", "ci_low"]) and "needs >= 2 seeds" in c1.loc["across runs", "needed"]
-    assert np.isfinite(c1.loc["within run", "ci_low"]) and "seed-to-seed" in c1.loc["within run", "detail"]
-    # 3 episodes per term: the t interval is not valid at n = 3, so the within-run verdict waits for 10 episodes
-    assert c1.loc["within run", "verdict"] == "inconclusive"
-    assert "3 episodes is too few for a valid interval" in c1.loc["within run", "needed"]
+    # across runs: 1 of 1 seed (outside +-20%) decides nothing; 5 more that agree would (6 of 6 at alpha / 2 terms)
+    assert c1.loc["across runs", "verdict"] == "inconclusive" and c1.loc["across runs", "n_needed"] == 6
+    # within run: the one run's 3 episodes per term, every one outside +-20% of the members' average 583.3
+    # (900-1010 / 583.3 = 1.5-1.7): 3 of 3 not within at alpha / 2 terms = 0.025 needs 6 of 6 (1/64)
+    within = c1.loc["within run"]
+    assert within.measurement == 0.0 and within.verdict == "inconclusive" and within.n_needed == 6
+    assert within.needed.startswith("+3 episodes not beyond the bound (k1) would decide it: not supported at 6")
 
 
 def test_what_decides_a_claim_over_terms() -> None:
@@ -183,14 +186,18 @@ def test_paper_published_point_c1_within_run_by_hand() -> None:
     c.runs.append(Run("paper", "Ant", "picker", "differ/original/k6", scenario="differ", variant="original", term=6,
                       seed=0, curve=[CurvePoint(200_000, 0, 2031.1, 6.5, 5)]))
     table = claims.claims_table(c, selections_table(c.runs), Settings(), {})
-    row = table[(table.claim_id == "C1") & (table.level == "within run")].iloc[0]
+    row = table[(table.claim_id == "C1") & (table.level == "within run") & (table.role == "typical")].iloc[0]
     base = (2024 + 1000 + 557) / 3
-    half = sps.t.ppf(0.985, 4) * 6.5 * math.sqrt(5 / 4) / math.sqrt(5) / base  # calibrated: t at 97% for 95%
-    assert row.measurement == pytest.approx(1 + (2031.1 - base) / base)
-    assert row.method == "t (calibrated)"
-    # 1.70 is far above 1.2, but 5 episodes are too few for a valid t interval: inconclusive, needs 10
-    assert row.verdict == "inconclusive" and bool(row.headline)
-    assert "5 episodes is too few" in row.needed and row.n_needed == 10
+    ratio, sd = 1 + (2031.1 - base) / base, 6.5 / base  # 1.702, 0.0054
+    assert row["mean"] == pytest.approx(ratio)
+    # Cantelli on the 5 episodes themselves: at most 5 sd^2 / (sd^2 + (ratio - 1.2)^2) < 1 of them at or below 1.2,
+    # so all 5 lie above 1.2: 0 of 5 within, and 5 of 5 not within has p = 1/32 <= 0.05: not supported
+    assert claims.count_bounds(ratio, sd, 5, claims.Bound("within", 0.8, 1.2)) == (0, 0)
+    assert row.measurement == 0.0 and row.verdict == "not supported" and bool(row.headline)
+    assert row.method == "sign test (exact)"
+    # a point whose spread allows some episodes inside: mean 1.3, sd 0.2 -> at most 5 x 0.04 / (0.04 + 0.01) = 4
+    # at or below 1.2, so between 0 and 4 of 5 within; at least 1 outside: no verdict either way
+    assert claims.count_bounds(1.3, 0.2, 5, claims.Bound("within", 0.8, 1.2)) == (0, 4)
 
 
 def test_c2_evenness_is_judged_per_run_on_its_most_picked_member() -> None:

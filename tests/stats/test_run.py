@@ -155,11 +155,16 @@ def test_one_seed_gives_tables_with_honest_gaps(tmp_path: Path) -> None:
     assert set(claims.claim_id) == {"C1", "C2", "C4", "C5"}
     returns = claims[claims.claim_id.isin(["C1", "C4", "C5"])]
     across, within = returns[returns.level == "across runs"], returns[returns.level == "within run"]
-    # C1, C4 compare configurations of one seed each: no spread across seeds, so no interval and no verdict
+    # C1, C4 on one seed each: no verdict (1 of 1 seed beyond is no evidence that most are), no interval of the mean
     assert (across[across.claim_id != "C5"].verdict == "inconclusive").all()
-    assert across[across.claim_id != "C5"].ci_low.isna().all()
-    # within the run, the final episodes give every one of them an interval and a verdict
-    assert within.ci_low.notna().all() and within.ci_high.notna().all() and within.measurement.notna().all()
+    typical_rows = returns.quantity.str.endswith("typical run")
+    assert across[(across.claim_id != "C5") & ~typical_rows].ci_low.isna().all()
+    # within the run: the mean of the final episodes is an estimate only (no valid interval for unbounded returns);
+    # the typical episode's row, the fraction of episodes beyond the bound, gets the exact sign test's interval
+    means, typical = within[~typical_rows], within[typical_rows]
+    assert means.ci_low.isna().all() and (means.verdict == "inconclusive").all() and means["mean"].notna().all()
+    assert typical.ci_low.notna().all() and typical.ci_high.notna().all() and typical.measurement.notna().all()
+    assert (typical.method == "sign test (exact)").all()
     assert (claims[claims.headline].level == "within run").all()  # one seed: the headline rests on episodes
     agg = pd.read_csv(tmp_path / "stats" / "aggregates.csv")
     assert (agg.ci_low == agg.estimate).all() and (agg.n_runs == 1).all()
