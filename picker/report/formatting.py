@@ -16,7 +16,7 @@ import pandas as pd
 
 from picker.report.data import StatsBundle, confidence, is_missing
 from picker.stats.claims import ONE_RUN
-from picker.stats.intervals import BETTING, BETTING_CS, CLOPPER_PEARSON, T, T_SEQ, WELCH, t_level
+from picker.stats.intervals import BETTING, BETTING_CS, HOEFFDING, NO_MEAN, SIGN, SIGN_SEQ, T
 
 
 @dataclass
@@ -317,7 +317,8 @@ CLAIM_KEY = ("claim_id", "env", "scenario", "variant", "level", "quantity")
 
 def _part_count(claims: pd.DataFrame, r: pd.Series) -> int:
     """How many ``part`` rows the claim of row ``r`` has (0: a claim of one part, written without part rows)."""
-    parts = claims[claims["role"] == "part"]
+    parts = claims[(claims["role"] == "part") & (claims["quantity"] == r["quantity"])
+                   & (claims["level"] == r["level"])]
     for col in CLAIM_KEY:
         parts = parts[parts[col] == r[col]]
     return len(parts)
@@ -352,31 +353,36 @@ def _needed_cell(r: pd.Series) -> Cell:
 
 
 def methods_sentence(meta: dict[str, Any]) -> str:
-    """Which interval each kind of quantity gets, and the rule that a verdict needs a method valid at its n.
+    """What each headline asks, how it is decided, and why no verdict rests on a mean of returns.
 
     Worded from the stats stage's own method records (:mod:`picker.stats.intervals`), so it stays what they say."""
-    ci = confidence(meta)
-    return (f"Methods (column method): a selection share lies in [0, 1] and gets a betting interval (“{BETTING.name}”), "
-            f"valid at every n for any distribution on [0, 1] ({BETTING.reference}); a return, or a "
-            f"difference of returns, a calibrated t or Welch interval (“{T.name}”, “{WELCH.name}”: quantile at "
-            f"{t_level(ci):.0%} for a {ci:.0%} interval), valid from {T.valid_from} samples each (runs, or episodes within run); a typical-run "
-            f"row, the fraction of runs beyond the bound (“{CLOPPER_PEARSON.name}”, {CLOPPER_PEARSON.reference}). "
-            f"A verdict is given only by a method valid at the n in hand; below that n the row is inconclusive and "
-            f"says how many it needs." + sequential_sentence(meta))
+    alpha = 1 - confidence(meta)
+    return (f"Each headline asks what most runs do (column question): is the fraction of runs (seeds) strictly beyond "
+            f"the claim's bound above one half? It is decided by the exact sign test (“{SIGN.name}”: "
+            f"{SIGN.reference}), one-sided at {alpha:g} each way, which holds for every distribution of returns or "
+            f"shares at every n: minority collapses, long tails and ties change the fraction, not the test's error. "
+            f"A claim over several parts (terms, members) is supported only if every part is, and not supported if "
+            f"any part is at {alpha:g} / parts. Comparisons are paired: a picker of seed s and its baselines of "
+            f"seed s share their final-evaluation episodes. The mean stays beside it as the estimate. A share's mean "
+            f"gets a betting interval (“{BETTING.name}”, {BETTING.reference}), valid at every n; a return's mean "
+            f"gets none (“{NO_MEAN.name}”): the calibrated t interval covers 0.66 for a promised 0.95 at 10 seeds "
+            f"when 10% of them collapse (“{T.name}” is not used). Within run, one run's episodes take the same "
+            f"sign test; several runs' pooled episodes take Hoeffding's interval (“{HOEFFDING.name}”)."
+            + sequential_sentence(meta))
 
 
 def sequential_sentence(meta: dict[str, Any]) -> str:
-    """How a sequential audit keeps its intervals valid (nothing for a fixed design)."""
+    """How a sequential audit keeps its verdicts valid (nothing for a fixed design)."""
     audit = meta.get("audit") or {}
     if not audit.get("sequential"):
         return ""
     looks = ", ".join(str(n) for n in audit.get("looks") or [])
     return (f" This run's audit is sequential: it looked at {looks} picker seeds (planned before any result) and "
             f"stopped when no claim was left to decide or a cap was reached. So that stopping on what it saw keeps "
-            f"every interval valid, shares get the betting confidence sequence (“{BETTING_CS.name}”: valid "
-            f"uniformly over n), and the t, Welch and Clopper-Pearson intervals split alpha among the planned looks "
-            f"at which each is valid (Bonferroni: “{T_SEQ.name}”). A claim's rows come from the look that decided "
-            f"it (column wave).")
+            f"every verdict valid, the sign test's boundary is group-sequential (“{SIGN_SEQ.name}”: fixed in advance "
+            f"over the planned looks, its exact probability of ever crossing at most alpha), and the shares' means "
+            f"get the betting confidence sequence (“{BETTING_CS.name}”: valid uniformly over n). A claim's rows come "
+            f"from the look that decided it (column wave).")
 
 
 def _claims_with_cost(stats: StatsBundle) -> pd.DataFrame:
@@ -394,22 +400,22 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
         evidence = _evidence_text(r, _part_count(claims, r)) + (f" ({ONE_RUN})" if r["level"] == "within run" else "")
         if (meta.get("audit") or {}).get("sequential"):
             evidence += f" · from wave {fmt_int(r['wave'])}"
-        rows.append([text_cell(r["claim_id"]), text_cell(r["claim"]), _claim_scenario(r), text_cell(evidence),
-                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3), text_cell(r["method"] or "–"),
+        rows.append([text_cell(r["claim_id"]), text_cell(r["claim"]), _claim_scenario(r),
+                     text_cell(f"{r['question']} · {evidence}"),
+                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
+                     Cell(fmt(_num(r["mean"])), {"value": _num(r["mean"])}), text_cell(r["method"] or "–"),
                      _verdict_cell(r), _needed_cell(r)])
     return Table(id="claims", title="Claims audit",
-                 caption=("The headline verdict of each claim of the paper: our measurement with its interval, the "
-                          "interval's method, and the verdict the statistics stage derived from them. Evidence: across "
-                          "runs (seeds as samples) wherever every configuration has at least 2 seeds, else within run "
-                          "(the episodes of the final evaluation). Selection claims use the final greedy evaluation's "
-                          "share where the source has one. A claim over several parts (picking terms, or comparisons "
-                          "such as k3 - ppo) is supported only if every part is; its row shows the interval of the part "
-                          "that decided the verdict, named in the evidence. " + methods_sentence(meta) + " Beside an "
-                          "inconclusive verdict: the seeds (or episodes) at which a valid interval of the observed "
-                          "spread would decide it. What each method assumes: the next table."),
-                 columns=["id", "claim", "scenario", "evidence", "measurement [CI]", "method", "verdict",
-                          "what would decide it"],
-                 rows=rows, align="lp{0.2\\linewidth}lp{0.16\\linewidth}rllp{0.2\\linewidth}")
+                 caption=("The headline verdict of each claim of the paper: what most runs do (the question), the "
+                          "fraction of runs beyond the claim's bound with the sign test's interval (above 0.5: "
+                          "supported; below: not supported), the mean of the quantity as the estimate, and the verdict. "
+                          "Evidence: across runs (seeds) wherever every configuration has at least 2 seeds, else within "
+                          "run (one run's final episodes). A claim over several parts names the part that decided it. "
+                          + methods_sentence(meta) + " Beside an open verdict: how many more agreeing seeds (or "
+                          "episodes) would decide it. What each method assumes: the next table."),
+                 columns=["id", "claim", "scenario", "question · evidence", "fraction beyond [CI]", "mean", "method",
+                          "verdict", "what would decide it"],
+                 rows=rows, align="lp{0.16\\linewidth}lp{0.16\\linewidth}rrllp{0.18\\linewidth}")
 
 
 def claims_method_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
@@ -448,10 +454,10 @@ def claims_levels_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | Non
                           "it says nothing about seed-to-seed variation), and for C2/C3 on the greedy evaluation's and "
                           "the training's selection share. Role claim: the claim's verdict, combining all its parts, "
                           "with the interval of the part that decided it; role part: each part of a claim with several "
-                          "(a picking term, or a comparison such as k3 - ppo), judged alone; role typical (C2, C3): "
-                          "whether most runs are beyond the bound (the fraction of runs beyond it, supported if its "
-                          "interval lies above 0.5), another question than the paper's, which is about the mean, and "
-                          "never the headline. " + methods_sentence(meta) + " Each row has its own verdict under the "
+                          "(a picking term, or a comparison such as k3 - ppo), judged alone; role typical: whether most "
+                          "runs are beyond the bound (the fraction of runs beyond it, supported if its interval lies "
+                          "above 0.5), the headline's question. " + methods_sentence(meta) + " Each row has its own "
+                          "verdict under the "
                           "same rule; the rows the headline rests on are marked (bold)."),
                  columns=["id", "scenario", "level", "quantity", "role", "part", "n", "measurement [CI]", "method",
                           "verdict", "what would decide it"], rows=rows,

@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -405,13 +406,14 @@ def beyond(values: np.ndarray, bound: Bound) -> np.ndarray:
 MOST = Bound("above", low=0.5)
 
 
-def _sign_from_counts(label: str, k_low: int, k_high: int, n: int, s: Settings, parts: int, looks: tuple[int, ...],
-                      max_n: int, method: Method) -> Part:
-    """The sign test's part for a count of values beyond the bound known to lie in [k_low, k_high] of n (exact
-    counts: k_low = k_high): supported only if k_low reaches the boundary, not supported only if n - k_high does.
-    The interval is the one-sided Clopper-Pearson pair at the boundary's own levels, so lower > 1/2 exactly when
-    supported and upper < 1/2 exactly when not supported."""
-    alpha = 1 - s.confidence
+@lru_cache(maxsize=4096)
+def sign_counts(k_low: int, k_high: int, n: int, alpha: float, parts: int, looks: tuple[int, ...],
+                max_n: int) -> tuple[str, float, float, int | None, bool]:
+    """(verdict, lower, upper, n that would decide, favourable) of the sign test for a count of values beyond the
+    bound known to lie in [k_low, k_high] of n (exact counts: k_low = k_high): supported only if k_low reaches
+    the boundary, not supported only if n - k_high does. The interval is the one-sided Clopper-Pearson pair at the
+    boundary's own levels, so lower > 1/2 exactly when supported and upper < 1/2 exactly when not supported.
+    A function of counts alone, so cached: the claims sequence and the coverage suite meet the same counts often."""
     up = sign_verdict(k_low, n, alpha, parts, looks)
     down = sign_verdict(k_high, n, alpha, parts, looks)
     verdict = ("supported" if up.verdict == "supported" else
@@ -421,19 +423,22 @@ def _sign_from_counts(label: str, k_low: int, k_high: int, n: int, s: Settings, 
     level_against = tail(n, down.need_against) * slack if down.need_against is not None else tail(n, n) / slack
     lo, _ = fraction_interval(k_low, n, level_for, level_against)
     _, hi = fraction_interval(k_high, n, level_for, level_against)
-    estimate = (k_low + k_high) / 2 / n
+    favourable = k_low + k_high > n
     needed = None
     if verdict == "inconclusive" and k_low == k_high:
         found = agreeing_needed(k_low, n, alpha, parts, looks, max_n)
         if found is not None:
-            needed = found[0]
-            estimate_side = found[1] == "supported"
-        else:
-            estimate_side = estimate > 0.5
-    else:
-        estimate_side = estimate > 0.5
-    return Part(label, float(estimate), float(lo), float(hi), int(n), verdict, abs(estimate - 0.5), bool(estimate_side),
-                needed, True, method, MOST)
+            needed, favourable = found[0], found[1] == "supported"
+    return verdict, float(lo), float(hi), needed, bool(favourable)
+
+
+def _sign_from_counts(label: str, k_low: int, k_high: int, n: int, s: Settings, parts: int, looks: tuple[int, ...],
+                      max_n: int, method: Method) -> Part:
+    """The sign test's part for k_low..k_high of n values beyond the bound (:func:`sign_counts`)."""
+    verdict, lo, hi, needed, favourable = sign_counts(k_low, k_high, n, 1 - s.confidence, parts, tuple(looks), max_n)
+    estimate = (k_low + k_high) / 2 / n
+    return Part(label, float(estimate), lo, hi, int(n), verdict, abs(estimate - 0.5), favourable, needed, True,
+                method, MOST)
 
 
 def _sign_parts(label: str, values: np.ndarray, bound: Bound, s: Settings, parts: int, level: str = ACROSS) -> list[Part]:
@@ -551,6 +556,11 @@ def paired_values(a: list[list[Run]], b: list[list[Run]] | None = None, ref: flo
     return Values(seeds, pooled, len(episodes), moments)
 
 
+def parts_have_moments(parts: list[tuple[str, Values]]) -> bool:
+    """Whether some part's runs are known only by curve points' moments (no final episodes)."""
+    return any(v.moments or (v.episodes is None and v.seeds) for _, v in parts)
+
+
 def return_rows(rows: "_Rows", cid: str, key: tuple[str, str, str], quantity: str, parts: list[tuple[str, Values]],
                 bound: Bound, question: str, detail: str, rising: str = "", runs_unit: str = "seeds") -> None:
     """A return claim's rows at both levels: the mean (an estimate, no interval: :data:`.intervals.NO_MEAN`) and
@@ -573,7 +583,11 @@ def return_rows(rows: "_Rows", cid: str, key: tuple[str, str, str], quantity: st
         rows.add(cid, key, level, quantity, means, math.nan, math.nan, math.nan, rising=rising, runs_unit=runs_unit,
                  detail=f"mean of {detail}, over {over}; an estimate only: {NO_MEAN.assumes}")
         who = "seeds" if level == ACROSS else "episodes (of one run: the sign test; of several pooled: Hoeffding)"
+        note = "" if typical or level == ACROSS else (
+            "no per-episode values to pair (the source gives only each run's mean, std and n)" if parts_have_moments(parts)
+            else "no per-episode values recorded")
         rows.add(cid, key, level, f"{quantity}, typical run", typical, math.nan, math.nan, math.nan, rising=rising,
+                 note=note,
                  role="typical", question=question if level == ACROSS else question.replace("runs", "episodes"),
                  detail=f"fraction of {who} whose {detail} is beyond the bound; supported if most are (exact sign test"
                  f"{', group-sequential over the audit looks' if rows.s.looks and level == ACROSS else ''}); "

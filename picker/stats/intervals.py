@@ -17,11 +17,12 @@ errors on every distribution shaped like picker results. Below that, the verdict
   Hoeffding's bound needs only independence and the bounds. Hoeffding, JASA 1963, Theorem 2.
 - :func:`clopper_pearson`: a fraction of runs (how many runs are beyond a bound). Exact binomial;
   valid at every n. Clopper & Pearson, Biometrika 1934.
-- :func:`t_interval` / :func:`welch_interval`: means and differences of returns (unbounded).
-  Assume the mean of runs is close to normal; valid from :data:`T_VALID_FROM` runs per sample.
-  Calibrated (:func:`t_level`): a 95% interval takes its t quantile at 97%. Uncalibrated, t covers
-  only 0.943 on bimodal returns (30% of seeds fail) at n = 10, 20 and 30, even with 40,000
-  simulations; calibrated it covers 0.958-0.964 there. At n <= 7 it fails either way (0.91 at 7).
+- :func:`t_interval` / :func:`welch_interval`: means and differences of returns (unbounded). They assume the
+  mean of runs is close to normal, and that fails on the shape picker seeds have: when 10% of seeds collapse,
+  the calibrated t covers 0.66 at n = 10 (35% of 10-seed samples hold no failure, and then the interval sits
+  wholly above the mean). No interval of the mean of unbounded values can hold for every shape at a fixed n
+  (Bahadur & Savage 1956), so return claims are decided by what most runs do (:mod:`.signtest`), and the mean
+  of returns is an estimate only (:data:`NO_MEAN`). These two stay to show why, in the coverage suite.
 
 A floor no valid method escapes without assuming a shape: for values in [0, 1] that all equal 1,
 the distribution with mass alpha^(1/n) at 1 and the rest at 0 is consistent with the data, so a
@@ -39,9 +40,6 @@ from scipy import stats as sps
 
 from picker.stats.evidence import Sample, interval, welch
 
-#: runs per sample from which the calibrated t and Welch intervals pass the coverage suite on returns
-#: (bimodal with 30% failed runs, 95%: 0.84 at n = 5, 0.91 at 7, 0.96 at 10)
-T_VALID_FROM = 10
 #: share of the requested alpha the t and Welch intervals spend: 0.6 * 0.05 = 0.03, a 97% quantile for 95%
 T_ALPHA_SHARE = 0.6
 
@@ -86,17 +84,12 @@ HOEFFDING_SEQ = Method("Hoeffding (Bonferroni over looks)", f"{HOEFFDING.assumes
                        "planned looks", 1, f"{HOEFFDING.reference}; Bonferroni over planned looks")
 CLOPPER_PEARSON = Method("Clopper-Pearson", "independent runs; counts the runs beyond the bound (exact binomial)", 1,
                          "Clopper & Pearson 1934")
-T = Method("t (calibrated)", f"assumes the mean of runs is close to normal; quantile at 97% for 95% (coverage "
-           f"shown from {T_VALID_FROM} runs on bimodal and heavy-tailed returns)", T_VALID_FROM, "Student 1908")
-WELCH = Method("Welch (calibrated)", f"assumes each sample's mean is close to normal; quantile at 97% for 95% "
-               f"(coverage shown from {T_VALID_FROM} runs in each)", T_VALID_FROM, "Welch 1947")
-#: the same intervals in a sequential audit: alpha split over the planned looks at which each is valid (Bonferroni)
-T_SEQ = Method("t (calibrated, Bonferroni over looks)", f"{T.assumes}; alpha divided among the audit's planned looks "
-               f"(from {T_VALID_FROM} runs)", T_VALID_FROM, f"{T.reference}; Bonferroni over planned looks")
-WELCH_SEQ = Method("Welch (calibrated, Bonferroni over looks)", f"{WELCH.assumes}; alpha divided among the audit's "
-                   f"planned looks (from {T_VALID_FROM} runs)", T_VALID_FROM, f"{WELCH.reference}; Bonferroni over planned looks")
-CLOPPER_PEARSON_SEQ = Method("Clopper-Pearson (Bonferroni over looks)", f"{CLOPPER_PEARSON.assumes}; alpha divided "
-                             "among the audit's planned looks", 1, f"{CLOPPER_PEARSON.reference}; Bonferroni over planned looks")
+#: t and Welch intervals of a mean of returns: valid for no n on every shape the claims meet (the coverage suite:
+#: 0.66 and 0.67 at n = 10 when 10% of seeds collapse), so no verdict rests on them; kept to show why
+T = Method("t (calibrated)", "assumes the mean of runs is close to normal; fails when a minority of seeds collapse "
+           "(covers 0.66 for 0.95 at n = 10 with 10% collapsed), so it decides nothing", 10 ** 9, "Student 1908")
+WELCH = Method("Welch (calibrated)", "assumes each sample's mean is close to normal; fails when a minority of seeds "
+               "collapse (0.67 at n = 10), so it decides nothing", 10 ** 9, "Welch 1947")
 #: the headline rows' method (picker/stats/signtest.py): exact for every distribution at every n
 SIGN = Method("sign test (exact)", "independent runs; counts the runs strictly beyond the bound (ties count as not beyond), "
               "so no shape is assumed; one-sided at alpha each way (at most one verdict can be wrong); a claim over "
@@ -110,8 +103,8 @@ NO_MEAN = Method("no valid interval for the mean", "returns are unbounded: no in
                  "shape at these n (the calibrated t covers 0.67-0.80 at n = 10 when 10-20% of seeds collapse; "
                  "tests/stats/test_coverage.py), so the mean is an estimate only and no verdict rests on it",
                  10 ** 9, "Bahadur & Savage 1956")
-METHODS = {m.name: m for m in (BETTING, BETTING_CS, HOEFFDING, HOEFFDING_SEQ, CLOPPER_PEARSON, T, WELCH, T_SEQ,
-                               WELCH_SEQ, CLOPPER_PEARSON_SEQ, SIGN, SIGN_SEQ, NO_MEAN)}
+METHODS = {m.name: m for m in (BETTING, BETTING_CS, HOEFFDING, HOEFFDING_SEQ, CLOPPER_PEARSON, T, WELCH, SIGN, SIGN_SEQ,
+                               NO_MEAN)}
 
 
 def _check(x: Sequence[float] | np.ndarray, bounds: tuple[float, float]) -> np.ndarray:
@@ -267,7 +260,7 @@ def t_interval(x: Sequence[float] | np.ndarray, confidence: float = 0.95) -> tup
     """Two-sided t interval of the mean of ``x`` (n,): mean +- t_{1-alpha'/2, n-1} s / sqrt(n); NaN for n < 2.
 
     The quantile is taken at :func:`t_level` (``confidence`` 0.95: t_{0.985, n-1}). Assumes the mean of the
-    values is close to normal; valid (coverage-tested) from :data:`T_VALID_FROM`."""
+    values is close to normal: not used for verdicts (:data:`T`)."""
     a = np.asarray(x, dtype=np.float64).reshape(-1)
     if a.size < 2:
         return math.nan, math.nan
@@ -278,8 +271,8 @@ def welch_interval(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndar
                    confidence: float = 0.95) -> tuple[float, float]:
     """Welch's two-sided interval of mean(a) - mean(b), Welch-Satterthwaite df; NaN if either has n < 2.
 
-    Quantile at :func:`t_level`, as :func:`t_interval`. Assumes each sample's mean is close to normal; valid
-    (coverage-tested) from :data:`T_VALID_FROM` in each."""
+    Quantile at :func:`t_level`, as :func:`t_interval`. Assumes each sample's mean is close to normal: not used
+    for verdicts (:data:`WELCH`)."""
     a, b = np.asarray(a, dtype=np.float64).reshape(-1), np.asarray(b, dtype=np.float64).reshape(-1)
     if a.size < 2 or b.size < 2:
         return math.nan, math.nan

@@ -19,7 +19,7 @@ from picker.config import schema_default
 from picker.stats import aggregate as agg
 from picker.stats import paper, significance
 from picker.stats.collect import Collection
-from picker.stats.evidence import Sample, interval
+from picker.stats.evidence import Sample
 from picker.stats.ingest import Run
 from picker.stats.intervals import betting_ci
 

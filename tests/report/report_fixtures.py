@@ -17,7 +17,7 @@ import pandas as pd
 
 from picker import layout
 from picker.config import Config
-from picker.stats.intervals import BETTING, CLOPPER_PEARSON, T, WELCH, Method
+from picker.stats.intervals import BETTING, CLOPPER_PEARSON, NO_MEAN, SIGN, T, WELCH, Method
 
 ENV = "AntBulletEnv-v0"
 MEMBERS = ("ppo", "trpo", "sac")
@@ -52,7 +52,7 @@ EVEN = 1 / 3 + 0.2
 def claims_row(cid: str, scenario: str, level: str, quantity: str, measurement: float, lo: float, hi: float, n: int,
                verdict: str, headline: bool = False, role: str = "claim", part: str = "",
                methods: tuple[Method, ...] = (), bound: tuple[str, float, float] = ("", np.nan, np.nan),
-               n_needed: float = np.nan, needed: str = "") -> dict[str, Any]:
+               n_needed: float = np.nan, needed: str = "", question: str = "", mean: float = np.nan) -> dict[str, Any]:
     """One claims.csv row, with the method columns worded as the stats stage words them."""
     kind, low, high = bound
     return dict(claim_id=cid, claim=CLAIM_TEXT[cid], scenario=scenario, variant="paper", measurement=measurement,
@@ -60,52 +60,65 @@ def claims_row(cid: str, scenario: str, level: str, quantity: str, measurement: 
                 level=level, quantity=quantity, n=n, unit="seeds" if level == "across runs" else "episodes",
                 headline=headline, n_needed=n_needed, needed=needed, role=role, part=part,
                 method="; ".join(m.name for m in methods), assumes="; ".join(f"{m.name}: {m.assumes}" for m in methods),
-                bound_kind=kind, bound_low=low, bound_high=high)
+                bound_kind=kind, bound_low=low, bound_high=high, question=question or CLAIM_TEXT[cid],
+                mean=measurement if np.isnan(mean) else mean)
 
 
 def make_claims() -> pd.DataFrame:
-    """claims.csv: a headline row per claim, C1 and C4 with a row per part, C2 and C3 with their typical-run rows.
+    """claims.csv: a headline row per claim (its typical-run row: the sign test on the fraction of runs beyond the
+    bound), C1 and C4 with a row per part, every claim with its mean row (shares: betting; returns: no interval).
 
-    12 seeds across runs (every method valid there); C5 within run has 5 episodes, too few for Welch."""
+    12 seeds across runs; C5 within run has 5 episodes."""
     within = ("within", 0.8, 1.2)
     above0, below0 = ("above", 0.0, np.nan), ("below", np.nan, 0.0)
     most = ("above", 0.5, np.nan)  # typical run: most runs beyond the bound
     across, inside = "across runs", "within run"
+    typical = "final return, typical run"
+    no_mean = "no valid interval for the mean at n = 12 (returns are unbounded); the typical-run row decides"
+    q1, q4 = "most runs within +-20% of the sub-policies' average reward, at every term", "most runs beat ppo-mlp"
     return pd.DataFrame([
-        claims_row("C1", "similar", across, "final return", 1.03, 0.95, 1.08, 12, "supported", True, part="k6",
-                   methods=(T,), bound=within),
-        claims_row("C1", "similar", across, "final return", 1.01, 0.93, 1.09, 12, "supported", role="part", part="k1",
-                   methods=(T,), bound=within),
-        claims_row("C1", "similar", across, "final return", 1.03, 0.95, 1.08, 12, "supported", role="part", part="k6",
-                   methods=(T,), bound=within),
-        claims_row("C1", "similar", inside, "final return", 1.03, 1.01, 1.05, 60, "supported", part="k6",
-                   methods=(T,), bound=within),
-        claims_row("C2", "differ", across, "greedy share", 0.36, 0.30, 0.45, 12, "supported", True, part="k1",
+        claims_row("C1", "similar", across, typical, 11 / 12, 0.61, 0.99, 12, "supported", True, role="typical",
+                   part="k6", methods=(SIGN,), bound=most, question=q1, mean=1.03),
+        claims_row("C1", "similar", across, typical, 1.0, 0.78, 1.0, 12, "supported", role="part", part="k1",
+                   methods=(SIGN,), bound=most, question=q1, mean=1.01),
+        claims_row("C1", "similar", across, typical, 11 / 12, 0.61, 0.99, 12, "supported", role="part", part="k6",
+                   methods=(SIGN,), bound=most, question=q1, mean=1.03),
+        claims_row("C1", "similar", across, "final return", 1.03, np.nan, np.nan, 12, "inconclusive", part="k6",
+                   methods=(NO_MEAN,), bound=within, needed=no_mean),
+        claims_row("C1", "similar", inside, typical, 0.95, 0.88, 0.99, 60, "supported", role="typical", part="k6",
+                   methods=(SIGN,), bound=most, question=q1, mean=1.03),
+        claims_row("C2", "differ", across, "greedy share", 0.36, 0.30, 0.45, 12, "supported", part="k1",
                    methods=(BETTING,), bound=("below", np.nan, EVEN)),
-        claims_row("C2", "differ", across, "greedy share, typical run", 11 / 12, 0.615, 0.998, 12, "supported",
-                   role="typical", part="k1", methods=(CLOPPER_PEARSON,), bound=most),
+        claims_row("C2", "differ", across, "greedy share, typical run", 11 / 12, 0.615, 0.998, 12, "supported", True,
+                   role="typical", part="k1", methods=(SIGN,), bound=most, mean=0.36,
+                   question="most runs pick their most-picked member at most 53% of the time at term 1"),
         claims_row("C2", "differ", inside, "training share", 0.36, np.nan, np.nan, 0, "inconclusive",
                    needed="no honest within-run interval from training counts"),
-        claims_row("C3", "differ", across, "greedy share", 0.92, 0.85, 0.97, 12, "inconclusive", True, part="k6",
+        claims_row("C3", "differ", across, "greedy share", 0.92, 0.85, 0.97, 12, "inconclusive", part="k6",
                    methods=(BETTING,), bound=("above", 0.9, np.nan), n_needed=40.0,
                    needed="40 seeds would decide it (supported) at the observed spread"),
-        claims_row("C3", "differ", across, "greedy share, typical run", 0.75, 0.428, 0.945, 12, "inconclusive",
-                   role="typical", part="k6", methods=(CLOPPER_PEARSON,), bound=most, n_needed=26.0,
-                   needed="26 seeds would decide it (supported) at the observed spread"),
-        claims_row("C4", "similar", across, "final return", 12.0, -30.0, 50.0, 12, "inconclusive", True, part="k3",
-                   methods=(WELCH,), bound=above0,
-                   needed="no affordable number of seeds (<= 50) decides this; the effect is within 12 of the bound (k3)"),
-        claims_row("C4", "similar", across, "final return", 12.0, -30.0, 50.0, 12, "inconclusive", role="part",
-                   part="k3", methods=(WELCH,), bound=above0),
-        claims_row("C4", "similar", across, "final return", 30.0, -10.0, 70.0, 12, "inconclusive", role="part",
-                   part="k6", methods=(WELCH,), bound=above0, n_needed=30.0,
-                   needed="30 seeds would decide it (supported) at the observed spread"),
-        claims_row("C5", "similar", across, "final return", 5.0, 1.0, 9.0, 12, "not supported", True,
-                   part="long - mid", methods=(WELCH,), bound=below0),
-        claims_row("C5", "similar", inside, "final return", 4.0, 0.5, 7.5, 5, "inconclusive", part="long - mid",
-                   methods=(WELCH,), bound=below0, n_needed=10.0,
-                   needed="inconclusive: 5 episodes is too few for a valid interval of this quantity (Welch (calibrated) "
-                          "is valid from 10); needs >= 10 episodes (not supported at the observed spread)"),
+        claims_row("C3", "differ", across, "greedy share, typical run", 0.75, 0.428, 0.945, 12, "inconclusive", True,
+                   role="typical", part="k6", methods=(SIGN,), bound=most, n_needed=16.0, mean=0.92,
+                   needed="+4 agreeing seeds (beyond the bound) would decide it: supported at 16",
+                   question="most runs pick ppo more than 90% of the time at term 6"),
+        claims_row("C4", "similar", across, typical, 0.5, 0.2, 0.8, 12, "inconclusive", True, role="typical",
+                   part="k3", methods=(SIGN,), bound=most, question=q4, mean=12.0,
+                   needed="the seeds so far split (k3: 50% of 12 beyond): no affordable number of agreeing seeds "
+                          "decides it"),
+        claims_row("C4", "similar", across, typical, 0.5, 0.2, 0.8, 12, "inconclusive", role="part",
+                   part="k3", methods=(SIGN,), bound=most, question=q4, mean=12.0),
+        claims_row("C4", "similar", across, typical, 0.75, 0.43, 0.94, 12, "inconclusive", role="part",
+                   part="k6", methods=(SIGN,), bound=most, n_needed=16.0, question=q4, mean=30.0,
+                   needed="+4 agreeing seeds (beyond the bound) would decide it: supported at 16"),
+        claims_row("C4", "similar", across, "final return", 12.0, np.nan, np.nan, 12, "inconclusive", part="k3",
+                   methods=(NO_MEAN,), bound=above0, needed=no_mean),
+        claims_row("C5", "similar", across, typical, 1 / 12, 0.004, 0.34, 12, "not supported", True, role="typical",
+                   part="long - mid", methods=(SIGN,), bound=most, mean=5.0,
+                   question="in most seeds the terms [12, 15] do worse than the terms [3, 6, 9]"),
+        claims_row("C5", "similar", inside, typical, 0.4, 0.05, 0.85, 5, "inconclusive", role="typical",
+                   part="long - mid", methods=(SIGN,), bound=most, mean=4.0,
+                   needed="the episodes so far split (long - mid: 40% of 5 beyond): no affordable number of agreeing "
+                          "episodes decides it"),
     ])
 
 

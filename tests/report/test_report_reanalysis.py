@@ -39,21 +39,28 @@ def test_one_run_source_gets_within_run_verdicts(reanalysed: dict) -> None:
     head = claims[claims.headline]
     assert set(head.level) == {"within run"}  # one run per configuration
     assert sorted(head.claim_id.unique()) == ["C1", "C2", "C3", "C4", "C5"]
-    # every return claim has an interval over the last point's 5 episodes; no NaN where a number exists
-    returns = claims[(claims.level == "within run") & claims.claim_id.isin(["C1", "C4", "C5"])]
-    assert returns[["measurement", "ci_low", "ci_high"]].notna().all().all()
-    # differ, k = 6 at 2031.1 +- 6.5 against the members' average 1193.7: far outside C1's +-20%
+    # return claims: the mean of the last point's 5 episodes is an estimate only (no interval); the typical
+    # episode's row counts the episodes beyond the bound that the point's mean and std allow (Cantelli), and the
+    # sign test decides on that count. C5 compares different runs, whose episodes cannot be paired from moments
+    returns = claims[(claims.level == "within run") & claims.claim_id.isin(["C1", "C4"])]
+    typical = returns.quantity.str.endswith("typical run")
+    assert returns[~typical][["measurement", "mean"]].notna().all().all() and returns[~typical].ci_low.isna().all()
+    assert returns[typical][["measurement", "ci_low", "ci_high"]].notna().all().all()
+    c5 = claims[(claims.claim_id == "C5") & (claims.level == "within run") & (claims.role == "typical")]
+    assert not c5.empty and c5.needed.str.contains("no per-episode values to pair").all()
+    # differ, k = 6 at 2031.1 +- 6.5 against the members' average 1193.7: every one of its 5 episodes lies above
+    # 1.2 (at most 5 x 6.5^2 / (6.5^2 + 598^2) < 1 can be at or below it), k = 1 likewise: 0 of 5 within at both
+    # terms. Not supported needs alpha / 2 terms = 0.025 at one part, and 5 of 5 gives p = 1/32: one episode short
     c1 = claims[(claims.claim_id == "C1") & (claims.scenario == "differ") & (claims.level == "within run")
-                & (claims.role == "claim")].iloc[0]
-    # far above 1.2, but 5 episodes are too few for a valid t interval: inconclusive until 10 episodes
-    assert c1.ci_low > 1.2 and c1.verdict == "inconclusive"
-    assert c1.needed.startswith("inconclusive: 5 episodes is too few for a valid interval")
+                & (claims.role == "typical")].iloc[0]
+    assert c1.measurement == 0.0 and c1["mean"] > 1.2 and c1.verdict == "inconclusive" and c1.headline
+    assert c1.needed.startswith("+1 episodes not beyond the bound") and c1.n_needed == 6
     # selection claims from training counts: a measurement, and no invented interval
     c3 = claims[(claims.claim_id == "C3") & claims.headline].iloc[0]
     assert c3.quantity == "training share" and c3.measurement == pytest.approx(480000 / 499257)
     assert pd.isna(c3.ci_low) and "not independent samples" in c3.needed
-    # inconclusive return claims say what would decide them
-    undecided = returns[returns.verdict == "inconclusive"]
+    # inconclusive typical-run rows say what would decide them
+    undecided = returns[typical & (returns.verdict == "inconclusive")]
     assert not undecided.empty and undecided.needed.str.contains("episodes").all()
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import base64
 import hashlib
 import re
@@ -163,12 +165,13 @@ def test_selection_and_claims_numbers(rendered: dict) -> None:
     head = claims[claims["headline"].astype(str) == "True"]
     rows = _rows(rendered["parsed"], "claims")  # the headline table: one row per claim, the level it rests on
     assert len(rows) == len(head) < len(claims)
-    assert [r[6][0] for r in rows] == list(head["verdict"])
+    assert [r[7][0] for r in rows] == list(head["verdict"])
     for row, (_, c) in zip(rows, head.iterrows()):
-        assert float(row[4][1]["data-value"]) == c["measurement"]
-        assert "verdict" in row[6][1]["class"]
-        assert row[3][0].startswith(c["level"])
-        assert row[7][0] == (c["needed"] if isinstance(c["needed"], str) and c["needed"] else "–")
+        assert float(row[4][1]["data-value"]) == c["measurement"]  # the fraction of runs beyond the bound
+        assert float(row[5][1]["data-value"]) == pytest.approx(c["mean"]) or math.isnan(c["mean"])  # the estimate
+        assert "verdict" in row[7][1]["class"]
+        assert row[3][0].startswith(f"{c['question']} · {c['level']}")
+        assert row[8][0] == (c["needed"] if isinstance(c["needed"], str) and c["needed"] else "–")
     levels = _rows(rendered["parsed"], "claims_levels")  # every row, both levels
     assert [(r[0][0], r[2][0], r[3][0]) for r in levels] == list(zip(claims.claim_id, claims.level, claims.quantity))
 
@@ -177,8 +180,8 @@ def test_every_headline_claim_shows_its_method_and_what_it_assumes(rendered: dic
     claims = rendered["tables"]["claims"]
     head = claims[claims["headline"]]
     rows = _rows(rendered["parsed"], "claims")
-    assert [r[5][0] for r in rows] == list(head["method"])  # the method column, row by row
-    assert all(r[5][0] and r[5][0] != "–" for r in rows)
+    assert [r[6][0] for r in rows] == list(head["method"])  # the method column, row by row
+    assert all(r[6][0] and r[6][0] != "–" for r in rows)
     for row, (_, c) in zip(rows, head.iterrows()):  # the evidence names the part whose interval is shown
         assert f"deciding part {c['part']}" in row[3][0]
     c1 = next(r for r in rows if r[0][0] == "C1")
@@ -186,11 +189,12 @@ def test_every_headline_claim_shows_its_method_and_what_it_assumes(rendered: dic
     # the table beside it: what each headline row's method assumes, in the same order
     method = _rows(rendered["parsed"], "claims_method")
     assert [(r[0][0], r[3][0]) for r in method] == list(zip(head["claim_id"], head["assumes"]))
-    assert method[0][3][0].startswith("t (calibrated): assumes the mean of runs is close to normal")
+    assert method[0][3][0].startswith("sign test (exact): independent runs; counts the runs strictly beyond")
     caption = rendered["html"].split('data-table="claims"', 1)[1].split('<p class="caption">', 1)[1]
     assert "valid at every n" in caption and "Waudby-Smith &amp; Ramdas 2024" in caption
     claims_section = rendered["html"].split('<section id="claims">', 1)[1].split("</section>", 1)[0]
-    assert "valid from 10 samples" in caption and "t interval over seeds" not in claims_section
+    assert "exact sign test" in caption and "covers 0.66 for a promised 0.95" in caption
+    assert "t interval over seeds" not in claims_section
 
 
 def test_claims_levels_lists_parts_and_typical_runs(rendered: dict) -> None:
@@ -199,13 +203,16 @@ def test_claims_levels_lists_parts_and_typical_runs(rendered: dict) -> None:
     assert [(r[4][0], r[5][0]) for r in rows] == [(role, part or "–") for role, part in zip(claims.role, claims.part)]
     assert {"part", "typical"} <= {r[4][0] for r in rows}
     typical = [r for r in rows if r[4][0] == "typical"]
-    assert [(r[0][0], r[3][0], r[8][0]) for r in typical] == [("C2", "greedy share, typical run", "Clopper-Pearson"),
-                                                             ("C3", "greedy share, typical run", "Clopper-Pearson")]
+    assert [(r[0][0], r[2][0], r[8][0]) for r in typical] == [
+        ("C1", "across runs", "sign test (exact)"), ("C1", "within run", "sign test (exact)"),
+        ("C2", "across runs", "sign test (exact)"), ("C3", "across runs", "sign test (exact)"),
+        ("C4", "across runs", "sign test (exact)"), ("C5", "across runs", "sign test (exact)"),
+        ("C5", "within run", "sign test (exact)")]
     assert [r[8][0] for r in rows] == [m or "–" for m in claims.method]
-    # the headline marking: exactly the headline rows, none of them a part or a typical row
+    # the headline marking: exactly the headline rows, each a typical-run row (the runs' question), none a part
     marked = [css == "headline" for css in _row_classes(rendered["parsed"], "claims_levels")]
     assert marked == list(claims.headline) and sum(marked) == 5
-    assert {r[4][0] for r, m in zip(rows, marked) if m} == {"claim"}
+    assert {r[4][0] for r, m in zip(rows, marked) if m} == {"typical"}
 
 
 def _figure_in_tex(tex: str, fid: str) -> bool:

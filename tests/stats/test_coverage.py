@@ -1,24 +1,26 @@
-"""Coverage of every interval method the claims use, at the numbers of runs it is used at.
+"""Coverage and error rates of every method the claims use, at the numbers of runs it is used at.
 
-Seeded simulations of data shaped like picker results. A method passes at n if its two-sided 95%
-interval covers the true mean at least ``nominal - 3 * MCSE`` of the time, MCSE = sqrt(p (1 - p) / sims)
-at p = nominal. The suite shows the t interval failing on selection shares at n = 4 (what the claims
-used before), and the methods now in use passing wherever :mod:`picker.stats.intervals` lets a verdict
-rest on them (``Method.valid_from``).
+Seeded simulations of data shaped like picker results. An interval passes at n if its two-sided 95% interval
+covers the true mean at least ``nominal - 3 * MCSE`` of the time (MCSE = sqrt(p (1 - p) / sims) at p = nominal);
+a test passes if it errs at most ``alpha + 3 * MCSE`` of the time.
 
-Shapes:
-- ``shares``: bounded and skewed with a failure mode. 75% of runs pick the best member almost always
-  (Beta(30, 1), mean 0.968), 25% are torn between two (Beta(10, 10), mean 0.5). True mean 0.851.
-- ``bimodal``: returns where 30% of seeds never learn: N(1000, 100) w.p. 0.7, N(200, 60) w.p. 0.3.
-- ``heavy``: heavy-tailed returns, 500 + 100 * Student-t with 3 degrees of freedom.
-- ``pooled``: the within-run level's episodes, pooled over runs whose means differ. Each run's mean is
-  drawn from ``shares`` (or ``bimodal`` for returns) and its 10 episodes scatter around it; the target is
-  the average of the runs' means, for the runs at hand.
+What it shows:
+- the calibrated t and Welch intervals of a mean of returns fail at n = 10 when 10% of seeds collapse (0.66 and
+  0.67 for a promised 0.95), so no return verdict rests on them (``NO_MEAN``), and t fails on shares at n = 4;
+- the headline's exact sign test (:mod:`picker.stats.signtest`, through claims.py) errs at most alpha on every
+  shape at every n it is used at; the group-sequential boundary over the audit's looks and the split over a
+  claim's parts hold the family-wise error; looking at every wave without the split does not;
+- the counts a published mean/std/n allows (Cantelli) always hold the true count;
+- the betting interval and sequence cover bounded shares at every n; Hoeffding covers episodes pooled over runs
+  whose means differ, where the betting sequence does not.
 
-Simulation sizes: 500 samples per case for the betting methods (direct calls; they cover 0.99+), 4,000
-for t and Welch. The plain t interval's shortfall on bimodal returns is small but real (0.943 at n = 10,
-20 and 30 with 40,000 simulations), so the t and Welch intervals in use are calibrated
-(:func:`picker.stats.intervals.t_level`).
+Shapes (``SHAPES``): minority collapses of 5, 10, 20 and 30% of seeds (N(900, 30) or N(150, 50)); ``bimodal``
+(30% never learn: N(1000, 100) or N(200, 60)); ``heavy`` (500 + 100 t_3); ``long_tail`` (900 minus a lognormal);
+``ties`` (half the seeds return exactly 42, the step they all fall at; else 700 or 900); ``shares`` (75% Beta(30, 1),
+25% Beta(10, 10): mean 0.851); ``discrete_shares`` (ties at 0.9 and 1.0).
+
+Sizes keep the suite to a few minutes: 500-1,000 draws for methods called one sample at a time, 4,000 for t and
+Welch, 20,000 for the vectorised family-wise simulations.
 """
 
 from __future__ import annotations
@@ -29,8 +31,8 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from picker.stats.intervals import (BETTING, HOEFFDING, T, T_VALID_FROM, WELCH, betting_ci, betting_cs,
-                                    clopper_pearson, hoeffding_interval, t_interval, welch_interval)
+from picker.stats.intervals import (BETTING, HOEFFDING, T, WELCH, betting_ci, betting_cs, clopper_pearson,
+                                    hoeffding_interval, t_interval, welch_interval)
 
 NS = (3, 4, 5, 7, 10, 20, 30)
 NOMINAL = 0.95
@@ -116,93 +118,195 @@ def test_clopper_pearson_exact_coverage(n: int) -> None:
         assert cov >= NOMINAL - 1e-9, f"Clopper-Pearson at n={n}, p={p:.3f}: coverage {cov:.4f}"
 
 
-# ---------------- returns: t and Welch, only from T_VALID_FROM ----------------
-@pytest.mark.parametrize("n", [n for n in NS if n >= T_VALID_FROM])
-@pytest.mark.parametrize("shape", sorted(RETURNS))
-def test_t_covers_returns_from_valid_from(n: int, shape: str) -> None:
+# ---------------- returns: why no interval of the mean decides a return claim ----------------
+def collapse(rate: float, low: float = 150.0):
+    """A minority of seeds collapse: N(900, 30) w.p. 1 - rate, N(low, 50) w.p. rate (the default run's shape)."""
+    def draw(rng: np.random.Generator, size: tuple[int, ...]) -> np.ndarray:
+        fails = rng.random(size) < rate
+        return np.where(fails, rng.normal(low, 50, size), rng.normal(900, 30, size))
+    return draw, (1 - rate) * 900 + rate * low
+
+
+def test_calibrated_t_fails_at_ten_runs_on_a_minority_collapse() -> None:
+    # 10% of seeds collapse: 35% of 10-seed samples hold no failure, and then the interval sits above the mean
     sims = 4000
-    draw, mean = RETURNS[shape]
-    cov = t_coverage(draw, mean, n, sims, seed=300 + n)
-    assert T.valid_at(n)
-    assert cov >= floor(sims), f"t on {shape} returns at n={n} covered {cov:.3f} < {floor(sims):.3f}"
+    draw, mean = collapse(0.10)
+    cov = t_coverage(draw, mean, 10, sims, seed=21)
+    assert cov < floor(sims) and cov < 0.75, f"t at n=10 on a 10% collapse covered {cov:.3f}"  # measured 0.655
+    assert not T.valid_at(10)  # so no verdict rests on it
 
 
-def test_t_fails_on_bimodal_returns_below_valid_from() -> None:
-    # why T_VALID_FROM is not lower: at the largest tested n below it, a shape the claims meet breaks t
+def test_calibrated_welch_fails_at_ten_runs_on_a_minority_collapse() -> None:
     sims = 4000
-    below = max(n for n in NS if n < T_VALID_FROM)
-    cov = t_coverage(bimodal, BIMODAL_MEAN, below, sims, seed=11)
-    assert not T.valid_at(below)
-    assert cov < floor(sims), f"t on bimodal returns at n={below} covered {cov:.3f}"
+    draw, mean = collapse(0.10)
+    rng = np.random.default_rng(22)
+    a, b = draw(rng, (sims, 10)), rng.normal(800, 50, (sims, 10))
+    cov = float(np.mean([lo <= mean - 800 <= hi for lo, hi in (welch_interval(x, y) for x, y in zip(a, b))]))
+    assert cov < floor(sims) and cov < 0.75, f"Welch at n=10 on a 10% collapse covered {cov:.3f}"  # measured 0.67
+    assert not WELCH.valid_at(10)
 
 
-def welch_coverage(n: int, sims: int, seed: int) -> float:
-    rng = np.random.default_rng(seed)
-    a, b = bimodal(rng, (sims, n)), rng.normal(800, 50, (sims, n))
-    truth = BIMODAL_MEAN - 800
-    return float(np.mean([lo <= truth <= hi for lo, hi in (welch_interval(x, y) for x, y in zip(a, b))]))
+# ---------------- what most runs do: the exact sign test, on every shape ----------------
+def long_tail(rng: np.random.Generator, size: tuple[int, ...]) -> np.ndarray:
+    """A long lower tail: 900 minus a lognormal (median 55, a few seeds hundreds below)."""
+    return 900 - rng.lognormal(4, 1.2, size)
 
 
-@pytest.mark.parametrize("n", [n for n in NS if n >= T_VALID_FROM])
-def test_welch_covers_bimodal_differences_from_valid_from(n: int) -> None:
-    sims = 4000
-    cov = welch_coverage(n, sims, seed=400 + n)
-    assert WELCH.valid_at(n)
-    assert cov >= floor(sims), f"Welch at n={n} covered {cov:.3f}"
+def ties(rng: np.random.Generator, size: tuple[int, ...]) -> np.ndarray:
+    """Discrete returns with ties: half the seeds fall at the same step (return exactly 42), the rest 700 or 900."""
+    return rng.choice(np.array([42.0, 700.0, 900.0]), size=size, p=[0.5, 0.2, 0.3])
 
 
-def test_welch_fails_at_four_runs() -> None:
-    sims = 4000
-    cov = welch_coverage(4, sims, seed=12)
-    assert not WELCH.valid_at(4)
-    assert cov < floor(sims), f"Welch at n=4 covered {cov:.3f}"
+def discrete_shares(rng: np.random.Generator, size: tuple[int, ...]) -> np.ndarray:
+    """Greedy shares of a 1000-step evaluation, many runs tied at exactly 1.0 or 0.9."""
+    return rng.choice(np.array([0.9, 1.0, 0.6, 0.33]), size=size, p=[0.3, 0.2, 0.3, 0.2])
 
 
-
-# ---------------- the sequential audit: every look's interval covers at once ----------------
-#: planned looks of a sequential audit (audit.looks): the default config's (first wave 4, waves of 1, up to 12)
-#: and a long one (waves of 2 up to 30); t decides only at looks with n >= T_VALID_FROM
-SCHEDULES = {"default": tuple(range(4, 13)), "long": tuple(range(4, 31, 2))}
-
-
-@pytest.mark.parametrize("schedule", sorted(SCHEDULES))
-@pytest.mark.parametrize("shape", sorted(RETURNS))
-def test_sequential_t_covers_at_every_look_at_once(schedule: str, shape: str) -> None:
-    # the audit may stop at any look on what it sees, so what must hold is P(some valid look misses) <= 5%:
-    # each valid look's interval is the calibrated t at alpha / (number of valid looks) (t_level(c, looks))
-    from picker.stats.evidence import Sample, interval
-    from picker.stats.intervals import t_level
-
-    draw, mean = RETURNS[shape]
-    valid = [n for n in SCHEDULES[schedule] if n >= T_VALID_FROM]
-    level = t_level(NOMINAL, len(valid))
-    sims = 2000
-    x = draw(np.random.default_rng(11), (sims, max(valid)))
-    covered = np.ones(sims, dtype=bool)
-    for n in valid:
-        for i in range(sims):
-            if covered[i]:
-                lo, hi = interval(Sample.of(x[i, :n]), level)
-                covered[i] = lo <= mean <= hi
-    cov = float(covered.mean())
-    assert cov >= floor(sims), f"sequential t ({schedule}, {shape}, {len(valid)} looks) covered {cov:.3f} at once"
+#: every shape the suite meets, as draw(rng, size): minority collapses at 5-30%, bimodal, heavy and long tails, ties
+SHAPES = {**{f"collapse{round(100 * r):02d}": collapse(r)[0] for r in (0.05, 0.10, 0.20, 0.30)},
+          "bimodal": bimodal, "heavy": heavy, "long_tail": long_tail, "ties": ties, "shares": shares,
+          "discrete_shares": discrete_shares}
 
 
-def test_fixed_level_t_at_every_look_does_not_cover_at_once() -> None:
-    # without the split, looking at 10, 12, ..., 30 and stopping on what one sees misses more than 5% of the time
-    from picker.stats.evidence import Sample, interval
-    from picker.stats.intervals import t_level
+def least_favourable_bound(draw) -> float:
+    """A bound with P(a run strictly above it) as close to 1/2 as the shape allows, from above (<= 1/2): the
+    shape's median (at a tie, the atom itself, so ties count as not beyond)."""
+    return float(np.median(draw(np.random.default_rng(0), (400_001,))))
 
-    valid = [n for n in SCHEDULES["long"] if n >= T_VALID_FROM]
-    sims = 2000
-    x = bimodal(np.random.default_rng(12), (sims, max(valid)))
-    missed = np.zeros(sims, dtype=bool)
-    for n in valid:
-        for i in range(sims):
-            if not missed[i]:
-                lo, hi = interval(Sample.of(x[i, :n]), t_level(NOMINAL))
-                missed[i] = not lo <= BIMODAL_MEAN <= hi
-    assert missed.mean() > 1 - floor(sims), f"fixed-level t over {len(valid)} looks missed only {missed.mean():.3f}"
+
+#: numbers of runs the sign test is used at: one look of a fixed design (the default's first wave is 4, paper.yaml 5)
+#: and the audit's looks up to 12 (default), 20 (paper configs)
+SIGN_NS = (1, 2, 3, 4, 5, 6, 7, 8, 10, 12, 15, 20)
+ALPHA = 1 - NOMINAL
+
+
+def _supported_rate(values: np.ndarray, bound, parts: int = 1, looks: tuple[int, ...] = ()) -> float:
+    """How often the claims' own typical-run part says "supported" on each row of ``values`` (sims, n)."""
+    from dataclasses import replace as _replace
+
+    from picker.stats import claims
+    from picker.stats.tables import Settings
+
+    s = _replace(Settings(), looks=looks)
+    return float(np.mean([claims._sign_parts("x", row, bound, s, parts)[0].verdict == "supported" for row in values]))
+
+
+@pytest.mark.parametrize("shape", sorted(SHAPES))
+def test_sign_test_holds_its_level_on_every_shape_at_every_n(shape: str) -> None:
+    # the claim "most runs above b" with b at the median (false, or at the edge): a wrong "supported" <= alpha,
+    # and its mirror "most runs below b" likewise; by simulation through claims.py, and exactly from the binomial
+    from picker.stats.claims import Bound
+    from picker.stats.signtest import boundary
+
+    draw = SHAPES[shape]
+    b = least_favourable_bound(draw)
+    rng = np.random.default_rng(31)
+    sims = 1000
+    x = draw(rng, (sims, max(SIGN_NS)))
+    theta_up = float(np.mean(draw(np.random.default_rng(1), (400_000,)) > b))
+    theta_down = float(np.mean(draw(np.random.default_rng(1), (400_000,)) < b))
+    assert theta_up <= 0.5 + 3e-3 and theta_down <= 0.5 + 3e-3
+    ceiling = ALPHA + 3 * math.sqrt(ALPHA * (1 - ALPHA) / sims)
+    for n in SIGN_NS:
+        for bound, theta in ((Bound("above", low=b), theta_up), (Bound("below", high=b), theta_down)):
+            rate = _supported_rate(x[:, :n], bound)
+            c = boundary((n,), ALPHA)[n]
+            exact = 0.0 if c is None else float(sps.binom.sf(c - 1, n, min(theta, 0.5)))
+            assert exact <= ALPHA + 1e-12
+            assert rate <= ceiling, f"sign test on {shape} at n={n} ({bound.kind}): wrong 'supported' {rate:.3f}"
+
+
+def test_sign_test_on_ties_counts_a_tie_as_not_beyond() -> None:
+    # half the runs exactly at the bound: were a tie counted as beyond, every sample would say "supported"
+    from picker.stats.claims import Bound
+
+    x = ties(np.random.default_rng(32), (400, 12))
+    assert _supported_rate(x, Bound("above", low=42.0)) <= 0.05 + 3 * math.sqrt(0.05 * 0.95 / 400)
+    assert _supported_rate(x, Bound("above", low=41.9)) == 1.0  # every run beyond 41.9: 12 of 12 always decide
+
+
+@pytest.mark.parametrize("shape", ["collapse10", "collapse30", "ties", "shares"])
+def test_sign_test_decides_when_most_runs_agree(shape: str) -> None:
+    # power, so the test can fail: with the bound far below the bulk, 6 seeds decide "supported" nearly always,
+    # where 10% collapses give 6 of 6 with probability 0.9^6 = 0.53
+    from picker.stats.claims import Bound
+
+    draw = SHAPES[shape]
+    low = float(np.quantile(draw(np.random.default_rng(0), (100_000,)), 0.02)) - 1e-9
+    x = draw(np.random.default_rng(33), (500, 6))
+    rate = _supported_rate(x, Bound("above", low=low))
+    assert rate >= 0.8, f"{shape}: 6 seeds decided only {rate:.2f} of the time"
+
+
+#: the audit's planned looks: the default's (first wave 4, one seed a wave, to 12) and the paper configs' (5, to 20)
+SIGN_SCHEDULES = {"default": tuple(range(4, 13)), "paper": tuple(range(5, 21))}
+
+
+@pytest.mark.parametrize("schedule", sorted(SIGN_SCHEDULES))
+@pytest.mark.parametrize("parts", [1, 3, 6])
+def test_family_wise_error_over_parts_and_looks(schedule: str, parts: int) -> None:
+    # the audit looks after every wave and stops a claim at its first verdict. Two ways to be wrong:
+    # - "supported" while one part is false (theta = 1/2 exactly there, every other part always beyond);
+    # - "not supported" while every part is true (theta just above 1/2 in each, independent parts: the worst case
+    #   for a union). Each must happen in at most alpha of audits, over all parts and looks at once.
+    from picker.stats.signtest import boundary
+
+    looks = SIGN_SCHEDULES[schedule]
+    sims = 20_000
+    rng = np.random.default_rng(40 + parts)
+    beyond = rng.random((sims, parts, looks[-1])) < 0.5
+    counts = np.cumsum(beyond, axis=2)
+    need_for = boundary(looks, ALPHA)
+    need_against = boundary(looks, ALPHA / parts)
+    wrong_support = np.zeros(sims, dtype=bool)
+    wrong_reject = np.zeros(sims, dtype=bool)
+    decided = np.zeros(sims, dtype=bool)
+    for n in looks:
+        k = counts[:, :, n - 1]
+        support = need_for[n] is not None and (k[:, 0] >= need_for[n])  # the false part; the others always pass
+        reject = need_against[n] is not None and ((n - k) >= need_against[n]).any(axis=1)
+        support = np.asarray(support, dtype=bool) & ~decided
+        reject = np.asarray(reject, dtype=bool) & ~decided
+        wrong_support |= support
+        wrong_reject |= reject
+        decided |= support | reject
+    ceiling = ALPHA + 3 * math.sqrt(ALPHA * (1 - ALPHA) / sims)
+    assert wrong_support.mean() <= ceiling, f"{schedule}, {parts} parts: wrong 'supported' {wrong_support.mean():.4f}"
+    assert wrong_reject.mean() <= ceiling, f"{schedule}, {parts} parts: wrong 'not supported' {wrong_reject.mean():.4f}"
+
+
+def test_the_same_boundary_at_every_look_without_a_split_errs_more() -> None:
+    # the fixed-design sign test applied at each of the default's looks and stopped on what it sees: > alpha
+    from picker.stats.signtest import boundary
+
+    looks = SIGN_SCHEDULES["paper"]
+    sims = 20_000
+    counts = np.cumsum(np.random.default_rng(41).random((sims, looks[-1])) < 0.5, axis=1)
+    crossed = np.zeros(sims, dtype=bool)
+    for n in looks:
+        c = boundary((n,), ALPHA)[n]
+        if c is not None:
+            crossed |= counts[:, n - 1] >= c
+    assert crossed.mean() > ALPHA + 3 * math.sqrt(ALPHA * (1 - ALPHA) / sims), f"naive looks erred {crossed.mean():.3f}"
+
+
+@pytest.mark.parametrize("shape", sorted(SHAPES))
+def test_counts_from_moments_always_hold_the_true_count(shape: str) -> None:
+    # a published point gives mean, std (ddof 0) and n of its episodes; the counts Cantelli allows must contain
+    # the episodes' true count beyond the bound, every time (it is an inequality about the values themselves)
+    from picker.stats.claims import Bound, beyond, count_bounds
+
+    draw = SHAPES[shape]
+    rng = np.random.default_rng(51)
+    centre = least_favourable_bound(draw)
+    for n in (3, 5, 10):
+        x = draw(rng, (500, n))
+        for edge in (centre, 0.5 * centre, 1.2 * centre):
+            for bound in (Bound("above", low=edge), Bound("below", high=edge), Bound("within", 0.8 * edge, 1.2 * edge)):
+                for row in x:
+                    k = int(beyond(row, bound).sum())
+                    low, high = count_bounds(float(row.mean()), float(row.std()), n, bound)
+                    assert low <= k <= high, f"{shape} n={n} {bound}: {k} beyond, moments allow [{low}, {high}]"
 
 
 # ---------------- within run: episodes pooled over runs whose means differ ----------------
@@ -247,21 +351,3 @@ def test_betting_cs_fails_on_pooled_runs(runs: int) -> None:
     x, target = pooled_shares(np.random.default_rng(700 + runs), sims, runs)
     cov = float(np.mean([cs[-1, 0] <= m <= cs[-1, 1] for cs, m in zip(map(betting_cs, x), target)]))
     assert cov < floor(sims), f"the betting CS on {runs} pooled runs covered {cov:.3f}"
-
-
-@pytest.mark.parametrize("runs", POOLED_RUNS)
-def test_t_and_welch_cover_pooled_returns(runs: int) -> None:
-    # within-run returns: each run's mean a bimodal draw (some seeds never learn), its episodes N(mean, 50); the
-    # pooled sd holds the runs' spread too, so t errs wide, not narrow. Welch: against a member's pooled episodes
-    sims = 2000
-    rng = np.random.default_rng(800 + runs)
-    mu = bimodal(rng, (sims, runs))
-    x = rng.normal(mu[..., None], 50, (sims, runs, EPISODES)).reshape(sims, -1)
-    base = rng.normal(800, 20, (sims, runs))
-    y = rng.normal(base[..., None], 50, (sims, runs, EPISODES)).reshape(sims, -1)
-    assert T.valid_at(runs * EPISODES) and WELCH.valid_at(runs * EPISODES)
-    cov_t = float(np.mean([lo <= m <= hi for (lo, hi), m in zip(map(t_interval, x), mu.mean(axis=1))]))
-    cov_w = float(np.mean([lo <= d <= hi for (lo, hi), d in
-                           zip(map(welch_interval, x, y), mu.mean(axis=1) - base.mean(axis=1))]))
-    assert cov_t >= floor(sims), f"t on {runs} pooled runs' returns covered {cov_t:.3f}"
-    assert cov_w >= floor(sims), f"Welch on {runs} pooled runs' returns covered {cov_w:.3f}"

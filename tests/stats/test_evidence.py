@@ -16,7 +16,6 @@ from picker.stats import claims
 from picker.stats.collect import Collection
 from picker.stats.evidence import (Sample, half_width, interval, n_needed, welch, welch_half_width)
 from picker.stats.intervals import betting_ci, betting_n_needed
-from scipy import stats as sps
 from picker.stats.ingest import CurvePoint, Run
 from picker.stats.tables import Settings, selections_table
 
