@@ -39,10 +39,12 @@ picker:
 
 # the claims audit: picker.seeds is the first wave; then one seed per wave, in order, of only what a still-open
 # claim needs, until every claim is decided, none can be within max_seeds, or the next wave would take the planned
-# CPU (the job-cost model, the same on every machine) past max_cpu_hours. The first wave plans 0.71 CPU-h and a wave
-# of one seed ~0.04 (the model reads ~1.6x low on an AMD EPYC), so the cap leaves room for about one wave: the
-# 45-minute budget of issue 20. Raise it for an audit that can decide: the return claims need >= 10 seeds.
-audit: {sequential: true, wave: 1, max_seeds: 12, max_cpu_hours: 0.76}
+# CPU (the job-cost model, the same on every machine) past max_cpu_hours. Each headline asks what most runs do and is
+# decided by the exact sign test, group-sequential over these looks (4, 5, ..., 12 seeds): a one-part claim decides
+# at 5 agreeing seeds of 5, C4 (3 terms) against the claim at 6 of 6, C1 (6 terms) at 7 of 7. The first wave plans
+# 0.71 CPU-h and a wave of one seed ~0.04 (the model reads ~1.6x low on an AMD EPYC), so the cap leaves room for
+# about four waves: seeds 4-7.
+audit: {sequential: true, wave: 1, max_seeds: 12, max_cpu_hours: 0.9}
 
 stats:
   confidence: 0.95

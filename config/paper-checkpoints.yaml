@@ -93,6 +93,13 @@ picker:
     paper: {update: paper, observe: current}
     original: {update: paper, observe: reset}   # the paper's code: the Q-network sees the episode's first observation
 
+# the claims audit: seeds 0-4 are the first wave, then one seed a wave, in order, of what a still-open claim needs,
+# decided by the exact sign test, group-sequential over the looks 5, 6, ..., 12 (a one-part claim at 5 of 5, C4 at
+# 6 of 6, C1 at 7 of 7). The job-cost model plans the first wave at ~45 CPU-h; one more seed costs per claim 0.24
+# (C3) to 1.58 CPU-h (C1) for each scenario and variant, ~6.3 CPU-h for every open claim at once
+# (tools/scale_estimate.py), so the cap leaves room for about four waves of everything: 9 seeds.
+audit: {sequential: true, wave: 1, max_seeds: 12, max_cpu_hours: 70}
+
 stats:
   confidence: 0.95
   bootstrap_reps: 10000

@@ -47,6 +47,38 @@ def job_seconds(job: dict, margin: float) -> float:
     return job["resources"]["runtime"] * 60 / margin
 
 
+#: the picker terms each claim's one-more-seed wave runs (C4, C5 by the default claim settings: synergy terms 3..9,
+#: long terms above 10); C4 also runs the best member's baseline, C6/C8 every member's: counted as one baseline each
+CLAIM_TERMS = {"C1": lambda t: True, "C2": lambda t: t == 1, "C3": lambda t: t == 6, "C4": lambda t: 3 <= t <= 9,
+               "C5": lambda t: t > 10 or 3 <= t <= 9}
+CLAIM_BASELINES = {"C4": 1}
+
+
+def claim_seed_costs(jobs: list[dict], margin: float) -> list[tuple[str, str, str, float]]:
+    """(claim, scenario, variant, CPU-seconds) of one more picker seed of each claim: its terms' picker jobs (the
+    mean over the seeds planned, without curve evaluations an added seed does not run) and its baselines."""
+    pickers: dict[tuple[str, str, int], list[float]] = defaultdict(list)
+    baselines: dict[str, list[float]] = defaultdict(list)
+    for job in jobs:
+        w = job.get("wildcards", {})
+        if job["rule"] == "pickers":
+            pickers[(w["scenario"], w["variant"], int(w["term"]))].append(job_seconds(job, margin))
+        elif job["rule"] == "baselines_member":
+            baselines[w.get("scenario", "")].append(job_seconds(job, margin))
+    rows = []
+    for scenario, variant in sorted({(sc, v) for sc, v, _ in pickers}):
+        terms = sorted(t for sc, v, t in pickers if (sc, v) == (scenario, variant))
+        for cid, uses in CLAIM_TERMS.items():
+            used = [t for t in terms if uses(t)]
+            if not used or (cid == "C3" and scenario != "differ") or (cid == "C4" and scenario != "similar"):
+                continue
+            seconds = sum(min(pickers[(scenario, variant, t)]) for t in used)  # the cheapest: a seed without curves
+            if baselines.get(scenario):
+                seconds += CLAIM_BASELINES.get(cid, 0) * min(baselines[scenario])
+            rows.append((cid, scenario, variant, seconds))
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--configfile", type=Path, default=ROOT / "config/paper.yaml")
@@ -89,6 +121,9 @@ def main(argv: list[str] | None = None) -> int:
                 cpu = sum(job_seconds(j, args.margin) * j["threads"] for j in stage)
                 wall += max(longest, cpu / slots)
         print(f"wall time (est.) on {nodes} node(s) x {args.cores_per_node} cores: {wall / 3600:.1f} h")
+    print("one more picker seed, per claim (what a sequential audit's wave costs for an open claim):")
+    for cid, scenario, variant, seconds in claim_seed_costs(jobs, args.margin):
+        print(f"  {cid} {scenario}/{variant}: {seconds / 3600:.2f} CPU-h")
     return 0
 
 

@@ -111,49 +111,47 @@ tests.csv
     over the picking terms of one (env, scenario, variant, baseline, test). With 2 vs 2 seeds the
     smallest possible Mann-Whitney p is 1/3: it cannot reject at 5%.
 claims.csv
-    One row per paper claim, (env, scenario, variant) it applies to, ``level`` of evidence,
-    ``quantity`` measured and ``role`` (:mod:`.claims`, :mod:`.intervals`): ``claim_id``, ``claim``,
-    ``measurement``, ``ci_low/high``, ``verdict``, ``detail`` (how it was measured), ``env``,
-    ``variant``, ``level`` ("across runs": one number per seed; "within run": the episodes of the final
-    evaluations, pooled over seeds, or a curve-only source's last point from its mean, std and n; it
-    says nothing about seed-to-seed variation), ``quantity`` (final return | last curve point return |
-    greedy share | training share, and for C2/C3 "<share>, typical run"), ``n`` and ``unit`` (seeds or
-    episodes behind the interval; over parts, the smallest), ``role`` (claim: the claim's verdict over
-    all its parts; part: one term or comparison of it, a row of its own when a claim has several;
-    typical: for C2/C3, whether MOST runs are beyond the bound, a Clopper-Pearson interval on the
-    fraction of runs beyond it, above 0.5 to be supported: another question than the paper's, never the
-    headline), ``part`` (the part whose interval a claim row shows: the one that decided its verdict),
-    ``method`` and ``assumes`` (the interval's method and what it assumes: betting CI for shares, valid at
-    every n; Hoeffding for shares of episodes pooled over several runs, whose means differ (within run);
-    t / Welch, calibrated, valid from 10 runs per sample, for returns), ``bound_kind`` /
-    ``bound_low`` / ``bound_high`` (the bound the shown interval is judged against), ``headline`` (the
-    claim row the verdict rests on: across runs where every configuration has >= 2 seeds, else within
-    run; for C2/C3 the greedy share where the source has one), ``n_needed`` and ``needed`` (beside an
-    inconclusive verdict: the seeds or episodes at which a valid interval of the observed spread would
-    clear the bound, never fewer than the method's valid_from; "inconclusive: 4 seeds is too few for a
-    valid interval of this quantity (...); needs >= 10 seeds" when the method is not valid at the n in
-    hand; "train longer (the curve still rises ...)" when a return claim's picker curves still rise over
-    the last 20% of training; or why no affordable number, up to ``stats.claims.affordable_seeds`` /
-    ``affordable_episodes``, would). Verdict rule: supported if the whole interval of a method valid at
-    its n is on the claim's side of its bound, not supported if it is wholly on the other side, else
-    inconclusive (also with no interval, e.g. one seed); a claim over several parts is supported only if
-    every part is, not supported if any part is. ``configurations``: how many configurations (pickers,
-    baselines) the claim is computed from; the seconds one more seed of them costs are in claim_cost.csv.
-    C1 picker within +-``within`` (20%) of its sub-policies: per term 1 + (score - base) / |base|
-    with base = average member reward, bounds [0.8, 1.2]. C2 term 1 picks nearly evenly: the largest
-    share <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by
-    scenario reward) > ``greedy_share`` (0.9). Shares: of the final greedy evaluation's env steps
-    (within run: each episode's share is one sample, from final.json ``episode_selections``) and of all
-    training env steps (the paper's Figure 4 quantity; within run it has no interval, consecutive
-    training decisions being correlated). C4 (similar scenarios) each term in ``synergy_terms`` (3..9):
-    picker minus best member baseline (Welch interval) > 0, or minus the best member's reward (a
-    constant) without baselines. C5 too long a term hurts: runs of terms > ``long_term`` (10) minus runs
-    of terms in 3..9, Welch interval < 0.
+    One row per paper claim, (env, scenario, variant) it applies to, ``level`` of evidence, ``quantity``
+    measured and ``role`` (:mod:`.claims`, :mod:`.signtest`, :mod:`.intervals`): ``claim_id``, ``claim`` (the
+    paper's words), ``question`` (what the row asks of runs, in words: "most runs within +-20% of the
+    sub-policies' average reward, at every term"), ``measurement`` and ``ci_low/high`` (typical rows: the
+    fraction of runs beyond the bound and the sign test's one-sided Clopper-Pearson bounds, lower > 0.5 exactly
+    when supported; mean rows: the mean and its interval, none for returns), ``mean`` (the estimate: the mean of
+    the quantity, beside the fraction), ``verdict``, ``detail`` (how it was measured), ``env``, ``variant``,
+    ``level`` ("across runs": one number per seed; "within run": the final evaluation's episodes, or a
+    curve-only source's last point from its mean, std and n; it says nothing about seed-to-seed variation),
+    ``quantity`` (final return | last curve point return | greedy share | training share, with ", typical
+    run" on the rows that count runs beyond the bound), ``n`` and ``unit`` (seeds or episodes; over parts, the
+    smallest), ``role`` (typical: what most runs do, the headline's row, over all the claim's parts; claim: the
+    mean as an estimate over all parts; part: one term or comparison of either, a row of its own when a claim
+    has several), ``part`` (the part that decided the verdict), ``method`` and ``assumes`` (sign test (exact)
+    or its group-sequential form for typical rows; betting CI / CS or Hoeffding for the mean of shares; "no
+    valid interval for the mean" for returns), ``bound_kind`` / ``bound_low`` / ``bound_high`` (the bound the
+    shown interval is judged against: 0.5 for typical rows), ``headline`` (the typical row across runs where
+    every configuration has >= 2 seeds, else within run; for C2/C3 the greedy share where the source has one),
+    ``n_needed`` and ``needed`` (beside an open verdict: the seeds or episodes at which agreeing ones would
+    decide it, "+2 agreeing seeds (beyond the bound) would decide it: supported at 6"; "train longer (the curve
+    still rises ...)" when a return claim's picker curves still rise over the last 20% of training; or why no
+    affordable number, up to ``stats.claims.affordable_seeds`` / ``affordable_episodes``, would). Verdict rule:
+    the sign test, one-sided at alpha = 1 - confidence each way; a claim over several parts is supported only
+    if every part is, not supported if any part is at alpha / parts. ``configurations``: how many
+    configurations (pickers, baselines) the claim is computed from; the seconds one more seed of them costs
+    are in claim_cost.csv.
+    C1 picker within +-``within`` (20%) of its sub-policies: per term 1 + (score - base) / |base| with base =
+    average member reward, bounds [0.8, 1.2]. C2 term 1 picks nearly evenly: each run's largest share <= 1/M +
+    ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by scenario reward) >
+    ``greedy_share`` (0.9). Shares: of the final greedy evaluation's env steps (within run: each episode's share
+    is one sample, from final.json ``episode_selections``) and of all training env steps (the paper's Figure 4
+    quantity; within run it has no interval, consecutive training decisions being correlated). C4 (similar
+    scenarios) each term in ``synergy_terms`` (3..9): the picker minus the best member baseline of the same
+    seed, on the same episodes (paired), > 0; or minus the best member's reward (a constant) without baselines.
+    C5 too long a term hurts: per seed, its runs of terms > ``long_term`` (10) minus its runs of terms in 3..9
+    (paired by seed), < 0.
     ``wave``: the look of the claims audit the row comes from (picker/audit/: 0 for a fixed design; in a
     sequential audit the look that decided the claim, or at which it was no longer pursued, or the last).
-    In a sequential audit (config ``audit.sequential``) the methods are the sequential ones: the betting
-    confidence sequence (``betting CS``) for shares across runs, and Hoeffding / t / Welch / Clopper-Pearson at alpha divided
-    among the planned looks at which each is valid ("... Bonferroni over looks").
+    In a sequential audit (config ``audit.sequential``) the typical rows' sign test is group-sequential (an
+    exact boundary over the planned looks: ``sign test (exact, group-sequential)``), the shares' means get the
+    betting confidence sequence (``betting CS``), and Hoeffding splits alpha among the planned looks.
 claim_cost.csv
     Per claim (``claim_id``, ``env``, ``scenario``, ``variant``): ``configurations`` and ``seed_cost_seconds``,
     the seconds one more seed of them costs (a picker's training + final evaluation from its summary.json,

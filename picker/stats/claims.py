@@ -1,39 +1,43 @@
-"""The paper's claims, each judged from intervals at two levels of evidence (claims.csv).
+"""The paper's claims, each asked as what most runs do and decided by an exact method (claims.csv).
 
-Verdict rule, for every claim and level: the claim names a side of a bound. ``supported`` if the
-whole interval lies on the claim's side, ``not supported`` if the whole interval lies on the other
-side, else ``inconclusive`` (also when there is no interval). The interval must come from a method
-that is valid at the n in hand (:mod:`.intervals`: ``Method.valid_from``, shown by the coverage
-suite); otherwise the part is inconclusive: "N runs is too few for a valid interval of this
-quantity; needs >= M". A claim over several terms is supported only if every term is, not supported
-if any term is.
+The paper reports one run per configuration, and each claim says what *a run* does. Several seeds answer
+whether **most runs do it**: the headline row of every claim (``role`` typical, ``question`` in words, e.g.
+"most runs beat ppo-mlp on the same episodes, at every term") counts the runs strictly beyond the claim's
+bound and asks whether that fraction is above one half, by the exact sign test (:mod:`.signtest`). That holds
+for every distribution at every n: a minority of collapsed seeds, a long tail or ties change the fraction,
+never the test's error rate. ``supported`` if the count of runs beyond reaches the boundary, ``not supported``
+if the count of runs not beyond does, else ``inconclusive``; each way one-sided at alpha = 1 - confidence (at
+most one verdict can be wrong for any truth). In a sequential audit the boundary is group-sequential over the
+planned looks. A claim over several parts (terms, members) is supported only if every part is (an
+intersection-union test) and not supported if any part is at alpha / parts (Bonferroni, Holm's first step).
 
-Methods (claims.csv ``method`` and ``assumes``): bounded quantities (selection shares) get the betting
-interval (valid at every n for any distribution on [0, 1]), except episodes pooled over several runs
-(within run), whose means differ from run to run: those get Hoeffding's interval; returns and their differences get t /
-Welch intervals, calibrated and valid from 10 runs per sample. Each claim row shows the interval of the
-part that decided its verdict (``part``; ``role`` claim); with several parts (terms, members) each part
-is a row of its own (``role`` part). For C2 and C3 a ``role`` typical row asks the other question,
-"in most runs the share is beyond the bound" (Clopper-Pearson on the fraction of runs beyond it); it
-never replaces the paper's claim, which is about the mean.
+Comparisons are paired where the design pairs them: a picker of run seed s and its baselines of seed s share
+their final-evaluation episodes, so C4, C6 and C8 take per seed the picker's score minus the member's, C7 the
+twin variant's minus this one's, and C5 per seed the mean of its long-term runs minus the mean of its
+synergy-range runs. Within run the same differences are taken episode by episode.
 
-Levels (:mod:`.evidence`): *across runs* (seeds as samples) and *within run* (the
-episodes of the final evaluations, or a published last curve point's mean/std/n; says nothing about
-seed-to-seed variation). Each (claim, env, scenario, variant) has one ``headline`` row: across runs
-wherever every configuration it uses has >= 2 seeds, within run otherwise.
+The mean stays beside the headline as the estimate (column ``mean``) and on rows of its own (``role`` claim):
+a selection share's mean gets the betting interval (valid at every n for any distribution on [0, 1]; episodes
+pooled over several runs, whose means differ, Hoeffding's); a return's mean gets none (``NO_MEAN``): returns are
+unbounded, and the calibrated t interval covers 0.66 for 0.95 at 10 seeds when 10% of them collapse
+(tests/stats/test_coverage.py), so no verdict rests on a mean of returns.
 
-Selection claims (C2, C3) are measured on two quantities: the *greedy share* (the final greedy
-evaluation: what the trained picker chooses) and the *training share* (all training decisions, the
-paper's Figure 4 quantity, which includes epsilon-greedy exploration). The headline uses the greedy
-share wherever the source has one: at small budgets exploration dominates the training share. At the
-paper's 500k steps the two nearly agree. Training counts have no within-run interval: consecutive
-decisions are correlated, so they are not independent samples.
+Levels (:mod:`.evidence`): *across runs* (one value per seed) and *within run* (the episodes of the final
+evaluations: one run's take the same sign test, several runs' pooled take Hoeffding's interval on the fraction
+beyond; a published curve point known only by its mean, std and n gives the range of counts beyond that
+Cantelli's inequality allows). Each (claim, env, scenario, variant) has one ``headline`` row: the typical-run
+row across runs wherever every configuration it uses has >= 2 seeds, within run otherwise.
 
-Beside every inconclusive verdict, ``n_needed`` is the number of seeds (across runs) or episodes
-(within run) at which a valid interval of the observed spread would clear the bound
-(:func:`.evidence.n_needed` for t/Welch, :func:`.intervals.betting_n_needed` for shares; never below the
-method's ``valid_from``); ``needed`` says it in words, or why no affordable number would, or that the
-picker curves still rise ("train longer").
+Selection claims (C2, C3) are measured on two quantities: the *greedy share* (the final greedy evaluation:
+what the trained picker chooses) and the *training share* (all training decisions, the paper's Figure 4
+quantity, which includes epsilon-greedy exploration). The headline uses the greedy share wherever the source
+has one. Training counts have no within-run interval: consecutive decisions are correlated.
+
+Beside every open verdict, ``n_needed`` is the number of seeds (or episodes) at which the sign test would
+decide if every further one agreed with the majority so far, and ``needed`` says it in words ("+2 agreeing
+seeds (beyond the bound) would decide it: supported at 6"), or that the seeds split, or that the picker
+curves still rise ("train longer"). For the shares' mean rows it is the betting interval's n at the observed
+spread (:func:`.intervals.betting_n_needed`).
 """
 
 from __future__ import annotations
