@@ -468,11 +468,12 @@ def fig_claim_sequence(stats: StatsBundle, out: Path) -> Figure | None:
     """How each across-runs verdict was reached: the claim recomputed on the first n picker seeds, against n.
 
     Drawn from claim_sequence.csv only: every point is a row's measurement and interval as the stats stage wrote
-    them. One panel per claim (role claim) and per typical-run question (role typical); None if the table is empty."""
+    them. One panel per claim's typical-run question (role typical: the fraction of runs beyond the bound, which
+    every headline verdict rests on), all on the same [0, 1] scale; None if the table is empty."""
     seq = stats["claim_sequence"]
     if seq.empty:
         return None
-    seq = seq[seq["role"].isin(["claim", "typical"])]
+    seq = seq[seq["role"] == "typical"]  # the rows verdicts rest on: what most runs do
     # the headline quantity of a selection claim is its greedy share; the training share's rows stay in the tables
     if seq["quantity"].str.startswith("greedy share").any():
         seq = seq[~seq["quantity"].str.startswith("training share")]
@@ -488,18 +489,17 @@ def fig_claim_sequence(stats: StatsBundle, out: Path) -> Figure | None:
         methods = " / ".join(dict.fromkeys(m for m in panel["method"] if m)) or "no interval"
         ax.set_title(f"{_sequence_title(key, several_envs)}\n{methods}", fontsize=8)
         ax.set_xlabel("first n picker seeds", fontsize=8)
-        ax.set_ylabel("fraction of runs beyond" if key[SEQUENCE_PANEL.index("role")] == "typical" else "measurement",
-                      fontsize=8)
+        ax.set_ylabel("fraction of runs beyond", fontsize=8)
+        ax.set_ylim(-0.05, 1.05)
         ax.tick_params(labelsize=7)
     _figure_legend(fig, axes, title="verdict at that n")
-    caption = (f"Each claim across runs recomputed on the first n picker seeds (taken in order, never chosen), against "
-               f"n: the measurement with its {_ci(stats.metadata)}% interval, coloured by the verdict at that n "
-               f"(open points: no interval at that n), dashed lines the bound it is judged against. Each panel names "
-               f"its method; a t or Welch interval gives no verdict below the n it is valid from, however narrow it "
-               f"looks. Typical-run panels show the fraction of runs whose share is beyond the claim's bound, judged "
-               f"against one half (most runs). Each point is a fixed-n "
-               f"interval: viewed over n they are a picture of how the evidence accumulated, not a sequential test "
-               f"(stopping at the first n that looks decided is not covered at the stated confidence).")
+    caption = (f"Each claim's question, what most runs do, recomputed on the first n picker seeds (taken in order, "
+               f"never chosen), against n: the fraction of runs beyond the claim's bound with the sign test's interval, "
+               f"coloured by the verdict at that n, the dashed line at one half (most runs). The interval's lower end "
+               f"lies above one half exactly when the sign test at that n says supported, its upper end below exactly "
+               f"when it says not supported. In a sequential audit each point is the group-sequential test at that "
+               f"look, whose boundary holds over every look at once; claims.csv's verdict is the one at the look "
+               f"that closed the claim.")
     pdf, png = _save(fig, out, "claim_sequence")
     return Figure("claim_sequence", "The claims across runs on the first n picker seeds", caption, pdf, png)
 

@@ -238,8 +238,9 @@ def test_sign_test_decides_when_most_runs_agree(shape: str) -> None:
     assert rate >= 0.8, f"{shape}: 6 seeds decided only {rate:.2f} of the time"
 
 
-#: the audit's planned looks: the default's (first wave 4, one seed a wave, to 12) and the paper configs' (5, to 20)
-SIGN_SCHEDULES = {"default": tuple(range(4, 13)), "paper": tuple(range(5, 21))}
+#: the audit's planned looks: the default's (first wave 4, one seed a wave, to 12), the paper configs' (5 to 12), and
+#: a longer audit (waves of one seed to 20)
+SIGN_SCHEDULES = {"default": tuple(range(4, 13)), "paper": tuple(range(5, 13)), "long": tuple(range(5, 21))}
 
 
 @pytest.mark.parametrize("schedule", sorted(SIGN_SCHEDULES))
@@ -276,10 +277,10 @@ def test_family_wise_error_over_parts_and_looks(schedule: str, parts: int) -> No
 
 
 def test_the_same_boundary_at_every_look_without_a_split_errs_more() -> None:
-    # the fixed-design sign test applied at each of the default's looks and stopped on what it sees: > alpha
+    # the fixed-design sign test applied at each of a long audit's looks and stopped on what it sees: > alpha
     from picker.stats.signtest import boundary
 
-    looks = SIGN_SCHEDULES["paper"]
+    looks = SIGN_SCHEDULES["long"]
     sims = 20_000
     counts = np.cumsum(np.random.default_rng(41).random((sims, looks[-1])) < 0.5, axis=1)
     crossed = np.zeros(sims, dtype=bool)
