@@ -6,14 +6,14 @@ claims are computed once, on every seed of ``picker.seeds``. With ``sequential: 
 - The first wave is ``picker.seeds`` (consecutive seeds); each later wave adds the next ``wave`` seeds in
   order (never chosen), up to ``max_seeds`` per configuration. The planned looks are the cumulative seed
   counts (:meth:`picker.config.Audit.looks`), fixed before any result is seen.
-- At each look the claims are recomputed on the seeds so far with intervals that stay valid however the
-  audit stops (:class:`picker.stats.tables.Settings` ``looks``): the betting confidence sequence for
-  shares (time-uniform: Waudby-Smith & Ramdas 2024; Howard et al., Ann. Statist. 2021), and for returns
-  the calibrated t / Welch interval at alpha divided among the planned looks at which it is valid
-  (Bonferroni: every look's interval covers at once), Clopper-Pearson likewise over every look.
+- At each look the claims are recomputed on the seeds so far with tests that stay valid however the audit
+  stops (:class:`picker.stats.tables.Settings` ``looks``): every headline (what most runs do) by the exact
+  sign test with a group-sequential boundary over the planned looks (:mod:`picker.stats.signtest`: exact
+  probability of ever crossing at most alpha, as AdaStop's boundaries), and the shares' means by the betting
+  confidence sequence (time-uniform: Waudby-Smith & Ramdas 2024; Howard et al., Ann. Statist. 2021).
 - A claim whose headline row is decided at a look keeps that look's rows (its verdict is frozen there;
-  the row's ``wave`` says which look). A claim still open is *pursued* if its "what would decide it" count
-  is within ``max_seeds``; otherwise it is left open (no affordable wave decides it at this cap).
+  the row's ``wave`` says which look). A claim still open is *pursued* if agreeing seeds could decide it
+  within ``max_seeds`` (its "what would decide it" count); otherwise it is left open.
 - The next wave runs only the configurations the pursued claims use (e.g. C3: "differ" k6 pickers), for
   the next seeds. It does not start if it would take the run's planned CPU (the job-cost model of
   :mod:`picker.resources`, the same on every machine, so the waves are too) past ``max_cpu_hours``.
