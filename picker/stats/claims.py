@@ -566,9 +566,15 @@ def parts_have_moments(parts: list[tuple[str, Values]]) -> bool:
 
 
 def return_rows(rows: "_Rows", cid: str, key: tuple[str, str, str], quantity: str, parts: list[tuple[str, Values]],
-                bound: Bound, question: str, detail: str, rising: str = "", runs_unit: str = "seeds") -> None:
+                bound: Bound, question: str, detail: str, rising: str = "", runs_unit: str = "seeds",
+                missing: str = "") -> None:
     """A return claim's rows at both levels: the mean (an estimate, no interval: :data:`.intervals.NO_MEAN`) and
-    the typical run (``question``: the sign test over seeds, or over one run's episodes), the headline's."""
+    the typical run (``question``: the sign test over seeds, or over one run's episodes), the headline's.
+    No ``parts`` (a baseline the claim needs was not run): one empty row per level, saying ``missing``."""
+    if not parts:
+        for level in (ACROSS, WITHIN):
+            rows.add(cid, key, level, quantity, [], math.nan, math.nan, math.nan, missing, note=missing)
+        return
     m = len(parts)
     for level in (ACROSS, WITHIN):
         means, typical = [], []
@@ -857,16 +863,12 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                                                                                b_scale=s.oracle_share)) for t in terms]
             uses["C6"] = ([r for t in terms for r in by_term[t]] + [r for v in member_runs.values() for r in v]
                           + oracle_runs)
-            if parts:
-                return_rows(rows, "C6", key, quantity, parts, Bound("above", low=0.0), rising=rising,
-                            question=f"most runs beat every member alone and reach {s.oracle_share:.0%} of the "
-                            f"oracle, at every term",
-                            detail=f"picker minus each member alone and picker minus {s.oracle_share:g} x the oracle, "
-                            f"each of the same seed on the same episodes (paired); terms {terms}; above 0")
-            else:
-                for level in (ACROSS, WITHIN):
-                    rows.add("C6", key, level, quantity, [], math.nan, math.nan, math.nan, "no oracle baseline",
-                             note="no oracle baseline: set oracle: true on the scenario")
+            return_rows(rows, "C6", key, quantity, parts, Bound("above", low=0.0), rising=rising,
+                        question=f"most runs beat every member alone and reach {s.oracle_share:.0%} of the "
+                        f"oracle, at every term",
+                        detail=f"picker minus each member alone and picker minus {s.oracle_share:g} x the oracle, "
+                        f"each of the same seed on the same episodes (paired); terms {terms}; above 0",
+                        missing="no oracle baseline: set oracle: true on the scenario")
 
         # C7: switching scenarios: a variant that observes the current observation minus its observe-reset twin
         if rule == "switching" and variants and variant in variants and variants[variant]["observe"] == "reset":
@@ -889,15 +891,10 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
             member_runs = _member_runs(c, env, scenario)
             uses["C8"] = [r for t in terms for r in by_term[t]] + [r for v in member_runs.values() for r in v]
             parts = _beats_parts(by_term, terms, member_runs)
-            if parts:
-                return_rows(rows, "C8", key, quantity, parts, Bound("above", low=0.0), rising=rising,
-                            question="most runs beat each member alone on the same episodes, at every term",
-                            detail=f"picker minus each member alone, same seed and episodes (paired); terms {terms}; "
-                            f"above 0")
-            else:
-                for level in (ACROSS, WITHIN):
-                    rows.add("C8", key, level, quantity, [], math.nan, math.nan, math.nan, "no member baselines",
-                             note="no member baselines")
+            return_rows(rows, "C8", key, quantity, parts, Bound("above", low=0.0), rising=rising,
+                        question="most runs beat each member alone on the same episodes, at every term",
+                        detail=f"picker minus each member alone, same seed and episodes (paired); terms {terms}; "
+                        f"above 0", missing="no member baselines")
 
         # headline: across runs where every configuration has >= 2 seeds; greedy share where the source has one
         min_seeds = min(len(v) for v in by_term.values())
