@@ -148,6 +148,8 @@ class Part:
     bound: Bound = Bound("above", low=0.0)
     #: a typical-run part's mean of the values it counts (the estimate beside the fraction beyond)
     value_mean: float = math.nan
+    #: what would decide an open part, where the n-based words do not apply (a published point's moments)
+    words: str = ""
 
     @property
     def valid(self) -> bool:
@@ -255,6 +257,9 @@ def sign_what_decides(parts: list[Part], unit: str) -> tuple[float, str]:
     A claim is not supported as soon as one part is, so the part whose majority is against the claim and needs
     the fewest decides that way; otherwise every part must reach its boundary, the largest n among them."""
     n_now = min(p.n for p in parts)
+    said = [p.words for p in parts if p.words and p.verdict == "inconclusive"]
+    if said:
+        return math.nan, "; ".join(said)
     against = [p for p in parts if not p.favourable and p.needed is not None]
     if against:
         p = min(against, key=lambda q: q.needed)
@@ -498,8 +503,12 @@ def _moments_parts(label: str, moments: list[tuple[float, float, int]], bound: B
         return []
     mean, std, n = moments[0]
     k_low, k_high = count_bounds(mean, std, n, bound)
-    return [replace(_sign_from_counts(label, k_low, k_high, n, s, parts, (), s.affordable_episodes, SIGN),
-                    value_mean=float(mean))]
+    part = _sign_from_counts(label, k_low, k_high, n, s, parts, (), s.affordable_episodes, SIGN)
+    count = f"{k_low}" if k_low == k_high else f"{k_low}-{k_high}"
+    words = (f"{label}: the published point (mean {mean:.4g}, std {std:.3g}, n = {n}) puts {count} of its {n} episodes "
+             f"beyond the bound, too few to decide at alpha{f' / {parts}' if parts > 1 else ''}; its per-episode "
+             f"returns, or more episodes, would")
+    return [replace(part, value_mean=float(mean), words=words)]
 
 
 @dataclass(frozen=True)

@@ -54,7 +54,9 @@ def test_one_run_source_gets_within_run_verdicts(reanalysed: dict) -> None:
     c1 = claims[(claims.claim_id == "C1") & (claims.scenario == "differ") & (claims.level == "within run")
                 & (claims.role == "typical")].iloc[0]
     assert c1.measurement == 0.0 and c1["mean"] > 1.2 and c1.verdict == "inconclusive" and c1.headline
-    assert c1.needed.startswith("+1 episodes not beyond the bound") and c1.n_needed == 6
+    # k1's last point: 2006.1 +- 20.4 -> ratio 1.681 +- 0.0171
+    assert "k1: the published point (mean 1.681, std 0.0171, n = 5) puts 0 of its 5 episodes beyond the bound" in c1.needed
+    assert "too few to decide at alpha / 2" in c1.needed
     # selection claims from training counts: a measurement, and no invented interval
     c3 = claims[(claims.claim_id == "C3") & claims.headline].iloc[0]
     assert c3.quantity == "training share" and c3.measurement == pytest.approx(480000 / 499257)

@@ -154,27 +154,30 @@ def test_headline_is_within_run_with_one_seed() -> None:
 
 
 def test_what_decides_a_claim_over_terms() -> None:
-    bound = claims.Bound("above", low=0.0)
-    sd = 10.0
-    parts = [claims.judge(f"k{t}", est, est - 30, est + 30, 3, bound, lambda n: half_width(sd, n), 50)
-             for t, est in ((3, 5.0), (6, 20.0))]
-    # t at n = 3 is not valid (T.valid_from = 10): inconclusive whatever the interval, and it says so
+    # the mean rows of shares within run (Hoeffding, valid at every n): half-width sqrt(log(2 / 0.05) / (2 n))
+    from picker.stats.intervals import HOEFFDING, hoeffding_half_width
+
+    bound = claims.Bound("above", low=0.5)
+
+    def part(label: str, est: float) -> claims.Part:
+        h = hoeffding_half_width(3)
+        return claims.judge(label, est, est - h, est + h, 3, bound, hoeffding_half_width, 50, HOEFFDING)
+
+    parts = [part("k3", 0.7), part("k6", 0.8)]
     assert [p.verdict for p in parts] == ["inconclusive", "inconclusive"]
-    # est 20: half_width(10, n) < 20 from n = 5 (2.776 x 10 / sqrt(5) = 12.4), but no t verdict before 10 runs
-    assert parts[1].needed == 10
-    # every part on the claim's side: decided when the slowest one clears its bound (est 5 needs more runs:
-    # t_{0.975,n-1} x 10 / sqrt(n) < 5 first at n = 18)
-    n, words = claims.what_decides(parts, "seeds", 50)
-    assert n == max(p.needed for p in parts) == parts[0].needed == 18 and "(supported" in words
-    assert words.startswith("inconclusive: 3 seeds is too few for a valid interval of this quantity")
-    # a part on the wrong side decides the claim alone, at its own n (20 below: 10 runs, the method's floor)
-    against = claims.judge("k9", -20.0, -50.0, 10.0, 3, bound, lambda n: half_width(sd, n), 50)
-    n, words = claims.what_decides(parts + [against], "seeds", 50)
-    assert n == against.needed == 10 and "(not supported" in words
+    # margin 0.2 clears from n = 47 (3.689 / (2 x 0.04) = 46.1), margin 0.3 from 21 (3.689 / 0.18 = 20.5)
+    assert hoeffding_half_width(47) < 0.2 <= hoeffding_half_width(46) and parts[0].needed == 47
+    assert hoeffding_half_width(21) < 0.3 <= hoeffding_half_width(20) and parts[1].needed == 21
+    # every part on the claim's side: decided when the slowest one clears its bound
+    n, words = claims.what_decides(parts, "episodes", 50)
+    assert n == 47 and words == "47 episodes would decide it (supported) at the observed spread"
+    # a part on the wrong side decides the claim alone, at its own n
+    against = part("k9", 0.2)
+    n, words = claims.what_decides(parts + [against], "episodes", 50)
+    assert n == against.needed == 21 and "(not supported" in words
     # an effect on the bound: no affordable number decides it
-    flat = claims.judge("k12", 0.01, -30.0, 30.0, 3, bound, lambda n: half_width(sd, n), 50)
-    n, words = claims.what_decides([flat], "seeds", 50)
-    assert math.isnan(n) and "no affordable number of seeds (<= 50)" in words and "within 0.01" in words
+    n, words = claims.what_decides([part("k12", 0.51)], "episodes", 50)
+    assert math.isnan(n) and "no affordable number of episodes (<= 50)" in words and "within 0.01" in words
 
 
 def test_paper_published_point_c1_within_run_by_hand() -> None:
