@@ -26,6 +26,7 @@ class Cell:
     text: str
     values: dict[str, float] = field(default_factory=dict)
     css: str = ""
+    link: str = ""  # an anchor in the report this cell links to ("" for none)
 
 
 @dataclass
@@ -39,9 +40,11 @@ class Table:
     rows: list[list[Cell]]
     align: str = ""  # LaTeX column spec; default: first column left, others right
     row_css: list[str] = field(default_factory=list)
+    row_ids: list[str] = field(default_factory=list)  # HTML anchors of rows ("" for none)
 
     def __post_init__(self) -> None:
         self.row_css = list(self.row_css) + [""] * (len(self.rows) - len(self.row_css))
+        self.row_ids = list(self.row_ids) + [""] * (len(self.rows) - len(self.row_ids))
 
     def col_spec(self) -> str:
         return self.align or ("l" + "r" * (len(self.columns) - 1))
@@ -395,8 +398,9 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
     """The headline verdict of every claim: one row per (claim, scenario, variant), at the level it rests on."""
     claims = _claims_with_cost(stats)
     head = claims[claims["headline"]]
-    rows = []
+    rows, anchors = [], []
     for _, r in head.iterrows():
+        anchors.append(claim_anchor(r))
         evidence = _evidence_text(r, _part_count(claims, r)) + (f" ({ONE_RUN})" if r["level"] == "within run" else "")
         if (meta.get("audit") or {}).get("sequential"):
             evidence += f" · from wave {fmt_int(r['wave'])}"
@@ -415,7 +419,7 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
                           "episodes) would decide it. What each method assumes: the next table."),
                  columns=["id", "claim", "scenario", "question · evidence", "fraction beyond [CI]", "mean", "method",
                           "verdict", "what would decide it"],
-                 rows=rows, align="lp{0.16\\linewidth}lp{0.16\\linewidth}rrllp{0.18\\linewidth}")
+                 rows=rows, align="lp{0.16\\linewidth}lp{0.16\\linewidth}rrllp{0.18\\linewidth}", row_ids=anchors)
 
 
 def claims_method_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
@@ -638,7 +642,7 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
         out.append(selection_table(stats, scenarios["similar"], "5", meta))
     for scenario in dict.fromkeys(stats["figure6"]["scenario"]):
         out += [figure6_table(stats, scenario, meta), figure6_sound_table(stats, scenario, meta)]
-    out += [claims_table(stats, meta), claims_levels_table(stats, meta), claims_method_table(stats, meta),
+    out += [board_table(stats, meta), claims_table(stats, meta), claims_levels_table(stats, meta), claims_method_table(stats, meta),
             aggregates_table(stats, meta), improvement_table(stats, meta),
             tests_table(stats, meta),
             runs_table(stats, ("subpolicy", "external"), "subpolicy_runs", "Sub-policies: final evaluation per run"),
@@ -647,3 +651,151 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
             imports_table(stats, meta), imports_sources_table(stats, meta), failed_runs_table(stats, meta),
             picker_cost_table(stats, meta), condition_match_table(stats, meta), waves_table(stats, meta)]
     return {t.id: t for t in out if t is not None}
+
+
+# ---- the verdict board: the report's first lines ----
+#: the mark the HTML board puts before each verdict's word (the word, not the colour or the mark, carries it)
+VERDICT_MARKS = {"supported": "✓", "not supported": "✗", "inconclusive": "?"}
+
+#: the board's longest question, in characters: three lines of its PDF column (0.27\linewidth, footnotesize)
+BOARD_QUESTION_CHARS = 80
+#: the board's longest "what would decide it", in characters: three lines of its PDF column
+BOARD_DECIDE_CHARS = 48
+
+
+def _shorten(text: str, limit: int) -> str:
+    """``text`` cut at a word boundary to at most ``limit`` characters, "…" marking the cut."""
+    if len(text) <= limit:
+        return text
+    return text[:limit - 1].rsplit(" ", 1)[0].rstrip(",;:") + "…"
+
+
+def claim_anchor(r: pd.Series) -> str:
+    """The HTML anchor of a headline claim's row in the claims table, which the verdict board links to."""
+    raw = f"claim-{r['claim_id']}-{r['env']}-{r['scenario']}-{r['variant']}"
+    return "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in raw)
+
+
+def claim_label(r: pd.Series, head: pd.DataFrame) -> str:
+    """"C1 similar": a headline claim named by its id, scenario and, only where the board holds several, env and
+    variant."""
+    label = f"{r['claim_id']} {r['scenario']}".strip()
+    if head["variant"].nunique() > 1 and r["variant"]:
+        label += f"/{r['variant']}"
+    if head["env"].nunique() > 1:
+        label += f" ({r['env']})"
+    return label
+
+
+def cpu_text(seconds: float) -> str:
+    """"≈ 5 CPU-min" / "≈ 2.3 CPU-h": a planned cost, rounded as an estimate."""
+    minutes = seconds / 60
+    return f"≈\u00a0{minutes / 60:.1f} CPU-h" if minutes >= 120 else f"≈\u00a0{max(minutes, 1):.0f} CPU-min"
+
+
+def decide_text(r: pd.Series) -> str:
+    """The board's short "what would decide it": "–" when decided, else "+2 agreeing seeds (≈ 5 CPU-min)",
+    "train longer", or why no affordable number of runs decides it. The stats stage's full words stay in the
+    claims table (column needed); the counts here are its n_needed and n."""
+    if r["verdict"] != "inconclusive":
+        return "–"
+    needed = str(r["needed"] or "")
+    parts = []
+    if needed.startswith("train longer") or "; train longer" in needed:
+        parts.append("train longer")
+    n_needed, n = _num(r["n_needed"]), _num(r["n"])
+    if math.isfinite(n_needed) and math.isfinite(n):
+        more = max(round(n_needed - n), 1)
+        unit = str(r["unit"] or "runs")
+        words = f"+{more} {unit} not beyond the bound" if "not beyond the bound" in needed else f"+{more} agreeing {unit}"
+        cost = _num(r.get("seed_cost_seconds", math.nan))
+        if unit == "seeds" and math.isfinite(cost) and cost > 0:
+            words += f" ({cpu_text(more * cost)})"
+        parts.append(words)
+    elif "split" in needed:
+        parts.append(f"{r['unit'] or 'runs'} split; no affordable number decides it")
+    elif "no affordable" in needed:
+        parts.append("no affordable number decides it")
+    elif needed and not parts:
+        parts.append(needed.split(";")[0])
+    return _shorten("; ".join(parts) or "–", BOARD_DECIDE_CHARS)
+
+
+def _estimate_cell(r: pd.Series) -> Cell:
+    """The headline's estimate: the mean of the quantity (a share in %, a return ratio or difference as a number)."""
+    mean = _num(r["mean"])
+    if "share" in str(r["quantity"]):
+        return Cell(fmt_pct(mean), {"value": mean})
+    return Cell(fmt(mean, 2 if math.isfinite(mean) and abs(mean) < 10 else 0), {"value": mean})
+
+
+def _beyond_cell(r: pd.Series) -> Cell:
+    """"11 of 12 seeds": the runs strictly beyond the bound, the count behind the sign test's fraction."""
+    fraction, n = _num(r["measurement"]), _num(r["n"])
+    if not (math.isfinite(fraction) and math.isfinite(n)) or n <= 0:
+        return Cell("–", {"value": fraction, "n": n})
+    return Cell(f"{round(fraction * n)} of {round(n)} {r['unit']}", {"value": fraction, "n": n})
+
+
+def board_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """The verdict board: one short line per headline claim (claims.csv headline rows), nothing over three lines.
+
+    Each line: the claim and its question, the estimate (the mean), the runs beyond the bound, the sign test's
+    interval of that fraction (drawn against 0.5 in the HTML), the verdict in words, and what would decide it."""
+    claims = _claims_with_cost(stats)
+    head = claims[claims["headline"]]
+    if head.empty:
+        return None
+    rows, css = [], []
+    for _, r in head.iterrows():
+        label = Cell(claim_label(r, head), link=claim_anchor(r))
+        interval = Cell(f"[{fmt(r['ci_low'], 2)}, {fmt(r['ci_high'], 2)}]",
+                        {"value": _num(r["measurement"]), "low": _num(r["ci_low"]), "high": _num(r["ci_high"])},
+                        "interval")
+        verdict = _verdict_cell(r)
+        rows.append([label, text_cell(_shorten(str(r["question"]), BOARD_QUESTION_CHARS)), _estimate_cell(r),
+                     _beyond_cell(r), interval, verdict, text_cell(decide_text(r))])
+        css.append("board-" + VERDICT_CSS.get(r["verdict"], ""))
+    alpha = 1 - confidence(meta)
+    return Table(id="board", title="Verdicts at a glance",
+                 caption=(f"One line per headline claim: does a typical run (most seeds) beat the claim's bound? "
+                          f"Runs beyond: the seeds (or episodes) strictly beyond it; interval: the exact sign test's "
+                          f"one-sided bounds on that fraction at {alpha:g} each way, supported above 0.5, not "
+                          f"supported below. Mean: the quantity's mean, the estimate. Full words: the claims audit."),
+                 columns=["claim", "question", "mean", "runs beyond", "interval", "verdict", "what would decide it"],
+                 rows=rows, align="lp{0.27\\linewidth}rrrlp{0.17\\linewidth}", row_css=css)
+
+
+def board_summary(stats: StatsBundle) -> list[str]:
+    """Two to four sentences above the board, from the headline rows: what is decided, and what the rest need."""
+    claims = _claims_with_cost(stats)
+    head = claims[claims["headline"]]
+    if head.empty:
+        return ["No headline claim could be computed from these statistics."]
+    names = {i: claim_label(r, head) for i, r in head.iterrows()}
+    decided = head[head["verdict"] != "inconclusive"]
+    open_ = head[head["verdict"] == "inconclusive"]
+    out = []
+    if decided.empty:
+        out.append(f"Nothing is decided at this budget: all {len(head)} headline claims are open.")
+    else:
+        words = ", ".join(f"{names[i]} {r['verdict']}" for i, r in decided.iterrows())
+        out.append(f"{len(decided)} of {len(head)} headline claims decided at this budget: {words}.")
+    if not open_.empty:
+        by_decide: dict[str, list[str]] = {}
+        for i, r in open_.iterrows():
+            by_decide.setdefault(decide_text(r), []).append(names[i])
+        words = []
+        for what, ids in by_decide.items():
+            who = ", ".join(ids)
+            if what.startswith(("+", "train")):
+                words.append(f"{who} {'needs' if len(ids) == 1 else 'need'} {what}")
+            elif "split" in what:
+                words.append(f"{who}: the runs so far split, and no affordable number of agreeing runs decides "
+                             f"{'it' if len(ids) == 1 else 'them'}")
+            else:
+                words.append(f"{who}: {what}")
+        out.append(f"{'The rest' if not decided.empty else 'What would decide them'}: {'; '.join(words)}.")
+    out.append("Each verdict asks whether most runs (seeds) are beyond the claim's bound, by an exact sign test; "
+               "the bar is that fraction's interval, against one half.")
+    return out

@@ -9,6 +9,7 @@ and ``figures/<id>.{pdf,png}``. Every file is written atomically.
 from __future__ import annotations
 
 import base64
+import math
 import os
 import shutil
 import subprocess
@@ -18,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import jinja2
+import markupsafe
 import pandas as pd
 
 from picker.config import Config
@@ -25,7 +27,7 @@ from picker.io import atomic_path, write_text
 from picker.report.data import ReportError, StatsBundle, is_missing
 from picker.report.figures import VERDICT_COLOURS, Figure, build_figures
 from picker.report.provenance import Provenance
-from picker.report.formatting import Table, build_tables, failed_warnings, import_warnings
+from picker.report.formatting import VERDICT_CSS, VERDICT_MARKS, Table, board_summary, build_tables, failed_warnings, import_warnings
 from picker.report.videos import Video, build_videos
 
 TEMPLATES = Path(__file__).resolve().parent.parent.parent / "report" / "templates"
@@ -151,11 +153,32 @@ def facts(config: Config, stats: StatsBundle, provenance: Provenance) -> list[tu
             ("total CPU", f"{provenance.total_cpu_h:.2f} h")]
 
 
+def interval_svg(values: dict[str, float], width: int = 96, height: int = 14) -> markupsafe.Markup:
+    """An interval drawn on [0, 1] with a mark at the sign test's 0.5: a bar from ``low`` to ``high`` and a dot at
+    ``value``, in the row's colour (currentColor). The numbers stay in the text beside it."""
+    def x(v: float) -> float:
+        return round(3 + min(max(v, 0.0), 1.0) * (width - 6), 1)
+
+    low, high, value = (values.get(k, math.nan) for k in ("low", "high", "value"))
+    mid = height / 2
+    parts = [f'<line x1="3" y1="{mid}" x2="{width - 3}" y2="{mid}" stroke="#c9ced8" stroke-width="1"/>',
+             f'<line x1="{x(0.5)}" y1="0" x2="{x(0.5)}" y2="{height}" stroke="#1d2330" stroke-width="1.2"/>']
+    if math.isfinite(low) and math.isfinite(high):
+        parts.append(f'<line x1="{x(low)}" y1="{mid}" x2="{x(high)}" y2="{mid}" stroke="currentColor" '
+                     f'stroke-width="4" stroke-linecap="butt"/>')
+    if math.isfinite(value):
+        parts.append(f'<circle cx="{x(value)}" cy="{mid}" r="3.2" fill="#fff" stroke="currentColor" stroke-width="1.6"/>')
+    label = (f"interval [{low:.2f}, {high:.2f}] on a scale of 0 to 1, the bound at 0.5"
+             if math.isfinite(low) and math.isfinite(high) else "no interval")
+    return markupsafe.Markup(f'<svg class="bar" width="{width}" height="{height}" viewBox="0 0 {width} {height}" '
+                             f'role="img" aria-label="{label}">' + "".join(parts) + "</svg>")
+
+
 # ---- LaTeX ----
 _LATEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": r"\#", "_": r"\_",
                   "{": r"\{", "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}"}
 _LATEX_UNICODE = {"“": "``", "”": "''", "’": "'", "–": "--", "—": "---", "−": "$-$", "±": r"$\pm$",
-                  "·": r"$\cdot$", "Φ": r"$\Phi$", "τ": r"$\tau$", "≥": r"$\geq$", "≤": r"$\leq$", "×": r"$\times$",
+                  "·": r"$\cdot$", "Φ": r"$\Phi$", "τ": r"$\tau$", "≥": r"$\geq$", "≤": r"$\leq$", "×": r"$\times$", "≈": r"$\approx$", "\u00a0": "~",
                   ">": r"\textgreater{}", "<": r"\textless{}", "…": r"\dots{}"}
 
 
@@ -303,14 +326,16 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
     bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
                                                 config_sha=provenance.config_sha256[:16])
-    context = dict(title=title, budget=budget_statement(config, provenance.resolved),
+    context = dict(title=title, board=tables.get("board"), board_summary=board_summary(stats), budget=budget_statement(config, provenance.resolved),
                    facts=facts(config, stats, provenance), sections=sections, prov=provenance,
                    meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables),
-                   cost_table=tables.get("picker_cost"), verdict_colours=VERDICT_COLOURS)
+                   cost_table=tables.get("picker_cost"), verdict_colours=VERDICT_COLOURS,
+                   verdict_marks=VERDICT_MARKS, verdict_css=VERDICT_CSS)
 
     html_env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates), autoescape=True,
                                   undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     html_env.filters["data_uri"] = lambda p: "data:image/png;base64," + base64.b64encode(Path(p).read_bytes()).decode()
+    html_env.filters["interval_svg"] = interval_svg
     html_env.tests["table"] = lambda x: isinstance(x, Table)
     html_env.tests["video"] = lambda x: isinstance(x, Video)
     html = html_env.get_template("report.html.j2").render(**context)

@@ -122,6 +122,16 @@ def make_claims() -> pd.DataFrame:
     ])
 
 
+def make_claim_cost(claims: pd.DataFrame) -> pd.DataFrame:
+    """claim_cost.csv: per headline claim, its configurations and what one more seed of them costs (75 s each:
+    C3's +4 agreeing seeds over 2 configurations cost 4 * 150 s = 10 CPU-min)."""
+    keys = ["claim_id", "env", "scenario", "variant"]
+    head = claims[claims["headline"]][keys].drop_duplicates()
+    configurations = {"C1": 6, "C2": 1, "C3": 2, "C4": 4, "C5": 5}
+    return head.assign(configurations=[configurations[c] for c in head["claim_id"]],
+                       seed_cost_seconds=[75.0 * configurations[c] for c in head["claim_id"]])
+
+
 def _too_few(method: Method, n: int) -> str:
     """claims.csv's words for a method not valid at n seeds; empty where it is."""
     if method.valid_at(n):
@@ -284,6 +294,8 @@ def make_tables(
                                    ci_high=mu / tmax + 0.02, n_runs=len(seeds), normalization="best_member"))
 
     claims = make_claims()
+    claim_cost = make_claim_cost(claims)
+    claims["configurations"] = claims["claim_id"].map(dict(zip(claim_cost["claim_id"], claim_cost["configurations"])))
     paper = []
     for member, reward in [("ppo", 2024), ("trpo", 1000), ("sac", 557)]:
         paper.append(dict(figure="4", scenario="differ", term=np.nan, member=member, quantity="subpolicy_reward",
@@ -310,7 +322,7 @@ def make_tables(
         "selections": pd.DataFrame(selections), "figure6": pd.DataFrame(figure6),
         "aggregates": pd.DataFrame(aggregates), "improvement": pd.DataFrame(improvement),
         "profiles": pd.DataFrame(profiles), "efficiency": pd.DataFrame(efficiency), "tests": pd.DataFrame(tests),
-        "claims": claims, "claim_sequence": make_claim_sequence(), "paper": pd.DataFrame(paper),
+        "claims": claims, "claim_cost": claim_cost, "claim_sequence": make_claim_sequence(), "paper": pd.DataFrame(paper),
         "imports": pd.DataFrame(list(imports), columns=list(IMPORTS_COLUMNS)),
         "condition_match": pd.DataFrame([dict(env=ENV, scenario="similar", kind="oracle", label="similar/oracle",
                                               variant="", term=None, mean=1.0, ci_low=1.0, ci_high=1.0, n_seeds=2,

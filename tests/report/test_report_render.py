@@ -171,7 +171,12 @@ def test_selection_and_claims_numbers(rendered: dict) -> None:
         assert float(row[5][1]["data-value"]) == pytest.approx(c["mean"]) or math.isnan(c["mean"])  # the estimate
         assert "verdict" in row[7][1]["class"]
         assert row[3][0].startswith(f"{c['question']} · {c['level']}")
-        assert row[8][0] == (c["needed"] if isinstance(c["needed"], str) and c["needed"] else "–")
+        needed = c["needed"] if isinstance(c["needed"], str) and c["needed"] else "–"
+        if c["verdict"] == "inconclusive" and c["level"] == "across runs":  # and what one more seed costs
+            cost = rendered["tables"]["claim_cost"].set_index("claim_id").loc[c["claim_id"]]
+            needed += (f" (one more seed: {cost['seed_cost_seconds'] / 60:.1f} CPU-min over "
+                       f"{cost['configurations']} configurations)")
+        assert row[8][0] == needed
     levels = _rows(rendered["parsed"], "claims_levels")  # every row, both levels
     assert [(r[0][0], r[2][0], r[3][0]) for r in levels] == list(zip(claims.claim_id, claims.level, claims.quantity))
 
@@ -362,7 +367,7 @@ def test_input_hashes_cover_every_input(rendered: dict) -> None:
             *rendered["benchmarks"]]
     expected = {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in read}
     shown = {path: digest for (path, _), (digest, _) in _rows(rendered["parsed"], "inputs")}
-    assert len(expected) == 1 + 19 + 4  # config.json, stats.json + 18 tables, 4 benchmark TSVs
+    assert len(expected) == 1 + 20 + 4  # config.json, stats.json + 19 tables, 4 benchmark TSVs
     assert shown == expected
     assert f"<dd>{'0' * 64}</dd>" in rendered["html"]  # the config sha256 the fixture's config.json states
 

@@ -1,0 +1,98 @@
+"""The verdict board: the report's first lines say what the run found, one short line per headline claim."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from picker.report.data import load_stats
+from picker.report.formatting import (BOARD_DECIDE_CHARS, BOARD_QUESTION_CHARS, board_summary, board_table,
+                                      decide_text)
+from picker.report.provenance import collect
+from picker.report.render import interval_svg, render
+from report_fixtures import write_fixture
+
+
+@pytest.fixture(scope="module")
+def rendered(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    root = tmp_path_factory.mktemp("board")
+    fx = write_fixture(root, terms=(1, 6))
+    stats = load_stats(fx["stats_dir"])
+    paths = render(stats, collect(fx["config_json"], fx["benchmarks"], stats.files, repo=root), root / "out",
+                   pdf=False)
+    return {**fx, "stats": stats, "html": paths["html"].read_text(), "tex": paths["tex"].read_text()}
+
+
+def _board_html(html: str) -> str:
+    return html.split('<section id="verdicts"', 1)[1].split("</section>", 1)[0]
+
+
+def test_board_opens_the_report_before_the_budget_and_facts(rendered: dict) -> None:
+    html, tex = rendered["html"], rendered["tex"]
+    main = html.split("<main>", 1)[1]
+    assert main.lstrip().startswith('<section id="verdicts"')
+    assert main.index('id="verdicts"') < main.index('id="budget"') < main.index('class="facts"')
+    assert tex.index("\\section*{Verdicts at a glance}") < tex.index("Small budget.") < tex.index("\\tableofcontents")
+
+
+def test_board_has_one_line_per_headline_claim_with_its_numbers(rendered: dict) -> None:
+    claims = rendered["tables"]["claims"]
+    head = claims[claims["headline"]]
+    board = _board_html(rendered["html"])
+    rows = re.findall(r"<tr class=\"board-(\w+)\">(.*?)</tr>", board, re.S)
+    assert len(rows) == len(head) == 5
+    for (css, row), (_, c) in zip(rows, head.iterrows()):
+        assert css == {"supported": "ok", "not supported": "bad", "inconclusive": "warn"}[c["verdict"]]
+        assert f">{c['claim_id']} {c['scenario']}</a>" in row  # the claim, linked to its full row
+        assert f'data-low="{c["ci_low"]}" data-high="{c["ci_high"]}"' in row  # the interval as the stats give it
+        assert f"<svg class=\"bar\"" in row
+        assert f"> {c['verdict']}</td>" in row  # the verdict in words, beside its colour and mark
+        assert f"{round(c['measurement'] * c['n'])} of {c['n']} seeds" in row
+    # every board link lands on a row of the claims table
+    for anchor in re.findall(r'<a href="#(claim-[^"]+)"', board):
+        assert f'<tr id="{anchor}"' in rendered["html"]
+
+
+def test_what_would_decide_it_is_short_and_priced(rendered: dict) -> None:
+    table = board_table(rendered["stats"], rendered["stats"].metadata)
+    decide = {row[0].text: row[6].text for row in table.rows}
+    assert decide["C1 similar"] == decide["C2 differ"] == decide["C5 similar"] == "–"  # decided
+    assert decide["C3 differ"] == "+4 agreeing seeds (≈\u00a010 CPU-min)"  # 16 - 12 seeds at 150 s a seed
+    assert decide["C4 similar"] == "seeds split; no affordable number decides it"
+    for row in table.rows:  # three lines of their PDF columns at most
+        assert len(row[1].text) <= BOARD_QUESTION_CHARS and len(row[6].text) <= BOARD_DECIDE_CHARS
+    assert len(table.caption) <= 4 * 95  # four lines of the PDF's footnotesize text width
+    r = pd.Series(dict(verdict="inconclusive", needed="+3 seeds not beyond the bound (k6) would decide it: not "
+                       "supported at 8", n_needed=8.0, n=5, unit="seeds", seed_cost_seconds=7200.0))
+    assert decide_text(r) == "+3 seeds not beyond the bound (≈\u00a06.0 CPU-h)"
+    assert decide_text(r.drop("seed_cost_seconds")) == "+3 seeds not beyond the bound"  # no cost recorded
+    rising = r.copy()
+    rising["needed"], rising["n_needed"] = "train longer (the curve still rises: k1 +120)", float("nan")
+    assert decide_text(rising) == "train longer"
+
+
+def test_summary_says_what_is_decided_and_what_the_rest_need(rendered: dict) -> None:
+    summary = board_summary(rendered["stats"])
+    assert 2 <= len(summary) <= 4
+    assert summary[0] == ("3 of 5 headline claims decided at this budget: C1 similar supported, C2 differ supported, "
+                          "C5 similar not supported.")
+    assert summary[1].startswith("The rest: C3 differ needs +4 agreeing seeds")
+    assert "C4 similar: the runs so far split" in summary[1]
+    assert " ".join(summary) in rendered["html"].replace("&#39;", "'")
+    stats = rendered["stats"]
+    claims = stats.tables["claims"]
+    stats.tables["claims"] = claims.assign(verdict="inconclusive")
+    try:
+        assert board_summary(stats)[0] == "Nothing is decided at this budget: all 5 headline claims are open."
+    finally:
+        stats.tables["claims"] = claims
+
+
+def test_interval_drawing_marks_the_bound_and_the_interval() -> None:
+    svg = str(interval_svg({"value": 0.75, "low": 0.43, "high": 0.94}, width=106))
+    assert 'x1="53.0" y1="0" x2="53.0"' in svg  # the bound 0.5 at the middle of [3, 103]
+    assert 'x1="46.0" y1="7.0" x2="97.0"' in svg and 'cx="78.0"' in svg
+    assert "no interval" in str(interval_svg({"value": 0.5, "low": float("nan"), "high": float("nan")}))
