@@ -96,3 +96,39 @@ def test_interval_drawing_marks_the_bound_and_the_interval() -> None:
     assert 'x1="53.0" y1="0" x2="53.0"' in svg  # the bound 0.5 at the middle of [3, 103]
     assert 'x1="46.0" y1="7.0" x2="97.0"' in svg and 'cx="78.0"' in svg
     assert "no interval" in str(interval_svg({"value": 0.5, "low": float("nan"), "high": float("nan")}))
+
+
+@pytest.mark.latex
+def test_pdf_board_is_on_page_one_with_short_cells(tmp_path: Path) -> None:
+    """Page 1 of the PDF holds the board; no cell runs over three lines and the caption over four, even for
+    the longest question and what-would-decide-it words (the board shortens them; the claims table has them whole)."""
+    import shutil
+    import subprocess
+
+    if not (shutil.which("latexmk") and shutil.which("pdflatex") and shutil.which("pdftotext")):
+        pytest.skip("latexmk, pdflatex or pdftotext (poppler-utils) not installed")
+    fx = write_fixture(tmp_path, terms=(1, 6))
+    path = fx["stats_dir"] / "claims.csv"
+    claims = pd.read_csv(path)
+    long_question = ("most runs beat every member alone on the same episodes and reach 90% of the oracle's return, "
+                     "at every picking term from one to fifteen, on the healthy and on the lame ant alike")
+    claims.loc[claims["claim_id"] == "C1", "question"] = long_question
+    claims.loc[claims["claim_id"] == "C4", "needed"] = (
+        "train longer (the curve still rises: k3 +120.5 over the last 20% of training); the seeds so far split")
+    claims.to_csv(path, index=False)
+    stats = load_stats(fx["stats_dir"])
+    pdf = render(stats, collect(fx["config_json"], fx["benchmarks"], stats.files, repo=tmp_path), tmp_path / "out",
+                 pdf=True)["pdf"]
+    page1 = subprocess.run(["pdftotext", "-layout", "-f", "1", "-l", "1", str(pdf), "-"], capture_output=True,
+                           text=True, check=True).stdout
+    assert "Verdicts at a glance" in page1 and "headline claims decided at this budget" in page1
+    lines = page1.splitlines()
+    first = next(i for i, line in enumerate(lines) if re.match(r"\s*C1 similar\s", line))
+    caption = next(i for i, line in enumerate(lines) if line.startswith("One line per headline claim"))
+    starts = [i for i in range(first, caption) if re.match(r"\s*C\d+ \w+\s", lines[i])]
+    assert [lines[i].split()[0] for i in starts] == ["C1", "C2", "C3", "C4", "C5"]  # every claim on page 1
+    ends = [*starts[1:], caption]
+    heights = [len([line for line in lines[a:b] if line.strip()]) for a, b in zip(starts, ends)]
+    assert max(heights) <= 3, f"board rows of {heights} lines"
+    blank = next(i for i in range(caption, len(lines)) if not lines[i].strip())
+    assert blank - caption <= 4, lines[caption:blank]
