@@ -779,7 +779,8 @@ def board_summary(stats: StatsBundle) -> list[str]:
     if decided.empty:
         out.append(f"Nothing is decided at this budget: all {len(head)} headline claims are open.")
     else:
-        words = ", ".join(f"{names[i]} {r['verdict']}" for i, r in decided.iterrows())
+        words = "; ".join(f"{verdict} {', '.join(names[i] for i in group.index)}"
+                          for verdict, group in decided.groupby("verdict", sort=False))
         out.append(f"{len(decided)} of {len(head)} headline claims decided at this budget: {words}.")
     if not open_.empty:
         by_decide: dict[str, list[str]] = {}

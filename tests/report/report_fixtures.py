@@ -391,12 +391,25 @@ def write_fixture(
     seeds: tuple[int, ...] = (0, 1),
     budget: str = "quick",
     imports: tuple[dict[str, Any], ...] = (),
+    headlines: int = 5,
 ) -> dict[str, Any]:
-    """Write stats tables, stats.json, config.json and benchmark TSVs under ``root``; return paths and tables."""
+    """Write stats tables, stats.json, config.json and benchmark TSVs under ``root``; return paths and tables.
+
+    ``headlines``: 5 (one per claim), or up to 8 (the default run's count: C1, C2 and C5 also on the other
+    scenario, copies of their rows)."""
     root = Path(root)
     stats_dir = root / "results" / "stats"
     stats_dir.mkdir(parents=True, exist_ok=True)
     tables = make_tables(terms, variants, seeds, budget, imports=imports)
+    if headlines > 5:
+        claims, cost = tables["claims"], tables["claim_cost"]
+        other = {"similar": "differ", "differ": "similar"}
+        extra = [cid for cid in ("C1", "C2", "C5")][:headlines - 5]
+        copies = claims[claims["claim_id"].isin(extra)].assign(scenario=lambda f: f["scenario"].map(other))
+        tables["claims"] = pd.concat([claims, copies], ignore_index=True).sort_values(
+            ["claim_id", "scenario"], kind="stable", ignore_index=True)
+        tables["claim_cost"] = pd.concat([cost, cost[cost["claim_id"].isin(extra)].assign(
+            scenario=lambda f: f["scenario"].map(other))], ignore_index=True)
     for name, frame in tables.items():
         # every registered column (picker/layout.py), as the stats stage writes them; those a fixture leaves out are empty
         frame = frame.reindex(columns=list(frame.columns) + [c for c in layout.TABLES[name].columns if c not in frame.columns])

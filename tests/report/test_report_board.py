@@ -77,8 +77,8 @@ def test_what_would_decide_it_is_short_and_priced(rendered: dict) -> None:
 def test_summary_says_what_is_decided_and_what_the_rest_need(rendered: dict) -> None:
     summary = board_summary(rendered["stats"])
     assert 2 <= len(summary) <= 4
-    assert summary[0] == ("3 of 5 headline claims decided at this budget: C1 similar supported, C2 differ supported, "
-                          "C5 similar not supported.")
+    assert summary[0] == ("3 of 5 headline claims decided at this budget: supported C1 similar, C2 differ; "
+                          "not supported C5 similar.")
     assert summary[1].startswith("The rest: C3 differ needs +4 agreeing seeds")
     assert "C4 similar: the runs so far split" in summary[1]
     assert " ".join(summary) in rendered["html"].replace("&#39;", "'")

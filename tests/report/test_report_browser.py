@@ -43,7 +43,7 @@ def _chromium(*args: str) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def html(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("browser")
-    fx = write_fixture(root, terms=(1, 6))
+    fx = write_fixture(root, terms=(1, 6), headlines=8)  # the default run's 8 headline claims
     stats = load_stats(fx["stats_dir"])
     return render(stats, collect(fx["config_json"], fx["benchmarks"], stats.files, repo=root), root / "out",
                   pdf=False, videos=write_videos(root))["html"]
