@@ -6,6 +6,7 @@ Each figure is written twice: ``figures/<id>.pdf`` (vector, for LaTeX) and ``fig
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -63,14 +64,33 @@ def _band(ax: plt.Axes, frame: pd.DataFrame, x: str, y: str, lo: str, hi: str, l
     ax.fill_between(frame[x], frame[lo], frame[hi], color=color, alpha=0.2, lw=0)
 
 
-def _grid(n: int, max_cols: int = 3, height: float = 3.0) -> tuple[plt.Figure, np.ndarray]:
+def _grid(n: int, max_cols: int = 3, height: float = 3.0, sharey: bool = False) -> tuple[plt.Figure, np.ndarray]:
+    """``n`` panels in rows of ``max_cols``; ``sharey`` where every panel shows the same quantity on the same
+    scale (like with like), so that a reader compares heights across panels directly."""
     cols = min(n, max_cols)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, height * rows), squeeze=False, sharey=False,
+    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH, height * rows), squeeze=False, sharey=sharey,
                              layout="constrained")
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     return fig, axes
+
+
+def _runs_label(label: str, group: pd.DataFrame) -> str:
+    """A curve's legend label, saying "1 run" when the curve is a single seed (no band across seeds to draw)."""
+    column = next((c for c in ("n_seeds", "n_runs") if c in group), None)
+    n = pd.to_numeric(group[column], errors="coerce").max() if column else np.nan
+    return f"{label} (1 run)" if n == 1 else label
+
+
+def _share_y(axes: list[plt.Axes]) -> None:
+    """One y range over ``axes`` (panels of one scenario: the same returns), the union of their own."""
+    if len(axes) < 2:
+        return
+    low = min(ax.get_ylim()[0] for ax in axes)
+    high = max(ax.get_ylim()[1] for ax in axes)
+    for ax in axes:
+        ax.set_ylim(low, high)
 
 
 def _figure_legend(fig: plt.Figure, axes: np.ndarray, title: str | None = None) -> None:
@@ -87,6 +107,14 @@ def _figure_legend(fig: plt.Figure, axes: np.ndarray, title: str | None = None) 
                    fontsize=8, title=title, frameon=False)
 
 
+def _wrap(text: str, ax: plt.Axes, fontsize: float) -> str:
+    """``text`` wrapped to the width of ``ax`` at ``fontsize`` points (about 0.6 em a character), so a panel's
+    title never runs into its neighbour's, whatever the claim, scenario or method is called."""
+    width_pt = ax.get_position().width * ax.figure.get_figwidth() * 72
+    chars = max(12, int(width_pt / (0.6 * fontsize)))
+    return "\n".join(textwrap.fill(line, chars) for line in text.split("\n"))
+
+
 def _ci(meta: dict[str, Any]) -> int:
     return int(round(100 * confidence(meta)))
 
@@ -97,11 +125,11 @@ def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:
     if curves.empty:
         return None
     algos = list(dict.fromkeys(curves["algo"]))
-    fig, axes = _grid(len(algos))
+    fig, axes = _grid(len(algos), sharey=True)  # every panel: returns on the same env
     palette = dict(zip(dict.fromkeys(curves["arch"]), sns.color_palette("colorblind")))
     for ax, algo in zip(axes.flat, algos):
         for arch, group in curves[curves["algo"] == algo].groupby("arch", sort=False):
-            _band(ax, group, "step", "mean_ma", "ci_low_ma", "ci_high_ma", arch, palette[arch])
+            _band(ax, group, "step", "mean_ma", "ci_low_ma", "ci_high_ma", _runs_label(arch, group), palette[arch])
         ax.set(title=algo.upper(), xlabel="environment steps", ylabel="return")
         ax.legend(title="network", fontsize=8)
     w = stats.metadata.get("moving_average", "?")
@@ -125,13 +153,16 @@ def fig3_picker_curves(stats: StatsBundle, out: Path) -> Figure | None:
     for ax, (scenario, variant) in zip(axes.flat, panels):
         group = curves[(curves["scenario"] == scenario) & (curves["variant"] == variant)]
         for term, g in group.groupby("term", sort=True):
-            _band(ax, g, "step", "mean_ma", "ci_low_ma", "ci_high_ma", f"k={int(term)}", palette[int(term)])
+            _band(ax, g, "step", "mean_ma", "ci_low_ma", "ci_high_ma", _runs_label(f"k={int(term)}", g),
+                  palette[int(term)])
         ref = f6[f6["scenario"] == scenario]
         if not ref.empty:
             for col, style, name in [("threshold_min", ":", "min"), ("threshold_avg", "--", "avg"),
                                      ("threshold_max", "-.", "max")]:
                 ax.axhline(float(ref[col].iloc[0]), color="0.3", ls=style, lw=1, label=f"{name} member")
         ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps", ylabel="return")
+    for scenario in dict.fromkeys(s for s, _ in panels):  # a scenario's variants share its members: one scale
+        _share_y([ax for ax, (s, _) in zip(axes.flat, panels) if s == scenario])
     _figure_legend(fig, axes)
     caption = (f"Greedy evaluation return of the picker for each picking term k, mean over seeds with "
                f"a {_ci(stats.metadata)}% interval across seeds, moving average "
@@ -221,7 +252,9 @@ def fig6_reward_vs_term(stats: StatsBundle, out: Path) -> Figure | None:
             p = paper[(paper["figure"].astype(str) == "6") & (paper["scenario"] == scenario)
                       & (paper["quantity"] == "final_reward")].sort_values("term")
             if not p.empty:
-                ax.plot(p["term"], p["value"], "x", color="black", ms=7, label="paper (Fig. 6)")
+                # paper.csv's value column is read as text (it also holds words): plot its numbers, not categories
+                ax.plot(p["term"].astype(float), pd.to_numeric(p["value"], errors="coerce"), "x", color="black", ms=7,
+                        label="paper (Fig. 6)")
         ax.set(title=scenario, xlabel="picking term k", ylabel="final return")
     _figure_legend(fig, axes)
     caption = (f"Mean return of the final evaluation over all seeds' episodes (squares: the last curve point, for "
@@ -303,13 +336,13 @@ def fig_efficiency(stats: StatsBundle, out: Path) -> Figure | None:
     if eff.empty:
         return None
     panels = list(eff.groupby(["scenario", "variant"], sort=False).groups)
-    fig, axes = _grid(len(panels), max_cols=2, height=3.2)
+    fig, axes = _grid(len(panels), max_cols=2, height=3.2, sharey=True)  # normalised scores: one scale
     terms = sorted(int(t) for t in eff["term"].dropna().unique())
     palette = dict(zip(terms, sns.color_palette("viridis", len(terms))))
     for ax, (scenario, variant) in zip(axes.flat, panels):
         group = eff[(eff["scenario"] == scenario) & (eff["variant"] == variant)]
         for term, g in group.groupby("term", sort=True):
-            _band(ax, g, "step", "iqm", "ci_low", "ci_high", f"k={int(term)}", palette[int(term)])
+            _band(ax, g, "step", "iqm", "ci_low", "ci_high", _runs_label(f"k={int(term)}", g), palette[int(term)])
         ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps", ylabel="IQM normalised score")
     _figure_legend(fig, axes)
     caption = (f"Sample efficiency: IQM of normalised evaluation scores over runs at each training step, with "
@@ -423,6 +456,7 @@ def _sequence_title(key: tuple[str, ...], several_envs: bool) -> str:
     """"C3 differ/paper greedy share" (the env in front only when the table has several)."""
     claim_id, env, scenario, variant, _, quantity = key
     where = f"{scenario}/{variant}" if variant else scenario
+    quantity = quantity.removesuffix(", typical run")  # every panel is the typical run's (the y label says so)
     return f"{claim_id} {env + ' ' if several_envs else ''}{where} {quantity}"
 
 
@@ -483,13 +517,15 @@ def fig_claim_sequence(stats: StatsBundle, out: Path) -> Figure | None:
     if not panels:
         return None
     several_envs = seq["env"].nunique() > 1
-    fig, axes = _grid(len(panels), max_cols=4, height=2.3)
-    for ax, (key, panel) in zip(axes.flat, panels):
+    # three columns at most: a panel's title (claim, scenario, method) needs about a third of the width
+    fig, axes = _grid(len(panels), max_cols=3, height=2.4)
+    for index, (ax, (key, panel)) in enumerate(zip(axes.flat, panels)):
         _sequence_panel(ax, panel)
         methods = " / ".join(dict.fromkeys(m for m in panel["method"] if m)) or "no interval"
-        ax.set_title(f"{_sequence_title(key, several_envs)}\n{methods}", fontsize=8)
+        ax.set_title(_wrap(f"{_sequence_title(key, several_envs)}\n{methods}", ax, 8), fontsize=8)
         ax.set_xlabel("first n picker seeds", fontsize=8)
-        ax.set_ylabel("fraction of runs beyond", fontsize=8)
+        if index % axes.shape[1] == 0:  # one shared [0, 1] scale: its label on the first panel of each row
+            ax.set_ylabel("fraction of runs beyond", fontsize=8)
         ax.set_ylim(-0.05, 1.05)
         ax.tick_params(labelsize=7)
     _figure_legend(fig, axes, title="verdict at that n")
