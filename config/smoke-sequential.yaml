@@ -2,7 +2,8 @@
 # Pendulum-v1 and tiny budgets: the numbers mean nothing. Picker seeds 0-1 are the first wave; the audit then
 # adds one seed per wave, in order, of only what a still-open claim needs, up to 5 seeds (picker/audit/plan.py).
 # C2's tolerance is widened (stats.claims.even_tolerance) so that it can be decided within the smoke's 5 seeds,
-# which exercises a verdict frozen at the wave that decided it; the return claims need >= 10 seeds and stay open.
+# which exercises a verdict frozen at the wave that decided it: the sign test over the looks 2-5 decides a one-part
+# claim only at 5 of 5 seeds (C2 supported, C3 not supported at wave 3, measured); C1 (2 terms) cannot be decided.
 
 envs: [Pendulum-v1]
 budget: smoke

@@ -150,7 +150,8 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
         for key in dropped:
             if plan.sequential and k < len(looks) - 1:
                 closed[key] = _explained(closed[key], f"not pursued after wave {k}: no number of seeds within "
-                                                      f"audit.max_seeds = {plan.max_seeds} decides it at the observed spread")
+                                                      f"audit.max_seeds = {plan.max_seeds} decides it, even if "
+                                                      f"every further seed agrees")
         row = {"wave": k, "n_seeds": n, "seeds": " ".join(map(str, seeds)), "new_seeds": " ".join(map(str, new)),
                "runs": sum(1 for r in sub.runs if r.kind in SEEDED_KINDS and r.seed in set(new)),
                "planned_cpu_seconds": waves[-1]["next_cpu_seconds"] if k > 0 else base_seconds,
@@ -168,7 +169,7 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
         elif not pursue:
             undecided = [key for key, rows in closed.items() if _headline(rows, key)["verdict"] == "inconclusive"]
             stop = ("every claim decided" if not undecided else
-                    f"no open claim can be decided within audit.max_seeds = {plan.max_seeds} at the observed spread "
+                    f"no open claim can be decided within audit.max_seeds = {plan.max_seeds}, even by agreeing seeds "
                     f"(each one's 'what would decide it' says what would)")
         elif k == len(looks) - 1:
             stop = f"audit.max_seeds = {plan.max_seeds} reached"
