@@ -119,6 +119,31 @@ def _ci(meta: dict[str, Any]) -> int:
     return int(round(100 * confidence(meta)))
 
 
+def _paper_rows(stats: StatsBundle, role: str, quantity: str) -> pd.DataFrame:
+    """paper.csv's rows of one quantity for the paper's scenario ``role`` (differ, similar), values as numbers."""
+    paper = stats["paper"]
+    if paper.empty:
+        return paper
+    rows = paper[(paper["scenario"] == role) & (paper["quantity"] == quantity)].copy()
+    rows["value"] = pd.to_numeric(rows["value"], errors="coerce")
+    return rows
+
+
+def _paper_best(stats: StatsBundle, role: str) -> float:
+    """The paper's best member reward in scenario ``role`` (its Fig. 4 or Fig. 6 sub-policy rewards); NaN if none."""
+    rewards = _paper_rows(stats, role, "subpolicy_reward")
+    return float(rewards["value"].max()) if not rewards.empty else float("nan")
+
+
+def _role_of(scenario: str, roles: dict[str, str]) -> str | None:
+    """The paper's name (differ, similar) of a configured scenario, or None if it plays no role of the paper's."""
+    return next((role for role, name in roles.items() if name == scenario), None)
+
+
+def _terms_text(terms: list[int]) -> str:
+    return ", ".join(str(t) for t in terms)
+
+
 def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:
     curves = stats["curves"]
     curves = curves[curves["kind"].isin(["subpolicy", "external"])]
@@ -140,36 +165,72 @@ def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:
     return Figure("fig2_subpolicy_curves", "Fig. 2: sub-policy learning curves", caption, pdf, png)
 
 
-def fig3_picker_curves(stats: StatsBundle, out: Path) -> Figure | None:
+def fig3_picker_curves(stats: StatsBundle, out: Path, roles: dict[str, str] | None = None) -> Figure | None:
+    """Fig. 3: the picker's greedy return over training, each scenario on the scale of its best member (this run's
+    return / its best member's; the paper's final reward / the paper's best member, marked at the right end), so a
+    run at a small budget and the paper's can be compared; raw returns where no best member is known."""
     curves = stats["curves"]
     curves = curves[curves["kind"] == "picker"]
     if curves.empty:
         return None
+    roles = roles or {}
     panels = list(curves.groupby(["scenario", "variant"], sort=False).groups)
     fig, axes = _grid(len(panels), max_cols=2, height=3.4)
     terms = sorted(int(t) for t in curves["term"].dropna().unique())
     palette = dict(zip(terms, sns.color_palette("viridis", len(terms))))
     f6 = stats["figure6"]
+    notes: dict[str, str] = {}
+    normalised_any = False
     for ax, (scenario, variant) in zip(axes.flat, panels):
         group = curves[(curves["scenario"] == scenario) & (curves["variant"] == variant)]
+        ref = f6[f6["scenario"] == scenario]
+        best = float(ref["threshold_max"].iloc[0]) if not ref.empty else float("nan")
+        scale = best if np.isfinite(best) and best > 0 else 1.0
+        normalised_any |= scale != 1.0
         for term, g in group.groupby("term", sort=True):
+            g = g.assign(**{c: g[c] / scale for c in ("mean_ma", "ci_low_ma", "ci_high_ma")})
             _band(ax, g, "step", "mean_ma", "ci_low_ma", "ci_high_ma", _runs_label(f"k={int(term)}", g),
                   palette[int(term)])
-        ref = f6[f6["scenario"] == scenario]
         if not ref.empty:
             for col, style, name in [("threshold_min", ":", "min"), ("threshold_avg", "--", "avg"),
                                      ("threshold_max", "-.", "max")]:
-                ax.axhline(float(ref[col].iloc[0]), color="0.3", ls=style, lw=1, label=f"{name} member")
-        ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps", ylabel="return")
+                ax.axhline(float(ref[col].iloc[0]) / scale, color="0.3", ls=style, lw=1, label=f"{name} member")
+        role = _role_of(scenario, roles)
+        paper_best = _paper_best(stats, role) if role else float("nan")
+        finals = _paper_rows(stats, role, "final_reward") if role else pd.DataFrame()
+        if scale != 1.0 and np.isfinite(paper_best) and not finals.empty:
+            x_end, span = float(group["step"].max()), float(group["step"].max() - group["step"].min()) or 1.0
+            ours = {int(t) for t in group["term"].dropna()}
+            finals = finals[finals["term"].astype(float).isin(ours)]  # the paper's terms this run also has
+            shown = []
+            for i, (_, r) in enumerate(finals.sort_values("term").iterrows()):
+                term = int(r["term"])  # side by side at the right end, so that no diamond hides another
+                x = x_end + (i - (len(finals) - 1) / 2) * 0.025 * span
+                ax.plot([x], [r["value"] / paper_best], marker="D", ms=6, ls="none", mfc="white", mew=1.6,
+                        color=palette.get(term, "black"),
+                        label="published by the paper: final reward (colour: k)" if not shown else None)
+                shown.append(term)
+            missing = [t for t in sorted(int(t) for t in group["term"].dropna().unique()) if t not in shown]
+            if missing:
+                notes[scenario] = f"the paper has no k = {_terms_text(missing)} on {scenario}"
+        else:
+            notes[scenario] = f"the paper has no such configuration for {scenario}"
+        ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps",
+               ylabel="return / best member" if scale != 1.0 else "return")
     for scenario in dict.fromkeys(s for s, _ in panels):  # a scenario's variants share its members: one scale
         _share_y([ax for ax, (s, _) in zip(axes.flat, panels) if s == scenario])
     _figure_legend(fig, axes)
-    caption = (f"Greedy evaluation return of the picker for each picking term k, mean over seeds with "
-               f"a {_ci(stats.metadata)}% interval across seeds, moving average "
+    scale_words = ("each source normalised by its own best member (this run: the best member's final return in "
+                   "this run; the paper: its best sub-policy reward), since the budgets differ; "
+                   if normalised_any else "")
+    caption = (f"Greedy evaluation return of the picker for each picking term k (this run: lines), {scale_words}"
+               f"mean over seeds with a {_ci(stats.metadata)}% interval across seeds, moving average "
                f"{stats.metadata.get('moving_average', '?')}; grey lines are the min / avg / max final return of the "
-               f"scenario's member sub-policies.")
+               f"scenario's member sub-policies. Open diamonds: the paper's final reward (one run, at the end of its "
+               f"own, longer training), drawn at this run's last step."
+               + (" " + "; ".join(dict.fromkeys(notes.values())).capitalize() + "." if notes else ""))
     pdf, png = _save(fig, out, "fig3_picker_curves")
-    return Figure("fig3_picker_curves", "Fig. 3: picker reward over training", caption, pdf, png)
+    return Figure("fig3_picker_curves", "Fig. 3: picker reward over training, beside the paper's", caption, pdf, png)
 
 
 def member_colours(stats: StatsBundle) -> dict[str, Any]:
@@ -199,6 +260,12 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
     terms = sorted(int(t) for t in summary["term"].dropna().unique())
     width = 0.8 / max(1, len(members))
     f6 = stats["figure6"]
+    role = "differ" if figure == "4" else "similar"
+    paper_shares = _paper_rows(stats, role, "share")
+    if not paper_shares.empty:
+        paper_shares = paper_shares[paper_shares["figure"].astype(str) == figure].dropna(subset=["term"])
+        paper_shares = paper_shares.assign(term=paper_shares["term"].astype(int))
+    paper_terms = sorted(set(paper_shares["term"])) if not paper_shares.empty else []
     for ax, variant in zip(axes.flat, variants):
         group = summary[summary["variant"] == variant]
         for i, member in enumerate(members):
@@ -207,6 +274,13 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
             err = np.vstack([m["share_mean"] - m["share_ci_low"], m["share_ci_high"] - m["share_mean"]])
             ax.bar(x, m["share_mean"], width, yerr=np.clip(err, 0, None), capsize=2, label=member,
                    color=colours[str(member)])
+        for i, member in enumerate(members):  # the paper's share beside ours: a black bar-top mark on our bar
+            x = np.arange(len(terms)) + (i - (len(members) - 1) / 2) * width
+            mine = paper_shares[paper_shares["member"] == str(member)].set_index("term")["value"]
+            at = [j for j, t in enumerate(terms) if t in mine.index]
+            if at:
+                ax.plot(x[at], [mine[terms[j]] for j in at], ls="none", marker="_", ms=14, mew=2.2, color="black",
+                        label=f"published by the paper (Fig. {figure})")
         for j, term in enumerate(terms):
             fr = f6[(f6["scenario"] == scenario) & (f6["variant"] == variant) & (f6["term"] == term)]
             if not fr.empty:
@@ -215,55 +289,79 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
         ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=f"{scenario} / {variant}")
         ax.yaxis.set_major_formatter(matplotlib.ticker.PercentFormatter(1.0))
     _figure_legend(fig, axes, title="member")
+    missing = [t for t in terms if t not in paper_terms]
+    if not paper_terms:
+        paper_words = f" The paper gives no selection shares for this scenario (its Fig. {figure} has none)."
+    else:
+        paper_words = (f" Black marks: the paper's Fig. {figure} shares (one run, over its own training), at "
+                       f"k = {_terms_text(paper_terms)}"
+                       + (f"; the paper has no k = {_terms_text(missing)}." if missing else "."))
     caption = (f"Fraction of environment steps each member "
                f"controlled during {phase}, mean over seeds with {_ci(stats.metadata)}% intervals across seeds; "
-               f"R is the final reward (last evaluation point).")
+               f"R is the final reward (last evaluation point)." + paper_words)
     fid = f"fig{figure}_selection_{scenario}"
     pdf, png = _save(fig, out, fid)
     return Figure(fid, f"Fig. {figure}: selection shares, {scenario}", caption, pdf, png)
 
 
-def fig6_reward_vs_term(stats: StatsBundle, out: Path) -> Figure | None:
+def fig6_reward_vs_term(stats: StatsBundle, out: Path, roles: dict[str, str] | None = None) -> Figure | None:
+    """Fig. 6: final reward against picking term, each source on the scale of its own best member (this run's
+    final returns / its best member's, the paper's / the paper's best sub-policy reward), raw where no best is known."""
     f6 = stats["figure6"]
     if f6.empty:
         return None
+    roles = roles or {}
     scenarios = list(dict.fromkeys(f6["scenario"]))
     fig, axes = _grid(len(scenarios), max_cols=2, height=3.4)
-    paper = stats["paper"]
+    notes = []
     for ax, scenario in zip(axes.flat, scenarios):
         group = f6[f6["scenario"] == scenario]
+        best = float(group["threshold_max"].iloc[0])
+        scale = best if np.isfinite(best) and best > 0 else 1.0
         for (variant, g), color in zip(group.groupby("variant", sort=False), sns.color_palette("colorblind")):
             g = g.sort_values("term")
             terms = g["term"].astype(float)
             if g["mean"].notna().any():
-                ax.plot(terms, g["mean"], "o-", color=color, label=f"{variant}: mean")
-                ax.fill_between(terms, g["seed_boot_low"], g["seed_boot_high"], color=color, alpha=0.2,
-                                lw=0, label=f"{variant}: seed bootstrap CI")
-                ax.errorbar(terms, g["mean"], yerr=np.clip(np.vstack([g["mean"] - g["t_ci_low"],
-                                                                      g["t_ci_high"] - g["mean"]]), 0, None),
+                ax.plot(terms, g["mean"] / scale, "o-", color=color, label=f"{variant}: mean")
+                ax.fill_between(terms, g["seed_boot_low"] / scale, g["seed_boot_high"] / scale, color=color,
+                                alpha=0.2, lw=0, label=f"{variant}: seed bootstrap CI")
+                ax.errorbar(terms, g["mean"] / scale,
+                            yerr=np.clip(np.vstack([g["mean"] - g["t_ci_low"], g["t_ci_high"] - g["mean"]]) / scale,
+                                         0, None),
                             fmt="none", color=color, capsize=3, lw=1)
             else:  # a source with curves only (no final evaluation): its last curve point, as the paper plotted
-                ax.plot(terms, g["final_reward"], "s-", color=color, label=f"{variant}: last curve point")
+                ax.plot(terms, g["final_reward"] / scale, "s-", color=color, label=f"{variant}: last curve point")
         ax.set_xticks(sorted({int(t) for t in group["term"].dropna()}))
         for col, style, name in [("threshold_min", ":", "min"), ("threshold_avg", "--", "avg"),
                                  ("threshold_max", "-.", "max")]:
-            ax.axhline(float(group[col].iloc[0]), color="0.3", ls=style, lw=1, label=f"{name} member")
-        if not paper.empty:
-            p = paper[(paper["figure"].astype(str) == "6") & (paper["scenario"] == scenario)
-                      & (paper["quantity"] == "final_reward")].sort_values("term")
-            if not p.empty:
-                # paper.csv's value column is read as text (it also holds words): plot its numbers, not categories
-                ax.plot(p["term"].astype(float), pd.to_numeric(p["value"], errors="coerce"), "x", color="black", ms=7,
-                        label="paper (Fig. 6)")
-        ax.set(title=scenario, xlabel="picking term k", ylabel="final return")
+            ax.axhline(float(group[col].iloc[0]) / scale, color="0.3", ls=style, lw=1, label=f"{name} member")
+        role = _role_of(scenario, roles)
+        finals = _paper_rows(stats, role, "final_reward") if role else pd.DataFrame()
+        paper_best = _paper_best(stats, role) if role else float("nan")
+        paper_scale = paper_best if scale != 1.0 and np.isfinite(paper_best) else (1.0 if scale == 1.0 else np.nan)
+        if not finals.empty and np.isfinite(paper_scale):
+            finals = finals.sort_values("term")
+            ax.plot(finals["term"].astype(float), finals["value"] / paper_scale, "x", color="black", ms=7,
+                    label="published by the paper (one run)")
+            ax.set_xticks(sorted({int(t) for t in group["term"].dropna()} | {int(t) for t in finals["term"].dropna()}))
+            missing = sorted({int(t) for t in group["term"].dropna()} - {int(t) for t in finals["term"].dropna()})
+            if missing:
+                notes.append(f"the paper has no k = {_terms_text(missing)} on {scenario}")
+        else:
+            notes.append(f"the paper has no such configuration for {scenario}")
+        ax.set(title=scenario, xlabel="picking term k",
+               ylabel="final return / best member" if scale != 1.0 else "final return")
     _figure_legend(fig, axes)
     caption = (f"Mean return of the final evaluation over all seeds' episodes (squares: the last curve point, for "
-               f"sources without a final evaluation), whiskers a "
+               f"sources without a final evaluation), each source divided by its own best member's return (this "
+               f"run's best member here, the paper's best sub-policy reward for the paper), whiskers a "
                f"{_ci(stats.metadata)}% t interval over those episodes, band a {_ci(stats.metadata)}% bootstrap "
                f"interval over seeds; grey lines the min / avg / max member reward; crosses the paper's single-run "
-               f"values (the mean of its last 5-episode evaluation point).")
+               f"values (the mean of its last 5-episode evaluation point)."
+               + (" " + "; ".join(notes).capitalize() + "." if notes else ""))
     pdf, png = _save(fig, out, "fig6_reward_vs_term")
-    return Figure("fig6_reward_vs_term", "Fig. 6: final reward against picking term", caption, pdf, png)
+    return Figure("fig6_reward_vs_term", "Fig. 6: final reward against picking term, beside the paper's", caption,
+                  pdf, png)
 
 
 def fig_aggregates(stats: StatsBundle, out: Path) -> Figure | None:
@@ -546,12 +644,12 @@ def build_figures(stats: StatsBundle, out_dir: str | Path, scenarios: dict[str, 
     out.mkdir(parents=True, exist_ok=True)
     _style()
     figures: list[Figure | None] = [fig_claim_sequence(stats, out), fig2_subpolicy_curves(stats, out),
-                                    fig3_picker_curves(stats, out)]
+                                    fig3_picker_curves(stats, out, scenarios)]
     if scenarios.get("differ"):
         figures.append(fig_selection(stats, out, scenarios["differ"], "4"))
     if scenarios.get("similar"):
         figures.append(fig_selection(stats, out, scenarios["similar"], "5"))
-    figures += [fig6_reward_vs_term(stats, out), fig_aggregates(stats, out), fig_improvement(stats, out),
+    figures += [fig6_reward_vs_term(stats, out, scenarios), fig_aggregates(stats, out), fig_improvement(stats, out),
                 fig_profiles(stats, out), fig_efficiency(stats, out), fig_selection_time(stats, out)]
     traced = stats["timeline"]["scenario"] if not stats["timeline"].empty else []
     figures += [fig_timeline(stats, out, str(name)) for name in dict.fromkeys(traced)]

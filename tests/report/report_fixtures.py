@@ -310,6 +310,9 @@ def make_tables(
               dict(figure="4", scenario="differ", term=6, member="", quantity="final_reward", value=2031)]
     for member, share in [("ppo", 0.39), ("trpo", 0.25), ("sac", 0.35)]:
         paper.append(dict(figure="5", scenario="similar", term=1, member=member, quantity="share", value=share))
+    for member, reward in [("ppo", 996), ("trpo", 963), ("sac", 983)]:
+        paper.append(dict(figure="6", scenario="similar", term=np.nan, member=member, quantity="subpolicy_reward",
+                          value=reward))
     for k, fr, sd, cmin, cavg, cmax in [(1, 962.8, 82.1, .50, .41, .34), (3, 1024.3, 164.8, .64, .60, .57),
                                         (6, 1026.0, 151.9, .66, .62, .58), (9, 1016.2, 148.6, .64, .59, .55),
                                         (12, 923.4, 67.8, .28, .20, .14), (15, 1015.5, 147.5, .64, .59, .55)]:

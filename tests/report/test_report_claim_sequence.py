@@ -82,5 +82,6 @@ def test_a_point_without_an_interval_is_drawn_without_a_bar() -> None:
 def test_panel_title_names_claim_scenario_variant_and_quantity() -> None:
     assert _sequence_title(("C3", "AntBulletEnv-v0", "differ", "paper", "claim", "greedy share"), False) == \
         "C3 differ/paper greedy share"
+    # every panel is a typical run's (its y label says so): the title leaves the words out, so it fits its panel
     assert _sequence_title(("C3", "Ant", "differ", "paper", "typical", "greedy share, typical run"), True) == \
-        "C3 Ant differ/paper greedy share, typical run"
+        "C3 Ant differ/paper greedy share"

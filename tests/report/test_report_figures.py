@@ -146,3 +146,23 @@ def test_overlap_check_can_fail() -> None:
     ax.text(0.52, 0.52, "another long label", transform=ax.transAxes)
     assert ("one long label", "another long label") in overlapping(drawn_texts(fig))
     plt.close(fig)
+
+
+def test_mirrors_show_the_papers_results_and_say_where_it_has_none(stats, tmp_path: Path,
+                                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """Figs. 3-6 draw the paper's published numbers (paper.csv) beside this run's, each normalised by its own best
+    member, labelled as the paper's; the captions name the configurations the paper does not have."""
+    found = legends(stats, tmp_path / "legends", monkeypatch)
+    assert "published by the paper: final reward (colour: k)" in found["fig3_picker_curves"]
+    assert "published by the paper (Fig. 4)" in found["fig4_selection_differ"]
+    assert "published by the paper (Fig. 5)" in found["fig5_selection_similar"]
+    assert "published by the paper (one run)" in found["fig6_reward_vs_term"]
+    figs = figures.build_figures(stats, tmp_path / "captions", {"differ": "differ", "similar": "similar"})
+    assert "normalised by its own best member" in figs["fig3_picker_curves"].caption
+    assert "the paper has no k = 3 on differ" in figs["fig3_picker_curves"].caption.lower()
+    assert "the paper has no k = 3." in figs["fig4_selection_differ"].caption  # Fig. 4 gives k = 1 and 6
+    assert "the paper has no k = 3, 6." in figs["fig5_selection_similar"].caption  # Fig. 5 gives k = 1 only
+    assert "the paper has no k = 3 on differ" in figs["fig6_reward_vs_term"].caption.lower()
+    # a run whose scenario plays no role of the paper's: the figures say the paper has no such configuration
+    alone = figures.build_figures(stats, tmp_path / "alone", {})
+    assert "the paper has no such configuration for differ" in alone["fig3_picker_curves"].caption.lower()
