@@ -600,8 +600,16 @@ def waves_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
     waves = stats["waves"]
     if waves.empty:
         return None
+    envs = set(stats["claims"]["env"]) if not stats["claims"].empty else set()
+
+    def claims_text(value: Any) -> str:
+        """The claims a wave names, without their env when the run has one ("C1 differ/paper")."""
+        text = "" if is_missing(value) else str(value)
+        return (text.replace(f"{next(iter(envs))}/", "") if len(envs) == 1 else text) or "–"
+
     rows = [[int_cell(r["wave"]), text_cell(r["seeds"]), int_cell(r["runs"]), num_cell(r["planned_cpu_seconds"] / 3600, 2),
-             num_cell(r["planned_cpu_total"] / 3600, 2), text_cell(r["decided"] or "–"), text_cell(r["pursued"] or "–"),
+             num_cell(r["planned_cpu_total"] / 3600, 2), text_cell(claims_text(r["decided"])),
+             text_cell(claims_text(r["pursued"])),
              text_cell(r["stop"] or f"next: {fmt_int(r['next_configurations'])} configurations")]
             for _, r in waves.iterrows()]
     return Table(id="waves", title="The claims audit, wave by wave",
@@ -610,9 +618,10 @@ def waves_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
                           "model of the DAG, the same on every machine; the measured cost is under Provenance), the "
                           "claims decided at this look, those still pursued (whose 'what would decide it' lies within "
                           "audit.max_seeds), and what came next: the configurations the pursued claims use, or why the "
-                          "audit stopped. A fixed design (audit.sequential: false) has one look."),
+                          "audit stopped. A fixed design (audit.sequential: false) has one look. Claims are named id, scenario "
+                          "and variant (and env, when the run has several)."),
                  columns=["wave", "seeds", "runs", "CPU-h", "CPU-h so far", "decided", "pursued", "next"], rows=rows,
-                 align="rp{0.14\\linewidth}rrrp{0.18\\linewidth}p{0.18\\linewidth}p{0.2\\linewidth}")
+                 align="rp{0.1\\linewidth}rrrp{0.16\\linewidth}p{0.16\\linewidth}p{0.3\\linewidth}")
 
 
 def picker_cost_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
