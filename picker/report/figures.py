@@ -121,9 +121,9 @@ def _ci(meta: dict[str, Any]) -> int:
 
 def _paper_rows(stats: StatsBundle, role: str, quantity: str) -> pd.DataFrame:
     """paper.csv's rows of one quantity for the paper's scenario ``role`` (differ, similar), values as numbers."""
-    paper = stats["paper"]
-    if paper.empty:
-        return paper
+    paper = stats.tables.get("paper")
+    if paper is None or paper.empty:  # a bundle without the paper's numbers (a test's, or an older stats stage's)
+        return pd.DataFrame(columns=["figure", "scenario", "term", "member", "quantity", "value"])
     rows = paper[(paper["scenario"] == role) & (paper["quantity"] == quantity)].copy()
     rows["value"] = pd.to_numeric(rows["value"], errors="coerce")
     return rows

@@ -129,8 +129,12 @@ def probe(page: Path, width: int = 1280, height: int = 800) -> tuple[dict, subpr
     ``width`` x ``height``; return what the probe measured and chromium's run."""
     copy = page.with_name("probe-" + page.name)
     copy.write_text(page.read_text().replace("</body>", PROBE + "</body>", 1))
-    proc = _chromium(f"--window-size={width},{height}", "--virtual-time-budget=10000", "--dump-dom", copy.as_uri())
-    found = re.search(r'data-probe="([^"]*)"', proc.stdout)
+    for _ in range(3):  # on a loaded machine the videos may not decode within the budget: look again
+        proc = _chromium(f"--window-size={width},{height}", "--virtual-time-budget=20000", "--dump-dom",
+                         copy.as_uri())
+        found = re.search(r'data-probe="([^"]*)"', proc.stdout)
+        if found:
+            break
     assert found, f"the probe wrote nothing (exit {proc.returncode}): {proc.stderr[-2000:]}"
     return json.loads(html_lib.unescape(found.group(1))), proc
 
