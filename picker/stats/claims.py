@@ -19,7 +19,7 @@ synergy-range runs. Within run the same differences are taken episode by episode
 The mean stays beside the headline as the estimate (column ``mean``) and on rows of its own (``role`` claim):
 a selection share's mean gets the betting interval (valid at every n for any distribution on [0, 1]; episodes
 pooled over several runs, whose means differ, Hoeffding's); a return's mean gets none (``NO_MEAN``): returns are
-unbounded, and the calibrated t interval covers 0.66 for 0.95 at 10 seeds when 10% of them collapse
+unbounded, and the calibrated t interval covers 0.64 for 0.95 at 10 seeds when 10% of them collapse
 (tests/stats/test_coverage.py), so no verdict rests on a mean of returns.
 
 Levels (:mod:`.evidence`): *across runs* (one value per seed) and *within run* (the episodes of the final

@@ -19,7 +19,7 @@ errors on every distribution shaped like picker results. Below that, the verdict
   valid at every n. Clopper & Pearson, Biometrika 1934.
 - :func:`t_interval` / :func:`welch_interval`: means and differences of returns (unbounded). They assume the
   mean of runs is close to normal, and that fails on the shape picker seeds have: when 10% of seeds collapse,
-  the calibrated t covers 0.66 at n = 10 (35% of 10-seed samples hold no failure, and then the interval sits
+  the calibrated t covers 0.64 at n = 10 (35% of 10-seed samples hold no failure, and then the interval sits
   wholly above the mean). No interval of the mean of unbounded values can hold for every shape at a fixed n
   (Bahadur & Savage 1956), so return claims are decided by what most runs do (:mod:`.signtest`), and the mean
   of returns is an estimate only (:data:`NO_MEAN`). These two stay to show why, in the coverage suite.
@@ -85,11 +85,11 @@ HOEFFDING_SEQ = Method("Hoeffding (Bonferroni over looks)", f"{HOEFFDING.assumes
 CLOPPER_PEARSON = Method("Clopper-Pearson", "independent runs; counts the runs beyond the bound (exact binomial)", 1,
                          "Clopper & Pearson 1934")
 #: t and Welch intervals of a mean of returns: valid for no n on every shape the claims meet (the coverage suite:
-#: 0.66 and 0.67 at n = 10 when 10% of seeds collapse), so no verdict rests on them; kept to show why
+#: 0.64 and 0.68 at n = 10 when 10% of seeds collapse), so no verdict rests on them; kept to show why
 T = Method("t (calibrated)", "assumes the mean of runs is close to normal; fails when a minority of seeds collapse "
-           "(covers 0.66 for 0.95 at n = 10 with 10% collapsed), so it decides nothing", 10 ** 9, "Student 1908")
+           "(covers 0.64 for 0.95 at n = 10 with 10% collapsed), so it decides nothing", 10 ** 9, "Student 1908")
 WELCH = Method("Welch (calibrated)", "assumes each sample's mean is close to normal; fails when a minority of seeds "
-               "collapse (0.67 at n = 10), so it decides nothing", 10 ** 9, "Welch 1947")
+               "collapse (0.68 at n = 10), so it decides nothing", 10 ** 9, "Welch 1947")
 #: the headline rows' method (picker/stats/signtest.py): exact for every distribution at every n
 SIGN = Method("sign test (exact)", "independent runs; counts the runs strictly beyond the bound (ties count as not beyond), "
               "so no shape is assumed; one-sided at alpha each way (at most one verdict can be wrong); a claim over "
@@ -100,7 +100,7 @@ SIGN_SEQ = Method("sign test (exact, group-sequential)", f"{SIGN.assumes}; the b
                   f"{SIGN.reference}; Lan & DeMets 1983; as AdaStop (Mathieu et al. 2024)")
 #: returns and their differences are unbounded: no interval of their mean passes the coverage suite on every shape
 NO_MEAN = Method("no valid interval for the mean", "returns are unbounded: no interval of their mean holds on every "
-                 "shape at these n (the calibrated t covers 0.67-0.80 at n = 10 when 10-20% of seeds collapse; "
+                 "shape at these n (the calibrated t covers 0.64 at n = 10 when 10% of seeds collapse, 0.46 when 5% do; "
                  "tests/stats/test_coverage.py), so the mean is an estimate only and no verdict rests on it",
                  10 ** 9, "Bahadur & Savage 1956")
 METHODS = {m.name: m for m in (BETTING, BETTING_CS, HOEFFDING, HOEFFDING_SEQ, CLOPPER_PEARSON, T, WELCH, SIGN, SIGN_SEQ,

@@ -5,8 +5,8 @@ covers the true mean at least ``nominal - 3 * MCSE`` of the time (MCSE = sqrt(p 
 a test passes if it errs at most ``alpha + 3 * MCSE`` of the time.
 
 What it shows:
-- the calibrated t and Welch intervals of a mean of returns fail at n = 10 when 10% of seeds collapse (0.66 and
-  0.67 for a promised 0.95), so no return verdict rests on them (``NO_MEAN``), and t fails on shares at n = 4;
+- the calibrated t and Welch intervals of a mean of returns fail at n = 10 when 10% of seeds collapse (0.64 and
+  0.68 for a promised 0.95), so no return verdict rests on them (``NO_MEAN``), and t fails on shares at n = 4;
 - the headline's exact sign test (:mod:`picker.stats.signtest`, through claims.py) errs at most alpha on every
   shape at every n it is used at; the group-sequential boundary over the audit's looks and the split over a
   claim's parts hold the family-wise error; looking at every wave without the split does not;
@@ -132,7 +132,7 @@ def test_calibrated_t_fails_at_ten_runs_on_a_minority_collapse() -> None:
     sims = 4000
     draw, mean = collapse(0.10)
     cov = t_coverage(draw, mean, 10, sims, seed=21)
-    assert cov < floor(sims) and cov < 0.75, f"t at n=10 on a 10% collapse covered {cov:.3f}"  # measured 0.655
+    assert cov < floor(sims) and cov < 0.75, f"t at n=10 on a 10% collapse covered {cov:.3f}"  # measured 0.639
     assert not T.valid_at(10)  # so no verdict rests on it
 
 
@@ -142,7 +142,7 @@ def test_calibrated_welch_fails_at_ten_runs_on_a_minority_collapse() -> None:
     rng = np.random.default_rng(22)
     a, b = draw(rng, (sims, 10)), rng.normal(800, 50, (sims, 10))
     cov = float(np.mean([lo <= mean - 800 <= hi for lo, hi in (welch_interval(x, y) for x, y in zip(a, b))]))
-    assert cov < floor(sims) and cov < 0.75, f"Welch at n=10 on a 10% collapse covered {cov:.3f}"  # measured 0.67
+    assert cov < floor(sims) and cov < 0.75, f"Welch at n=10 on a 10% collapse covered {cov:.3f}"  # measured 0.675
     assert not WELCH.valid_at(10)
 
 
