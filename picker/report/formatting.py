@@ -368,7 +368,7 @@ def methods_sentence(meta: dict[str, Any]) -> str:
             f"any part is at {alpha:g} / parts. Comparisons are paired: a picker of seed s and its baselines of "
             f"seed s share their final-evaluation episodes. The mean stays beside it as the estimate. A share's mean "
             f"gets a betting interval (“{BETTING.name}”, {BETTING.reference}), valid at every n; a return's mean "
-            f"gets none (“{NO_MEAN.name}”): the calibrated t interval covers 0.66 for a promised 0.95 at 10 seeds "
+            f"gets none (“{NO_MEAN.name}”): the calibrated t interval covers 0.64 for a promised 0.95 at 10 seeds "
             f"when 10% of them collapse (“{T.name}” is not used). Within run, one run's episodes take the same "
             f"sign test; several runs' pooled episodes take Hoeffding's interval (“{HOEFFDING.name}”)."
             + sequential_sentence(meta))

@@ -198,7 +198,7 @@ def test_every_headline_claim_shows_its_method_and_what_it_assumes(rendered: dic
     caption = rendered["html"].split('data-table="claims"', 1)[1].split('<p class="caption">', 1)[1]
     assert "valid at every n" in caption and "Waudby-Smith &amp; Ramdas 2024" in caption
     claims_section = rendered["html"].split('<section id="claims">', 1)[1].split("</section>", 1)[0]
-    assert "exact sign test" in caption and "covers 0.66 for a promised 0.95" in caption
+    assert "exact sign test" in caption and "covers 0.64 for a promised 0.95" in caption
     assert "t interval over seeds" not in claims_section
 
 
