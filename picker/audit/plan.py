@@ -151,7 +151,7 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
             if plan.sequential and k < len(looks) - 1:
                 closed[key] = _explained(closed[key], f"not pursued after wave {k}: no number of seeds within "
                                                       f"audit.max_seeds = {plan.max_seeds} decides it, even if "
-                                                      f"every further seed agrees")
+                                                      f"every further seed agrees with the majority so far")
         row = {"wave": k, "n_seeds": n, "seeds": " ".join(map(str, seeds)), "new_seeds": " ".join(map(str, new)),
                "runs": sum(1 for r in sub.runs if r.kind in SEEDED_KINDS and r.seed in set(new)),
                "planned_cpu_seconds": waves[-1]["next_cpu_seconds"] if k > 0 else base_seconds,

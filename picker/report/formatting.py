@@ -721,6 +721,8 @@ def decide_text(r: pd.Series) -> str:
         if unit == "seeds" and math.isfinite(cost) and cost > 0:
             words += f" ({cpu_text(more * cost)})"
         parts.append(words)
+    elif "split evenly" in needed:
+        parts.append(f"{r['unit'] or 'runs'} split evenly; no majority to extend")
     elif "split" in needed:
         parts.append(f"{r['unit'] or 'runs'} split; no affordable number decides it")
     elif "no affordable" in needed:
@@ -800,6 +802,8 @@ def board_summary(stats: StatsBundle) -> list[str]:
             who = ", ".join(ids)
             if what.startswith(("+", "train")):
                 words.append(f"{who} {'needs' if len(ids) == 1 else 'need'} {what}")
+            elif "split evenly" in what:
+                words.append(f"{who}: the runs so far split evenly, so no majority for more seeds to agree with")
             elif "split" in what:
                 words.append(f"{who}: the runs so far split, and no affordable number of agreeing runs decides "
                              f"{'it' if len(ids) == 1 else 'them'}")

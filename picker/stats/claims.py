@@ -270,8 +270,11 @@ def sign_what_decides(parts: list[Part], unit: str) -> tuple[float, str]:
         return float(n), f"+{n - n_now} agreeing {unit} (beyond the bound) would decide it: supported at {n}"
     split = [p for p in parts if p.needed is None]
     p = min(split, key=lambda q: q.margin) if split else parts[0]
-    return math.nan, (f"the {unit} so far split ({p.label}: {p.estimate:.0%} of {p.n} beyond): no affordable number "
-                      f"of agreeing {unit} decides it")
+    beyond = f"{p.label}: {round(p.estimate * p.n)} of {p.n} beyond"
+    if 2 * round(p.estimate * p.n) == p.n:
+        return math.nan, f"the {unit} so far split evenly ({beyond}): no majority for further {unit} to agree with"
+    return math.nan, (f"the {unit} so far lean one way ({beyond}), but no affordable number of {unit} agreeing "
+                      f"with them reaches the boundary")
 
 
 # ---------------- a configuration's runs ----------------
