@@ -627,13 +627,13 @@ def fig_claim_sequence(stats: StatsBundle, out: Path) -> Figure | None:
         ax.set_ylim(-0.05, 1.05)
         ax.tick_params(labelsize=7)
     _figure_legend(fig, axes, title="verdict at that n")
-    caption = (f"Each claim's question, what most runs do, recomputed on the first n picker seeds (taken in order, "
-               f"never chosen), against n: the fraction of runs beyond the claim's bound with the sign test's interval, "
-               f"coloured by the verdict at that n, the dashed line at one half (most runs). The interval's lower end "
-               f"lies above one half exactly when the sign test at that n says supported, its upper end below exactly "
-               f"when it says not supported. In a sequential audit each point is the group-sequential test at that "
-               f"look, whose boundary holds over every look at once; claims.csv's verdict is the one at the look "
-               f"that closed the claim.")
+    caption = ("Each claim's question, what most runs do, recomputed on the first n picker seeds (taken in order, "
+               "never chosen), against n: the fraction of runs beyond the claim's bound with the sign test's interval, "
+               "coloured by the verdict at that n, the dashed line at one half (most runs). The interval's lower end "
+               "lies above one half exactly when the sign test at that n says supported, its upper end below exactly "
+               "when it says not supported. In a sequential audit each point is the group-sequential test at that "
+               "look, whose boundary holds over every look at once; claims.csv's verdict is the one at the look "
+               "that closed the claim.")
     pdf, png = _save(fig, out, "claim_sequence")
     return Figure("claim_sequence", "The claims across runs on the first n picker seeds", caption, pdf, png)
 

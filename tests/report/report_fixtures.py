@@ -70,7 +70,7 @@ def make_claims() -> pd.DataFrame:
 
     12 seeds across runs; C5 within run has 5 episodes."""
     within = ("within", 0.8, 1.2)
-    above0, below0 = ("above", 0.0, np.nan), ("below", np.nan, 0.0)
+    above0 = ("above", 0.0, np.nan)
     most = ("above", 0.5, np.nan)  # typical run: most runs beyond the bound
     across, inside = "across runs", "within run"
     typical = "final return, typical run"

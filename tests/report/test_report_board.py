@@ -48,7 +48,7 @@ def test_board_has_one_line_per_headline_claim_with_its_numbers(rendered: dict) 
         assert css == {"supported": "ok", "not supported": "bad", "inconclusive": "warn"}[c["verdict"]]
         assert f">{c['claim_id']} {c['scenario']}</a>" in row  # the claim, linked to its full row
         assert f'data-low="{c["ci_low"]}" data-high="{c["ci_high"]}"' in row  # the interval as the stats give it
-        assert f"<svg class=\"bar\"" in row
+        assert "<svg class=\"bar\"" in row
         assert f"> {c['verdict']}</td>" in row  # the verdict in words, beside its colour and mark
         assert f"{round(c['measurement'] * c['n'])} of {c['n']} seeds" in row
     # every board link lands on a row of the claims table

@@ -16,8 +16,6 @@ import pytest
 
 from picker.report import figures
 from picker.report.data import load_stats
-from picker.report.render import scenario_roles
-from picker.report.provenance import collect
 from report_fixtures import write_fixture
 
 #: intersections smaller than this many pixels in either direction are a touch, not an overlap
