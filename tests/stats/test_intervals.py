@@ -73,6 +73,10 @@ def test_calibrated_t_and_welch_by_hand() -> None:
 
 
 def test_every_method_says_what_it_assumes_and_from_which_n() -> None:
-    assert BETTING.valid_from == CLOPPER_PEARSON.valid_from == 1 and T.valid_from == 10
+    from picker.stats.intervals import NO_MEAN, SIGN, SIGN_SEQ
+
+    assert BETTING.valid_from == CLOPPER_PEARSON.valid_from == SIGN.valid_from == SIGN_SEQ.valid_from == 1
     assert "close to normal" in T.assumes and "no shape assumed" in BETTING.assumes
-    assert not T.valid_at(4) and T.valid_at(10)
+    assert "no shape is assumed" in SIGN.assumes and "fixed in advance" in SIGN_SEQ.assumes
+    # t and the mean of returns decide nothing at any n: they fail the coverage suite on minority collapses
+    assert not T.valid_at(4) and not T.valid_at(10) and not T.valid_at(1000) and not NO_MEAN.valid_at(1000)
