@@ -142,7 +142,7 @@ def agreeing_needed(k: int, n: int, alpha: float, parts: int = 1, looks: tuple[i
     side = "supported" if 2 * k > n else "not supported"
     candidates = [m for m in looks if n < m <= max_n] if looks else range(n + 1, max_n + 1)
     for m in candidates:
-        schedule = tuple(sorted({x for x in looks if x <= m} | {m})) if looks else (m,)
+        schedule = _looks_with(looks, m)
         if side == "supported":
             need = boundary(schedule, alpha)[m]
             if need is not None and k + (m - n) >= need:
