@@ -75,6 +75,24 @@ def test_picker_curve_csv(tmp_path: Path) -> None:
         ingest.read_picker_curve_csv(path)
 
 
+PAPER_RESULTS = Path(__file__).resolve().parents[2] / "data" / "paper-results"
+
+
+@pytest.mark.parametrize("name, last_index, points", [("differ_k1", 200, 100), ("differ_k6", 200, 100)]
+                         + [(f"similar_k{k}", 100, 50) for k in (1, 3, 6, 9, 12, 15)])
+def test_published_curves_are_whole_and_end_at_the_papers_final_reward(name: str, last_index: int, points: int) -> None:
+    """data/paper-results/ ships the paper's whole curves (every 2nd training episode from 2): the reader draws each
+    in full, and a run's final reward is still its LAST point, the value the paper printed (Fig. 4's 2006 / 2031,
+    Fig. 6's row of that term, to the printed 0.1)."""
+    from picker.stats import paper
+
+    curve = ingest.read_picker_curve_csv(PAPER_RESULTS / f"{name}.csv")
+    assert len(curve) == points and [p.step for p in curve] == [1000 * i for i in range(2, last_index + 1, 2)]
+    scenario, term = name.split("_k")
+    printed = (paper.PAPER_FIGURE4_FINAL[int(term)] if scenario == "differ" else paper.PAPER_FIGURE6[int(term)][0])
+    assert curve[-1].mean == pytest.approx(printed, abs=0.55 if scenario == "differ" else 0.05)
+
+
 def test_picker_selections_csv(tmp_path: Path) -> None:
     path = tmp_path / "sel.csv"
     path.write_text("ppo,trpo,sac\n223000,60000,210641\n")
