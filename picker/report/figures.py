@@ -159,26 +159,78 @@ def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:
         ax.legend(title="network", fontsize=8)
     w = stats.metadata.get("moving_average", "?")
     n = int(curves["n_seeds"].max())
-    caption = (f"Deterministic evaluation return, mean over {n} seed(s) with a "
-               f"{_ci(stats.metadata)}% interval across seeds, moving average over {w} evaluation points.")
+    caption = (f"Deterministic evaluation return, mean over {n} seed(s), moving average over {w} evaluation points; "
+               f"{_t_band_words(stats, curves['n_seeds'])}.")
     pdf, png = _save(fig, out, "fig2_subpolicy_curves")
     return Figure("fig2_subpolicy_curves", "Fig. 2: sub-policy learning curves", caption, pdf, png)
 
 
-def fig3_picker_curves(stats: StatsBundle, out: Path, roles: dict[str, str] | None = None) -> Figure | None:
+#: the paper's code's published result files (data/paper-results/README.md): whole curves ``{role}_k{term}.csv``
+PAPER_RESULTS = Path(__file__).resolve().parents[2] / "data" / "paper-results"
+
+
+def paper_curves(role: str, paper_dir: Path | None = None) -> dict[int, list[Any]]:
+    """The paper's published reward curves of scenario ``role`` (differ, similar): term -> its curve points (one
+    run each, as published: ``index`` = training episode, ``mean`` over 5 greedy episodes). {} if none."""
+    from picker.stats.ingest import read_picker_curve_csv
+
+    folder = PAPER_RESULTS if paper_dir is None else Path(paper_dir)
+    found: dict[int, list[Any]] = {}
+    for path in sorted(folder.glob(f"{role}_k*.csv")) if folder.is_dir() else []:
+        term = path.stem[len(role) + 2:]
+        if term.isdigit():
+            found[int(term)] = read_picker_curve_csv(path, steps_per_index=1)  # step = the index as published
+    return dict(sorted(found.items()))
+
+
+def _seeds_words(ns: list[int]) -> str:
+    """'3 seeds' or '2-5 seeds' over the band's seed counts ``ns`` (each > 1)."""
+    low, high = min(ns), max(ns)
+    return f"{low} seeds" if low == high else f"{low}-{high} seeds"
+
+
+def _several(column: pd.Series) -> list[int]:
+    """The seed counts above 1 in ``column`` (n_seeds), sorted: the groups a band or whisker is drawn over."""
+    return sorted({int(n) for n in pd.to_numeric(column, errors="coerce").dropna() if n > 1})
+
+
+def _t_band_words(stats: StatsBundle, column: pd.Series) -> str:
+    """What a curve figure's band is (the curves table's interval across seeds), or that there is none."""
+    ns = _several(column)
+    if not ns:
+        return "every curve is one run (1 run: no band)"
+    return (f"band: the {_ci(stats.metadata)}% Student-t interval of the mean over {_seeds_words(ns)} at each "
+            f"evaluation point, its bounds under the same moving average; curves marked '(1 run)' have no band")
+
+
+def fig3_picker_curves(stats: StatsBundle, out: Path, roles: dict[str, str] | None = None,
+                       paper_dir: Path | None = None) -> Figure | None:
     """Fig. 3: the picker's greedy return over training, each scenario on the scale of its best member (this run's
-    return / its best member's; the paper's final reward / the paper's best member, marked at the right end), so a
-    run at a small budget and the paper's can be compared; raw returns where no best member is known."""
+    return / its best member's), and under each scenario's panels the paper's whole published curves on the paper's
+    own scale (its reward / its best sub-policy reward), one run per term; raw returns where no best member is known
+    (and then no paper panel: the two would not be on comparable scales)."""
     curves = stats["curves"]
     curves = curves[curves["kind"] == "picker"]
     if curves.empty:
         return None
     roles = roles or {}
     panels = list(curves.groupby(["scenario", "variant"], sort=False).groups)
-    fig, axes = _grid(len(panels), max_cols=2, height=3.4)
-    terms = sorted(int(t) for t in curves["term"].dropna().unique())
-    palette = dict(zip(terms, sns.color_palette("viridis", len(terms))))
+    scenarios = list(dict.fromkeys(s for s, _ in panels))
     f6 = stats["figure6"]
+    published: dict[str, tuple[str, float, dict[int, list[Any]]]] = {}  # scenario -> (role, paper's best, curves)
+    for scenario in scenarios:
+        ref = f6[f6["scenario"] == scenario]
+        best = float(ref["threshold_max"].iloc[0]) if not ref.empty else float("nan")
+        role = _role_of(scenario, roles)
+        paper_best = _paper_best(stats, role) if role else float("nan")
+        drawn = paper_curves(role, paper_dir) if role and np.isfinite(best) and best > 0 and np.isfinite(paper_best) else {}
+        if drawn:
+            published[scenario] = (role, paper_best, drawn)
+    fig, axes = _grid(len(panels) + len(published), max_cols=2, height=3.4)
+    terms = sorted({int(t) for t in curves["term"].dropna().unique()}
+                   | {t for _, _, drawn in published.values() for t in drawn})
+    palette = dict(zip(terms, sns.color_palette("viridis", len(terms))))
+    ours_terms = {int(t) for t in curves["term"].dropna().unique()}
     notes: dict[str, str] = {}
     normalised_any = False
     for ax, (scenario, variant) in zip(axes.flat, panels):
@@ -210,24 +262,46 @@ def fig3_picker_curves(stats: StatsBundle, out: Path, roles: dict[str, str] | No
                         color=palette.get(term, "black"),
                         label="published by the paper: final reward (colour: k)" if not shown else None)
                 shown.append(term)
-            missing = [t for t in sorted(int(t) for t in group["term"].dropna().unique()) if t not in shown]
+            in_curves = set(published.get(scenario, ("", 0.0, {}))[2])
+            missing = [t for t in sorted(ours) if t not in set(shown) | in_curves]
             if missing:
                 notes[scenario] = f"the paper has no k = {_terms_text(missing)} on {scenario}"
         else:
             notes[scenario] = f"the paper has no such configuration for {scenario}"
         ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps",
                ylabel="return / best member" if scale != 1.0 else "return")
-    for scenario in dict.fromkeys(s for s, _ in panels):  # a scenario's variants share its members: one scale
-        _share_y([ax for ax, (s, _) in zip(axes.flat, panels) if s == scenario])
+    paper_axes: dict[str, plt.Axes] = {}
+    for ax, (scenario, (role, paper_best, drawn)) in zip(list(axes.flat)[len(panels):], published.items()):
+        paper_axes[scenario] = ax
+        for term, points in drawn.items():  # the whole curve as published: every point, unsmoothed
+            ax.plot([p.step for p in points], [p.mean / paper_best for p in points], color=palette[term], lw=1.4,
+                    label=f"k={term}: the paper's only" if term not in ours_terms else None)
+        rewards = _paper_rows(stats, role, "subpolicy_reward")["value"]
+        for level, style in ((rewards.min(), ":"), (rewards.mean(), "--"), (rewards.max(), "-.")):
+            ax.axhline(float(level) / paper_best, color="0.3", ls=style, lw=1)
+        ax.set(title=f"{scenario}: published by the paper (1 run)", xlabel="the paper's training episode",
+               ylabel="reward / the paper's best member")
+        missing = [t for t in sorted({int(t) for t in curves[curves["scenario"] == scenario]["term"].dropna()})
+                   if t not in drawn]
+        if missing:
+            notes[scenario] = f"the paper has no k = {_terms_text(missing)} on {scenario}"
+    for scenario in scenarios:  # a scenario's variants and the paper's panel of it: one normalised scale
+        _share_y([ax for ax, (s, _) in zip(axes.flat, panels) if s == scenario]
+                 + ([paper_axes[scenario]] if scenario in paper_axes else []))
     _figure_legend(fig, axes)
     scale_words = ("each source normalised by its own best member (this run: the best member's final return in "
                    "this run; the paper: its best sub-policy reward), since the budgets differ; "
                    if normalised_any else "")
+    band_words = _t_band_words(stats, curves["n_seeds"])
+    paper_words = (f" Under them, the paper's whole published curves ({', '.join(published)}; data/paper-results/, "
+                   f"one run per k: no band), each point the mean of its 5 greedy episodes as published, unsmoothed, "
+                   f"against the paper's training episode; grey lines there are the paper's member rewards."
+                   if published else "")
     caption = (f"Greedy evaluation return of the picker for each picking term k (this run: lines), {scale_words}"
-               f"mean over seeds with a {_ci(stats.metadata)}% interval across seeds, moving average "
-               f"{stats.metadata.get('moving_average', '?')}; grey lines are the min / avg / max final return of the "
-               f"scenario's member sub-policies. Open diamonds: the paper's final reward (one run, at the end of its "
-               f"own, longer training), drawn at this run's last step."
+               f"mean over seeds, moving average {stats.metadata.get('moving_average', '?')}; {band_words}; grey "
+               f"lines are the min / avg / max final return of the scenario's member sub-policies. Open diamonds: the "
+               f"paper's final reward (one run, at the end of its own, longer training), drawn at this run's last "
+               f"step.{paper_words}"
                + (" " + "; ".join(dict.fromkeys(notes.values())).capitalize() + "." if notes else ""))
     pdf, png = _save(fig, out, "fig3_picker_curves")
     return Figure("fig3_picker_curves", "Fig. 3: picker reward over training, beside the paper's", caption, pdf, png)
@@ -296,8 +370,12 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
         paper_words = (f" Black marks: the paper's Fig. {figure} shares (one run, over its own training), at "
                        f"k = {_terms_text(paper_terms)}"
                        + (f"; the paper has no k = {_terms_text(missing)}." if missing else "."))
-    caption = (f"Fraction of environment steps each member "
-               f"controlled during {phase}, mean over seeds with {_ci(stats.metadata)}% intervals across seeds; "
+    ns = _several(summary["n_seeds"])
+    whiskers = (f"whiskers: the {_ci(stats.metadata)}% betting confidence interval (Waudby-Smith & Ramdas) of the "
+                f"mean share over {_seeds_words(ns)}, valid at any n for shares in [0, 1]"
+                + ("; bars of one run have none" if (pd.to_numeric(summary["n_seeds"], errors="coerce") == 1).any()
+                   else "") if ns else "every bar is one run (1 run: no whisker)")
+    caption = (f"Fraction of environment steps each member controlled during {phase}, mean over seeds ({whiskers}); "
                f"R is the final reward (last evaluation point)." + paper_words)
     fid = f"fig{figure}_selection_{scenario}"
     pdf, png = _save(fig, out, fid)
@@ -352,11 +430,14 @@ def fig6_reward_vs_term(stats: StatsBundle, out: Path, roles: dict[str, str] | N
         ax.set(title=scenario, xlabel="picking term k",
                ylabel="final return / best member" if scale != 1.0 else "final return")
     _figure_legend(fig, axes)
+    ns = _several(f6["n_seeds"])
+    band = (f"band: the {_ci(stats.metadata)}% percentile bootstrap interval of the mean over {_seeds_words(ns)}' "
+            f"final means ({stats.metadata.get('bootstrap_reps', '?')} resamples of seeds)" if ns
+            else "no band (1 run per term)")
     caption = (f"Mean return of the final evaluation over all seeds' episodes (squares: the last curve point, for "
                f"sources without a final evaluation), each source divided by its own best member's return (this "
                f"run's best member here, the paper's best sub-policy reward for the paper), whiskers a "
-               f"{_ci(stats.metadata)}% t interval over those episodes, band a {_ci(stats.metadata)}% bootstrap "
-               f"interval over seeds; grey lines the min / avg / max member reward; crosses the paper's single-run "
+               f"{_ci(stats.metadata)}% t interval over those episodes, {band}; grey lines the min / avg / max member reward; crosses the paper's single-run "
                f"values (the mean of its last 5-episode evaluation point)."
                + (" " + "; ".join(notes).capitalize() + "." if notes else ""))
     pdf, png = _save(fig, out, "fig6_reward_vs_term")

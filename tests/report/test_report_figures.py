@@ -164,3 +164,41 @@ def test_mirrors_show_the_papers_results_and_say_where_it_has_none(stats, tmp_pa
     # a run whose scenario plays no role of the paper's: the figures say the paper has no such configuration
     alone = figures.build_figures(stats, tmp_path / "alone", {})
     assert "the paper has no such configuration for differ" in alone["fig3_picker_curves"].caption.lower()
+
+
+def test_fig3_draws_the_papers_whole_curves_under_ours_and_names_its_band(tmp_path: Path,
+                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """Under this run's panels, one panel per scenario of the paper's: every point of every published curve of it
+    (data/paper-results/, read as the claims audit reads them), on the paper's own best-member scale, titled as the
+    paper's single run; the caption names the band's method and the seeds it is over, or says there is none."""
+    drawn: dict[str, dict] = {}
+    save = figures._save
+
+    def check(fig, out_dir, fid):  # noqa: ANN001
+        drawn[fid] = {ax.get_title(): [line.get_xydata() for line in ax.get_lines() if len(line.get_xydata()) > 2]
+                      for ax in fig.axes if ax.get_visible()}
+        return save(fig, out_dir, fid)
+
+    monkeypatch.setattr(figures, "_save", check)
+    roles = {"differ": "differ", "similar": "similar"}
+    several = figures.build_figures(stats_of(tmp_path / "two", seeds=(0, 1)), tmp_path / "f2", roles)
+    panels = drawn["fig3_picker_curves"]
+    paper = {title: lines for title, lines in panels.items() if "published by the paper (1 run)" in title}
+    assert set(paper) == {"differ: published by the paper (1 run)", "similar: published by the paper (1 run)"}
+    for role, title in (("differ", "differ: published by the paper (1 run)"),
+                        ("similar", "similar: published by the paper (1 run)")):
+        published = figures.paper_curves(role)
+        assert len(paper[title]) == len(published) >= 2  # one line per published term, and nothing else curved
+        best = 2024.0 if role == "differ" else 996.0  # the paper's best sub-policy reward in that scenario
+        for (term, points), line in zip(published.items(), paper[title]):
+            assert len(line) == len(points) and line[-1][1] == pytest.approx(points[-1].mean / best)
+    assert len(paper["differ: published by the paper (1 run)"][0]) == 100  # the whole curve: index 2..200
+    caption = several["fig3_picker_curves"].caption
+    assert "band: the 95% Student-t interval of the mean over 2 seeds at each evaluation point" in caption
+    assert "one run per k: no band" in caption
+    one = figures.build_figures(stats_of(tmp_path / "one", seeds=(0,)), tmp_path / "f1", roles)
+    assert "every curve is one run (1 run: no band)" in one["fig3_picker_curves"].caption
+    assert "Student-t" not in one["fig3_picker_curves"].caption
+    alone = figures.build_figures(stats_of(tmp_path / "alone", seeds=(0,)), tmp_path / "f0", {})
+    assert not any("published by the paper" in t for t in drawn["fig3_picker_curves"])  # no role: no paper panel
+    assert "the paper has no such configuration for differ" in alone["fig3_picker_curves"].caption.lower()
