@@ -1,10 +1,11 @@
-"""Cost of ``reproducibility: portable`` against ``machine``: CPU seconds of the same work in both modes.
+"""Cost of ``reproducibility: portable`` and ``avx2`` against ``machine``: CPU seconds of the same work in each mode.
 
 Run: ``python bench/bench_portable.py [--env AntBulletEnv-v0] [--repeats 1]``. Each measurement runs in its own
 subprocess, because the pinned variables (picker/reproducibility.py) act only when set before torch and numpy
 load: ``machine`` with every pinned variable removed from the environment (the libraries choose by CPU),
-``portable`` with :data:`picker.reproducibility.PORTABLE_ENV`. The two modes alternate, in the same run, so
-a busy machine slows both alike. Work measured, on one core each:
+``portable`` with :data:`picker.reproducibility.PORTABLE_ENV`, ``avx2`` with :data:`~picker.reproducibility.AVX2_ENV`
+(and torch's products through numpy, :mod:`picker.blas`, as every job of that class). The modes rotate, in the
+same run, so a busy machine slows all alike. Work measured, on one core each:
 
 * ``sb3 ppo``: SB3's PPO (MlpPolicy, SB3 defaults), ``--ppo-steps`` env steps.
 * ``sb3 sac``: SB3's SAC (MlpPolicy, SB3 defaults, learning_starts 100), ``--sac-steps`` env steps.
@@ -13,8 +14,8 @@ a busy machine slows both alike. Work measured, on one core each:
   env steps (k=6: 2x).
 
 Times are the child's CPU time (``time.process_time``) around the work alone (imports and model building
-excluded). The ratio portable / machine is the slowdown; > 1.15 on the default DAG's work means ``machine``
-should be the default (issue 21).
+excluded). The ratio mode / machine is the slowdown; issue 32 makes ``avx2`` the default only at <= 1.10 on the
+default DAG's work.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from picker.reproducibility import PORTABLE_ENV, pinned_environment  # noqa: E402  (no torch/numpy import)
+from picker.reproducibility import MODES, PINNED_NAMES, pinned_environment  # noqa: E402  (no torch/numpy import)
 
 WORKLOADS = ("sb3 ppo", "sb3 sac", "picker k=1", "picker k=6")
 
@@ -43,6 +44,9 @@ def child(workload: str, env_name: str, steps: int) -> dict:
     from picker.envspec import load_spec
     from picker.reproducibility import _numpy_dispatch
 
+    from picker import blas
+
+    blas.install_if_asked()  # the avx2 class: torch's products through numpy, as python -m picker does in a job
     torch.set_num_threads(1)
     spec = load_spec(env_name)
     if workload.startswith("sb3"):
@@ -80,7 +84,7 @@ def child(workload: str, env_name: str, steps: int) -> dict:
 
 def measure(workload: str, mode: str, env_name: str, steps: int) -> dict:
     """One workload in a fresh process whose environment is ``mode``'s (pinned variables cleared for machine)."""
-    environ = {k: v for k, v in os.environ.items() if k not in PORTABLE_ENV}
+    environ = {k: v for k, v in os.environ.items() if k not in PINNED_NAMES}
     environ.update(pinned_environment(mode))
     out = subprocess.run([sys.executable, __file__, "--child", workload, "--env", env_name, "--steps", str(steps)],
                          env=environ, capture_output=True, text=True, cwd=ROOT)
@@ -105,25 +109,26 @@ def main() -> None:
         return
     steps = {"sb3 ppo": opts.ppo_steps, "sb3 sac": opts.sac_steps, "picker k=1": opts.picker_steps,
              "picker k=6": 2 * opts.picker_steps}
-    print(f"{opts.env}, CPU seconds of the work alone, best of {opts.repeats} per mode (modes alternate)")
-    print(f"{'work':<12} {'steps':>6} {'machine s':>10} {'portable s':>11} {'portable/machine':>17}   kernels (machine -> portable)")
-    totals = {"machine": 0.0, "portable": 0.0}
+    modes = ["machine", *(m for m in MODES if m != "machine")]
+    print(f"{opts.env}, CPU seconds of the work alone, best of {opts.repeats} per mode (modes rotate)")
+    head = " ".join(f"{m + ' s':>11}" for m in modes) + " " + " ".join(f"{m + '/machine':>17}" for m in modes[1:])
+    print(f"{'work':<12} {'steps':>6} {head}   kernels (torch, numpy) by mode")
+    totals = dict.fromkeys(modes, 0.0)
     for workload in opts.only or WORKLOADS:
         best: dict[str, dict] = {}
         for r in range(opts.repeats):
-            for mode in (("machine", "portable") if r % 2 == 0 else ("portable", "machine")):
+            for mode in modes[r % len(modes):] + modes[:r % len(modes)]:  # each repeat starts with another mode
                 run = measure(workload, mode, opts.env, steps[workload])
                 if mode not in best or run["seconds"] < best[mode]["seconds"]:
                     best[mode] = run
-        m, p = best["machine"], best["portable"]
-        totals["machine"] += m["seconds"]
-        totals["portable"] += p["seconds"]
-        print(f"{workload:<12} {steps[workload]:>6} {m['seconds']:>10.2f} {p['seconds']:>11.2f} "
-              f"{p['seconds'] / m['seconds']:>17.3f}   torch {m['torch']} -> {p['torch']}, "
-              f"numpy {'+'.join(m['numpy_active']) or 'baseline'} -> {'+'.join(p['numpy_active']) or 'baseline'}")
-    print(f"{'all':<12} {'':>6} {totals['machine']:>10.2f} {totals['portable']:>11.2f} "
-          f"{totals['portable'] / totals['machine']:>17.3f}")
-
+        for mode in modes:
+            totals[mode] += best[mode]["seconds"]
+        base = best["machine"]["seconds"]
+        kernels = "; ".join(f"{m} {best[m]['torch']}/{'+'.join(best[m]['numpy_active']) or 'baseline'}" for m in modes)
+        print(f"{workload:<12} {steps[workload]:>6} " + " ".join(f"{best[m]['seconds']:>11.2f}" for m in modes) + " "
+              + " ".join(f"{best[m]['seconds'] / base:>17.3f}" for m in modes[1:]) + f"   {kernels}", flush=True)
+    print(f"{'all':<12} {'':>6} " + " ".join(f"{totals[m]:>11.2f}" for m in modes) + " "
+          + " ".join(f"{totals[m] / totals['machine']:>17.3f}" for m in modes[1:]))
 
 if __name__ == "__main__":
     main()

@@ -49,8 +49,20 @@ def main(argv: list[str] | None = None) -> int:
     if name not in COMMANDS:
         print(f"unknown command {name!r}; known: {', '.join(COMMANDS)}\n\n{usage()}", file=sys.stderr)
         return 2
-    module = importlib.import_module(COMMANDS[name][0])
+    from picker import blas
     from picker.io import CorruptFile
+
+    # the avx2 class (picker/reproducibility.py): torch's products through numpy, before any model is built, on a
+    # CPU that has the kernels the class pins (a cluster node without AVX2 stops here, before any compute)
+    try:
+        if blas.install_if_asked():
+            from picker.reproducibility import check_cpu
+
+            check_cpu("avx2")
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    module = importlib.import_module(COMMANDS[name][0])
 
     try:
         return int(module.main(rest) or 0)

@@ -25,6 +25,7 @@ Exit status 0 when both runs hold the same set of such files and all are equal, 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import io
 import json
 import sys
@@ -169,6 +170,50 @@ def comparable_files(root: Path, models: bool = False) -> set[str]:
         if path.is_file() and path.suffix in suffixes and rel.parts[0] not in SKIPPED_DIRS:
             found.add(str(Path("results") / rel))
     return found
+
+
+#: never in a digest: the run's input record, whose ``reproducibility`` and ``versions`` describe the machine
+#: and the environment it ran in (``verify --digest`` prints the config's own sha256 beside the digest)
+DIGEST_SKIPPED = ("results/config.json",)
+
+
+def canonical_bytes(path: Path, root: Path | None = None) -> bytes:
+    """A result file's content as :func:`compare_file` compares it, as bytes: equal bytes exactly when
+    ``compare_file`` finds two files equal. CSV: its bytes, or with timing columns dropped (parsed as text, so
+    no number is reprinted); JSON: the parsed value with timing keys dropped and ``root`` read as ``<root>``,
+    dumped with sorted keys; npz: each array's name, dtype, shape and bytes in name order; model files: bytes."""
+    if path.suffix == ".csv":
+        raw = path.read_bytes()
+        table = pd.read_csv(io.BytesIO(raw), dtype=str, keep_default_na=False)
+        timing = [c for c in table.columns if is_timing_key(str(c))]
+        return table.drop(columns=timing).to_csv(index=False).encode() if timing else raw
+    if path.suffix == ".json":
+        text = path.read_text()
+        if root is not None:
+            text = text.replace(json.dumps(str(root.resolve()))[1:-1], "<root>")
+        value = strip_timing(json.loads(text), set())
+        return json.dumps(value, sort_keys=True, separators=(",", ":")).encode()
+    if path.suffix in MODEL_SUFFIXES:
+        return path.read_bytes()
+    parts = []
+    with np.load(path, allow_pickle=False) as npz:
+        for name in sorted(npz.files):
+            array = np.ascontiguousarray(npz[name])
+            parts.append(f"{name}|{array.dtype.str}|{array.shape}|".encode() + array.tobytes())
+    return b"\0".join(parts)
+
+
+def run_digest(root: Path, under: str = "") -> tuple[str, dict[str, str]]:
+    """(digest, {file: sha256}) of a run's result files under ``root/results`` (``under``: only those whose path
+    starts with it, e.g. ``results/Pendulum-v1/``): every table and model file :func:`compare_runs` compares with
+    ``models``, each by :func:`canonical_bytes`, except :data:`DIGEST_SKIPPED`. The digest is the sha256 of the
+    ``"<sha256>  <path>"`` lines in path order, so two runs have the same digest exactly when ``compare_runs``
+    (with ``--models``) finds every file of theirs equal."""
+    files = sorted(rel for rel in comparable_files(root, models=True)
+                   if rel not in DIGEST_SKIPPED and rel.startswith(under))
+    shas = {rel: hashlib.sha256(canonical_bytes(root / rel, root)).hexdigest() for rel in files}
+    lines = "".join(f"{sha}  {rel}\n" for rel, sha in shas.items())
+    return hashlib.sha256(lines.encode()).hexdigest(), shas
 
 
 @dataclass

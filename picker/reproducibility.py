@@ -1,10 +1,15 @@
 """Config ``reproducibility``: which numerical code paths a job's libraries may choose by CPU.
 
 torch, MKL, OpenBLAS and numpy pick vectorised kernels at run time by the CPU's instruction set, and
-RL training turns the last-bit differences into other policies (issue 21). Two modes:
+RL training turns the last-bit differences into other policies (issue 21). Three modes:
 
 * ``portable``: every job runs with :data:`PORTABLE_ENV`, which pins each library to its generic x86-64
   code path and to one thread, so the same config and versions give the same bits on any x86-64 CPU.
+* ``avx2``: every job runs with :data:`AVX2_ENV`: torch's and numpy's AVX2 kernels, OpenBLAS held at its
+  Haswell core type, and torch's matrix products and QR computed by numpy's OpenBLAS instead of MKL
+  (:mod:`picker.blas`: MKL's kernels depend on the CPU's vendor, and on AMD it has no AVX2 branch that
+  reproduces). The same bits on any x86-64 CPU with AVX2 and FMA (x86-64-v3), Intel or AMD, at about
+  machine's cost; a job on a CPU without them stops before any compute (:func:`check_cpu`).
 * ``machine``: the libraries choose by CPU, as they do by default; results repeat on this CPU only.
 
 The variables must be in a process's environment before torch and numpy load, so they cannot be set
@@ -20,13 +25,17 @@ import os
 from collections.abc import MutableMapping
 from typing import Any
 
-MODES = ("portable", "machine")
+MODES = ("portable", "avx2", "machine")
 
 #: what a reader can expect from a run in each mode (stated in results/config.json and the report)
 DETERMINISM = {
     "portable": "bitwise on any x86-64 CPU with these versions",
+    "avx2": "bitwise on any x86-64 CPU with AVX2 and FMA (x86-64-v3, Intel or AMD) with these versions",
     "machine": "on this CPU only",
 }
+
+#: the CPU flags (/proc/cpuinfo) the avx2 class needs: the kernels it pins use them
+AVX2_FLAGS = ("avx2", "fma")
 
 #: The environment of every job in portable mode. Measured on one machine (Xeon, AVX-512; torch 2.13,
 #: numpy 2.4.6), each knob alone against the default, in separate processes (README, "Reproducibility:
@@ -63,6 +72,34 @@ PORTABLE_ENV: dict[str, str] = {
 }
 
 
+#: The environment of every job in the avx2 class: each library on its AVX2 code path, and MKL out of the numbers.
+#: What each knob does and what it was measured to change: tools/bits_by_level.py and the README.
+AVX2_ENV: dict[str, str] = {
+    # torch's ATen kernels built for AVX2 (on the CPUs that have AVX-512 they would take those): the same bits
+    # as AVX-512's in every op tools/bits_by_level.py probes on an AMD EPYC, SAC, PPO and the TD update included.
+    "ATEN_CPU_CAPABILITY": "avx2",
+    # torch's matrix products and QR through numpy (picker/blas.py), not MKL: MKL dispatches by vendor, and
+    # honours MKL_CBWR=AVX2 only on Intel CPUs (MKL_VERBOSE reports CNR:AUTO on AMD). A call the routing misses
+    # still goes to MKL's vendor-neutral branch (tests/test_blas.py requires there be none in any job kind).
+    "PICKER_BLAS": "numpy",
+    "MKL_CBWR": "COMPATIBLE",
+    # numpy's dispatched loops up to X86_V3 (AVX2, FMA): its AVX-512 targets off.
+    "NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR",
+    # numpy's OpenBLAS, which now computes torch's products too, on its Haswell kernels: the ones OpenBLAS also
+    # runs on AMD Zen, whatever it would choose by CPU (SkylakeX here).
+    "OPENBLAS_CORETYPE": "Haswell",
+    "ONEDNN_MAX_CPU_ISA": "AVX2",
+    "DNNL_MAX_CPU_ISA": "AVX2",
+    "OMP_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+}
+
+#: every variable some mode pins (cleared by whoever measures a mode against the CPU's own choice)
+PINNED_NAMES: tuple[str, ...] = tuple(dict.fromkeys([*PORTABLE_ENV, *AVX2_ENV]))
+_PINS = {"portable": PORTABLE_ENV, "avx2": AVX2_ENV, "machine": {}}
+
+
 class ReproducibilityError(ValueError):
     """A reproducibility mode that is not one of :data:`MODES`."""
 
@@ -75,16 +112,44 @@ def _check_mode(mode: str) -> str:
 
 
 def pinned_environment(mode: str) -> dict[str, str]:
-    """The variables ``mode`` sets in every job's environment: :data:`PORTABLE_ENV`, or nothing for ``machine``
-    (the libraries then choose by CPU, and a caller's own settings are left as they are)."""
-    return dict(PORTABLE_ENV) if _check_mode(mode) == "portable" else {}
+    """The variables ``mode`` sets in every job's environment: :data:`PORTABLE_ENV`, :data:`AVX2_ENV`, or
+    nothing for ``machine`` (the libraries then choose by CPU, and a caller's own settings are left as they are)."""
+    return dict(_PINS[_check_mode(mode)])
 
 
-def pin_environment(mode: str, environ: MutableMapping[str, str] | None = None) -> dict[str, str]:
+def cpu_flags() -> set[str] | None:
+    """This CPU's flags from /proc/cpuinfo (None where there is none to read)."""
+    try:
+        with open("/proc/cpuinfo") as handle:
+            text = handle.read()
+    except OSError:
+        return None
+    line = next((line for line in text.splitlines() if line.startswith("flags")), None)
+    return set(line.split(":", 1)[1].split()) if line else None
+
+
+def check_cpu(mode: str, flags: set[str] | None = None) -> None:
+    """Stop before any compute when this CPU lacks what ``mode`` promises bits on (avx2: AVX2 and FMA)."""
+    if _check_mode(mode) != "avx2":
+        return
+    flags = cpu_flags() if flags is None else flags
+    if flags is None:
+        return  # not Linux: nothing to read; the kernels themselves would fail on such a CPU
+    missing = [flag for flag in AVX2_FLAGS if flag not in flags]
+    if missing:
+        raise ReproducibilityError(f"reproducibility avx2 (config key `reproducibility`) needs a CPU with "
+                                   f"{' and '.join(f.upper() for f in AVX2_FLAGS)}; this one lacks "
+                                   f"{', '.join(f.upper() for f in missing)}. Accepted here: portable (any x86-64 "
+                                   "CPU, slower) or machine (this CPU only)")
+
+
+def pin_environment(mode: str, environ: MutableMapping[str, str] | None = None,
+                    flags: set[str] | None = None) -> dict[str, str]:
     """Put ``mode``'s variables into ``environ`` (default ``os.environ``, which every job started afterwards
     inherits), overriding the caller's values; return what was set. Call it before any job starts."""
     environ = os.environ if environ is None else environ
     pins = pinned_environment(mode)
+    check_cpu(mode, flags)  # this CPU's flags unless given
     environ.update(pins)
     return pins
 
@@ -111,13 +176,21 @@ def effective_settings(mode: str, environ: MutableMapping[str, str] | None = Non
     return {
         "mode": mode,
         "determinism": DETERMINISM["machine" if not_pinned else mode],
-        "env": {name: environ.get(name) for name in PORTABLE_ENV},
+        "env": {name: environ.get(name) for name in PINNED_NAMES},
         "not_pinned": not_pinned,
         "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
         "torch_threads": torch.get_num_threads(),
         "numpy_dispatch": dispatch,
         "numpy_dispatch_active": active,
+        # whether torch's products ran through numpy (picker/blas.py; the avx2 class) or torch's own BLAS (MKL)
+        "matrix_products": "numpy (OpenBLAS)" if _blas_installed() else "torch (MKL)",
     }
+
+
+def _blas_installed() -> bool:
+    from picker import blas
+
+    return blas.installed()
 
 
 def shell_exports(mode: str) -> str:

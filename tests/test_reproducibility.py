@@ -13,8 +13,8 @@ import yaml
 
 from picker.config import Config, ConfigError, check_config, schema_default
 from picker.config import cli as config_cli
-from picker.reproducibility import (DETERMINISM, MODES, PORTABLE_ENV, ReproducibilityError, effective_settings,
-                                    pin_environment, pinned_environment)
+from picker.reproducibility import (AVX2_ENV, DETERMINISM, MODES, PINNED_NAMES, PORTABLE_ENV, ReproducibilityError,
+                                    check_cpu, effective_settings, pin_environment, pinned_environment)
 from picker.report.provenance import Provenance
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,8 +39,8 @@ def test_schema_default_fills_the_mode():
 
 
 def test_schema_rejects_another_mode_naming_value_and_accepted():
-    with pytest.raises(ConfigError, match=re.escape("reproducibility: 'bitwise' is not one of ['portable', 'machine']")
-                       + r".*accepted: \['portable', 'machine'\]"):
+    with pytest.raises(ConfigError, match=re.escape("reproducibility: 'bitwise' is not one of ['portable', 'avx2', 'machine']")
+                       + r".*accepted: \['portable', 'avx2', 'machine'\]"):
         check_config(smoke_config(reproducibility="bitwise"), "smoke.yaml")
 
 
@@ -52,8 +52,23 @@ def test_portable_pins_exactly_the_documented_variables():
     assert changed == set(PORTABLE_ENV) and environ["HOME"] == "/home/x"
     assert environ["ATEN_CPU_CAPABILITY"] == "default" and environ["MKL_CBWR"] == "COMPATIBLE"
     readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("## Reproducibility: portable or machine"):]
-    assert [name for name in PORTABLE_ENV if name not in section] == []  # every knob is described
+    section = readme[readme.index("## Reproducibility: avx2, portable or machine"):]
+    assert [name for name in PINNED_NAMES if name not in section] == []  # every knob is described
+
+
+def test_the_avx2_class_pins_its_variables_and_needs_avx2_and_fma():
+    environ = {"ATEN_CPU_CAPABILITY": "avx512", "OPENBLAS_CORETYPE": "SkylakeX"}
+    assert pin_environment("avx2", environ, flags={"avx2", "fma", "sse4_2"}) == AVX2_ENV
+    assert environ["ATEN_CPU_CAPABILITY"] == "avx2" and environ["PICKER_BLAS"] == "numpy"
+    check_cpu("avx2", {"avx2", "fma"})
+    check_cpu("portable", set())  # portable and machine need nothing
+    with pytest.raises(ReproducibilityError, match=r"reproducibility avx2 \(config key `reproducibility`\) needs a CPU "
+                       r"with AVX2 and FMA; this one lacks FMA\. Accepted here: portable"):
+        check_cpu("avx2", {"avx2", "sse4_2"})
+    untouched = {"HOME": "/x"}
+    with pytest.raises(ReproducibilityError, match="lacks AVX2, FMA"):
+        pin_environment("avx2", untouched, flags={"sse2"})
+    assert untouched == {"HOME": "/x"}  # refused before anything is set
 
 
 def test_shell_exports_give_a_hand_run_the_same_pins():
@@ -68,7 +83,7 @@ def test_shell_exports_give_a_hand_run_the_same_pins():
 def test_machine_mode_sets_nothing_and_an_unknown_mode_is_named():
     environ = {"ATEN_CPU_CAPABILITY": "avx2"}
     assert pin_environment("machine", environ) == {} and environ == {"ATEN_CPU_CAPABILITY": "avx2"}
-    with pytest.raises(ReproducibilityError, match=r"mode 'fast' .*accepted: portable, machine"):
+    with pytest.raises(ReproducibilityError, match=r"mode 'fast' .*accepted: portable, avx2, machine"):
         pinned_environment("fast")
 
 
@@ -87,7 +102,8 @@ def test_config_json_records_the_settings_and_the_class(tmp_path, monkeypatch):
     assert config_cli.main([str(configfile), "--out", str(out)]) == 0
     recorded = json.loads(out.read_text())["reproducibility"]
     assert recorded["mode"] == "portable" and recorded["determinism"] == DETERMINISM["portable"]
-    assert recorded["env"] == PORTABLE_ENV and recorded["not_pinned"] == []
+    assert {k: v for k, v in recorded["env"].items() if k in PORTABLE_ENV} == PORTABLE_ENV and recorded["not_pinned"] == []
+    assert recorded["matrix_products"] == "torch (MKL)"
     assert {"torch_cpu_capability", "torch_threads", "numpy_dispatch", "numpy_dispatch_active"} <= set(recorded)
 
 
@@ -108,23 +124,30 @@ def test_report_states_mode_and_class():
 # ---- the promise, by emulation: another CPU's dispatch levels on this one ----
 PROBE = """
 import hashlib, json, numpy as np, torch
+from picker import blas
+blas.install_if_asked()  # as python -m picker does in every job
 from picker.reproducibility import effective_settings
 torch.set_num_threads(1)
 g = torch.Generator().manual_seed(0)
 a, b = torch.randn(128, 128, generator=g), torch.randn(128, 128, generator=g)
 x = np.random.default_rng(0).standard_normal(4096)
+w = torch.nn.init.orthogonal_(torch.empty(64, 64), generator=g)  # SB3's initialiser: a QR
 print(json.dumps({"torch": (a @ b).tanh().sum().item().hex(), "numpy": hashlib.sha256(np.exp(x).tobytes()).hexdigest(),
-                  "settings": effective_settings(MODE)}))
+                  "orth": hashlib.sha256(w.numpy().tobytes()).hexdigest(), "settings": effective_settings(MODE)}))
 """
 
 #: the caller's environment on an older CPU, emulated: torch's baseline kernels and numpy's baseline loops
 EMULATED_OLD_CPU = {"ATEN_CPU_CAPABILITY": "default", "NPY_DISABLE_CPU_FEATURES": PORTABLE_ENV["NPY_DISABLE_CPU_FEATURES"]}
+#: an AVX2 CPU without AVX-512, emulated: torch's and numpy's AVX2 kernels, OpenBLAS's Haswell ones, MKL's AVX2 branch
+#: (honoured on Intel CPUs; on AMD MKL falls back to its reproducible AUTO mode, which changes bits too: the QR)
+EMULATED_AVX2_CPU = {"ATEN_CPU_CAPABILITY": "avx2", "NPY_DISABLE_CPU_FEATURES": AVX2_ENV["NPY_DISABLE_CPU_FEATURES"],
+                     "OPENBLAS_CORETYPE": "Haswell", "MKL_CBWR": "AVX2", "MKL_ENABLE_INSTRUCTIONS": "AVX2"}
 
 
 def probe(mode: str, caller: dict[str, str]) -> dict:
     """The probe's bits in a fresh process: the caller's environment (``caller`` over this one without any pinned
     variable), then ``mode``'s pins over it, as the Snakefile does."""
-    environ = {k: v for k, v in os.environ.items() if k not in PORTABLE_ENV}
+    environ = {k: v for k, v in os.environ.items() if k not in PINNED_NAMES}
     environ.update(caller)
     pin_environment(mode, environ)
     out = subprocess.run([sys.executable, "-c", PROBE.replace("MODE", repr(mode))], env=environ, cwd=ROOT,
@@ -140,6 +163,18 @@ def test_portable_gives_the_same_bits_whatever_the_callers_cpu_level():
         assert run["settings"]["not_pinned"] == [] and run["settings"]["torch_cpu_capability"] == "DEFAULT"
         assert run["settings"]["numpy_dispatch_active"] == []
         assert run["settings"]["determinism"] == DETERMINISM["portable"]
+
+
+def test_the_avx2_class_gives_the_same_bits_under_an_emulated_avx2_cpu_and_machine_mode_does_not():
+    native, avx2_cpu = probe("avx2", {}), probe("avx2", EMULATED_AVX2_CPU)
+    keys = ("torch", "numpy", "orth")
+    assert [native[k] for k in keys] == [avx2_cpu[k] for k in keys]
+    for run in (native, avx2_cpu):
+        assert run["settings"]["not_pinned"] == [] and run["settings"]["torch_cpu_capability"] == "AVX2"
+        assert run["settings"]["matrix_products"] == "numpy (OpenBLAS)"
+        assert run["settings"]["determinism"] == DETERMINISM["avx2"]
+    # the emulation changes the bits of the CPU's own choice, so the equality above is not for want of an effect
+    assert [probe("machine", {})[k] for k in keys] != [probe("machine", EMULATED_AVX2_CPU)[k] for k in keys]
 
 
 def test_machine_mode_bits_follow_the_cpu_level():

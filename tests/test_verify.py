@@ -120,3 +120,71 @@ def test_model_bytes_alone_are_named_as_such(tmp_path):
     assert answer.missing == ["qnet.pt"] and answer.verdict == "differs: the rerun lacks qnet.pt"
     (rerun / PICK / "qnet.pt").write_bytes(b"q-net")
     assert verify.compare_job(root, rerun, "picker", PICK).verdict == "differs at the final evaluation (1 of 2 files)"
+
+
+# ---- --digest: one sha256 for a run's results, and the golden check CI runs (picker/verify/digest.py) ----
+from picker.verify import digest as digest_mod  # noqa: E402
+
+
+def _digest_lines(capsys) -> list[str]:
+    """The digest's own lines (``<sha256>  <path>`` and ``digest ...``) of what was printed since the last call."""
+    return [line for line in capsys.readouterr().out.splitlines()
+            if line.startswith("digest ") or (len(line) > 66 and line[64:66] == "  ")]
+
+
+def test_the_digest_ignores_wall_times_and_where_the_run_lives_and_follows_every_result(tmp_path, capsys):
+    first, second = recorded_run(tmp_path / "a"), recorded_run(tmp_path / "b")
+    summary = second / SUB / "summary.json"
+    summary.write_text(json.dumps({"seed": 0, "wall_s": 99.0, "final": {"mean": -900.5}}))  # another wall time
+    assert verify.main([str(first), "--digest"]) == 0
+    lines = _digest_lines(capsys)
+    assert verify.main([str(second / "results"), "--digest"]) == 0  # from results/ too
+    assert _digest_lines(capsys) == lines
+    assert lines[-1].startswith("digest ") and lines[-1].endswith("(6 files)")  # config.json is not in it
+    assert not any("config.json" in line for line in lines)
+    summary.write_text(json.dumps({"seed": 0, "wall_s": 99.0, "final": {"mean": -900.50000000001}}))
+    assert verify.main([str(second), "--digest"]) == 0
+    assert _digest_lines(capsys)[-1] != lines[-1]
+
+
+def test_an_altered_checkpoint_fails_the_golden_check_and_is_named_with_the_machine(tmp_path, capsys):
+    root = recorded_run(tmp_path / "run")
+    golden = tmp_path / "golden.txt"
+    assert verify.main([str(root), "--digest"]) == 0
+    golden.write_text("# a comment line\n" + "\n".join(_digest_lines(capsys)) + "\n")
+    assert verify.main([str(root), "--digest", "--against", str(golden)]) == 0
+    assert "the digest equals" in capsys.readouterr().out
+    checkpoint = root / SUB / "checkpoints" / "step00000512.zip"
+    checkpoint.write_bytes(checkpoint.read_bytes() + b"altered")
+    assert verify.main([str(root), "--digest", "--against", str(golden)]) == 1
+    out = capsys.readouterr().out
+    assert f"DIFFERS from {golden}: 1 file(s); the first: {SUB}/checkpoints/step00000512.zip: sha256" in out
+    assert "verify: ran on CPU " in out and "torch 2." in out and "numpy 2." in out
+    (root / PICK / "qnet.pt").unlink()
+    assert verify.main([str(root), "--digest", "--against", str(golden)]) == 1
+    assert f"{PICK}/qnet.pt: in the golden file, not in this run" in capsys.readouterr().out
+
+
+def test_the_digest_refuses_a_bad_golden_file_or_a_root_without_results(tmp_path, capsys):
+    root = recorded_run(tmp_path / "run")
+    bad = tmp_path / "bad.txt"
+    bad.write_text("not a digest line\n")
+    assert verify.main([str(root), "--digest", "--against", str(bad)]) == 2
+    assert f"--against {bad}, line 1: 'not a digest line' is not '<sha256>  <path>'" in capsys.readouterr().err
+    assert verify.main([str(root), "--digest", "--against", str(tmp_path / "absent.txt")]) == 2
+    assert "absent.txt: cannot be read" in capsys.readouterr().err
+    assert verify.main([str(tmp_path / "elsewhere"), "--digest"]) == 2
+    assert "elsewhere: no results/ folder there" in capsys.readouterr().err
+    assert verify.main([str(root), "--against", str(bad)]) == 2
+    assert "--under and --against go with --digest" in capsys.readouterr().err
+
+
+def test_a_digest_agrees_with_compare_runs(tmp_path):
+    from picker.compare import compare_runs, run_digest
+
+    first, second = recorded_run(tmp_path / "a"), recorded_run(tmp_path / "b")
+    assert compare_runs(first, second, models=True).ok and run_digest(first)[0] == run_digest(second)[0]
+    np.savez(second / SUB / "evaluations.npz", timesteps=np.array([512, 2048]), results=np.array([[-1200.0], [-900.25]]),
+             ep_lengths=np.array([[200], [200]]))
+    assert not compare_runs(first, second, models=True).ok and run_digest(first)[0] != run_digest(second)[0]
+    assert digest_mod.compare(run_digest(first), *run_digest(second))[0].startswith(f"{SUB}/evaluations.npz: sha256")

@@ -22,6 +22,7 @@ written byte-stable.
 
     python -m picker verify results                  # the defaults above
     python -m picker verify results --subpolicy results/AntBulletEnv-v0/subpolicies/sac-mlp/seed1 --picker ''
+    python -m picker verify --digest results         # reruns nothing: the digest of the results (digest.py)
 """
 
 from __future__ import annotations
@@ -75,6 +76,13 @@ class Args:
     """keep the scratch trees (the rerun outputs and their logs)"""
     out: str = ""
     """also write the answer as JSON here"""
+    digest: bool = False
+    """rerun nothing: print the digest of the run's result files (one sha256 a file, then one for all), so that two
+    readers compare runs without exchanging files (picker/verify/digest.py)"""
+    under: str = ""
+    """with --digest: only the files whose path starts with this (e.g. results/Pendulum-v1/)"""
+    against: str = ""
+    """with --digest: a golden file (an earlier --digest output) to compare with; exit status 1 if it differs"""
 
 
 def parser() -> argparse.ArgumentParser:
@@ -327,6 +335,17 @@ def version_changes(record: dict[str, Any]) -> list[str]:
 
 def main(argv: list[str]) -> int:
     args = cli.from_namespace(Args, parser().parse_args(argv))
+    if args.digest:
+        from picker.verify import digest
+
+        try:
+            return digest.main(digest.results_root(args.results), args.under, args.against)
+        except (VerifyError, digest.DigestError) as exc:
+            print(f"verify: {exc}", file=sys.stderr)
+            return 2
+    if args.under or args.against:
+        print("verify: --under and --against go with --digest", file=sys.stderr)
+        return 2
     try:
         root = project_root(args.results)
         raw, config, record = recorded_config(root)

@@ -4,6 +4,8 @@
 # (torch's baseline kernels, numpy's baseline loops, MKL's and oneDNN's SSE4 paths), in both modes:
 #   portable: every result file and every checkpoint must be identical (the pins of picker/reproducibility.py
 #             reach every job whatever the caller's environment);
+#   golden:   the portable run's digest (python -m picker verify --digest) must equal tests/portable/golden-portable.txt,
+#             recorded on another machine: CI machines differ from run to run, so this checks real CPUs too;
 #   machine:  expected to differ (the CPU's kernels change the numbers; why portable mode exists). Equal
 #             results are reported, and fail the check only where this CPU has a level above the baseline.
 #
@@ -53,6 +55,19 @@ if compare portable-native portable-emulated; then
 else
     tail -n 30 "$WORK/portable-native-vs-portable-emulated.log"
     fail "portable mode gave other results under the emulated CPU level"
+fi
+
+golden="$ROOT/tests/portable/golden-portable.txt"
+if [ -n "${PICKER_GOLDEN_UPDATE:-}" ]; then  # record it again (a change meant to change results): keep the header
+    { grep '^#' "$golden"; (cd "$ROOT" && "$PYTHON" -m picker verify --digest "$WORK/portable-native") | grep -v -e '^verify:' -e '^argv'; } \
+        >"$WORK/golden.new" && mv "$WORK/golden.new" "$golden"
+    say "recorded $golden again"
+fi
+if (cd "$ROOT" && "$PYTHON" -m picker verify --digest "$WORK/portable-native" --against "$golden") >"$WORK/golden.log" 2>&1; then
+    say "PASS: golden digest: $(grep -m1 'the digest equals' "$WORK/golden.log" | sed 's/^verify: //')"
+else
+    grep -e '^verify:' -e '^digest' "$WORK/golden.log" | sed 's/^/    /'
+    fail "portable mode gave other results than the golden digest recorded on another machine (above: the first file that differs, this CPU and versions)"
 fi
 
 run machine-native machine native

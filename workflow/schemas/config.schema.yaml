@@ -54,12 +54,14 @@ properties:
     description: >
       portable: every job runs with the CPU-dispatch and thread settings of picker/reproducibility.py
       (torch, MKL, numpy, OpenBLAS and oneDNN on their generic x86-64 paths, one thread), so results are
-      bitwise equal on any x86-64 CPU with the same versions; machine: the libraries choose kernels by CPU,
-      results repeat on this CPU only. Recorded with the effective settings in results/config.json.
+      bitwise equal on any x86-64 CPU with the same versions; avx2: torch's and numpy's AVX2 kernels, OpenBLAS
+      at its Haswell core type and torch's matrix products through numpy's OpenBLAS instead of MKL
+      (picker/blas.py), bitwise equal on any x86-64 CPU with AVX2 and FMA, Intel or AMD; machine: the
+      libraries choose kernels by CPU, results repeat on this CPU only. Recorded with the effective settings in results/config.json.
       Default machine: portable measured 2.7-3.4x the CPU time of SAC training and 1.2-1.7x of picker training
       (bench/bench_portable.py; README, "Reproducibility: portable or machine").
     type: string
-    enum: [portable, machine]
+    enum: [portable, avx2, machine]
     default: machine
 
   subpolicies:

@@ -1,0 +1,121 @@
+"""``python -m picker verify --digest RESULTS``: one line that stands for a run's results, and a golden check.
+
+Two readers compare their runs by the digest alone, without exchanging files: it is the sha256 over every
+result file's sha256 (picker/compare.py's :func:`~picker.compare.run_digest`: tables by content, timing keys
+and columns dropped, model files by their byte-stable bytes, ``results/config.json`` left out because it
+describes the machine). The printout is also the golden file's format:
+
+    <sha256>  results/<file>          one line a file, in path order
+    digest <sha256> (<n> files)
+
+``--against GOLDEN`` compares the run with such a file (CI: ``tests/portable/golden-portable.txt``, the
+smoke-size portable run) and names the first file that differs, the files only one side has, and the CPU
+and versions this ran on, so that a failure on a new CI machine says which machine broke the promise.
+"""
+
+from __future__ import annotations
+
+import platform
+from pathlib import Path
+
+from picker.compare import run_digest
+from picker.io import package_versions, sha256_file
+
+#: the packages whose versions a digest depends on (all of them are pinned by constraints.txt)
+VERSIONED = ("torch", "numpy", "stable-baselines3", "sb3-contrib", "gymnasium", "pybullet", "pybullet_envs_gymnasium")
+
+
+class DigestError(ValueError):
+    """A golden file that cannot be read: the message names it and the format expected."""
+
+
+def format_digest(digest: str, shas: dict[str, str]) -> str:
+    return "".join(f"{sha}  {rel}\n" for rel, sha in shas.items()) + f"digest {digest} ({len(shas)} files)\n"
+
+
+def parse_digest(path: Path) -> tuple[str, dict[str, str]]:
+    """(digest, {file: sha256}) of a golden file in :func:`format_digest`'s format."""
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise DigestError(f"--against {path}: cannot be read ({exc.strerror})") from exc
+    shas, digest = {}, None
+    for number, line in enumerate(lines, start=1):
+        if line.startswith("digest "):
+            digest = line.split()[1]
+        elif line.strip() and not line.startswith("#"):
+            sha, _, rel = line.partition("  ")
+            if len(sha) != 64 or not rel:
+                raise DigestError(f"--against {path}, line {number}: {line!r} is not '<sha256>  <path>'; expected "
+                                  "the output of python -m picker verify --digest")
+            shas[rel] = sha
+    if digest is None:
+        raise DigestError(f"--against {path}: no 'digest <sha256>' line; expected the output of "
+                          "python -m picker verify --digest")
+    return digest, shas
+
+
+def machine() -> str:
+    """This machine's CPU model and the kernels torch and numpy run, and the versions a digest depends on."""
+    import torch
+
+    from picker.reproducibility import _numpy_dispatch
+
+    cpu = platform.processor() or "?"
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                   if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    versions = package_versions()
+    listed = ", ".join(f"{name} {versions.get(name, 'absent')}" for name in VERSIONED)
+    active = "+".join(_numpy_dispatch()[1]) or "baseline"
+    return (f"CPU {cpu} (in this process, unpinned: torch kernels {torch.backends.cpu.get_cpu_capability()}, numpy {active}); "
+            f"Python {platform.python_version()}; {listed}")
+
+
+def compare(golden: tuple[str, dict[str, str]], digest: str, shas: dict[str, str]) -> list[str]:
+    """What differs between a golden digest and this run's, in path order (empty when the digests agree)."""
+    want_digest, want = golden
+    if want_digest == digest and want == shas:
+        return []
+    out = [f"{rel}: sha256 {shas[rel][:16]} here, {want[rel][:16]} in the golden file"
+           for rel in sorted(set(want) & set(shas)) if want[rel] != shas[rel]]
+    out += [f"{rel}: in the golden file, not in this run" for rel in sorted(set(want) - set(shas))]
+    out += [f"{rel}: in this run, not in the golden file" for rel in sorted(set(shas) - set(want))]
+    return out or [f"digest {digest[:16]} here, {want_digest[:16]} in the golden file (its lines do not add up to it)"]
+
+
+def results_root(path: str | Path) -> Path:
+    """The project root of ``path`` (a root holding results/, its results/ or results/report/): a digest needs
+    no config.json, so a run stopped early (``--until pickers``) has one too."""
+    given = Path(path)
+    for root in (given, given.parent, given.parent.parent):
+        if (root / "results").is_dir() and (given == root or given.resolve().is_relative_to((root / "results").resolve())):
+            return root
+    raise DigestError(f"{path}: no results/ folder there; give a project root holding results/, its results/ "
+                      "folder, or results/report/")
+
+
+def main(root: Path, under: str, against: str) -> int:
+    """Print the digest of ``root``'s results (only paths starting with ``under``); with ``against``, compare."""
+    golden = parse_digest(Path(against)) if against else None
+    digest, shas = run_digest(root, under)
+    if not shas:
+        print(f"verify: no result file under {root / 'results'}" + (f" starting with {under!r}" if under else ""))
+        return 2
+    print(format_digest(digest, shas), end="")
+    config_json = root / "results" / "config.json"
+    if config_json.is_file():
+        print(f"verify: results/config.json's sha256 {sha256_file(config_json)[:16]} (not in the digest)")
+    if golden is None:
+        return 0
+    differences = compare(golden, digest, shas)
+    if not differences:
+        print(f"verify: the digest equals {against} ({len(shas)} files) on {machine()}")
+        return 0
+    print(f"verify: the digest DIFFERS from {against}: {len(differences)} file(s); the first: {differences[0]}")
+    for line in differences[1:6]:
+        print(f"verify:     {line}")
+    print(f"verify: ran on {machine()}")
+    return 1
