@@ -394,47 +394,64 @@ def _claims_with_cost(stats: StatsBundle) -> pd.DataFrame:
     return stats["claims"].merge(cost, on=["claim_id", "env", "scenario", "variant"], how="left")
 
 
+#: the headline claims table's longest question, in characters: three lines of its PDF column (0.3\linewidth)
+CLAIMS_QUESTION_CHARS = 80
+
+
 def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
-    """The headline verdict of every claim: one row per (claim, scenario, variant), at the level it rests on."""
+    """The headline verdict of every claim: one short row per (claim, scenario, variant), at the level it rests on;
+    each row's id links to the claim's subsection of the per-claim section, which holds the long words."""
     claims = _claims_with_cost(stats)
     head = claims[claims["headline"]]
     rows, anchors = [], []
     for _, r in head.iterrows():
-        anchors.append(claim_anchor(r))
+        anchors.append(claim_anchor(r) + "-row")
+        rows.append([Cell(r["claim_id"], link=claim_anchor(r)), _claim_scenario(r),
+                     text_cell(_shorten(str(r["question"]), CLAIMS_QUESTION_CHARS)),
+                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
+                     Cell(fmt(_num(r["mean"])), {"value": _num(r["mean"])}), _verdict_cell(r),
+                     text_cell(decide_text(r))])
+    return Table(id="claims", title="Claims audit",
+                 caption=("The headline verdict of each claim of the paper: is the fraction of runs beyond the claim's "
+                          "bound above one half? Its exact sign-test interval: above 0.5 supported, below not "
+                          "supported. Mean: the estimate. Each claim in full (its evidence, method, what it assumes, "
+                          "what would decide it): its id, in the per-claim section."),
+                 columns=["id", "scenario", "question", "fraction beyond [CI]", "mean", "verdict",
+                          "what would decide it"],
+                 rows=rows, align="llp{0.3\\linewidth}rrlp{0.18\\linewidth}", row_ids=anchors)
+
+
+@dataclass
+class ClaimDetail:
+    """One headline claim in full: a subsection of the per-claim section (``id``: the anchor the board and the
+    claims table link to), its long words as (label, text) pairs."""
+
+    id: str
+    title: str
+    verdict: str
+    fields: list[tuple[str, str]]
+
+
+def claim_details(stats: StatsBundle, meta: dict[str, Any]) -> list[ClaimDetail]:
+    """Each headline claim's long words (claims.csv and claim_cost.csv as they are): the claim, its question, the
+    verdict with its numbers, the evidence, the method, how it was measured, what the method assumes, and what
+    would decide it, in the stats stage's words."""
+    claims = _claims_with_cost(stats)
+    head = claims[claims["headline"]]
+    out = []
+    for _, r in head.iterrows():
         evidence = _evidence_text(r, _part_count(claims, r)) + (f" ({ONE_RUN})" if r["level"] == "within run" else "")
         if (meta.get("audit") or {}).get("sequential"):
             evidence += f" · from wave {fmt_int(r['wave'])}"
-        rows.append([text_cell(r["claim_id"]), text_cell(r["claim"]), _claim_scenario(r),
-                     text_cell(f"{r['question']} · {evidence}"),
-                     interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
-                     Cell(fmt(_num(r["mean"])), {"value": _num(r["mean"])}), text_cell(r["method"] or "–"),
-                     _verdict_cell(r), _needed_cell(r)])
-    return Table(id="claims", title="Claims audit",
-                 caption=("The headline verdict of each claim of the paper: what most runs do (the question), the "
-                          "fraction of runs beyond the claim's bound with the sign test's interval (above 0.5: "
-                          "supported; below: not supported), the mean of the quantity as the estimate, and the verdict. "
-                          "Evidence: across runs (seeds) wherever every configuration has at least 2 seeds, else within "
-                          "run (one run's final episodes). A claim over several parts names the part that decided it. "
-                          + methods_sentence(meta) + " Beside an open verdict: how many more agreeing seeds (or "
-                          "episodes) would decide it. What each method assumes: the next table."),
-                 columns=["id", "claim", "scenario", "question · evidence", "fraction beyond [CI]", "mean", "method",
-                          "verdict", "what would decide it"],
-                 rows=rows, align="lp{0.16\\linewidth}lp{0.16\\linewidth}rrllp{0.18\\linewidth}", row_ids=anchors)
-
-
-def claims_method_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
-    """How each headline verdict was measured (claims.csv ``detail``) and what its method assumes (``assumes``),
-    beside the headline table."""
-    head = stats["claims"][stats["claims"]["headline"]]
-    if head.empty:
-        return None
-    rows = [[text_cell(r["claim_id"]), _claim_scenario(r), text_cell(r["detail"]), text_cell(r["assumes"] or "–")]
-            for _, r in head.iterrows()]
-    return Table(id="claims_method", title="How each headline verdict was measured",
-                 caption=("The quantity, the bound and the interval behind each row of the claims audit, and what "
-                          "the interval's method assumes (–: the row has no interval)."),
-                 columns=["id", "scenario", "how it was measured", "what its method assumes"], rows=rows,
-                 align="llp{0.45\\linewidth}p{0.3\\linewidth}")
+        interval = interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3).text
+        fields = [("claim", str(r["claim"])), ("question", str(r["question"])),
+                  ("verdict", f"{r['verdict']}: fraction beyond {interval}; mean {fmt(_num(r['mean']))}"),
+                  ("evidence", evidence), ("method", str(r["method"] or "–")),
+                  ("how it was measured", str(r["detail"] or "–")),
+                  ("what its method assumes", str(r["assumes"] or "–")),
+                  ("what would decide it", _needed_cell(r).text)]
+        out.append(ClaimDetail(claim_anchor(r), f"{claim_label(r, head)}: {r['claim']}", str(r["verdict"]), fields))
+    return out
 
 
 def claims_levels_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
@@ -651,7 +668,7 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
         out.append(selection_table(stats, scenarios["similar"], "5", meta))
     for scenario in dict.fromkeys(stats["figure6"]["scenario"]):
         out += [figure6_table(stats, scenario, meta), figure6_sound_table(stats, scenario, meta)]
-    out += [board_table(stats, meta), claims_table(stats, meta), claims_levels_table(stats, meta), claims_method_table(stats, meta),
+    out += [board_table(stats, meta), claims_table(stats, meta), claims_levels_table(stats, meta),
             aggregates_table(stats, meta), improvement_table(stats, meta),
             tests_table(stats, meta),
             runs_table(stats, ("subpolicy", "external"), "subpolicy_runs", "Sub-policies: final evaluation per run"),

@@ -27,7 +27,8 @@ from picker.io import atomic_path, write_text
 from picker.report.data import ReportError, StatsBundle, is_missing
 from picker.report.figures import VERDICT_COLOURS, Figure, build_figures
 from picker.report.provenance import Provenance
-from picker.report.formatting import VERDICT_CSS, VERDICT_MARKS, Table, board_summary, build_tables, failed_warnings, import_warnings
+from picker.report.formatting import (VERDICT_CSS, VERDICT_MARKS, ClaimDetail, Table, board_summary, build_tables,
+                                      claim_details, failed_warnings, import_warnings, methods_sentence)
 from picker.report.videos import Video, build_videos
 
 TEMPLATES = Path(__file__).resolve().parent.parent.parent / "report" / "templates"
@@ -75,7 +76,7 @@ class Section:
     id: str
     title: str
     intro: str
-    items: list[Figure | Table | Video]
+    items: list[Figure | Table | Video | ClaimDetail]
     warnings: list[str] = field(default_factory=list)
     warning_label: str = "Outside tolerance."
 
@@ -197,7 +198,8 @@ def latex_tabular(table: Table) -> str:
              " & ".join(rf"\textbf{{{latex_escape(c)}}}" for c in table.columns) + r" \\", r"\midrule"]
     for i, row in enumerate(table.rows):
         paper = i < len(table.row_css) and table.row_css[i] == "paper"
-        cells = [latex_escape(c.text) for c in row]
+        # a cell that links (a claim's id to its subsection): a hyperref to the same anchor as the HTML's
+        cells = [rf"\hyperref[sec:{c.link}]{{{latex_escape(c.text)}}}" if c.link else latex_escape(c.text) for c in row]
         if paper:
             cells = [rf"\textit{{{c}}}" if c else c for c in cells]
         elif i < len(table.row_css) and table.row_css[i] in ("warn", "headline"):
@@ -251,6 +253,7 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
         return [x for i in ids for x in ([figures[i]] if i in figures else []) + ([tables[i]] if i in tables else [])]
 
     differ, similar = roles.get("differ", ""), roles.get("similar", "")
+    details = claim_details(stats, stats.metadata)
     f6_ids = [i for s in dict.fromkeys(stats["figure6"]["scenario"]) for i in (f"fig6_{s}", f"fig6_sound_{s}")]
     timeline_ids = [f"timeline_{s}" for s in dict.fromkeys(stats["timeline"]["scenario"])] if "timeline" in stats.tables else []
     # only when the pipeline imported sub-policies (imports.csv has rows); warnings for those off their expected return
@@ -282,8 +285,14 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
         Section("claims", "Claims audit",
                 "Each claim the paper makes, tested on this run's statistics. Verdicts come from the statistics stage, "
                 "not from text written in advance; a verdict is given only where the interval's method is valid at "
-                "the number of runs (or episodes) in hand.", pick("claims", "claims_method", "claims_levels")),
+                "the number of runs (or episodes) in hand. Each headline claim in full: the per-claim section, "
+                "which each claim's id links to.", pick("claims", "claims_levels")),
         *reached,
+        *([Section("claim_details", "Each headline claim in full",
+                   "One subsection per headline claim, in the claims table's order: the claim, its question, the "
+                   "verdict with its numbers, the evidence it rests on, its method, how it was measured, what the "
+                   "method assumes and what would decide it, in the statistics stage's words. "
+                   + methods_sentence(stats.metadata), details)] if details else []),
         *imports,
         Section("mirrors", "Mirrors of the paper's figures",
                 "Figures 2 to 6 of the paper, recomputed here, with the paper's own numbers beside ours where it "
@@ -338,12 +347,14 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     html_env.filters["interval_svg"] = interval_svg
     html_env.tests["table"] = lambda x: isinstance(x, Table)
     html_env.tests["video"] = lambda x: isinstance(x, Video)
+    html_env.tests["claim"] = lambda x: isinstance(x, ClaimDetail)
     html = html_env.get_template("report.html.j2").render(**context)
     write_text(out / "report.html", html)
 
     tex_env = _latex_env(templates)
     tex_env.tests["table"] = lambda x: isinstance(x, Table)
     tex_env.tests["video"] = lambda x: isinstance(x, Video)
+    tex_env.tests["claim"] = lambda x: isinstance(x, ClaimDetail)
     tex = tex_env.get_template("report.tex.j2").render(**context)
     write_text(out / "report.tex", tex)
     paths = {"html": out / "report.html", "tex": out / "report.tex", "tables": out / "tables",

@@ -51,9 +51,15 @@ def test_board_has_one_line_per_headline_claim_with_its_numbers(rendered: dict) 
         assert "<svg class=\"bar\"" in row
         assert f"> {c['verdict']}</td>" in row  # the verdict in words, beside its colour and mark
         assert f"{round(c['measurement'] * c['n'])} of {c['n']} seeds" in row
-    # every board link lands on a row of the claims table
-    for anchor in re.findall(r'<a href="#(claim-[^"]+)"', board):
-        assert f'<tr id="{anchor}"' in rendered["html"]
+    # every board link lands on the claim's subsection of the per-claim section, as does the claims table's id cell
+    anchors = re.findall(r'<a href="#(claim-[^"]+)"', board)
+    assert len(anchors) == len(head)
+    details = rendered["html"].split('<section id="claim_details">', 1)[1].split("</section>", 1)[0]
+    table = rendered["html"].split('data-table="claims"', 1)[1].split("</table>", 1)[0]
+    for anchor in anchors:
+        assert f'<article id="{anchor}" class="claim-detail"' in details
+        assert f'<a href="#{anchor}">' in table
+    assert "\\hyperref[sec:" + anchors[0] + "]" in rendered["tex"] and "\\label{sec:" + anchors[0] + "}" in rendered["tex"]
 
 
 def test_what_would_decide_it_is_short_and_priced(rendered: dict) -> None:
@@ -132,3 +138,18 @@ def test_pdf_board_is_on_page_one_with_short_cells(tmp_path: Path) -> None:
     assert max(heights) <= 3, f"board rows of {heights} lines"
     blank = next(i for i in range(caption, len(lines)) if not lines[i].strip())
     assert blank - caption <= 4, lines[caption:blank]
+    # the headline claims table, wherever it falls: no cell over three lines (the long question and the long
+    # what-would-decide-it words included: the per-claim section has them whole), its caption at most four
+    text = subprocess.run(["pdftotext", "-layout", str(pdf), "-"], capture_output=True, text=True,
+                          check=True).stdout.splitlines()
+    top = next(i for i, line in enumerate(text) if re.match(r"Table \d+: Claims audit\.", line))
+    header = next(i for i in range(top, len(text)) if re.match(r"\s*id\s+scenario\s+question\s", text[i]))
+    assert header - top <= 4, text[top:header]
+    end = next(i for i in range(header, len(text)) if not text[i].strip())
+    starts = [i for i in range(header, end) if re.match(r"\s*C\d+\s+\w+ / ", text[i])]
+    assert len(starts) == 5 and starts[0] - header <= 3, text[header:end]  # every row; the header in <= 3 lines
+    heights = [b - a for a, b in zip(starts, [*starts[1:], end])]
+    assert max(heights) <= 3, f"claims table rows of {heights} lines: {text[header:end]}"
+    assert "most runs beat every" in text[starts[0]]  # C1's question: shortened, not gone
+    details = " ".join(" ".join(text[end:]).split())
+    assert "on the healthy and on the lame ant alike" in details  # the whole question, in the per-claim section

@@ -16,6 +16,7 @@ import pytest
 
 from picker.report import cli as report_cli
 from picker.report.data import ReportError, load_stats
+from picker.report.formatting import CLAIMS_QUESTION_CHARS, decide_text
 from picker.report.provenance import collect, git_state, stage_times
 from picker.config import Config
 from picker.report.render import budget_statement, latex_escape, render
@@ -25,7 +26,7 @@ FIGURES = ["claim_sequence", "fig2_subpolicy_curves", "fig3_picker_curves", "fig
            "fig6_reward_vs_term", "aggregates", "improvement", "profiles", "efficiency", "selection_time",
            "timeline_similar", "timeline_differ"]
 TABLES = ["fig4_selection_differ", "fig5_selection_similar", "fig6_similar", "fig6_sound_similar", "fig6_differ",
-          "fig6_sound_differ", "claims", "claims_method", "claims_levels", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
+          "fig6_sound_differ", "claims", "claims_levels", "aggregates", "improvement", "tests", "subpolicy_runs", "baseline_runs"]
 
 
 class TableParser(HTMLParser):
@@ -163,42 +164,65 @@ def test_selection_and_claims_numbers(rendered: dict) -> None:
     assert float(cell["data-env_steps"]) == want["env_steps_mean"]
     claims = rendered["tables"]["claims"]
     head = claims[claims["headline"].astype(str) == "True"]
-    rows = _rows(rendered["parsed"], "claims")  # the headline table: one row per claim, the level it rests on
+    rows = _rows(rendered["parsed"], "claims")  # the headline table: one short row per claim
     assert len(rows) == len(head) < len(claims)
-    assert [r[7][0] for r in rows] == list(head["verdict"])
-    for row, (_, c) in zip(rows, head.iterrows()):
-        assert float(row[4][1]["data-value"]) == c["measurement"]  # the fraction of runs beyond the bound
-        assert float(row[5][1]["data-value"]) == pytest.approx(c["mean"]) or math.isnan(c["mean"])  # the estimate
-        assert "verdict" in row[7][1]["class"]
-        assert row[3][0].startswith(f"{c['question']} · {c['level']}")
+    assert [r[5][0] for r in rows] == list(head["verdict"])
+    details = _claim_details(rendered["html"])
+    assert len(details) == len(head)
+    for row, (_, c), detail in zip(rows, head.iterrows(), details):
+        assert float(row[3][1]["data-value"]) == c["measurement"]  # the fraction of runs beyond the bound
+        assert float(row[4][1]["data-value"]) == pytest.approx(c["mean"]) or math.isnan(c["mean"])  # the estimate
+        assert "verdict" in row[5][1]["class"]
+        assert c["question"].startswith(row[2][0].rstrip("…")) and len(row[2][0]) <= CLAIMS_QUESTION_CHARS
+        assert row[6][0] == decide_text(pd.Series({**c, "seed_cost_seconds": rendered["tables"]["claim_cost"]
+                                                   .set_index("claim_id").loc[c["claim_id"], "seed_cost_seconds"]}))
+        # the long words, whole, in the claim's subsection of the per-claim section
         needed = c["needed"] if isinstance(c["needed"], str) and c["needed"] else "–"
         if c["verdict"] == "inconclusive" and c["level"] == "across runs":  # and what one more seed costs
             cost = rendered["tables"]["claim_cost"].set_index("claim_id").loc[c["claim_id"]]
             needed += (f" (one more seed: {cost['seed_cost_seconds'] / 60:.1f} CPU-min over "
                        f"{cost['configurations']} configurations)")
-        assert row[8][0] == needed
+        assert detail["what would decide it"] == needed and detail["question"] == c["question"]
+        assert detail["evidence"].startswith(c["level"]) and detail["claim"] == c["claim"]
     levels = _rows(rendered["parsed"], "claims_levels")  # every row, both levels
     assert [(r[0][0], r[2][0], r[3][0]) for r in levels] == list(zip(claims.claim_id, claims.level, claims.quantity))
 
 
+def _claim_details(html: str) -> list[dict[str, str]]:
+    """The per-claim section's subsections in order, each as {label: text} of its fields (HTML unescaped)."""
+    import html as html_lib
+
+    section = html.split('<section id="claim_details">', 1)[1].split("</section>", 1)[0]
+    out = []
+    for article in section.split('<article id="')[1:]:
+        fields = re.findall(r"<dt>(.*?)</dt><dd[^>]*>(.*?)</dd>", article, re.S)
+        out.append({html_lib.unescape(k): html_lib.unescape(v) for k, v in fields})
+    return out
+
+
 def test_every_headline_claim_shows_its_method_and_what_it_assumes(rendered: dict) -> None:
+    """The per-claim section: one subsection per headline claim, with its method, how it was measured and what the
+    method assumes (claims.csv's words whole), the evidence naming the part whose interval is shown."""
     claims = rendered["tables"]["claims"]
     head = claims[claims["headline"]]
-    rows = _rows(rendered["parsed"], "claims")
-    assert [r[6][0] for r in rows] == list(head["method"])  # the method column, row by row
-    assert all(r[6][0] and r[6][0] != "–" for r in rows)
-    for row, (_, c) in zip(rows, head.iterrows()):  # the evidence names the part whose interval is shown
-        assert f"deciding part {c['part']}" in row[3][0]
-    c1 = next(r for r in rows if r[0][0] == "C1")
-    assert c1[3][0].endswith("deciding part k6 (of 2 parts)")  # C1 across runs has part rows k1 and k6
-    # the table beside it: what each headline row's method assumes, in the same order
-    method = _rows(rendered["parsed"], "claims_method")
-    assert [(r[0][0], r[3][0]) for r in method] == list(zip(head["claim_id"], head["assumes"]))
-    assert method[0][3][0].startswith("sign test (exact): independent runs; counts the runs strictly beyond")
-    caption = rendered["html"].split('data-table="claims"', 1)[1].split('<p class="caption">', 1)[1]
-    assert "valid at every n" in caption and "Waudby-Smith &amp; Ramdas 2024" in caption
+    details = _claim_details(rendered["html"])
+    assert [d["method"] for d in details] == list(head["method"])
+    assert all(d["method"] and d["method"] != "–" for d in details)
+    assert [d["how it was measured"] for d in details] == list(head["detail"])
+    assert [d["what its method assumes"] for d in details] == list(head["assumes"])
+    assert details[0]["what its method assumes"].startswith("sign test (exact): independent runs; counts the runs")
+    for detail, (_, c) in zip(details, head.iterrows()):  # the evidence names the part whose interval is shown
+        assert f"deciding part {c['part']}" in detail["evidence"]
+    c1 = next(d for d, (_, c) in zip(details, head.iterrows()) if c["claim_id"] == "C1")
+    assert c1["evidence"].endswith("deciding part k6 (of 2 parts)")  # C1 across runs has part rows k1 and k6
+    tex = rendered["paths"]["tex"].read_text()
+    assert tex.count("\\subsection{") >= len(head) and "\\item[what its method assumes]" in tex
+    caption = rendered["html"].split('data-table="claims"', 1)[1].split('<p class="caption">', 1)[1].split("</p>")[0]
+    assert "per-claim section" in caption and len(caption) <= 4 * 95
+    intro = rendered["html"].split('<section id="claim_details">', 1)[1].split('<p class="intro">', 1)[1].split("</p>")[0]
+    assert "valid at every n" in intro and "Waudby-Smith &amp; Ramdas 2024" in intro
+    assert "exact sign test" in intro and "covers 0.64 for a promised 0.95" in intro
     claims_section = rendered["html"].split('<section id="claims">', 1)[1].split("</section>", 1)[0]
-    assert "exact sign test" in caption and "covers 0.64 for a promised 0.95" in caption
     assert "t interval over seeds" not in claims_section
 
 
