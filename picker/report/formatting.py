@@ -789,7 +789,8 @@ def board_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
                  caption=(f"One line per headline claim: does a typical run (most seeds) beat the claim's bound? "
                           f"Runs beyond: the seeds (or episodes) strictly beyond it; interval: the exact sign test's "
                           f"one-sided bounds on that fraction at {alpha:g} each way, supported above 0.5, not "
-                          f"supported below. Mean: the quantity's mean, the estimate. Full words: the claims audit."),
+                          f"supported below. Mean: the quantity's mean, the estimate. Full words: each claim's subsection, which "
+                          f"its name links to."),
                  columns=["claim", "question", "mean", "runs beyond", "interval", "verdict", "what would decide it"],
                  rows=rows, align="lp{0.27\\linewidth}rrrlp{0.17\\linewidth}", row_css=css)
 
