@@ -270,6 +270,7 @@ def fig3_picker_curves(stats: StatsBundle, out: Path, roles: dict[str, str] | No
             notes[scenario] = f"the paper has no such configuration for {scenario}"
         ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps",
                ylabel="return / best member" if scale != 1.0 else "return")
+        ax.xaxis.set_major_formatter(matplotlib.ticker.EngFormatter(sep=""))  # 200k, not 200000: ticks stay apart
     paper_axes: dict[str, plt.Axes] = {}
     for ax, (scenario, (role, paper_best, drawn)) in zip(list(axes.flat)[len(panels):], published.items()):
         paper_axes[scenario] = ax
@@ -370,11 +371,12 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
         paper_words = (f" Black marks: the paper's Fig. {figure} shares (one run, over its own training), at "
                        f"k = {_terms_text(paper_terms)}"
                        + (f"; the paper has no k = {_terms_text(missing)}." if missing else "."))
-    ns = _several(summary["n_seeds"])
-    whiskers = (f"whiskers: the {_ci(stats.metadata)}% betting confidence interval (Waudby-Smith & Ramdas) of the "
-                f"mean share over {_seeds_words(ns)}, valid at any n for shares in [0, 1]"
-                + ("; bars of one run have none" if (pd.to_numeric(summary["n_seeds"], errors="coerce") == 1).any()
-                   else "") if ns else "every bar is one run (1 run: no whisker)")
+    counts = summary["n_seeds"] if "n_seeds" in summary else pd.Series(dtype=float)  # a bundle without the counts
+    ns = _several(counts)
+    betting = (f"whiskers: the {_ci(stats.metadata)}% betting confidence interval (Waudby-Smith & Ramdas) of the "
+               f"mean share over ")
+    whiskers = (betting + f"{_seeds_words(ns)}, valid at any n for shares in [0, 1]"
+                if ns else betting + "seeds" if counts.empty else "every bar is one run (1 run)")
     caption = (f"Fraction of environment steps each member controlled during {phase}, mean over seeds ({whiskers}); "
                f"R is the final reward (last evaluation point)." + paper_words)
     fid = f"fig{figure}_selection_{scenario}"

@@ -202,3 +202,21 @@ def test_fig3_draws_the_papers_whole_curves_under_ours_and_names_its_band(tmp_pa
     alone = figures.build_figures(stats_of(tmp_path / "alone", seeds=(0,)), tmp_path / "f0", {})
     assert not any("published by the paper" in t for t in drawn["fig3_picker_curves"])  # no role: no paper panel
     assert "the paper has no such configuration for differ" in alone["fig3_picker_curves"].caption.lower()
+
+
+def test_fig3_step_ticks_stay_apart_at_long_training(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The paper's own runs train to 200,000 env steps (config/paper-results.yaml): six-digit step ticks drawn in
+    full ran into each other; the axis writes them short (200k)."""
+    stats = stats_of(tmp_path / "long", seeds=(0,))
+    curves = stats.tables["curves"]
+    monkeypatch.setitem(stats.tables, "curves", curves.assign(step=curves["step"] * 200_000 / curves["step"].max()))
+    found: dict[str, list] = {}
+    save = figures._save
+
+    def check(fig, out_dir, fid):  # noqa: ANN001
+        found[fid] = overlapping(drawn_texts(fig))
+        return save(fig, out_dir, fid)
+
+    monkeypatch.setattr(figures, "_save", check)
+    figures.fig3_picker_curves(stats, tmp_path / "figures", {"differ": "differ", "similar": "similar"})
+    assert found["fig3_picker_curves"] == []
