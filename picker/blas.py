@@ -22,6 +22,7 @@ none is made. :func:`install` is called by ``python -m picker`` (every job) when
 from __future__ import annotations
 
 import os
+import weakref
 
 import numpy as np
 import torch
@@ -32,15 +33,33 @@ ENV = "PICKER_BLAS"
 _ORIGINAL: dict[str, object] = {}
 
 
+_FLOATS = (torch.float32, torch.float64)
+
+
 def _plain(*tensors: torch.Tensor) -> bool:
-    """CPU tensors of one float dtype (float32/float64): what numpy computes the same way."""
-    first = tensors[0]
-    return (first.dtype in (torch.float32, torch.float64) and first.device.type == "cpu"
-            and all(t.dtype == first.dtype and t.device.type == "cpu" and not t.is_sparse for t in tensors))
+    """Dense CPU tensors of one float dtype (float32/float64): what numpy computes the same way."""
+    dtype = tensors[0].dtype
+    return dtype in _FLOATS and all(t.dtype is dtype and t.is_cpu and t.layout is torch.strided for t in tensors)
+
+
+#: numpy views of leaf tensors that require grad (the networks' parameters: ``detach().numpy()`` is half the cost
+#: of a batch-1 layer), keyed by id, valid while the tensor lives and keeps its storage (optimisers update
+#: parameters in place, and a view shares their memory, so it follows them)
+_VIEWS: dict[int, tuple[weakref.ref, int, np.ndarray]] = {}
 
 
 def _np(t: torch.Tensor) -> np.ndarray:
-    return t.detach().numpy()
+    if not t.requires_grad:
+        return t.numpy()
+    if not t.is_leaf:
+        return t.detach().numpy()
+    key = id(t)
+    hit = _VIEWS.get(key)
+    if hit is not None and hit[0]() is t and hit[1] == t.data_ptr() and hit[2].shape == t.shape:
+        return hit[2]
+    view = t.detach().numpy()
+    _VIEWS[key] = (weakref.ref(t, lambda _, key=key: _VIEWS.pop(key, None)), t.data_ptr(), view)
+    return view
 
 
 def _needs_grad(*tensors: torch.Tensor | None) -> bool:
@@ -79,6 +98,11 @@ def linear(input: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None 
     """``F.linear`` (``input @ weight^T + bias`` over the last dimension) with the product by :func:`mm`."""
     if not _plain(input, weight, *(() if bias is None else (bias,))) or weight.dim() != 2 or input.dim() == 0:
         return _ORIGINAL["linear"](input, weight, bias)
+    if input.dim() == 2 and not _needs_grad(input, weight, bias):  # the hot path: a batch through a network
+        y = np.matmul(_np(input), _np(weight).T)
+        if bias is not None:
+            y += _np(bias)
+        return torch.from_numpy(y)
     flat = input.reshape(-1, input.shape[-1]) if input.dim() != 2 else input
     y = mm(flat, weight.t())
     if bias is not None:
@@ -93,8 +117,14 @@ def addmm(input: torch.Tensor, mat1: torch.Tensor, mat2: torch.Tensor, *, beta=1
         return _ORIGINAL["addmm"](input, mat1, mat2, beta=beta, alpha=alpha, **({} if out is None else {"out": out}))
     if _needs_grad(input, mat1, mat2):
         return mm(mat1, mat2) + input
-    result = mm(mat1, mat2, out=out)
-    return result.add_(input)
+    if out is None:
+        y = np.matmul(_np(mat1), _np(mat2))
+        y += _np(input)
+        return torch.from_numpy(y)
+    y = _np(out)
+    np.matmul(_np(mat1), _np(mat2), out=y)
+    y += _np(input)
+    return out
 
 
 def _mm_entry(input: torch.Tensor, mat2: torch.Tensor, *, out: torch.Tensor | None = None) -> torch.Tensor:

@@ -129,3 +129,12 @@ def test_no_job_kind_calls_mkl_in_the_avx2_class():
     assert native.get("SGEMM", 0) > 100 and native.get("SDOT", 0) > 0, native
     routed, _ = _mkl_calls(AVX2_ENV)
     assert routed == {}, f"MKL calls left in the avx2 class: {routed}"
+
+
+def test_the_fused_td_update_on_numpy_views_agrees_with_the_reference(routed):
+    """In the avx2 class the fused update calls numpy on views of its own buffers (picker/pickers/fused.py);
+    over 64 updates it stays within the fused/reference tolerance, as on torch's kernels."""
+    from picker.pickers import fused
+
+    gaps = fused.compare(updates=64)
+    assert max(gaps.values()) <= 1.0, gaps

@@ -28,6 +28,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
+from picker import blas
 from picker.pickers.learner import QNetwork, ReplayMemory, make_optimizer, soft_update, td_update
 
 
@@ -115,6 +116,19 @@ class FusedUpdate:
         self._action = torch.empty(batch_size, 1, dtype=torch.int64)
         self._error = torch.empty(batch_size)  # Q(s, a) - TD target of the last batch
         self._error_np = self._error.numpy()
+        # the avx2 class (picker/blas.py): the products by numpy's BLAS, on numpy views of these same buffers made
+        # once (the patched torch.addmm/mm would convert every operand at every call: ~10% of an update)
+        self._numpy = blas.installed()
+        if self._numpy:
+            def view(t: torch.Tensor) -> np.ndarray:
+                return t.detach().numpy()
+
+            self._np_target_wt, self._np_target_b = [view(w) for w in self._target_weights_t], [view(b) for b in self._target_biases]
+            self._np_wt, self._np_w, self._np_b = ([view(w) for w in self._weights_t], [view(w) for w in self.weights],
+                                                   [view(b) for b in self.biases])
+            self._np_target_acts, self._np_acts = [view(a) for a in self._target_acts], [view(a) for a in self._acts]
+            self._np_grads_out, self._np_weight_grads = [view(g) for g in self._grads_out], [view(g) for g in self._weight_grads]
+            self._np_obs, self._np_next_obs = view(self._obs), view(self._next_obs)
 
     def _sample(self, rng: np.random.Generator) -> None:
         # the same draw as ReplayMemory.sample, so both updates see the same batches from the same rng
@@ -122,31 +136,49 @@ class FusedUpdate:
         torch.index_select(self.memory.rows, 0, index, out=self._batch)
         self._action.copy_(self._action_float)
 
+    def _forward(self, x: torch.Tensor, outs: list[torch.Tensor], weights_t: list[torch.Tensor],
+                 biases: list[torch.Tensor], numpy: tuple | None) -> torch.Tensor:
+        """The Q-network's layers on ``x`` into ``outs`` (ReLU between): torch's addmm, or numpy's product on the
+        prepared views ``numpy`` = (input, outs, weights_t, biases) in the avx2 class."""
+        last = len(outs) - 1
+        for i, out in enumerate(outs):
+            if numpy is None:
+                torch.addmm(biases[i], x, weights_t[i], out=out)
+            else:
+                np.matmul(numpy[0] if i == 0 else numpy[1][i - 1], numpy[2][i], out=numpy[1][i])
+                numpy[1][i] += numpy[3][i]
+            x = out.relu_() if i < last else out
+        return x
+
     @torch.no_grad()
     def update(self, rng: np.random.Generator) -> None:
         """One TD update on a batch drawn with ``rng`` (its loss: :meth:`loss`)."""
         self._sample(rng)
         last = len(self.weights) - 1
-        x = self._next_obs
-        for i, out in enumerate(self._target_acts):
-            torch.addmm(self._target_biases[i], x, self._target_weights_t[i], out=out)
-            x = out.relu_() if i < last else out
+        numpy = self._numpy
+        x = self._forward(self._next_obs, self._target_acts, self._target_weights_t, self._target_biases,
+                          (self._np_next_obs, self._np_target_acts, self._np_target_wt, self._np_target_b) if numpy else None)
         td_target = torch.amax(x, dim=1).mul_(self._discount).add_(self._reward)
-        x = self._obs
-        for i, out in enumerate(self._acts):
-            torch.addmm(self.biases[i], x, self._weights_t[i], out=out)
-            x = out.relu_() if i < last else out
+        x = self._forward(self._obs, self._acts, self._weights_t, self.biases,
+                          (self._np_obs, self._np_acts, self._np_wt, self._np_b) if numpy else None)
         error = torch.gather(x, 1, self._action, out=self._error.unsqueeze(1)).squeeze_(1).sub_(td_target)
         # d(mean Huber)/d(error) with beta 1: smooth_l1_loss_backward's formula
         grad = self._grads_out[last].zero_().scatter_add_(1, self._action,
                                                          error.clamp(-1.0, 1.0).mul_(self._norm).unsqueeze_(1))
-        for i in range(last, -1, -1):
+        for i in range(last, -1, -1):  # grad is self._grads_out[i] here
             layer_input = self._obs if i == 0 else self._acts[i - 1]
-            torch.mm(grad.t(), layer_input, out=self._weight_grads[i])
+            if numpy:
+                np.matmul(self._np_grads_out[i].T, self._np_obs if i == 0 else self._np_acts[i - 1],
+                          out=self._np_weight_grads[i])
+            else:
+                torch.mm(grad.t(), layer_input, out=self._weight_grads[i])
             torch.sum(grad, 0, out=self._bias_grads[i])
             if i > 0:
                 below = self._grads_out[i - 1]
-                torch.mm(grad, self.weights[i], out=below)
+                if numpy:
+                    np.matmul(self._np_grads_out[i], self._np_w[i], out=self._np_grads_out[i - 1])
+                else:
+                    torch.mm(grad, self.weights[i], out=below)
                 grad = _aten.threshold_backward.grad_input(below, self._acts[i - 1], 0.0, grad_input=below)
         self.grad_flat.clamp_(-self.clip, self.clip)
         self._step.add_(1)

@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
-# Portable reproducibility by emulation (issue 21): the jobs up to the pickers of config/smoke-portable.yaml,
-# each in a scratch copy of the tree, under this CPU's native dispatch level and under an emulated older CPU
-# (torch's baseline kernels, numpy's baseline loops, MKL's and oneDNN's SSE4 paths), in both modes:
-#   portable: every result file and every checkpoint must be identical (the pins of picker/reproducibility.py
-#             reach every job whatever the caller's environment);
-#   golden:   the portable run's digest (python -m picker verify --digest) must equal tests/portable/golden-portable.txt,
+# Reproducibility classes by emulation and by golden digest (issues 21, 32): the jobs up to the pickers of
+# config/smoke-portable.yaml, each in a scratch copy of the tree, under this CPU's native dispatch level and under
+# an emulated lower CPU level, in each mode:
+#   portable: every result file and checkpoint identical under native and an emulated pre-AVX CPU (torch's
+#             baseline kernels, numpy's baseline loops, MKL's and oneDNN's SSE4 paths);
+#   avx2:     identical under native and an emulated AVX2 CPU without AVX-512 (torch's and numpy's AVX2 kernels,
+#             OpenBLAS's Haswell ones, MKL's AVX2 branch);
+#   golden:   each class's digest (python -m picker verify --digest) must equal tests/portable/golden-<mode>.txt,
 #             recorded on another machine: CI machines differ from run to run, so this checks real CPUs too;
-#   machine:  expected to differ (the CPU's kernels change the numbers; why portable mode exists). Equal
-#             results are reported, and fail the check only where this CPU has a level above the baseline.
+#   machine:  expected to differ under the emulated pre-AVX level (the CPU's kernels change the numbers; why the
+#             classes exist). Equal results fail the check only where this CPU has a level above the baseline.
 #
-#   bash tests/portable/run.sh
+#   bash tests/portable/run.sh                          # PICKER_GOLDEN_UPDATE=1: record the golden digests again
 #
 # Environment: PICKER_PORTABLE_WORK (scratch, default /tmp/picker-bench-portable).
 set -euo pipefail
@@ -24,19 +26,24 @@ source "$ROOT/tests/cluster/tree.sh"
 say() { printf 'portable: %s\n' "$*"; }
 fail() { say "FAIL: $*"; exit 1; }
 
-# the emulated older CPU, as a caller's environment: what an x86-64 machine without AVX2/AVX-512 dispatches to
+# the emulated CPUs, as a caller's environment: what an x86-64 machine without AVX (old) or without AVX-512 (avx2)
+# dispatches to
 NPY_BASELINE=$("$PYTHON" -c 'from picker.reproducibility import PORTABLE_ENV; print(PORTABLE_ENV["NPY_DISABLE_CPU_FEATURES"])')
-EMULATED=(ATEN_CPU_CAPABILITY=default "NPY_DISABLE_CPU_FEATURES=$NPY_BASELINE" MKL_CBWR=SSE4_2 ONEDNN_MAX_CPU_ISA=SSE41
-          DNNL_MAX_CPU_ISA=SSE41)
-PINNED=$("$PYTHON" -c 'from picker.reproducibility import PORTABLE_ENV; print(" ".join(PORTABLE_ENV))')
+NPY_AVX2=$("$PYTHON" -c 'from picker.reproducibility import AVX2_ENV; print(AVX2_ENV["NPY_DISABLE_CPU_FEATURES"])')
+EMULATED_OLD=(ATEN_CPU_CAPABILITY=default "NPY_DISABLE_CPU_FEATURES=$NPY_BASELINE" MKL_CBWR=SSE4_2 ONEDNN_MAX_CPU_ISA=SSE41
+              DNNL_MAX_CPU_ISA=SSE41)
+EMULATED_AVX2=(ATEN_CPU_CAPABILITY=avx2 "NPY_DISABLE_CPU_FEATURES=$NPY_AVX2" OPENBLAS_CORETYPE=Haswell MKL_CBWR=AVX2
+               MKL_ENABLE_INSTRUCTIONS=AVX2 ONEDNN_MAX_CPU_ISA=AVX2 DNNL_MAX_CPU_ISA=AVX2)
+PINNED=$("$PYTHON" -c 'from picker.reproducibility import PINNED_NAMES; print(" ".join(PINNED_NAMES))')
 unpinned=()
 for var in $PINNED; do unpinned+=(-u "$var"); done
 
-run() {  # run NAME MODE native|emulated: the DAG up to the pickers in $WORK/NAME
+run() {  # run NAME MODE native|old|avx2: the DAG up to the pickers in $WORK/NAME
     local name="$1" mode="$2" cpu="$3" dir="$WORK/$1" started
     copy_tree "$ROOT" "$dir"
     local caller=("${unpinned[@]}")  # nothing pinned by whoever called this script
-    [ "$cpu" = emulated ] && caller+=("${EMULATED[@]}")
+    [ "$cpu" = old ] && caller+=("${EMULATED_OLD[@]}")
+    [ "$cpu" = avx2 ] && caller+=("${EMULATED_AVX2[@]}")
     started=$(date +%s)
     (cd "$dir" && env "${caller[@]}" "$SNAKEMAKE" --cores 2 --configfile "$CONFIG" --config "reproducibility=$mode" \
         --until pickers --quiet >"$WORK/$name.log" 2>&1) || { tail -n 30 "$WORK/$name.log"; fail "$name run"; }
@@ -46,42 +53,57 @@ compare() {  # compare A B: exit status of compare_results.py over tables and mo
     "$PYTHON" "$ROOT/tests/cluster/compare_results.py" "$WORK/$1" "$WORK/$2" --models --json "$WORK/$1-vs-$2.json" \
         >"$WORK/$1-vs-$2.log" 2>&1
 }
+same() {  # same A B WHAT: A and B must be identical
+    if compare "$1" "$2"; then
+        say "PASS: $3: $(grep -m1 identical "$WORK/$1-vs-$2.log" | sed 's/^compare: //')"
+    else
+        tail -n 30 "$WORK/$1-vs-$2.log"
+        fail "$3: the results differ"
+    fi
+}
+golden() {  # golden NAME MODE: NAME's digest must equal tests/portable/golden-MODE.txt
+    local file="$ROOT/tests/portable/golden-$2.txt"
+    if [ -n "${PICKER_GOLDEN_UPDATE:-}" ]; then  # record it again (a change meant to change results): keep the header
+        { grep '^#' "$file"; (cd "$ROOT" && "$PYTHON" -m picker verify --digest "$WORK/$1") | grep -v -e '^verify:' -e '^argv'; } \
+            >"$WORK/golden.new" && mv "$WORK/golden.new" "$file"
+        say "recorded $file again"
+    fi
+    if (cd "$ROOT" && "$PYTHON" -m picker verify --digest "$WORK/$1" --against "$file") >"$WORK/golden-$2.log" 2>&1; then
+        say "PASS: golden digest, $2: $(grep -m1 'the digest equals' "$WORK/golden-$2.log" | sed 's/^verify: //')"
+    else
+        grep -e '^verify:' -e '^digest' "$WORK/golden-$2.log" | sed 's/^/    /'
+        fail "$2 mode gave other results than the golden digest recorded on another machine (above: the first file that differs, this CPU and versions)"
+    fi
+}
 
 mkdir -p "$WORK"
 run portable-native portable native
-run portable-emulated portable emulated
-if compare portable-native portable-emulated; then
-    say "PASS: portable mode, native vs emulated CPU: $(grep -m1 identical "$WORK/portable-native-vs-portable-emulated.log" | sed 's/^compare: //')"
-else
-    tail -n 30 "$WORK/portable-native-vs-portable-emulated.log"
-    fail "portable mode gave other results under the emulated CPU level"
-fi
+run portable-old portable old
+same portable-native portable-old "portable mode, native vs emulated pre-AVX CPU"
+golden portable-native portable
 
-golden="$ROOT/tests/portable/golden-portable.txt"
-if [ -n "${PICKER_GOLDEN_UPDATE:-}" ]; then  # record it again (a change meant to change results): keep the header
-    { grep '^#' "$golden"; (cd "$ROOT" && "$PYTHON" -m picker verify --digest "$WORK/portable-native") | grep -v -e '^verify:' -e '^argv'; } \
-        >"$WORK/golden.new" && mv "$WORK/golden.new" "$golden"
-    say "recorded $golden again"
-fi
-if (cd "$ROOT" && "$PYTHON" -m picker verify --digest "$WORK/portable-native" --against "$golden") >"$WORK/golden.log" 2>&1; then
-    say "PASS: golden digest: $(grep -m1 'the digest equals' "$WORK/golden.log" | sed 's/^verify: //')"
+if "$PYTHON" -c 'from picker.reproducibility import check_cpu; check_cpu("avx2")' 2>/dev/null; then
+    run avx2-native avx2 native
+    run avx2-emulated avx2 avx2
+    same avx2-native avx2-emulated "avx2 mode, native vs emulated AVX2 CPU"
+    golden avx2-native avx2
 else
-    grep -e '^verify:' -e '^digest' "$WORK/golden.log" | sed 's/^/    /'
-    fail "portable mode gave other results than the golden digest recorded on another machine (above: the first file that differs, this CPU and versions)"
+    say "avx2 mode: skipped, this CPU lacks AVX2 or FMA (the class refuses it)"
 fi
 
 run machine-native machine native
-run machine-emulated machine emulated
+run machine-old machine old
 native_level=$(env "${unpinned[@]}" "$PYTHON" -c 'from picker.reproducibility import effective_settings as e; r = e("machine"); print(r["torch_cpu_capability"], len(r["numpy_dispatch_active"]))')
-if compare machine-native machine-emulated; then
+if compare machine-native machine-old; then
     if [ "$native_level" = "DEFAULT 0" ]; then
         say "machine mode: identical, as expected on a CPU whose native level is the baseline ($native_level)"
     else
-        fail "machine mode gave identical results under native ($native_level) and emulated CPU levels: the emulation changed nothing, so the portable check above proves nothing"
+        fail "machine mode gave identical results under native ($native_level) and emulated CPU levels: the emulation changed nothing, so the checks above prove nothing"
     fi
 else
-    differing=$(grep -c "DIFFERS" "$WORK/machine-native-vs-machine-emulated.log" || true)
-    say "machine mode, native ($native_level) vs emulated CPU: $differing files differ, as expected; for example"
-    grep -m3 "DIFFERS" "$WORK/machine-native-vs-machine-emulated.log" | sed 's/^/    /'
+    differing=$(grep -c "DIFFERS" "$WORK/machine-native-vs-machine-old.log" || true)
+    say "machine mode, native ($native_level) vs emulated pre-AVX CPU: $differing files differ, as expected; for example"
+    grep -m3 "DIFFERS" "$WORK/machine-native-vs-machine-old.log" | sed 's/^/    /'
 fi
-rm -rf "$WORK"/portable-native "$WORK"/portable-emulated "$WORK"/machine-native "$WORK"/machine-emulated
+rm -rf "$WORK"/portable-native "$WORK"/portable-old "$WORK"/avx2-native "$WORK"/avx2-emulated "$WORK"/machine-native \
+    "$WORK"/machine-old
