@@ -200,7 +200,9 @@ def _t_band_words(stats: StatsBundle, column: pd.Series) -> str:
     if not ns:
         return "every curve is one run (1 run: no band)"
     return (f"band: the {_ci(stats.metadata)}% Student-t interval of the mean over {_seeds_words(ns)} at each "
-            f"evaluation point, its bounds under the same moving average; curves marked '(1 run)' have no band")
+            f"evaluation point, its bounds under the same moving average (the paper's normal-theory band: it assumes normal "
+            f"seeds and under-covers when a minority collapse, tests/stats/test_coverage.py, so it decides no claim); "
+            f"curves marked '(1 run)' have no band")
 
 
 def fig3_picker_curves(stats: StatsBundle, out: Path, roles: dict[str, str] | None = None,

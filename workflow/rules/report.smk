@@ -10,6 +10,7 @@ rule report:
         config=CONFIG_JSON,
         benchmarks=report_benchmarks,
         templates=["report/templates/report.html.j2", "report/templates/report.tex.j2"],
+        paper=sorted(str(p) for p in Path("data/paper-results").glob("*.csv")),  # the paper's own curves beside ours (Figs. 3-6)
         videos=STAGES.report_videos,
     params:
         videos=STAGES.report_video_args,
