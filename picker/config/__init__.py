@@ -328,7 +328,7 @@ class Config:
     #: ``report.video_steps``: the videos render only the first N env steps (None: the whole episode)
     report_video_steps: int | None = None
     audit: Audit = Audit(False, 2, 12, 4.0)
-    #: ``portable`` or ``machine``: which numerical paths jobs may choose by CPU (picker/reproducibility.py)
+    #: ``avx2`` (default), ``portable`` or ``machine``: which numerical paths jobs may choose by CPU (picker/reproducibility.py)
     reproducibility: str = field(default_factory=lambda: schema_default("reproducibility"))
 
     @classmethod

@@ -16,8 +16,8 @@ equal" or "differs from step N": the first checkpoint or curve evaluation that d
 evaluation" when only that does). Exit status 0 when every job is equal, 1 when one differs, 2 for bad input.
 
 What equality needs: this checkout's code (the report's provenance names its commit), the recorded package
-versions (listed if they differ), and in ``reproducibility: machine`` the same CPU; in ``portable`` any x86-64
-CPU. The record is ``results/``: the sha256 of a checkpoint stands for its bytes, because checkpoints are
+versions (listed if they differ), and in ``reproducibility: machine`` the same CPU; in ``avx2`` any x86-64 CPU
+with AVX2 and FMA; in ``portable`` any x86-64 CPU. The record is ``results/``: the sha256 of a checkpoint stands for its bytes, because checkpoints are
 written byte-stable.
 
     python -m picker verify results                  # the defaults above

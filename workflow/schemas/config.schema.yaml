@@ -58,11 +58,12 @@ properties:
       at its Haswell core type and torch's matrix products through numpy's OpenBLAS instead of MKL
       (picker/blas.py), bitwise equal on any x86-64 CPU with AVX2 and FMA, Intel or AMD; machine: the
       libraries choose kernels by CPU, results repeat on this CPU only. Recorded with the effective settings in results/config.json.
-      Default machine: portable measured 2.7-3.4x the CPU time of SAC training and 1.2-1.7x of picker training
-      (bench/bench_portable.py; README, "Reproducibility: portable or machine").
+      Default avx2: bench/bench_portable.py measured it at 1.01x machine's CPU time on PPO, 1.18x on SAC and
+      1.04-1.09x on picker training (portable: 1.9x over the same work); README, "Reproducibility: avx2,
+      portable or machine".
     type: string
     enum: [portable, avx2, machine]
-    default: machine
+    default: avx2
 
   subpolicies:
     type: object
