@@ -5,8 +5,9 @@
 # videos (report: videos below) 35 min 53 s, 3,837 s user CPU, 148 jobs.
 # It was 1 h 15 min before this sizing (issue 20 item 7: 45 min): two sub-policy seeds, SAC 12k steps, pickers 20k,
 # curves on two seeds, an audit cap of 1.45 planned CPU-h.
-# With the sign-test audit (2026-12-21, cap 0.9): the first wave and five one-seed waves (seeds 4-8), 170 jobs,
-# 5,121 CPU-s of jobs; 4 of its 8 headline claims decided (README, "What the default decides").
+# With the sign-test audit and the avx2 class (2026-12-21, cap 0.9; fresh clone at 97a9195): the first wave and
+# three one-seed waves (seeds 4-6), 167 jobs, 46 min 11 s wall, 3,657 CPU-s of jobs; 2 of its 8 headline claims
+# decided (README, "What the default decides"; in machine mode the same code decided 4 others).
 # Budgets (steps per sub-policy / picker) are named in each env spec: envs/<env>.yaml -> budgets.quick.
 # Measured per job (wall, one core each, 2 jobs at a time): PPO 188 s, TRPO 172, SAC 218; a picker 23 s, 64 s on
 # the curve seed (10 curve points); a baseline 9-12 s. The claims are about picker runs, so the compute left

@@ -2,7 +2,7 @@
 
 Each *setting* is a caller's environment that makes this CPU's libraries take another code path (torch's
 ATen kernels, MKL's branch, numpy's dispatched loops, OpenBLAS's core type), run in its own process with
-every variable of :data:`picker.reproducibility.PORTABLE_ENV` cleared first, as
+every variable of :data:`picker.reproducibility.PINNED_NAMES` cleared first, as
 ``bench/bench_portable.py`` does. Each *op* hashes its float outputs (sha256 of the bytes, 6 hex digits):
 
 * ``gemm MxKxN``: a float32 ``a @ b`` on inputs drawn by numpy (its generator does not dispatch by CPU);
@@ -14,7 +14,8 @@ every variable of :data:`picker.reproducibility.PORTABLE_ENV` cleared first, as
 * ``ant``: 300 steps of AntBulletEnv-v0 under fixed actions, every observation's bytes (numpy float64 and
   OpenBLAS in pybullet_envs' body-frame rotations).
 
-A cell reads ``=`` when it equals the first row (this CPU's native level). The last column is MKL's own
+The last two rows are the classes (picker/reproducibility.py): ``portable``, and ``avx2`` with torch's products
+through numpy (picker/blas.py). A cell reads ``=`` when it equals the first row (this CPU's native level). The last column is MKL's own
 account of its branch (``MKL_VERBOSE``'s ``CNR:`` field): on a non-Intel CPU MKL honours only ``AUTO`` and
 ``COMPATIBLE``, and falls back to ``AUTO`` for any other branch, as Intel's documentation says.
 """
@@ -32,7 +33,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from picker.reproducibility import PORTABLE_ENV  # noqa: E402  (no torch/numpy import)
+from picker.reproducibility import AVX2_ENV, PINNED_NAMES, PORTABLE_ENV  # noqa: E402  (no torch/numpy import)
 
 NPY_ABOVE_V3 = "X86_V4 AVX512_ICL AVX512_SPR"
 SETTINGS: dict[str, dict[str, str]] = {
@@ -49,6 +50,7 @@ SETTINGS: dict[str, dict[str, str]] = {
     "AVX2 floor (all)": {"ATEN_CPU_CAPABILITY": "avx2", "MKL_CBWR": "AVX2", "NPY_DISABLE_CPU_FEATURES": NPY_ABOVE_V3,
                          "OPENBLAS_CORETYPE": "Haswell", "ONEDNN_MAX_CPU_ISA": "AVX2", "DNNL_MAX_CPU_ISA": "AVX2"},
     "portable": dict(PORTABLE_ENV),
+    "avx2 class": dict(AVX2_ENV),
 }
 OPS = ("gemm 256x28x256", "gemm 256x256x256", "gemm 64x64x64", "gemm 1x28x64", "tanh", "exp", "randn", "orth",
        "sac", "ppo", "td", "ant")
@@ -69,6 +71,9 @@ def child(ops: list[str]) -> dict[str, str]:
     import numpy as np
     import torch
 
+    from picker import blas
+
+    blas.install_if_asked()  # the avx2 class: torch's products through numpy, as every job of it
     torch.set_num_threads(1)
     rng = np.random.default_rng(0)
     out: dict[str, str] = {}
@@ -129,7 +134,7 @@ def child(ops: list[str]) -> dict[str, str]:
 
 
 def run(setting: dict[str, str], ops: list[str]) -> tuple[dict[str, str], str]:
-    environ = {k: v for k, v in os.environ.items() if k not in PORTABLE_ENV and not k.startswith("MKL_")}
+    environ = {k: v for k, v in os.environ.items() if k not in PINNED_NAMES and not k.startswith("MKL_")}
     environ.update(setting)
     environ["MKL_VERBOSE"] = "1"
     done = subprocess.run([sys.executable, __file__, "--child", *ops], env=environ, capture_output=True, text=True,
@@ -139,7 +144,7 @@ def run(setting: dict[str, str], ops: list[str]) -> tuple[dict[str, str], str]:
     lines = done.stdout.strip().splitlines()
     cnr = [part for line in lines if line.startswith("MKL_VERBOSE SGEMM") for part in line.split() if part.startswith("CNR:")]
     result = next(json.loads(line) for line in reversed(lines) if line.startswith("{"))
-    return result, (cnr[-1] if cnr else "?")
+    return result, (cnr[-1] if cnr else "no call")
 
 
 def main() -> None:
