@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import subprocess
 import sys
 import time
@@ -31,7 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from picker.reproducibility import MODES, PINNED_NAMES, pinned_environment  # noqa: E402  (no torch/numpy import)
+from picker.reproducibility import MODES, pinned_environment, unpinned_environment  # noqa: E402  (no torch/numpy import)
 
 WORKLOADS = ("sb3 ppo", "sb3 sac", "picker k=1", "picker k=6")
 
@@ -42,11 +41,9 @@ def child(workload: str, env_name: str, steps: int) -> dict:
     import torch
 
     from picker.envspec import load_spec
-    from picker.reproducibility import _numpy_dispatch
+    from picker.reproducibility import _numpy_dispatch, activate
 
-    from picker import blas
-
-    blas.install_if_asked()  # the avx2 class: torch's products through numpy, as python -m picker does in a job
+    activate()  # the avx2 class: torch's products through numpy, as python -m picker does in a job
     torch.set_num_threads(1)
     spec = load_spec(env_name)
     if workload.startswith("sb3"):
@@ -84,7 +81,7 @@ def child(workload: str, env_name: str, steps: int) -> dict:
 
 def measure(workload: str, mode: str, env_name: str, steps: int) -> dict:
     """One workload in a fresh process whose environment is ``mode``'s (pinned variables cleared for machine)."""
-    environ = {k: v for k, v in os.environ.items() if k not in PINNED_NAMES}
+    environ = unpinned_environment()
     environ.update(pinned_environment(mode))
     out = subprocess.run([sys.executable, __file__, "--child", workload, "--env", env_name, "--steps", str(steps)],
                          env=environ, capture_output=True, text=True, cwd=ROOT)

@@ -49,16 +49,13 @@ def main(argv: list[str] | None = None) -> int:
     if name not in COMMANDS:
         print(f"unknown command {name!r}; known: {', '.join(COMMANDS)}\n\n{usage()}", file=sys.stderr)
         return 2
-    from picker import blas
     from picker.io import CorruptFile
+    from picker.reproducibility import activate
 
     # the avx2 class (picker/reproducibility.py): torch's products through numpy, before any model is built, on a
     # CPU that has the kernels the class pins (a cluster node without AVX2 stops here, before any compute)
     try:
-        if blas.install_if_asked():
-            from picker.reproducibility import check_cpu
-
-            check_cpu("avx2")
+        activate()
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -16,20 +16,18 @@ computes them with the same instructions on every CPU with AVX2 and FMA:
 
 Any other call still reaches MKL, which the class runs at ``MKL_CBWR=COMPATIBLE`` so that a call missed here
 is still vendor-neutral; ``tests/test_blas.py`` runs each job kind under ``MKL_VERBOSE`` and requires that
-none is made. :func:`install` is called by ``python -m picker`` (every job) when ``PICKER_BLAS=numpy``.
+none is made. :func:`install` is called by ``python -m picker`` (every job) when ``PICKER_BLAS=numpy``
+(:func:`picker.reproducibility.activate`).
 """
 
 from __future__ import annotations
 
-import os
 import weakref
 
 import numpy as np
 import torch
 import torch.nn.functional as F
 
-#: the environment variable that turns the routing on in a job (set by the ``avx2`` class's pins)
-ENV = "PICKER_BLAS"
 _ORIGINAL: dict[str, object] = {}
 
 
@@ -210,12 +208,3 @@ def uninstall() -> None:
 
 def installed() -> bool:
     return bool(_ORIGINAL)
-
-
-def install_if_asked(environ: dict[str, str] | None = None) -> bool:
-    """:func:`install` when ``PICKER_BLAS=numpy`` (every job of the ``avx2`` class); False otherwise."""
-    value = (os.environ if environ is None else environ).get(ENV, "")
-    if value not in ("", "numpy"):
-        raise ValueError(f"{ENV}={value!r} (environment): accepted 'numpy' (torch's products through numpy's "
-                         "OpenBLAS) or unset")
-    return value == "numpy" and (install() or True)

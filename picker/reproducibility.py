@@ -100,6 +100,12 @@ PINNED_NAMES: tuple[str, ...] = tuple(dict.fromkeys([*PORTABLE_ENV, *AVX2_ENV]))
 _PINS = {"portable": PORTABLE_ENV, "avx2": AVX2_ENV, "machine": {}}
 
 
+def unpinned_environment(environ: MutableMapping[str, str] | None = None) -> dict[str, str]:
+    """A copy of ``environ`` (default ``os.environ``) without any variable a class pins: where the libraries choose
+    by CPU, the start of every measurement of a mode or a CPU level against the CPU's own choice."""
+    return {k: v for k, v in (os.environ if environ is None else environ).items() if k not in PINNED_NAMES}
+
+
 class ReproducibilityError(ValueError):
     """A reproducibility mode that is not one of :data:`MODES`."""
 
@@ -141,6 +147,27 @@ def check_cpu(mode: str, flags: set[str] | None = None) -> None:
                                    f"{' and '.join(f.upper() for f in AVX2_FLAGS)}; this one lacks "
                                    f"{', '.join(f.upper() for f in missing)}. Accepted here: portable (any x86-64 "
                                    "CPU, slower) or machine (this CPU only)")
+
+
+#: the variable of :data:`AVX2_ENV` that turns the routing of torch's products through numpy on in a job
+BLAS_VARIABLE = "PICKER_BLAS"
+
+
+def activate(environ: MutableMapping[str, str] | None = None) -> bool:
+    """In a job: route torch's products through numpy (:func:`picker.blas.install`) when ``PICKER_BLAS=numpy``
+    (the avx2 class), after checking this CPU has what the class needs; True if routed. Called by ``python -m
+    picker`` before any command; torch is imported only when the class asks for it."""
+    value = (os.environ if environ is None else environ).get(BLAS_VARIABLE, "")
+    if value not in ("", "numpy"):
+        raise ReproducibilityError(f"{BLAS_VARIABLE}={value!r} (environment): accepted 'numpy' (torch's products "
+                                   "through numpy's OpenBLAS) or unset")
+    if not value:
+        return False
+    check_cpu("avx2")
+    from picker import blas
+
+    blas.install()
+    return True
 
 
 def pin_environment(mode: str, environ: MutableMapping[str, str] | None = None,

@@ -4,7 +4,6 @@ kernels depend on the CPU's vendor (checked with ``MKL_VERBOSE``, which prints o
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -15,7 +14,7 @@ import torch
 import torch.nn.functional as F
 
 from picker import blas
-from picker.reproducibility import AVX2_ENV, PINNED_NAMES
+from picker.reproducibility import AVX2_ENV, activate, unpinned_environment
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -79,15 +78,15 @@ def test_install_is_idempotent_and_the_switch_names_a_bad_value():
     assert blas.install() and not blas.install() and blas.installed()
     blas.uninstall()
     assert F.linear is blas._ORIGINAL.get("linear", F.linear) and not blas.installed()
-    assert blas.install_if_asked({}) is False and not blas.installed()
+    assert activate({}) is False and not blas.installed()
     with pytest.raises(ValueError, match=r"PICKER_BLAS='mkl' \(environment\): accepted 'numpy'"):
-        blas.install_if_asked({"PICKER_BLAS": "mkl"})
+        activate({"PICKER_BLAS": "mkl"})
 
 
 JOBS = r"""
 import sys, gymnasium as gym, numpy as np, torch
-from picker import blas
-blas.install_if_asked()
+from picker.reproducibility import activate
+activate()
 from stable_baselines3 import PPO, SAC
 from sb3_contrib import TRPO
 from picker.pickers.env import PickerEnv
@@ -110,7 +109,7 @@ print("jobs done")
 
 
 def _mkl_calls(environ: dict[str, str]) -> tuple[dict[str, int], str]:
-    env = {k: v for k, v in os.environ.items() if k not in PINNED_NAMES} | environ | {"MKL_VERBOSE": "1"}
+    env = unpinned_environment() | environ | {"MKL_VERBOSE": "1"}
     done = subprocess.run([sys.executable, "-c", JOBS], env=env, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0 and "jobs done" in done.stdout, done.stderr[-3000:]
     calls: dict[str, int] = {}

@@ -2,7 +2,6 @@
 portable mode's promise checked by emulating a CPU with fewer features on this one."""
 
 import json
-import os
 import re
 import subprocess
 import sys
@@ -14,7 +13,8 @@ import yaml
 from picker.config import Config, ConfigError, check_config, schema_default
 from picker.config import cli as config_cli
 from picker.reproducibility import (AVX2_ENV, DETERMINISM, MODES, PINNED_NAMES, PORTABLE_ENV, ReproducibilityError,
-                                    check_cpu, effective_settings, pin_environment, pinned_environment)
+                                    check_cpu, effective_settings, pin_environment, pinned_environment,
+                                    unpinned_environment)
 from picker.report.provenance import Provenance
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -124,8 +124,8 @@ def test_report_states_mode_and_class():
 # ---- the promise, by emulation: another CPU's dispatch levels on this one ----
 PROBE = """
 import hashlib, json, numpy as np, torch
-from picker import blas
-blas.install_if_asked()  # as python -m picker does in every job
+from picker.reproducibility import activate
+activate()  # as python -m picker does in every job
 from picker.reproducibility import effective_settings
 torch.set_num_threads(1)
 g = torch.Generator().manual_seed(0)
@@ -147,8 +147,7 @@ EMULATED_AVX2_CPU = {"ATEN_CPU_CAPABILITY": "avx2", "NPY_DISABLE_CPU_FEATURES": 
 def probe(mode: str, caller: dict[str, str]) -> dict:
     """The probe's bits in a fresh process: the caller's environment (``caller`` over this one without any pinned
     variable), then ``mode``'s pins over it, as the Snakefile does."""
-    environ = {k: v for k, v in os.environ.items() if k not in PINNED_NAMES}
-    environ.update(caller)
+    environ = unpinned_environment() | caller
     pin_environment(mode, environ)
     out = subprocess.run([sys.executable, "-c", PROBE.replace("MODE", repr(mode))], env=environ, cwd=ROOT,
                          capture_output=True, text=True, timeout=120)

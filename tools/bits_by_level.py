@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -33,7 +32,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from picker.reproducibility import AVX2_ENV, PINNED_NAMES, PORTABLE_ENV  # noqa: E402  (no torch/numpy import)
+from picker.reproducibility import AVX2_ENV, PORTABLE_ENV, unpinned_environment  # noqa: E402  (no torch/numpy import)
 
 NPY_ABOVE_V3 = "X86_V4 AVX512_ICL AVX512_SPR"
 SETTINGS: dict[str, dict[str, str]] = {
@@ -71,9 +70,9 @@ def child(ops: list[str]) -> dict[str, str]:
     import numpy as np
     import torch
 
-    from picker import blas
+    from picker.reproducibility import activate
 
-    blas.install_if_asked()  # the avx2 class: torch's products through numpy, as every job of it
+    activate()  # the avx2 class: torch's products through numpy, as every job of it
     torch.set_num_threads(1)
     rng = np.random.default_rng(0)
     out: dict[str, str] = {}
@@ -134,7 +133,7 @@ def child(ops: list[str]) -> dict[str, str]:
 
 
 def run(setting: dict[str, str], ops: list[str]) -> tuple[dict[str, str], str]:
-    environ = {k: v for k, v in os.environ.items() if k not in PINNED_NAMES and not k.startswith("MKL_")}
+    environ = {k: v for k, v in unpinned_environment().items() if not k.startswith("MKL_")}
     environ.update(setting)
     environ["MKL_VERBOSE"] = "1"
     done = subprocess.run([sys.executable, __file__, "--child", *ops], env=environ, capture_output=True, text=True,
