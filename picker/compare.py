@@ -117,13 +117,17 @@ def _first_line_difference(raw_a: bytes, raw_b: bytes) -> str:
 def compare_json(a: Path, b: Path, dropped: set[str], roots: tuple[Path, Path] | None = None) -> str | None:
     """None if the JSON documents are equal once timing keys are dropped and each run's own
     absolute project root (``roots``) in a string reads ``<root>``: where a run lives is not a result."""
-    text_a, text_b = a.read_text(), b.read_text()
-    if roots:
-        text_a = text_a.replace(json.dumps(str(roots[0].resolve()))[1:-1], "<root>")
-        text_b = text_b.replace(json.dumps(str(roots[1].resolve()))[1:-1], "<root>")
-    value_a = strip_timing(json.loads(text_a), dropped)
-    value_b = strip_timing(json.loads(text_b), dropped)
-    return first_difference(value_a, value_b)
+    return first_difference(json_value(a, roots[0] if roots else None, dropped),
+                            json_value(b, roots[1] if roots else None, dropped))
+
+
+def json_value(path: Path, root: Path | None, dropped: set[str]) -> Any:
+    """A JSON result as compared: parsed, timing keys dropped (their names go to ``dropped``), the run's own absolute
+    project root ``root`` in a string read as ``<root>``."""
+    text = path.read_text()
+    if root is not None:
+        text = text.replace(json.dumps(str(root.resolve()))[1:-1], "<root>")
+    return strip_timing(json.loads(text), dropped)
 
 
 def compare_npz(a: Path, b: Path) -> str | None:
@@ -188,11 +192,7 @@ def canonical_bytes(path: Path, root: Path | None = None) -> bytes:
         timing = [c for c in table.columns if is_timing_key(str(c))]
         return table.drop(columns=timing).to_csv(index=False).encode() if timing else raw
     if path.suffix == ".json":
-        text = path.read_text()
-        if root is not None:
-            text = text.replace(json.dumps(str(root.resolve()))[1:-1], "<root>")
-        value = strip_timing(json.loads(text), set())
-        return json.dumps(value, sort_keys=True, separators=(",", ":")).encode()
+        return json.dumps(json_value(path, root, set()), sort_keys=True, separators=(",", ":")).encode()
     if path.suffix in MODEL_SUFFIXES:
         return path.read_bytes()
     parts = []

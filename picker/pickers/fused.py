@@ -119,16 +119,17 @@ class FusedUpdate:
         # the avx2 class (picker/blas.py): the products by numpy's BLAS, on numpy views of these same buffers made
         # once (the patched torch.addmm/mm would convert every operand at every call: ~10% of an update)
         self._numpy = blas.installed()
+        self._np_target_pass = self._np_online_pass = None
         if self._numpy:
-            def view(t: torch.Tensor) -> np.ndarray:
-                return t.detach().numpy()
+            def views(tensors: list[torch.Tensor]) -> list[np.ndarray]:
+                return [t.detach().numpy() for t in tensors]
 
-            self._np_target_wt, self._np_target_b = [view(w) for w in self._target_weights_t], [view(b) for b in self._target_biases]
-            self._np_wt, self._np_w, self._np_b = ([view(w) for w in self._weights_t], [view(w) for w in self.weights],
-                                                   [view(b) for b in self.biases])
-            self._np_target_acts, self._np_acts = [view(a) for a in self._target_acts], [view(a) for a in self._acts]
-            self._np_grads_out, self._np_weight_grads = [view(g) for g in self._grads_out], [view(g) for g in self._weight_grads]
-            self._np_obs, self._np_next_obs = view(self._obs), view(self._next_obs)
+            # (input, outs, weights_t, biases) of each forward pass, and the backward pass's operands
+            self._np_target_pass = (self._next_obs.numpy(), views(self._target_acts), views(self._target_weights_t),
+                                    views(self._target_biases))
+            self._np_online_pass = (self._obs.numpy(), views(self._acts), views(self._weights_t), views(self.biases))
+            self._np_w, self._np_grads_out = views(self.weights), views(self._grads_out)
+            self._np_weight_grads = views(self._weight_grads)
 
     def _sample(self, rng: np.random.Generator) -> None:
         # the same draw as ReplayMemory.sample, so both updates see the same batches from the same rng
@@ -157,10 +158,9 @@ class FusedUpdate:
         last = len(self.weights) - 1
         numpy = self._numpy
         x = self._forward(self._next_obs, self._target_acts, self._target_weights_t, self._target_biases,
-                          (self._np_next_obs, self._np_target_acts, self._np_target_wt, self._np_target_b) if numpy else None)
+                          self._np_target_pass)
         td_target = torch.amax(x, dim=1).mul_(self._discount).add_(self._reward)
-        x = self._forward(self._obs, self._acts, self._weights_t, self.biases,
-                          (self._np_obs, self._np_acts, self._np_wt, self._np_b) if numpy else None)
+        x = self._forward(self._obs, self._acts, self._weights_t, self.biases, self._np_online_pass)
         error = torch.gather(x, 1, self._action, out=self._error.unsqueeze(1)).squeeze_(1).sub_(td_target)
         # d(mean Huber)/d(error) with beta 1: smooth_l1_loss_backward's formula
         grad = self._grads_out[last].zero_().scatter_add_(1, self._action,
@@ -168,8 +168,8 @@ class FusedUpdate:
         for i in range(last, -1, -1):  # grad is self._grads_out[i] here
             layer_input = self._obs if i == 0 else self._acts[i - 1]
             if numpy:
-                np.matmul(self._np_grads_out[i].T, self._np_obs if i == 0 else self._np_acts[i - 1],
-                          out=self._np_weight_grads[i])
+                obs, acts = self._np_online_pass[:2]
+                np.matmul(self._np_grads_out[i].T, obs if i == 0 else acts[i - 1], out=self._np_weight_grads[i])
             else:
                 torch.mm(grad.t(), layer_input, out=self._weight_grads[i])
             torch.sum(grad, 0, out=self._bias_grads[i])

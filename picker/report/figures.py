@@ -229,10 +229,9 @@ def fig3_picker_curves(stats: StatsBundle, out: Path, roles: dict[str, str] | No
         if drawn:
             published[scenario] = (role, paper_best, drawn)
     fig, axes = _grid(len(panels) + len(published), max_cols=2, height=3.4)
-    terms = sorted({int(t) for t in curves["term"].dropna().unique()}
-                   | {t for _, _, drawn in published.values() for t in drawn})
-    palette = dict(zip(terms, sns.color_palette("viridis", len(terms))))
     ours_terms = {int(t) for t in curves["term"].dropna().unique()}
+    terms = sorted(ours_terms | {t for _, _, drawn in published.values() for t in drawn})
+    palette = dict(zip(terms, sns.color_palette("viridis", len(terms))))
     notes: dict[str, str] = {}
     normalised_any = False
     for ax, (scenario, variant) in zip(axes.flat, panels):

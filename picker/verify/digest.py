@@ -61,12 +61,9 @@ def machine() -> str:
 
     from picker.reproducibility import _numpy_dispatch
 
-    cpu = platform.processor() or "?"
-    try:
-        cpu = next(line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                   if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
+    from picker.report.provenance import machine_info
+
+    cpu = machine_info()["cpu"]
     versions = package_versions()
     listed = ", ".join(f"{name} {versions.get(name, 'absent')}" for name in VERSIONED)
     active = "+".join(_numpy_dispatch()[1]) or "baseline"
@@ -87,11 +84,13 @@ def compare(golden: tuple[str, dict[str, str]], digest: str, shas: dict[str, str
 
 
 def results_root(path: str | Path) -> Path:
-    """The project root of ``path`` (a root holding results/, its results/ or results/report/): a digest needs
-    no config.json, so a run stopped early (``--until pickers``) has one too."""
-    given = Path(path)
-    for root in (given, given.parent, given.parent.parent):
-        if (root / "results").is_dir() and (given == root or given.resolve().is_relative_to((root / "results").resolve())):
+    """The project root of ``path`` (a root holding results/, its results/ or results/report/, as
+    :func:`picker.verify.cli.root_candidates`): a digest needs no config.json, so a run stopped early
+    (``--until pickers``) has one too."""
+    from picker.verify.cli import root_candidates
+
+    for root in root_candidates(path):
+        if (root / "results").is_dir():
             return root
     raise DigestError(f"{path}: no results/ folder there; give a project root holding results/, its results/ "
                       "folder, or results/report/")
