@@ -2,7 +2,8 @@
 # Set up picker-bench on a fresh Debian/Ubuntu machine: system packages (when run as root),
 # a virtualenv in .venv, and the package with the exact versions of constraints.txt.
 #   bash install.sh          # what `snakemake --cores 2` needs (TeX Live for the PDF report)
-#   bash install.sh --test   # also the test extra and Chromium (headless-browser check of the report)
+#   bash install.sh --test   # also the test extra, Chromium (headless-browser check of the report) and qemu-user
+#                            # (the reproducibility classes on emulated CPUs of other vendors)
 set -euo pipefail
 cd "$(dirname "$0")"
 VENV=${VENV:-.venv}
@@ -15,9 +16,9 @@ for arg in "$@"; do
   esac
 done
 
-# --- system packages: LaTeX for report.pdf, Chromium for the browser test ---
+# --- system packages: LaTeX for report.pdf, Chromium for the browser test, QEMU for emulated CPUs ---
 apt_packages=(latexmk texlive-latex-recommended texlive-latex-extra texlive-fonts-recommended lmodern poppler-utils)
-[ "$test_extra" = 1 ] && apt_packages+=(chromium)
+[ "$test_extra" = 1 ] && apt_packages+=(chromium qemu-user)
 missing=()
 for pkg in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")

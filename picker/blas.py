@@ -28,7 +28,8 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-_ORIGINAL: dict[str, object] = {}
+from picker.patches import Patches
+
 
 
 _FLOATS = (torch.float32, torch.float64)
@@ -180,31 +181,23 @@ def orthogonal_(tensor: torch.Tensor, gain: float = 1.0, generator: torch.Genera
 
 
 #: (module, attribute, replacement): what :func:`install` patches
-_PATCHES = ((F, "linear", linear), (torch, "addmm", addmm), (torch, "mm", _mm_entry), (torch, "matmul", matmul),
-            (torch, "dot", dot), (torch.Tensor, "dot", dot), (torch.Tensor, "matmul", matmul),
-            (torch.Tensor, "__matmul__", _tensor_matmul), (torch.nn.init, "orthogonal_", orthogonal_))
-
-
-def _key(module: object, name: str) -> str:
-    return f"Tensor.{name}" if module is torch.Tensor else name
+_PATCHES = Patches((
+    (F, "linear", linear), (torch, "addmm", addmm), (torch, "mm", _mm_entry), (torch, "matmul", matmul),
+    (torch, "dot", dot), (torch.Tensor, "dot", dot), (torch.Tensor, "matmul", matmul),
+    (torch.Tensor, "__matmul__", _tensor_matmul), (torch.nn.init, "orthogonal_", orthogonal_),
+))
+_ORIGINAL = _PATCHES.original
 
 
 def install() -> bool:
     """Route torch's products and QR through numpy (idempotent); True if this call installed them."""
-    if _ORIGINAL:
-        return False
-    for module, name, replacement in _PATCHES:
-        _ORIGINAL[_key(module, name)] = getattr(module, name)
-        setattr(module, name, replacement)
-    return True
+    return _PATCHES.install()
 
 
 def uninstall() -> None:
     """Undo :func:`install` (tests)."""
-    for module, name, _ in _PATCHES:
-        if _key(module, name) in _ORIGINAL:
-            setattr(module, name, _ORIGINAL.pop(_key(module, name)))
+    _PATCHES.uninstall()
 
 
 def installed() -> bool:
-    return bool(_ORIGINAL)
+    return _PATCHES.installed()

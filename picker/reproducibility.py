@@ -34,6 +34,19 @@ DETERMINISM = {
     "machine": "on this CPU only",
 }
 
+#: The CPUs each class's promise was checked on, and how: a promise holds only as far as it was checked (issue 36).
+#: real: the golden digests of tests/portable/ (the smoke run up to the pickers) recomputed on that CPU;
+#: emulated: qemu-x86_64 -cpu MODEL (TCG, instruction by instruction, the model's vendor and feature bits in its
+#: CPUID), tools/bits_by_level.py's ops and short PPO, TRPO, SAC, DQN and ant runs equal to the native bits and
+#: no CPU-dependent path on the way (tools/cpu_paths.py), in CI (tests/portable/emulated.sh).
+CHECKED_ON: dict[str, list[str]] = {
+    "portable": ["real: AMD EPYC (AVX-512)", "emulated: Intel Haswell-v4 (AVX2, no AVX-512)",
+                 "emulated: AMD EPYC-v1 (Zen 1, AVX2)", "emulated: Intel Nehalem-v2 (pre-AVX)"],
+    "avx2": ["real: AMD EPYC (AVX-512)", "emulated: Intel Haswell-v4 (AVX2, no AVX-512)",
+             "emulated: AMD EPYC-v1 (Zen 1, AVX2)"],
+    "machine": [],
+}
+
 #: the CPU flags (/proc/cpuinfo) the avx2 class needs: the kernels it pins use them
 AVX2_FLAGS = ("avx2", "fma")
 
@@ -64,6 +77,10 @@ PORTABLE_ENV: dict[str, str] = {
     # measured: torch's float32 Linear goes to MKL, not oneDNN. Pinned for any path that does reach it.
     "ONEDNN_MAX_CPU_ISA": "SSE41",
     "DNNL_MAX_CPU_ISA": "SSE41",
+    # torch's square roots correctly rounded by numpy (picker/vml.py) instead of MKL's vector maths, whose kernel
+    # starts from rsqrtps, an approximation that differs between Intel, AMD and an emulator: every Adam step
+    # differed under an emulated Intel and AMD CPU (issue 36; tools/cpu_paths.py finds such paths).
+    "PICKER_VECTOR_MATH": "numpy",
     # one thread in every library pool, so no reduction is split by core count. No effect measured at
     # these sizes (1 vs 2 threads equal); torch's own threads are the config's ``threads`` (default 1).
     "OMP_NUM_THREADS": "1",
@@ -82,6 +99,8 @@ AVX2_ENV: dict[str, str] = {
     # honours MKL_CBWR=AVX2 only on Intel CPUs (MKL_VERBOSE reports CNR:AUTO on AMD). A call the routing misses
     # still goes to MKL's vendor-neutral branch (tests/test_blas.py requires there be none in any job kind).
     "PICKER_BLAS": "numpy",
+    # torch's square roots correctly rounded by numpy, not MKL's vector maths (VML: rsqrtps, by vendor; picker/vml.py)
+    "PICKER_VECTOR_MATH": "numpy",
     "MKL_CBWR": "COMPATIBLE",
     # numpy's dispatched loops up to X86_V3 (AVX2, FMA): its AVX-512 targets off.
     "NPY_DISABLE_CPU_FEATURES": "X86_V4 AVX512_ICL AVX512_SPR",
@@ -151,23 +170,37 @@ def check_cpu(mode: str, flags: set[str] | None = None) -> None:
 
 #: the variable of :data:`AVX2_ENV` that turns the routing of torch's products through numpy on in a job
 BLAS_VARIABLE = "PICKER_BLAS"
+#: the variable of both classes that turns the correctly rounded square roots (picker/vml.py) on in a job
+VECTOR_MATH_VARIABLE = "PICKER_VECTOR_MATH"
+
+
+def _switch(environ: MutableMapping[str, str], name: str, what: str) -> bool:
+    value = environ.get(name, "")
+    if value not in ("", "numpy"):
+        raise ReproducibilityError(f"{name}={value!r} (environment): accepted 'numpy' ({what}) or unset")
+    return value == "numpy"
 
 
 def activate(environ: MutableMapping[str, str] | None = None) -> bool:
-    """In a job: route torch's products through numpy (:func:`picker.blas.install`) when ``PICKER_BLAS=numpy``
-    (the avx2 class), after checking this CPU has what the class needs; True if routed. Called by ``python -m
-    picker`` before any command; torch is imported only when the class asks for it."""
-    value = (os.environ if environ is None else environ).get(BLAS_VARIABLE, "")
-    if value not in ("", "numpy"):
-        raise ReproducibilityError(f"{BLAS_VARIABLE}={value!r} (environment): accepted 'numpy' (torch's products "
-                                   "through numpy's OpenBLAS) or unset")
-    if not value:
-        return False
-    check_cpu("avx2")
-    from picker import blas
+    """In a job: compute torch's square roots correctly rounded (:func:`picker.vml.install`) when
+    ``PICKER_VECTOR_MATH=numpy`` (both classes), and route torch's products through numpy
+    (:func:`picker.blas.install`) when ``PICKER_BLAS=numpy`` (the avx2 class, after checking this CPU has what it
+    needs); True if anything was routed. Called by ``python -m picker`` before any command; torch is imported only
+    when a class asks for it."""
+    environ = os.environ if environ is None else environ
+    vector_math = _switch(environ, VECTOR_MATH_VARIABLE, "torch's square roots by numpy, correctly rounded")
+    products = _switch(environ, BLAS_VARIABLE, "torch's products through numpy's OpenBLAS")
+    if products:
+        check_cpu("avx2")
+    if vector_math:
+        from picker import vml
 
-    blas.install()
-    return True
+        vml.install()
+    if products:
+        from picker import blas
+
+        blas.install()
+    return vector_math or products
 
 
 def pin_environment(mode: str, environ: MutableMapping[str, str] | None = None,
@@ -210,14 +243,17 @@ def effective_settings(mode: str, environ: MutableMapping[str, str] | None = Non
         "numpy_dispatch": dispatch,
         "numpy_dispatch_active": active,
         # whether torch's products ran through numpy (picker/blas.py; the avx2 class) or torch's own BLAS (MKL)
-        "matrix_products": "numpy (OpenBLAS)" if _blas_installed() else "torch (MKL)",
+        "matrix_products": "numpy (OpenBLAS)" if _installed("blas") else "torch (MKL)",
+        # whether torch's square roots were correctly rounded by numpy (picker/vml.py) or MKL's vector maths
+        "vector_math": "numpy (correctly rounded sqrt)" if _installed("vml") else "torch (MKL VML)",
+        "checked_on": CHECKED_ON[mode],
     }
 
 
-def _blas_installed() -> bool:
-    from picker import blas
+def _installed(module: str) -> bool:
+    import importlib
 
-    return blas.installed()
+    return importlib.import_module(f"picker.{module}").installed()
 
 
 def shell_exports(mode: str) -> str:

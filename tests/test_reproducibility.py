@@ -12,7 +12,7 @@ import yaml
 
 from picker.config import Config, ConfigError, check_config, schema_default
 from picker.config import cli as config_cli
-from picker.reproducibility import (AVX2_ENV, DETERMINISM, MODES, PINNED_NAMES, PORTABLE_ENV, ReproducibilityError,
+from picker.reproducibility import (AVX2_ENV, CHECKED_ON, DETERMINISM, MODES, PINNED_NAMES, PORTABLE_ENV, ReproducibilityError,
                                     check_cpu, effective_settings, pin_environment, pinned_environment,
                                     unpinned_environment)
 from picker.report.provenance import Provenance
@@ -119,6 +119,25 @@ def test_report_states_mode_and_class():
     assert prov.determinism == "portable: bitwise on any x86-64 CPU with these versions"
     assert "not recorded" in Provenance(config={}, config_sha256="0", versions={}, git_commit="x", git_dirty=False,
                                         machine={}, stages=[]).determinism
+    checked = Provenance(config={}, config_sha256="0", versions={}, git_commit="x", git_dirty=False, machine={},
+                         stages=[], reproducibility={"mode": "avx2", "determinism": DETERMINISM["avx2"],
+                                                     "not_pinned": [], "checked_on": CHECKED_ON["avx2"]})
+    assert checked.determinism.endswith("; checked on real: AMD EPYC (AVX-512); emulated: Intel Haswell-v4 (AVX2, no "
+                                        "AVX-512); emulated: AMD EPYC-v1 (Zen 1, AVX2)")
+
+
+def test_each_class_names_the_cpus_it_was_checked_on_and_records_them():
+    """A promise only as far as checked: each class names real and emulated CPUs, the emulated ones by QEMU models
+    that tests/portable/emulated.sh runs (a pre-AVX one for portable), and results/config.json records them."""
+    script = (ROOT / "tests" / "portable" / "emulated.sh").read_text()
+    for mode in ("portable", "avx2"):
+        assert any(c.startswith("real: ") for c in CHECKED_ON[mode])
+        for entry in CHECKED_ON[mode]:
+            if entry.startswith("emulated: "):
+                model = entry.split()[2]
+                assert re.search(rf"^{mode.upper()}_MODELS=.*\b{re.escape(model)}\b", script, re.M), (mode, model)
+    assert any("pre-AVX" in c for c in CHECKED_ON["portable"]) and CHECKED_ON["machine"] == []
+    assert effective_settings("avx2", dict(AVX2_ENV))["checked_on"] == CHECKED_ON["avx2"]
 
 
 # ---- the promise, by emulation: another CPU's dispatch levels on this one ----

@@ -8,9 +8,13 @@ every variable of :data:`picker.reproducibility.PINNED_NAMES` cleared first, as
 * ``gemm MxKxN``: a float32 ``a @ b`` on inputs drawn by numpy (its generator does not dispatch by CPU);
 * ``tanh``/``exp``: torch's float32 vector math; ``randn``: torch's normal sampler; ``orth``: SB3's
   ``nn.init.orthogonal_`` of a 256x256 layer (a QR through MKL's LAPACK);
-* ``sac``: SB3 SAC on Pendulum-v1, 300 steps (200 gradient steps of 256-unit layers); ``ppo``: SB3 PPO on
-  Pendulum-v1, 512 steps; the parameters' bytes after training;
-* ``td``: 200 of the picker's DQN steps (:func:`picker.pickers.learner.td_update`) on a fixed batch;
+* ``sqrt``: torch's float32 square root (Adam's denominator); ``adam``: 50 steps of ``torch.optim.Adam`` as SB3
+  builds it;
+* ``sac``: SB3 SAC on Pendulum-v1, 300 steps (100 gradient steps of 256-unit layers, batches of 64); ``ppo``: SB3
+  PPO on Pendulum-v1, 512 steps; ``trpo``: sb3-contrib's TRPO, 512 steps (conjugate gradient, Hessian-vector
+  products, line search); the parameters' bytes after training;
+* ``td``: 100 of the picker's reference TD updates (:func:`picker.pickers.learner.td_update`) on a fixed batch;
+  ``dqn``: the picker as its jobs train it (:func:`picker.pickers.learner.train`, the fused update), 300 steps;
 * ``ant``: 300 steps of AntBulletEnv-v0 under fixed actions, every observation's bytes (numpy float64 and
   OpenBLAS in pybullet_envs' body-frame rotations).
 
@@ -25,8 +29,10 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,8 +57,8 @@ SETTINGS: dict[str, dict[str, str]] = {
     "portable": dict(PORTABLE_ENV),
     "avx2 class": dict(AVX2_ENV),
 }
-OPS = ("gemm 256x28x256", "gemm 256x256x256", "gemm 64x64x64", "gemm 1x28x64", "tanh", "exp", "randn", "orth",
-       "sac", "ppo", "td", "ant")
+OPS = ("gemm 256x28x256", "gemm 256x256x256", "gemm 64x64x64", "gemm 1x28x64", "tanh", "exp", "sqrt", "randn",
+       "orth", "adam", "sac", "ppo", "trpo", "td", "dqn", "ant")
 
 
 def _digest(*arrays) -> str:
@@ -80,12 +86,26 @@ def child(ops: list[str]) -> dict[str, str]:
     def f32(*shape):
         return torch.from_numpy(rng.standard_normal(shape).astype(np.float32))
 
+    seconds: dict[str, float] = {}
     for op in ops:
+        started = time.process_time()
         if op.startswith("gemm"):
             m, k, n = (int(v) for v in op.split()[1].split("x"))
             out[op] = _digest((f32(m, k) @ f32(k, n)).numpy())
         elif op in ("tanh", "exp"):
             out[op] = _digest(getattr(torch, op)(f32(4096)).numpy())
+        elif op == "sqrt":  # Adam's denominator: exp_avg_sq.sqrt()
+            x = f32(4109).abs()
+            out[op] = _digest(x.sqrt().numpy(), torch.sqrt(x[:7]).numpy(), x.clone().sqrt_().numpy())
+        elif op == "adam":  # torch.optim.Adam as SB3 builds it (single-tensor on the CPU), 50 steps
+            torch.manual_seed(0)
+            w = torch.nn.Parameter(f32(64, 64))
+            optimizer = torch.optim.Adam([w], lr=3e-4)
+            for _ in range(50):
+                optimizer.zero_grad()
+                (w.tanh() ** 2).sum().backward()
+                optimizer.step()
+            out[op] = _digest(w.detach().numpy())
         elif op == "randn":
             torch.manual_seed(0)
             out[op] = _digest(torch.randn(4096).numpy())
@@ -94,13 +114,18 @@ def child(ops: list[str]) -> dict[str, str]:
             w = torch.empty(256, 256)
             torch.nn.init.orthogonal_(w, gain=np.sqrt(2))
             out[op] = _digest(w.numpy())
-        elif op in ("sac", "ppo"):
+        elif op in ("sac", "ppo", "trpo"):
             import gymnasium as gym
+            from sb3_contrib import TRPO
             from stable_baselines3 import PPO, SAC
 
             env = gym.make("Pendulum-v1")
-            model = (SAC("MlpPolicy", env, seed=0, device="cpu", learning_starts=100) if op == "sac"
-                     else PPO("MlpPolicy", env, seed=0, device="cpu", n_steps=256, batch_size=64, n_epochs=2))
+            if op == "sac":  # 100 gradient steps on batches of 64 (sized for QEMU, which runs it ~50x slower)
+                model = SAC("MlpPolicy", env, seed=0, device="cpu", learning_starts=200, batch_size=64)
+            elif op == "ppo":
+                model = PPO("MlpPolicy", env, seed=0, device="cpu", n_steps=256, batch_size=64, n_epochs=2)
+            else:  # conjugate gradient, Hessian-vector products, the line search's sqrt, the value function's Adam
+                model = TRPO("MlpPolicy", env, seed=0, device="cpu", n_steps=256, batch_size=128, cg_max_steps=5)
             model.learn(300 if op == "sac" else 512)
             out[op] = _params(model.policy)
         elif op == "td":
@@ -113,9 +138,25 @@ def child(ops: list[str]) -> dict[str, str]:
             optimizer = torch.optim.Adam(qnet.parameters(), lr=1e-3)
             batch = (f32(128, 28), torch.from_numpy(rng.integers(0, 3, (128, 1))), f32(128), f32(128, 28),
                      torch.full((128,), 0.99))
-            for _ in range(200):
+            for _ in range(100):
                 td_update(qnet, target, optimizer, batch, 1.0)
             out[op] = _params(qnet)
+        elif op == "dqn":  # the picker as its jobs train it (the fused TD update, AdamW), 300 steps, k = 3
+            import gymnasium as gym
+            from stable_baselines3 import PPO, SAC
+
+            from picker.pickers.env import PickerEnv
+            from picker.pickers.learner import PickerArgs, train
+            from picker.subpolicy import SubPolicy
+
+            env = gym.make("Pendulum-v1")
+            members = [SubPolicy(name, cls("MlpPolicy", env, seed=i, device="cpu").policy, env.action_space)
+                       for i, (name, cls) in enumerate((("ppo", PPO), ("sac", SAC)))]
+            args = PickerArgs(term=3, timesteps=300, curve=False, eval_every=4000, eval_episodes=1, threads=1,
+                              batch_size=32, seed=0)
+            result = train(PickerEnv(gym.make("Pendulum-v1"), members, 3),
+                           PickerEnv(gym.make("Pendulum-v1"), members, 3), args)
+            out[op] = _params(result.qnet)
         elif op == "ant":
             from picker.envspec import load_spec
 
@@ -127,8 +168,12 @@ def child(ops: list[str]) -> dict[str, str]:
                 obs, *_ = env.step(action)
                 seen.append(obs)
             out[op] = _digest(np.asarray(seen))
+        seconds[op] = round(time.process_time() - started, 2)
+    print("seconds " + json.dumps(seconds), file=sys.stderr)  # CPU seconds an op (tools/cpu_paths.py prints them)
     a = torch.ones(64, 64)
     a @ a  # MKL_VERBOSE, if set, reports this call's branch on stdout
+    if os.environ.get("PICKER_MAPS_OUT"):  # tools/cpu_paths.py: where each library lies in this (emulated) process
+        Path(os.environ["PICKER_MAPS_OUT"]).write_text(Path("/proc/self/maps").read_text())
     return out
 
 

@@ -54,6 +54,8 @@ class Provenance:
         line = f"{self.reproducibility['mode']}: {self.reproducibility['determinism']}"
         if self.reproducibility.get("not_pinned"):
             line += f" (not in effect: {', '.join(self.reproducibility['not_pinned'])})"
+        elif self.reproducibility.get("checked_on"):  # a promise holds only as far as it was checked
+            line += f"; checked on {'; '.join(self.reproducibility['checked_on'])}"
         return line
 
     @property
