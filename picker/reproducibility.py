@@ -81,6 +81,10 @@ PORTABLE_ENV: dict[str, str] = {
     # starts from rsqrtps, an approximation that differs between Intel, AMD and an emulator: every Adam step
     # differed under an emulated Intel and AMD CPU (issue 36; tools/cpu_paths.py finds such paths).
     "PICKER_VECTOR_MATH": "numpy",
+    # glibc's libm on its SSE2 variants: it picks __exp_fma, __sin_fma, ... by CPU (ifunc), and they round
+    # otherwise. AntBulletEnv-v0's observations (pybullet's and pybullet_envs' exp/sin/cos/atan2) over 300 steps
+    # differed under an emulated pre-AVX CPU (qemu Nehalem-v2) and equal it with these features masked (issue 36).
+    "GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX,-AVX2,-FMA,-FMA4",
     # one thread in every library pool, so no reduction is split by core count. No effect measured at
     # these sizes (1 vs 2 threads equal); torch's own threads are the config's ``threads`` (default 1).
     "OMP_NUM_THREADS": "1",

@@ -15,7 +15,10 @@ and function (the guest's ``/proc/self/maps`` and ``nm``), and the report lists
 * every function that ran an approximate instruction, with the instructions and the op's caller (library);
 * every MKL function that ran (``mkl_*``: BLAS, LAPACK, VML kernels), whose choice of kernel is MKL's by vendor.
 
-The same run's digests (``bits_by_level``'s) are set beside the native run's. ``--check`` exits 1 when a model's bits
+Not every CPU-dependent choice has a name the tool can see: glibc's libm picks its FMA or SSE2 variants by CPU
+(ifunc), and Debian's libm has no symbol table for them. The same run's digests (``bits_by_level``'s) are set
+beside the native run's, so such a choice shows in the bits (the ant's, under a pre-AVX model, before
+``portable`` masked FMA from glibc). ``--check`` exits 1 when a model's bits
 differ or either kind of path ran: the test that sees what ``MKL_VERBOSE`` cannot. TCG has no AVX-512, so an AVX-512 CPU's own kernels are not traced here; the
 classes pin ATen and numpy below AVX-512 and take MKL out of the numbers, so those kernels are not chosen.
 
