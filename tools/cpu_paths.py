@@ -23,6 +23,7 @@ differ or either kind of path ran: the test that sees what ``MKL_VERBOSE`` canno
 classes pin ATen and numpy below AVX-512 and take MKL out of the numbers, so those kernels are not chosen.
 
   python tools/cpu_paths.py --mode avx2 --cpu Haswell-v4 EPYC-v1 --check
+  python tools/cpu_paths.py --mode avx2:Haswell-v4,EPYC-v1 portable:Haswell-v4,EPYC-v1,Nehalem-v2 --check
   python tools/cpu_paths.py --mode avx2 --cpu Haswell-v4 --ops sqrt adam --without PICKER_VECTOR_MATH   # VML's sqrt
 """
 
@@ -223,7 +224,9 @@ def main() -> int:
     from bits_by_level import OPS  # noqa: PLC0415  (beside this file)
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--mode", choices=MODES, default="avx2", help="the class whose environment the job runs in")
+    parser.add_argument("--mode", nargs="+", default=["avx2"], metavar="MODE[:MODEL,...]",
+                        help=f"the classes whose environment the job runs in ({', '.join(MODES)}), each under --cpu's "
+                             "models or under its own list after a colon")
     parser.add_argument("--cpu", nargs="+", default=["Haswell-v4"], help="QEMU CPU models (qemu-x86_64 -cpu help)")
     parser.add_argument("--ops", nargs="+", choices=OPS, default=list(OPS), help="the workload (bits_by_level's ops)")
     parser.add_argument("--without", nargs="*", default=[], metavar="NAME",
@@ -233,37 +236,57 @@ def main() -> int:
     parser.add_argument("--jobs", type=int, default=2, help="processes at once")
     parser.add_argument("--json", type=Path, help="write the findings and digests here too")
     opts = parser.parse_args()
-    for cpu in opts.cpu:
-        if cpu == "native":
-            parser.error("--cpu: name QEMU models; the native run is always made")
+    plan: dict[str, list[str]] = {}
+    for entry in opts.mode:
+        mode, _, models = entry.partition(":")
+        if mode not in MODES:
+            parser.error(f"--mode {entry!r}: {mode!r} is not a class; accepted: {', '.join(MODES)}")
+        plan[mode] = models.split(",") if models else list(opts.cpu)
+        if "native" in plan[mode]:
+            parser.error(f"--mode {entry!r}: name QEMU models; the native run is always made")
     qemu()
     started = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="cpu-paths-") as tmp, ThreadPoolExecutor(opts.jobs) as pool:
-        runs = {cpu: pool.submit(run_traced, opts.mode, cpu, opts.ops, Path(tmp), tuple(opts.without))
-                for cpu in ["native", *opts.cpu]}
-        results = {cpu: future.result() for cpu, future in runs.items()}
+        # the emulated runs first (each takes minutes), the slow portable class's before avx2's, natives last
+        order = [(m, c) for m in sorted(plan, key=lambda m: m != "portable") for c in plan[m]]
+        order += [(m, "native") for m in plan]
+        runs = {key: pool.submit(run_traced, key[0], key[1], opts.ops, Path(tmp), tuple(opts.without)) for key in order}
+        results = {key: future.result() for key, future in runs.items()}
+    print(f"cpu_paths: {time.monotonic() - started:.0f} s on {opts.jobs} processes")
+    report, failed = {}, False
+    for mode, models in plan.items():
+        ours = {cpu: results[(mode, cpu)] for cpu in ["native", *models]}
+        report[mode], mode_failed = report_mode(mode, ours, opts)
+        failed |= mode_failed
+    if opts.json:
+        opts.json.write_text(json.dumps(report, indent=1))
+    return 1 if opts.check and failed else 0
+
+
+def report_mode(mode: str, results: dict[str, tuple[Trace, dict]], opts: argparse.Namespace) -> tuple[dict, bool]:
+    """Print one class's table (digests against the native run's) and the functions that ran; (record, failed)."""
     without = f" without {' '.join(opts.without)}" if opts.without else ""
-    print(f"cpu_paths: the {opts.mode} class{without} on this CPU ({cpu_name()}) and under qemu-x86_64 -cpu MODEL, "
-          f"{time.monotonic() - started:.0f} s; '=': the native run's bits")
+    print(f"cpu_paths: the {mode} class{without} on this CPU ({cpu_name()}) and under qemu-x86_64 -cpu MODEL; "
+          "'=': the native run's bits")
     widths = [max(len(op), 6) for op in opts.ops]
     print(f"{'cpu':<14}" + " ".join(f"{op:>{w}}" for op, w in zip(opts.ops, widths)) + "  CPU-dependent functions that ran")
     native = results["native"][1]
     failed = False
-    report = {"mode": opts.mode, "without": opts.without, "ops": opts.ops, "native": native, "emulated": {}}
+    record = {"without": opts.without, "ops": opts.ops, "native": native, "emulated": {}}
     for cpu, (trace, digests) in results.items():
         cells = [digests[op] if cpu == "native" or digests[op] != native[op] else "=" for op in opts.ops]
-        rows = trace.findings(opts.mode)
+        rows = trace.findings(mode)
         broken = [row for row in rows if row["breaks"]]
         found = "-" if cpu == "native" else f"{len(rows)}, {len(broken)} breaking the class"
         print(f"{cpu:<14}" + " ".join(f"{c:>{w}}" for c, w in zip(cells, widths)) + f"  {found}")
         if cpu != "native":
             failed |= bool(broken) or any(c != "=" for c in cells)
-            report["emulated"][cpu] = {"digests": digests, "blocks": trace.blocks, "findings": rows,
+            record["emulated"][cpu] = {"digests": digests, "blocks": trace.blocks, "findings": rows,
                                        "seconds": trace.seconds}
     for cpu, (trace, _) in results.items():
         print(f"  CPU seconds under {cpu}: " + ", ".join(f"{op} {v:g}" for op, v in trace.seconds.items()))
     for cpu, (trace, _) in results.items():
-        rows = trace.findings(opts.mode)
+        rows = trace.findings(mode)
         quiet = [row["function"] for row in rows if not row["breaks"] and not row["function"].startswith("mkl_vml_kernel_")]
         if quiet:  # MKL's service code: the same on every vendor, listed in one line
             print(f"  {cpu:<12} MKL service functions ({len(quiet)}): {' '.join(quiet)}")
@@ -271,14 +294,13 @@ def main() -> int:
             if row["function"] in quiet:
                 continue
             approx = ", ".join(f"{k} x{v}" for k, v in sorted(row["approximate"].items())) or "-"
+            verdict = "BREAKS: " + row["breaks"] if row["breaks"] else "kept: COMPATIBLE code, exact ops only"
             print(f"  {cpu:<12} {row['library']:<24} {row['function']:<40} {'MKL' if row['mkl'] else '   '}  "
-                  f"{approx:<20} {'BREAKS: ' + row['breaks'] if row['breaks'] else 'kept: COMPATIBLE code, exact ops only'}")
-    if opts.json:
-        opts.json.write_text(json.dumps(report, indent=1))
+                  f"{approx:<20} {verdict}")
     if opts.check:
-        print(f"cpu_paths: {'FAIL' if failed else 'PASS'}: the {opts.mode} class{without}, "
+        print(f"cpu_paths: {'FAIL' if failed else 'PASS'}: the {mode} class{without}, "
               f"{'bits or paths differ' if failed else 'the same bits under every model, no CPU-dependent path'}")
-    return 1 if opts.check and failed else 0
+    return record, failed
 
 
 def cpu_name() -> str:

@@ -22,10 +22,9 @@ if ! command -v qemu-x86_64 >/dev/null; then
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends qemu-user >/dev/null
 fi
 say "$(qemu-x86_64 --version | head -1)"
-# shellcheck disable=SC2086
-"$PYTHON" "$ROOT/tools/cpu_paths.py" --mode avx2 --cpu $AVX2_MODELS --check 2>&1 | grep -v '^argv\[0\]='
-# shellcheck disable=SC2086
-"$PYTHON" "$ROOT/tools/cpu_paths.py" --mode portable --cpu $PORTABLE_MODELS --check 2>&1 | grep -v '^argv\[0\]='
+# both classes in one pool of 2 processes (7 runs: ~15 min on 2 cores, SAC's 100 gradient steps the longest part)
+"$PYTHON" "$ROOT/tools/cpu_paths.py" --mode "avx2:${AVX2_MODELS// /,}" "portable:${PORTABLE_MODELS// /,}" --check 2>&1 \
+    | grep -v '^argv\[0\]='
 
 # the check can see a missed path: MKL's vector maths put back (the square root Adam takes) is found, and differs
 seen=$("$PYTHON" "$ROOT/tools/cpu_paths.py" --mode avx2 --cpu Haswell-v4 --ops sqrt adam --without PICKER_VECTOR_MATH \
