@@ -70,7 +70,9 @@ def test_the_reader_maps_blocks_and_approximate_instructions_to_functions(librar
 
 
 @pytest.mark.parametrize("function, mode, reason", [
-    ("mkl_blas_avx2_sgemm_kernel", "avx2", "MKL BLAS/LAPACK"), ("mkl_blas_avx2_sgemm_kernel", "portable", None),
+    ("mkl_blas_avx2_sgemm_kernel", "avx2", "MKL BLAS/LAPACK"),
+    ("mkl_blas_avx2_sgemm_kernel", "portable", "MKL BLAS branch avx2"), ("mkl_blas_cnr_def_xsgemm", "portable", None),
+    ("mkl_blas_sgemm_omp_driver_v1", "portable", None), ("mkl_blas_cnr_def_xsgemm", "avx2", "MKL BLAS/LAPACK"),
     ("mkl_lapack_sgeqrf", "avx2", "MKL BLAS/LAPACK"), ("mkl_serv_intel_cpu_true", "avx2", None),
     ("mkl_vml_kernel_GetMode", "avx2", None), ("mkl_vml_kernel_dLn_Z0HAynn", "portable", "VML branch Z0"),
     ("mkl_vml_kernel_sTanh_EXHAynn", "avx2", None)])
@@ -85,7 +87,18 @@ def test_which_instructions_count_as_approximate(mnemonic, approximate):
     assert bool(cpu_paths.APPROXIMATE.match(mnemonic)) is approximate
 
 
+def _has_avx2() -> bool:
+    from picker.reproducibility import ReproducibilityError, check_cpu
+
+    try:
+        check_cpu("avx2")
+    except ReproducibilityError:
+        return False
+    return True
+
+
 @pytest.mark.skipif(not shutil.which("qemu-x86_64"), reason="qemu-x86_64 (Debian's qemu-user) is not installed")
+@pytest.mark.skipif(not _has_avx2(), reason="this CPU lacks AVX2 or FMA: the avx2 class's native run refuses it")
 def test_an_emulated_intel_cpu_sees_vmls_sqrt_without_the_routing_and_nothing_with_it(tmp_path):
     """Adam's square root in the avx2 class under ``qemu-x86_64 -cpu Haswell-v4``: without PICKER_VECTOR_MATH the
     trace finds MKL's VML kernel and its rsqrtps, and its bits differ from this CPU's; with it, no MKL function and

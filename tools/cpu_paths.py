@@ -131,11 +131,16 @@ class Trace:
 VML_KERNEL = re.compile(r"^mkl_vml_kernel_[sdcz][A-Z][A-Za-z0-9]*_([A-Z][A-Z0-9])[A-Z]{2}")
 
 
+#: an MKL BLAS kernel of one code branch: ``mkl_blas_cnr_def_xsgemm`` (``COMPATIBLE``), ``mkl_blas_avx2_sgemm_kernel``
+BLAS_BRANCH = re.compile(r"^mkl_(?:blas|lapack)_(cnr|avx512_mic|avx512|avx2|avx|mc3|mc|def)_")
+
+
 def breaks(row: dict, mode: str) -> str | None:
     """Why a function that ran breaks ``mode``'s promise, or None. Any approximate instruction does; so does a VML
     kernel of another branch than ``EX`` (chosen by CPU: ``MKL_CBWR=COMPATIBLE`` was not in force) and, in the avx2
-    class, any MKL BLAS or LAPACK call (it routes them to numpy). MKL's service functions (CPU detection, modes,
-    memory) and ``EX`` kernels without an approximate instruction run the same code on every vendor."""
+    class, any MKL BLAS or LAPACK call (it routes them to numpy), and elsewhere a BLAS kernel off ``COMPATIBLE``'s
+    ``cnr`` branch. MKL's service functions (CPU detection, modes, memory), its dispatchers, ``cnr`` kernels and
+    ``EX`` kernels without an approximate instruction run the same code on every vendor."""
     if row["approximate"]:
         return "approximate instruction"
     kernel = VML_KERNEL.match(row["function"])
@@ -143,6 +148,9 @@ def breaks(row: dict, mode: str) -> str | None:
         return f"VML branch {kernel.group(1)}"
     if mode == "avx2" and row["function"].startswith(("mkl_blas", "mkl_lapack")):
         return "MKL BLAS/LAPACK"
+    branch = BLAS_BRANCH.match(row["function"])
+    if branch and branch.group(1) != "cnr":  # COMPATIBLE's kernels are mkl_blas_cnr_def_*
+        return f"MKL BLAS branch {branch.group(1)}"
     return None
 
 
@@ -288,8 +296,9 @@ def report_mode(mode: str, results: dict[str, tuple[Trace, dict]], opts: argpars
     for cpu, (trace, _) in results.items():
         rows = trace.findings(mode)
         quiet = [row["function"] for row in rows if not row["breaks"] and not row["function"].startswith("mkl_vml_kernel_")]
-        if quiet:  # MKL's service code: the same on every vendor, listed in one line
-            print(f"  {cpu:<12} MKL service functions ({len(quiet)}): {' '.join(quiet)}")
+        if quiet:  # MKL's service code, dispatchers and COMPATIBLE kernels: the same on every vendor, in one line
+            print(f"  {cpu:<12} MKL functions kept ({len(quiet)}: service code, dispatchers, COMPATIBLE's cnr "
+                  f"kernels): {' '.join(quiet)}")
         for row in rows:
             if row["function"] in quiet:
                 continue
