@@ -98,16 +98,6 @@ _PATCHES = Patches((
 ))
 _ORIGINAL = _PATCHES.original
 
-
-def install() -> bool:
-    """Route torch's square roots through numpy (idempotent); True if this call installed them."""
-    return _PATCHES.install()
-
-
-def uninstall() -> None:
-    """Undo :func:`install` (tests)."""
-    _PATCHES.uninstall()
-
-
-def installed() -> bool:
-    return _PATCHES.installed()
+#: route torch's square roots through numpy 
+#: (idempotent; True if this call installed them), undo it (tests), and ask whether it is in place
+install, uninstall, installed = _PATCHES.install, _PATCHES.uninstall, _PATCHES.installed
