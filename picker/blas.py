@@ -188,6 +188,6 @@ _PATCHES = Patches((
 ))
 _ORIGINAL = _PATCHES.original
 
-#: route torch's products and QR through numpy 
+#: route torch's products and QR through numpy
 #: (idempotent; True if this call installed them), undo it (tests), and ask whether it is in place
 install, uninstall, installed = _PATCHES.install, _PATCHES.uninstall, _PATCHES.installed

@@ -98,6 +98,6 @@ _PATCHES = Patches((
 ))
 _ORIGINAL = _PATCHES.original
 
-#: route torch's square roots through numpy 
+#: route torch's square roots through numpy
 #: (idempotent; True if this call installed them), undo it (tests), and ask whether it is in place
 install, uninstall, installed = _PATCHES.install, _PATCHES.uninstall, _PATCHES.installed
