@@ -30,8 +30,6 @@ import torch.nn.functional as F
 
 from picker.patches import Patches
 
-
-
 _FLOATS = (torch.float32, torch.float64)
 
 

@@ -7,7 +7,7 @@ the CPU's vendor (Intel's, AMD's and an emulator's ``rsqrtps`` differ), and MKL 
 Every Adam step takes ``exp_avg_sq.sqrt()`` (SB3's PPO, SAC, TRPO's value function), TRPO's line search
 ``th.sqrt``: so a trained policy depended on the CPU's vendor in both classes. ``tools/cpu_paths.py`` lists every
 MKL function and every approximate instruction a job runs, instruction by instruction under QEMU; ``sqrt`` is the
-vector-maths op the jobs reach (its README section lists the inventory).
+only vector-maths op the jobs reach with one (docs/reproducibility.md lists the inventory).
 
 IEEE 754 requires the square root to be correctly rounded, and ``sqrtps``/``vsqrtps``/``sqrtsd`` compute it so
 on every x86-64 CPU: numpy's ``np.sqrt`` runs those instructions at every dispatch level. So the root has one
@@ -19,7 +19,7 @@ right answer, and this module computes it:
 
 The maths is the same, the rounding is the exact one (VML's high-accuracy kernel is within 1 ulp, mostly equal):
 results change in the last bit where VML was off. Other dtypes, other devices, ``out=`` and an in-place root of a
-tensor autograd records go to torch's own kernel (``tools/cpu_paths.py --expect-none`` finds any that a job
+tensor autograd records go to torch's own kernel (``tools/cpu_paths.py --check`` fails on any that a job
 reaches). :func:`install` is called by ``python -m picker`` in every job when ``PICKER_VECTOR_MATH=numpy`` (both
 classes: :func:`picker.reproducibility.activate`).
 """

@@ -18,9 +18,10 @@ and function (the guest's ``/proc/self/maps`` and ``nm``), and the report lists
 Not every CPU-dependent choice has a name the tool can see: glibc's libm picks its FMA or SSE2 variants by CPU
 (ifunc), and Debian's libm has no symbol table for them. The same run's digests (``bits_by_level``'s) are set
 beside the native run's, so such a choice shows in the bits (the ant's, under a pre-AVX model, before
-``portable`` masked FMA from glibc). ``--check`` exits 1 when a model's bits
-differ or either kind of path ran: the test that sees what ``MKL_VERBOSE`` cannot. TCG has no AVX-512, so an AVX-512 CPU's own kernels are not traced here; the
-classes pin ATen and numpy below AVX-512 and take MKL out of the numbers, so those kernels are not chosen.
+``portable`` masked FMA from glibc). ``--check`` exits 1 when a model's bits differ or a function ran that breaks
+the class (:func:`breaks`): the test that sees what ``MKL_VERBOSE`` cannot. TCG has no AVX-512, so an AVX-512
+CPU's own kernels are not traced here; the classes pin ATen and numpy below AVX-512 and take MKL out of the
+numbers, so those kernels are not chosen.
 
   python tools/cpu_paths.py --mode avx2 --cpu Haswell-v4 EPYC-v1 --check
   python tools/cpu_paths.py --mode avx2:Haswell-v4,EPYC-v1 portable:Haswell-v4,EPYC-v1,Nehalem-v2 --check
@@ -32,7 +33,6 @@ from __future__ import annotations
 import argparse
 import bisect
 import json
-import os
 import re
 import shutil
 import subprocess
@@ -281,9 +281,10 @@ def report_mode(mode: str, results: dict[str, tuple[Trace, dict]], opts: argpars
     native = results["native"][1]
     failed = False
     record = {"without": opts.without, "ops": opts.ops, "native": native, "emulated": {}}
+    findings = {cpu: trace.findings(mode) for cpu, (trace, _) in results.items()}
     for cpu, (trace, digests) in results.items():
         cells = [digests[op] if cpu == "native" or digests[op] != native[op] else "=" for op in opts.ops]
-        rows = trace.findings(mode)
+        rows = findings[cpu]
         broken = [row for row in rows if row["breaks"]]
         found = "-" if cpu == "native" else f"{len(rows)}, {len(broken)} breaking the class"
         print(f"{cpu:<14}" + " ".join(f"{c:>{w}}" for c, w in zip(cells, widths)) + f"  {found}")
@@ -293,8 +294,7 @@ def report_mode(mode: str, results: dict[str, tuple[Trace, dict]], opts: argpars
                                        "seconds": trace.seconds}
     for cpu, (trace, _) in results.items():
         print(f"  CPU seconds under {cpu}: " + ", ".join(f"{op} {v:g}" for op, v in trace.seconds.items()))
-    for cpu, (trace, _) in results.items():
-        rows = trace.findings(mode)
+    for cpu, rows in findings.items():
         quiet = [row["function"] for row in rows if not row["breaks"] and not row["function"].startswith("mkl_vml_kernel_")]
         if quiet:  # MKL's service code, dispatchers and COMPATIBLE kernels: the same on every vendor, in one line
             print(f"  {cpu:<12} MKL functions kept ({len(quiet)}: service code, dispatchers, COMPATIBLE's cnr "
