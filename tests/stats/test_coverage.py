@@ -188,7 +188,7 @@ def _supported_rate(values: np.ndarray, bound, parts: int = 1, looks: tuple[int,
     from picker.stats.tables import Settings
 
     s = _replace(Settings(), looks=looks)
-    return float(np.mean([claims._sign_parts("x", row, bound, s, parts)[0].verdict == "supported" for row in values]))
+    return float(np.mean([claims.sign_parts("x", row, bound, s, parts)[0].verdict == "supported" for row in values]))
 
 
 @pytest.mark.parametrize("shape", sorted(SHAPES))
