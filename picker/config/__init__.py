@@ -1,4 +1,8 @@
-"""Configuration checks: the JSON schema plus what a schema cannot know (env specs, budgets).
+"""Configuration checks: the JSON schema plus what a schema cannot know (env specs, budgets), and the typed config.
+
+The schema and its defaults are read by picker/schema.py. A section that a stage reads is checked by that
+stage's module, which imports nothing of this package: ``external`` by picker/imports/sources.py,
+``scenarios`` by picker/scenarios/checks.py (its typed entry, :class:`Scenario`, lives there too).
 
 ``check_config`` runs when the Snakefile is parsed, so a bad config fails before any job
 starts, with a message naming the key, the bad value and what is accepted.
@@ -12,48 +16,20 @@ import hashlib
 import json
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import jsonschema
 import yaml
 
 from picker.envspec import EnvSpec, SpecError, known_envs, load_spec
-
-SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+from picker.imports.sources import ExternalError, check_entries
+from picker.scenarios.build import ScenarioError
+from picker.scenarios.checks import Scenario, check_envs, check_scenarios
+from picker.schema import SCHEMA_PATH, config_schema, schema_default, schema_node
 
 
 class ConfigError(ValueError):
     """A config value that cannot be used."""
-
-
-@functools.lru_cache(maxsize=1)
-def _schema() -> dict[str, Any]:
-    return yaml.safe_load(SCHEMA_PATH.read_text())
-
-
-def _schema_node(key: str) -> dict[str, Any]:
-    """The schema of a dotted config key (``""``: the whole config; ``*`` stands for any entry of a mapping or
-    list: ``"picker.variants.*.update"``); KeyError for a key the schema does not have."""
-    node: Any = _schema()
-    for part in key.split(".") if key else ():
-        if part == "*":
-            node = node.get("additionalProperties") if isinstance(node.get("additionalProperties"), dict) else node.get("items")
-        else:
-            node = node.get("properties", {}).get(part)
-        if not isinstance(node, dict):
-            raise KeyError(f"config schema has no key {key!r}")
-    return node
-
-
-def schema_default(key: str) -> Any:
-    """The schema's default of a dotted config key (``"evaluation.seed"`` -> 1000000, ``*`` as in
-    :func:`_schema_node`): the one place a default is written. Command-line and dataclass defaults use it,
-    so a hand-run command agrees with the pipeline."""
-    node = _schema_node(key)
-    if "default" not in node:
-        raise KeyError(f"config schema key {key!r} has no default")
-    return copy.deepcopy(node["default"])
 
 
 def _where(error: jsonschema.ValidationError) -> str:
@@ -133,7 +109,7 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
     defaults into it, in place; return it, or raise ConfigError naming the key, the value and what is accepted.
 
     The schema runs once here: Snakemake's own ``validate()`` would run it again for the defaults alone."""
-    errors = sorted(_validator(_schema()).iter_errors(config), key=lambda e: list(e.absolute_path))
+    errors = sorted(_validator(config_schema()).iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
         lines = []
         for error in errors:
@@ -155,10 +131,6 @@ def check_config(config: dict[str, Any], source: str = "config") -> dict[str, An
                 spec.preset(config["subpolicies"]["preset"], algo)
         except SpecError as exc:
             raise ConfigError(f"{source}: {exc}") from exc
-    from picker.imports.sources import ExternalError, check_entries
-    from picker.scenarios.build import ScenarioError
-    from picker.scenarios.checks import check_scenarios
-
     try:
         check_entries(config.get("external"))  # one source each, pinned url/hub sources; opens no file
     except ExternalError as exc:
@@ -245,7 +217,7 @@ def _fill_defaults(instance: Any, schema: dict[str, Any]) -> Any:
 def with_defaults(key: str, value: Any) -> Any:
     """A copy of config section ``key`` (dotted, ``""`` for the whole config) with every schema default applied:
     the typed view's values, e.g. ``with_defaults("stats", {})``; ``value`` itself is left as it is."""
-    return _fill_defaults(copy.deepcopy(value), _schema_node(key))
+    return _fill_defaults(copy.deepcopy(value), schema_node(key))
 
 
 @dataclass(frozen=True)
@@ -258,26 +230,6 @@ class Evaluation:
     final_seed: int
     trace_episodes: int = 2
     """the first final episodes of every picker recorded step by step (trace.npz)"""
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """One config ``scenarios.<name>``, with ``envs`` resolved (default: every configured env)."""
-
-    name: str
-    rule: str
-    envs: tuple[str, ...]
-    fractions: tuple[float, ...] = ()
-    members: tuple[str, ...] = ()
-    role: str | None = None
-    oracle: bool = False
-    #: ``member_observation``: env (every member sees this env's observation) or own (its training env's)
-    member_observation: str = "env"
-
-    @property
-    def paper_role(self) -> str:
-        """The paper's scenario it stands for in the claims: its ``role``, else its rule."""
-        return self.role or self.rule
 
 
 @dataclass(frozen=True)
@@ -409,9 +361,6 @@ def load_config(config: dict[str, Any], source: str = "config") -> Config:
     """Type ``--config`` strings (:func:`coerce_config`), check everything and fill the schema's defaults
     (:func:`check_config`, in place), check that scenario members fit their envs' spaces, and return the
     typed :class:`Config`. The Snakefile calls this once; nothing is checked twice."""
-    from picker.scenarios.build import ScenarioError
-    from picker.scenarios.checks import check_envs
-
     coerce_config(config)
     check_config(config, source)
     typed = Config.from_dict(config)

@@ -16,10 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from picker import cli
-from picker.config import schema_default
 from picker.imports.fetch import DEFAULT_CACHE, Retry, fetch_entry
 from picker.imports.sources import SHA256_POLICIES, ExternalError
 from picker.io import read_json, write_json
+from picker.schema import schema_default
 
 PROG = "python -m picker imports"
 

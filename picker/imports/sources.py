@@ -35,9 +35,9 @@ from urllib.parse import unquote, urlsplit
 
 import yaml
 
-from picker.config import schema_default
 from picker.envspec import ALGOS
 from picker.io import sha256_file
+from picker.schema import schema_default
 
 ROLES = ("model", "normalization", "config")
 #: Where an entry's files come from; exactly one of these keys names the source.

@@ -6,13 +6,31 @@ before any job starts, naming the key, the value and what is accepted.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import Any
 
 from picker.envspec import EnvSpec
 from picker.scenarios.build import ScenarioError, parse_member
 
-if TYPE_CHECKING:
-    from picker.config import Scenario
+
+@dataclass(frozen=True)
+class Scenario:
+    """One config ``scenarios.<name>``, with ``envs`` resolved (default: every configured env)."""
+
+    name: str
+    rule: str
+    envs: tuple[str, ...]
+    fractions: tuple[float, ...] = ()
+    members: tuple[str, ...] = ()
+    role: str | None = None
+    oracle: bool = False
+    #: ``member_observation``: env (every member sees this env's observation) or own (its training env's)
+    member_observation: str = "env"
+
+    @property
+    def paper_role(self) -> str:
+        """The paper's scenario it stands for in the claims: its ``role``, else its rule."""
+        return self.role or self.rule
 
 
 def _spaces(spec: EnvSpec, cache: dict[str, tuple]) -> tuple:

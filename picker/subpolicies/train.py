@@ -31,10 +31,10 @@ from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise, OrnsteinUhlenbeckActionNoise
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize, sync_envs_normalization
 
-from picker.config import schema_default
 from picker.envspec import ALGOS, ARCHS, EnvSpec, check_noise, load_spec, resolve
 from picker.io import Divergence, atomic_path, package_versions, stable_zip, write_evaluations, write_json
 from picker.layout import run_record
+from picker.schema import schema_default
 from picker.subpolicy import ObsNormalization, algo_class
 from picker.subpolicies.networks import policy_kwargs
 
