@@ -206,3 +206,16 @@ def table_path(name: str, stats_dir: str | Path = STATS_DIR) -> str:
     if name not in TABLES:
         raise KeyError(f"no statistics table {name!r}; tables: {', '.join(TABLES)}")
     return f"{Path(stats_dir).as_posix()}/{name}.csv"
+
+
+# ---- a run's project root, from a path a reader gives (python -m picker verify) ----
+def root_candidates(path: str | Path) -> list[Path]:
+    """Where the project root of ``path`` may be: ``path`` itself, or above it when it is a results/ or
+    results/report/ folder."""
+    given = Path(path)
+    candidates = [given]
+    if given.name == RESULTS:
+        candidates.append(given.parent)
+    if given.name == Path(REPORT_DIR).name and given.parent.name == RESULTS:
+        candidates.append(given.parent.parent)
+    return candidates

@@ -89,21 +89,9 @@ def parser() -> argparse.ArgumentParser:
     return cli.parser(Args, PROG, __doc__)
 
 
-def root_candidates(path: str | Path) -> list[Path]:
-    """Where the project root of ``path`` may be: ``path`` itself, or above it when it is a results/ or
-    results/report/ folder."""
-    given = Path(path)
-    candidates = [given]
-    if given.name == layout.RESULTS:
-        candidates.append(given.parent)
-    if given.name == Path(layout.REPORT_DIR).name and given.parent.name == layout.RESULTS:
-        candidates.append(given.parent.parent)
-    return candidates
-
-
 def project_root(path: str | Path) -> Path:
     """The project root of ``path`` (a root, its results/ or results/report/), or a VerifyError."""
-    for root in root_candidates(path):
+    for root in layout.root_candidates(path):
         if (root / layout.CONFIG_JSON).is_file():
             return root
     raise VerifyError(f"{path}: no {layout.CONFIG_JSON} found there; give a project root holding results/, "

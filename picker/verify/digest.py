@@ -20,6 +20,7 @@ from pathlib import Path
 
 from picker.compare import run_digest
 from picker.io import package_versions, sha256_file
+from picker.layout import root_candidates
 
 #: the packages whose versions a digest depends on (all of them are pinned by constraints.txt)
 VERSIONED = ("torch", "numpy", "stable-baselines3", "sb3-contrib", "gymnasium", "pybullet", "pybullet_envs_gymnasium")
@@ -85,10 +86,8 @@ def compare(golden: tuple[str, dict[str, str]], digest: str, shas: dict[str, str
 
 def results_root(path: str | Path) -> Path:
     """The project root of ``path`` (a root holding results/, its results/ or results/report/, as
-    :func:`picker.verify.cli.root_candidates`): a digest needs no config.json, so a run stopped early
+    :func:`picker.layout.root_candidates`): a digest needs no config.json, so a run stopped early
     (``--until pickers``) has one too."""
-    from picker.verify.cli import root_candidates
-
     for root in root_candidates(path):
         if (root / "results").is_dir():
             return root
