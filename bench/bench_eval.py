@@ -22,8 +22,9 @@ import time
 import numpy as np
 import torch
 
+from picker.pickers.dqn import QNetwork
 from picker.pickers.env import PickerEnv
-from picker.pickers.learner import QNetwork, evaluate, greedy_chooser
+from picker.pickers.learner import evaluate, greedy_chooser
 from picker.envspec import load_spec
 from picker.subpolicy import SubPolicy, algo_class
 

@@ -39,9 +39,10 @@ from typing import Any
 import numpy as np
 import torch
 
+from picker.pickers.dqn import QNetwork
 from picker.pickers.env import PickerEnv
 from picker.pickers.fused import make_update, random_memory
-from picker.pickers.learner import PickerArgs, QNetwork, evaluate, greedy_chooser, train
+from picker.pickers.learner import PickerArgs, evaluate, greedy_chooser, train
 from picker.envspec import load_spec
 from picker.subpolicy import SubPolicy, algo_class
 

@@ -13,7 +13,7 @@ every variable of :data:`picker.reproducibility.PINNED_NAMES` cleared first, as
 * ``sac``: SB3 SAC on Pendulum-v1, 300 steps (100 gradient steps of 256-unit layers, batches of 64); ``ppo``: SB3
   PPO on Pendulum-v1, 512 steps; ``trpo``: sb3-contrib's TRPO, 512 steps (conjugate gradient, Hessian-vector
   products, line search); the parameters' bytes after training;
-* ``td``: 100 of the picker's reference TD updates (:func:`picker.pickers.learner.td_update`) on a fixed batch;
+* ``td``: 100 of the picker's reference TD updates (:func:`picker.pickers.dqn.td_update`) on a fixed batch;
   ``dqn``: the picker as its jobs train it (:func:`picker.pickers.learner.train`, the fused update), 300 steps;
 * ``ant``: 300 steps of AntBulletEnv-v0 under fixed actions, every observation's bytes (numpy float64 and
   OpenBLAS in pybullet_envs' body-frame rotations).
@@ -129,8 +129,7 @@ def child(ops: list[str]) -> dict[str, str]:
             model.learn(300 if op == "sac" else 512)
             out[op] = _params(model.policy)
         elif op == "td":
-            from picker.pickers.learner import td_update
-            from picker.pickers.learner import QNetwork
+            from picker.pickers.dqn import QNetwork, td_update
 
             torch.manual_seed(0)
             qnet, target = QNetwork(28, 3, (64, 64)), QNetwork(28, 3, (64, 64))

@@ -21,7 +21,8 @@ import numpy as np
 import torch
 
 from picker.pickers import train as run
-from picker.pickers.learner import QNetwork, evaluate, greedy_chooser, replay_env_warm_up
+from picker.pickers.dqn import QNetwork
+from picker.pickers.learner import evaluate, greedy_chooser, replay_env_warm_up
 from picker.watch.cli import WatchError, load_run
 
 

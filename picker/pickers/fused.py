@@ -1,6 +1,6 @@
-"""The picker's TD update by hand: the same maths and the same kernels as :func:`picker.pickers.learner.td_update`.
+"""The picker's TD update by hand: the same maths and the same kernels as :func:`picker.pickers.dqn.td_update`.
 
-The reference update (``learner.td_update`` + ``learner.soft_update``) spends most of its ~1.2 ms in
+The reference update (``dqn.td_update`` + ``dqn.soft_update``) spends most of its ~1.2 ms in
 overhead, not arithmetic: one TD update of the 128-128 Q-network on a batch of 128 is ~20 MFLOP,
 ~0.15 ms of matrix products on one core. The rest is autograd's graph, ``Optimizer.step``'s Python,
 a per-parameter loop in every ``foreach`` call on CPU, and fresh memory for every intermediate.
@@ -29,7 +29,7 @@ import torch
 import torch.nn.functional as F
 
 from picker import blas
-from picker.pickers.learner import QNetwork, ReplayMemory, make_optimizer, soft_update, td_update
+from picker.pickers.dqn import QNetwork, ReplayMemory, make_optimizer, soft_update, td_update
 
 
 #: Tolerance of the fused/reference comparison (parameters and losses): exact on the pinned torch;
@@ -74,7 +74,7 @@ class FusedUpdate:
         memory: the replay memory batches are drawn from.
         batch_size, learning_rate, grad_clip_value, tau: as :class:`~picker.pickers.learner.PickerArgs`.
 
-    AdamW's other settings are torch's defaults, as :func:`~picker.pickers.learner.make_optimizer`'s
+    AdamW's other settings are torch's defaults, as :func:`~picker.pickers.dqn.make_optimizer`'s
     (betas 0.9/0.999, eps 1e-8, weight decay 0.01), read from a throwaway optimizer so they cannot drift.
     """
 

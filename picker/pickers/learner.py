@@ -1,7 +1,8 @@
 """The picker's learner: a DQN whose actions are sub-policies, as the paper's original code.
 
-Read top to bottom (CleanRL style): arguments, the Q-network, the replay memory, the
-epsilon schedule, one TD update, the greedy evaluation, and the training loop.
+Read top to bottom (CleanRL style): arguments, the epsilon schedule, the greedy evaluation, and the
+training loop. The Q-network, the replay memory and one TD update it is built from are in
+picker/pickers/dqn.py, beneath both this loop and the fused form of the update (picker/pickers/fused.py).
 
 Every hyperparameter default is the original code's (``../shared/paper/NOTES.md``): Q-network
 MLP 128-128 ReLU; AdamW lr 1e-4 with amsgrad; replay memory 10,000; batch 128; gamma 0.99;
@@ -35,12 +36,12 @@ from typing import Any
 
 import numpy as np
 import torch
-import torch.nn.functional as F
-from torch import nn
 
-from picker.config import schema_default
+from picker.pickers.dqn import QNetwork, ReplayMemory
 from picker.pickers.env import PickerEnv, PickerError
+from picker.pickers.fused import make_update
 from picker.io import Divergence
+from picker.schema import schema_default
 
 UPDATES = ("paper", "smdp")
 OBSERVES = ("current", "reset")
@@ -93,7 +94,7 @@ class PickerArgs:
     threads: int = 1
     """torch intra-op threads"""
     td_update: str = "auto"
-    """``reference`` (autograd + torch.optim, below), ``fused`` (the same kernels by hand, picker/pickers/fused.py) or ``auto`` (fused if its self-check against the reference passes on this torch)"""
+    """``reference`` (autograd + torch.optim, picker/pickers/dqn.py), ``fused`` (the same kernels by hand, picker/pickers/fused.py) or ``auto`` (fused if its self-check against the reference passes on this torch)"""
 
     def check(self) -> "PickerArgs":
         """Raise :class:`PickerError` naming the first unusable value."""
@@ -116,99 +117,9 @@ class PickerArgs:
         return self
 
 
-class QNetwork(nn.Module):
-    """Q(s, .): an MLP from the observation to one value per sub-policy (ReLU hidden layers)."""
-
-    def __init__(self, obs_dim: int, n_actions: int, hidden: tuple[int, ...] = (128, 128)) -> None:
-        super().__init__()
-        layers: list[nn.Module] = []
-        width = obs_dim
-        for size in hidden:
-            layers += [nn.Linear(width, size), nn.ReLU()]
-            width = size
-        layers.append(nn.Linear(width, n_actions))
-        self.net = nn.Sequential(*layers)
-        self._linears = [layer for layer in layers if isinstance(layer, nn.Linear)]
-
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        # the same maths as self.net(obs), without a module call per layer (~15% of a batch-1 forward)
-        x = obs
-        for layer in self._linears[:-1]:
-            x = F.relu(F.linear(x, layer.weight, layer.bias))
-        last = self._linears[-1]
-        return F.linear(x, last.weight, last.bias)
-
-
-class ReplayMemory:
-    """Ring buffer of decisions ``(obs, action, reward, next_obs, discount)``, one float32 tensor row each.
-
-    ``discount`` is the factor in front of max_a Q'(next_obs, a) in the TD target: 0 for a
-    terminal transition, else gamma (paper) or gamma^steps (smdp). A row is
-    ``[obs | next_obs | action | reward | discount]``: writes go through a numpy view of the
-    same memory, and sampling (uniform, with replacement, as SB3's ReplayBuffer) is one index
-    operation whose column slices are the batch.
-    """
-
-    def __init__(self, capacity: int, obs_dim: int) -> None:
-        self.capacity, self.obs_dim = capacity, obs_dim
-        self.rows = torch.zeros((capacity, 2 * obs_dim + 3), dtype=torch.float32)
-        self._rows_np = self.rows.numpy()
-        self.pos = 0
-        self.size = 0
-
-    def __len__(self) -> int:
-        return self.size
-
-    def add(self, obs: np.ndarray, action: int, reward: float, next_obs: np.ndarray, discount: float) -> None:
-        row, d = self._rows_np[self.pos], self.obs_dim
-        row[:d] = obs
-        row[d:2 * d] = next_obs
-        row[2 * d:] = (action, reward, discount)
-        self.pos = (self.pos + 1) % self.capacity
-        self.size = min(self.size + 1, self.capacity)
-
-    def sample(self, batch_size: int, rng: np.random.Generator) -> tuple[torch.Tensor, ...]:
-        """``(obs (B, d), action (B, 1) int64, reward (B,), next_obs (B, d), discount (B,))``."""
-        batch = self.rows[torch.from_numpy(rng.integers(0, self.size, size=batch_size))]
-        d = self.obs_dim
-        return (batch[:, :d], batch[:, 2 * d:2 * d + 1].long(), batch[:, 2 * d + 1], batch[:, d:2 * d], batch[:, 2 * d + 2])
-
-
-def make_optimizer(qnet: QNetwork, learning_rate: float) -> torch.optim.Optimizer:
-    """AdamW with amsgrad (the original code's); the fused CPU kernel when torch has one (same maths, ~0.2 ms faster)."""
-    try:
-        return torch.optim.AdamW(qnet.parameters(), lr=learning_rate, amsgrad=True, fused=True)
-    except (RuntimeError, TypeError):  # torch < 2.4 has no fused CPU AdamW
-        return torch.optim.AdamW(qnet.parameters(), lr=learning_rate, amsgrad=True, foreach=True)
-
-
 def epsilon(decisions: int, args: PickerArgs) -> float:
     """Exploration probability before decision number ``decisions`` (0-based): end + (start-end) exp(-d/decay)."""
     return args.eps_end + (args.eps_start - args.eps_end) * math.exp(-decisions / args.eps_decay)
-
-
-def td_update(qnet: QNetwork, target: QNetwork, optimizer: torch.optim.Optimizer,
-              batch: tuple[torch.Tensor, ...], grad_clip_value: float) -> torch.Tensor:
-    """One DQN step on ``batch``: Huber loss between Q(s, a) and r + discount * max_a' Q_target(s', a').
-
-    Returns the loss (a 0-dim tensor; call ``.item()`` only when logging).
-    """
-    obs, action, reward, next_obs, discount = batch
-    with torch.no_grad():
-        td_target = reward + discount * target(next_obs).max(dim=1).values
-    q_taken = qnet(obs).gather(1, action).squeeze(1)
-    loss = F.smooth_l1_loss(q_taken, td_target)
-    optimizer.zero_grad(set_to_none=True)
-    loss.backward()
-    torch.nn.utils.clip_grad_value_(qnet.parameters(), grad_clip_value)
-    optimizer.step()
-    return loss.detach()
-
-
-def soft_update(target_params: list[torch.Tensor], params: list[torch.Tensor], tau: float) -> None:
-    """theta_target <- tau * theta + (1 - tau) * theta_target, in place, for every parameter."""
-    with torch.no_grad():
-        torch._foreach_lerp_(target_params, params, tau)
 
 
 def greedy_chooser(qnet: QNetwork) -> Callable[[np.ndarray], int]:
@@ -381,8 +292,7 @@ def train(env: PickerEnv, eval_env: PickerEnv, args: PickerArgs,
     target = QNetwork(obs_dim, n_actions, args.hidden)
     target.load_state_dict(qnet.state_dict())
     memory = ReplayMemory(args.buffer_size, obs_dim)
-    # the TD update and soft update: td_update/soft_update above (reference) or their fused form
-    from picker.pickers.fused import make_update  # fused.py builds on this module's pieces
+    # the TD update and soft update: dqn.py's td_update/soft_update (reference) or their fused form (fused.py)
     update = make_update(args.td_update, qnet, target, memory, args.batch_size, args.learning_rate,
                          args.grad_clip_value, args.tau)
     choose = greedy_chooser(qnet)

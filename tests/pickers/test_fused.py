@@ -7,8 +7,9 @@ import pytest
 import torch
 
 from picker.pickers import fused
+from picker.pickers.dqn import QNetwork, ReplayMemory
 from picker.pickers.env import PickerEnv
-from picker.pickers.learner import PickerArgs, QNetwork, ReplayMemory, train
+from picker.pickers.learner import PickerArgs, train
 from picker_helpers import LineEnv, constant_policy
 
 

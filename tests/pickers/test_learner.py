@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 import torch
 
+from picker.pickers.dqn import QNetwork, soft_update, td_update
 from picker.pickers.env import PickerEnv, PickerError
-from picker.pickers.learner import PickerArgs, QNetwork, epsilon, soft_update, td_update, train
+from picker.pickers.learner import PickerArgs, epsilon, train
 from picker_helpers import LineEnv, constant_policy
 
 
