@@ -18,8 +18,9 @@ come from the policies, not the episodes.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -30,9 +31,35 @@ from picker.pickers.train import final_record, final_seed, load_members, make_pi
 from picker.envspec import load_spec
 from picker.io import write_json
 from picker.layout import run_record
+from picker.schema import schema_default
 
-if TYPE_CHECKING:
-    from picker.baselines.cli import Args
+
+@dataclass(kw_only=True)
+class Args:
+    """Options of ``python -m picker baselines``: one baseline's final evaluation for one run seed."""
+
+    kind: Literal["member", "random-picker", "random-actions", "oracle"] = field(metadata={"positional": True})
+    """the baseline: a member alone, a uniform-random picker, uniformly random actions or the oracle"""
+    env: str
+    """env spec name"""
+    scenario: str | None = None
+    """scenario JSON (member, random-picker, oracle)"""
+    member: str | None = None
+    """member name (member)"""
+    term: int | None = None
+    """picking term (random-picker)"""
+    seed: int
+    """run seed whose final episodes to play"""
+    final_episodes: int = schema_default("evaluation.final_episodes")
+    """episodes to play (those of the pickers' final evaluation)"""
+    final_seed: int = schema_default("evaluation.final_seed")
+    """base; episodes start at final_seed + 1000 * seed"""
+    trace_episodes: int = schema_default("evaluation.trace_episodes")
+    """oracle: record the first TRACE_EPISODES final episodes step by step in trace.npz beside --out (as a picker's)"""
+    threads: int = schema_default("threads")
+    """torch threads (member forwards)"""
+    out: str
+    """final.json to write"""
 
 
 def random_actions(env_name: str, episodes: int, seed: int, action_seed: int) -> Evaluation:
