@@ -51,7 +51,7 @@ def test_portable_pins_exactly_the_documented_variables():
     changed = {k for k in environ if environ[k] != before.get(k)}
     assert changed == set(PORTABLE_ENV) and environ["HOME"] == "/home/x"
     assert environ["ATEN_CPU_CAPABILITY"] == "default" and environ["MKL_CBWR"] == "COMPATIBLE"
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "reproducibility.md").read_text()
     section = readme[readme.index("## Reproducibility: avx2, portable or machine"):]
     assert [name for name in PINNED_NAMES if name not in section] == []  # every knob is described
 
