@@ -9,14 +9,15 @@ NaN as null). Nothing downstream recomputes a statistic.
 
 Modules: :mod:`.paper` (moving average, selection ratios, normal confidence, t intervals),
 :mod:`.aggregate` (rliable), :mod:`.significance` (Welch, Mann-Whitney, Holm, effect sizes),
-:mod:`.ingest` (adapters), :mod:`.collect` (finding runs), :mod:`.tables`, :mod:`.claims`,
+:mod:`.ingest` (adapters), :mod:`.collect` (finding runs), :mod:`.tables` (every table builder, by the module
+of its job), :mod:`.claims` (the claims registry and claims.csv),
 :mod:`.evidence` (levels of evidence, the seeds it would take), :mod:`.intervals` (the interval
 methods, their assumptions and the n each is valid from).
 
 Conventions
 -----------
 - **Runs are seeds.** Every interval "across seeds" treats one seed's number as one sample;
-  episodes are never runs. With the default 2 seeds, t intervals use t_{0.975,1} = 12.7 and
+  episodes are never runs. With 2 seeds, t intervals use t_{0.975,1} = 12.7 and
   bootstrap intervals over 2 values are at most the range of the two: wide, and said so. With
   one seed, t intervals are NaN (empty in CSV) and bootstrap intervals have zero width.
 - ``std`` is always ddof=0 over episodes (as SB3's evaluation and ``final.json``); t intervals
@@ -37,7 +38,7 @@ Conventions
   baseline's final mean (the env spec's ``reference_scores.random`` if the pipeline has none);
   reference = ``stats.reference``: ``best_member`` (default: the member baseline with the highest
   mean final return over seeds, else the best scenario member's reward) or ``env_spec``
-  (``reference_scores.expert``; AntBulletEnv-v0: 300-3500, rl-baselines3-zoo's range). Without a
+  (the env spec's ``reference_scores.expert``). Without a
   random score the scores stay raw. The ``normalization`` column spells out what was used.
 - A run's **score** is its final-evaluation mean return (over ``evaluation.final_episodes``
   episodes), or its last curve point's mean when it has no final evaluation.
@@ -61,7 +62,7 @@ curves.csv
     Per (configuration, step): ``n_seeds`` with a point at that step; ``mean`` = mean over seeds
     of each seed's per-point episode mean; ``ci_low``/``ci_high`` = t interval across seeds (NaN
     for one seed); ``*_ma`` = trailing moving average of those three over curve points with window
-    ``stats.moving_average`` (5, as the paper's figures): point i averages points
+    ``stats.moving_average`` (as the paper's figures): point i averages points
     max(0, i - w + 1) .. i, so the first w - 1 points average what exists so far.
 selection_summary.csv
     Per picker configuration, ``phase`` and ``member``: ``phase`` train = the last cumulative
@@ -130,23 +131,27 @@ claims.csv
     shown interval is judged against: 0.5 for typical rows), ``headline`` (the typical row across runs where
     every configuration has >= 2 seeds, else within run; for C2/C3 the greedy share where the source has one),
     ``n_needed`` and ``needed`` (beside an open verdict: the seeds or episodes at which agreeing ones would
-    decide it, "+2 agreeing seeds (beyond the bound) would decide it: supported at 6"; "train longer (the curve
+    decide it, "+2 agreeing seeds (beyond the bound) would decide it: supported at 5"; "train longer (the curve
     still rises ...)" when a return claim's picker curves still rise over the last 20% of training; or why no
     affordable number, up to ``stats.claims.affordable_seeds`` / ``affordable_episodes``, would). Verdict rule:
     the sign test, one-sided at alpha = 1 - confidence each way; a claim over several parts is supported only
     if every part is, not supported if any part is at alpha / parts. ``configurations``: how many
     configurations (pickers, baselines) the claim is computed from; the seconds one more seed of them costs
     are in claim_cost.csv.
-    C1 picker within +-``within`` (20%) of its sub-policies: per term 1 + (score - base) / |base| with base =
-    average member reward, bounds [0.8, 1.2]. C2 term 1 picks nearly evenly: each run's largest share <= 1/M +
-    ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by scenario reward) >
-    ``greedy_share`` (0.9). Shares: of the final greedy evaluation's env steps (within run: each episode's share
+    The claims, one entry each in :mod:`.claims.registry` (the settings named are ``stats.claims``'s):
+    C1 picker within +-``within`` of its sub-policies: per term 1 + (score - base) / |base| with base =
+    average member reward, bounds [1 - within, 1 + within]. C2 term 1 picks nearly evenly: each run's largest
+    share <= 1/M + ``even_tolerance``. C3 (differ scenarios) term 6 share of the best member (by scenario
+    reward) > ``greedy_share``. Shares: of the final greedy evaluation's env steps (within run: each episode's share
     is one sample, from final.json ``episode_selections``) and of all training env steps (the paper's Figure 4
     quantity; within run it has no interval, consecutive training decisions being correlated). C4 (similar
-    scenarios) each term in ``synergy_terms`` (3..9): the picker minus the best member baseline of the same
+    scenarios) each term in ``synergy_terms``: the picker minus the best member baseline of the same
     seed, on the same episodes (paired), > 0; or minus the best member's reward (a constant) without baselines.
-    C5 too long a term hurts: per seed, its runs of terms > ``long_term`` (10) minus its runs of terms in 3..9
-    (paired by seed), < 0.
+    C5 too long a term hurts: per seed, its runs of terms > ``long_term`` minus its runs of terms in
+    ``synergy_terms`` (paired by seed), < 0. C6 (switching scenarios) every term: the picker minus each member
+    alone and minus ``oracle_share`` x the oracle, > 0. C7 (switching scenarios) an observe-current variant
+    minus its observe-reset twin of the same update, > 0. C8 (synergy scenarios) every term: the picker minus
+    each member alone, > 0.
     ``wave``: the look of the claims audit the row comes from (picker/audit/: 0 for a fixed design; in a
     sequential audit the look that decided the claim, or at which it was no longer pursued, or the last).
     In a sequential audit (config ``audit.sequential``) the typical rows' sign test is group-sequential (an

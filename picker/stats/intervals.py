@@ -13,14 +13,15 @@ errors on every distribution shaped like picker results. Below that, the verdict
 - :func:`hoeffding_interval`: the mean of bounded values that need not share one mean: the within-run
   level's episodes pooled over several runs (each run's episodes have that run's own mean; the interval
   is for their average). The betting processes assume one common mean and, fed the runs one block after
-  another, exclude the average (the coverage suite: the sequence covers 0.71 on 4 pooled runs, 0.59 on 12).
+  another, exclude the average (the coverage suite: the sequence covers 0.71 on 4 pooled runs, 0.59 on 12, for a
+  promised 0.95).
   Hoeffding's bound needs only independence and the bounds. Hoeffding, JASA 1963, Theorem 2.
 - :func:`clopper_pearson`: a fraction of runs (how many runs are beyond a bound). Exact binomial;
   valid at every n. Clopper & Pearson, Biometrika 1934.
 - :func:`t_interval` / :func:`welch_interval`: means and differences of returns (unbounded). They assume the
   mean of runs is close to normal, and that fails on the shape picker seeds have: when 10% of seeds collapse,
-  the calibrated t covers 0.64 at n = 10 (35% of 10-seed samples hold no failure, and then the interval sits
-  wholly above the mean). No interval of the mean of unbounded values can hold for every shape at a fixed n
+  the calibrated t covers 0.64 at n = 10 (0.9^10 = 35% of 10-seed samples hold no failure, and then the interval
+  sits wholly above the mean). No interval of the mean of unbounded values can hold for every shape at a fixed n
   (Bahadur & Savage 1956), so return claims are decided by what most runs do (:mod:`.signtest`), and the mean
   of returns is an estimate only (:data:`NO_MEAN`). These two stay to show why, in the coverage suite.
 
@@ -48,8 +49,8 @@ def t_level(confidence: float, looks: int = 1) -> float:
     """The level whose t quantile a ``confidence`` interval of returns uses: 1 - 0.6 (1 - confidence) / looks
     (0.97 for 0.95 and one look).
 
-    Why 0.6: skewed and bimodal returns make the plain t interval cover less than it says (0.943 for 0.95 at
-    n = 10-30 on the coverage suite's bimodal returns); this calibration, measured there, restores it.
+    Why 0.6: skewed and bimodal returns make the plain t interval cover less than it says; spending 0.6 of alpha
+    widens it toward what it says. Neither calibrated interval decides a verdict (:data:`T`, :data:`WELCH`).
     ``looks``: a sequential audit that may stop at any of ``looks`` planned looks spends alpha / looks at each
     (Bonferroni), so that every look's interval covers at once with probability >= ``confidence``."""
     return 1 - T_ALPHA_SHARE * (1 - confidence) / looks
@@ -140,7 +141,7 @@ def capital(z: np.ndarray, m: np.ndarray, alpha: float, fixed_n: int | None = No
     K-_t = prod_{i<=t} (1 - min(lambda_i, c/(1-m)) (z_i - m)). Under the true mean both products are
     nonnegative martingales, so by Ville's inequality P(sup_t K_t >= 1/alpha) <= alpha. ``c`` = 3/4, the upper
     end of the range the paper recommends ([1/2, 3/4]): near a bound (shares close to 1) the truncation binds,
-    and 3/4 clears 0.9 on all-perfect runs at 47 runs where 1/2 needs 69 (the floor of any method is 36).
+    and 3/4 clears 0.9 on all-perfect runs at 47 runs (the floor of any method is 36).
     Returns (n, g)."""
     lam = _bets(z, alpha, fixed_n)[:, None]
     m = np.asarray(m, dtype=np.float64)[None, :]

@@ -88,6 +88,8 @@ def test_welch_mann_whitney_holm() -> None:
     assert w.effect == pytest.approx(9.0) and w.effect_ci[0] < 9.0 < w.effect_ci[1] and w.p_value < 0.01
     m = sig.mann_whitney_test(a, b, reps=100)
     assert m.statistic == 9.0 and m.effect == 1.0 and m.p_value == pytest.approx(0.1)  # exact, 2 / C(6,3)
+    # 2 vs 2 seeds: the smallest exact two-sided p is 2 / C(4,2) = 1/3, so it cannot reject at 5% (picker/stats/__init__.py)
+    assert sig.mann_whitney_test([3.0, 4.0], [1.0, 2.0], reps=100).p_value == pytest.approx(1 / 3)
     one = sig.welch_test([1.0], [2.0, 3.0])
     assert np.isnan(one.p_value) and one.effect == pytest.approx(-1.5)
     assert sig.holm([0.01, 0.04, 0.03]).tolist() == pytest.approx([0.03, 0.06, 0.06])

@@ -132,7 +132,10 @@ def test_calibrated_t_fails_at_ten_runs_on_a_minority_collapse() -> None:
     sims = 4000
     draw, mean = collapse(0.10)
     cov = t_coverage(draw, mean, 10, sims, seed=21)
-    assert cov < floor(sims) and cov < 0.75, f"t at n=10 on a 10% collapse covered {cov:.3f}"  # measured 0.639
+    assert cov < floor(sims) and cov < 0.75, f"t at n=10 on a 10% collapse covered {cov:.3f}"
+    assert abs(cov - 0.64) < 0.01  # the figure picker/stats/intervals.py quotes (T, NO_MEAN)
+    draw, mean = collapse(0.05)
+    assert abs(t_coverage(draw, mean, 10, sims, seed=23) - 0.46) < 0.01  # 5% collapsed: NO_MEAN quotes 0.46
     assert not T.valid_at(10)  # so no verdict rests on it
 
 
@@ -142,7 +145,8 @@ def test_calibrated_welch_fails_at_ten_runs_on_a_minority_collapse() -> None:
     rng = np.random.default_rng(22)
     a, b = draw(rng, (sims, 10)), rng.normal(800, 50, (sims, 10))
     cov = float(np.mean([lo <= mean - 800 <= hi for lo, hi in (welch_interval(x, y) for x, y in zip(a, b))]))
-    assert cov < floor(sims) and cov < 0.75, f"Welch at n=10 on a 10% collapse covered {cov:.3f}"  # measured 0.675
+    assert cov < floor(sims) and cov < 0.75, f"Welch at n=10 on a 10% collapse covered {cov:.3f}"
+    assert abs(cov - 0.68) < 0.01  # the figure picker/stats/intervals.py quotes (WELCH)
     assert not WELCH.valid_at(10)
 
 
@@ -352,3 +356,4 @@ def test_betting_cs_fails_on_pooled_runs(runs: int) -> None:
     x, target = pooled_shares(np.random.default_rng(700 + runs), sims, runs)
     cov = float(np.mean([cs[-1, 0] <= m <= cs[-1, 1] for cs, m in zip(map(betting_cs, x), target)]))
     assert cov < floor(sims), f"the betting CS on {runs} pooled runs covered {cov:.3f}"
+    assert cov == pytest.approx({4: 0.71, 12: 0.59}[runs])  # the figures picker/stats/intervals.py quotes

@@ -50,6 +50,8 @@ def test_betting_n_needed_for_perfect_runs() -> None:
     # 0.75 / (40^(1/n) - 0.25) > 0.9 first at n = 47 by the formula above; the floor of any method is 36
     assert betting_n_needed(np.ones(4), (0, 1), lambda lo, hi: lo > 0.9, 100) == 47
     assert betting_n_needed(np.ones(4), (0, 1), lambda lo, hi: lo > 0.9, 40) is None
+    # the floor: a lower bound of all-perfect runs is at most (alpha/2)^(1/n), above 0.9 first at n = 36
+    assert min(n for n in range(1, 100) if 0.025 ** (1 / n) > 0.9) == 36
 
 
 def test_clopper_pearson_by_hand() -> None:

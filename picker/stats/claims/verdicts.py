@@ -148,7 +148,7 @@ def what_decides(parts: list[Part], unit: str, max_n: int) -> tuple[float, str]:
 
     A claim is not supported as soon as one part is, so a part on the wrong side decides it at its own n;
     otherwise every part must clear its bound, at the largest n among them. Parts whose method is not valid
-    at their n say so first: "4 seeds is too few for a valid interval of this quantity (...); needs >= 10"."""
+    at their n say so first: "<n> seeds is too few for a valid interval of this quantity (...); needs >= <m>"."""
     verdict = combine([p.verdict for p in parts])
     if verdict != "inconclusive":
         return math.nan, ""
