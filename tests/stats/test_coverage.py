@@ -7,7 +7,7 @@ a test passes if it errs at most ``alpha + 3 * MCSE`` of the time.
 What it shows:
 - the calibrated t and Welch intervals of a mean of returns fail at n = 10 when 10% of seeds collapse (0.64 and
   0.68 for a promised 0.95), so no return verdict rests on them (``NO_MEAN``), and t fails on shares at n = 4;
-- the headline's exact sign test (:mod:`picker.stats.signtest`, through claims.py) errs at most alpha on every
+- the headline's exact sign test (:mod:`picker.stats.signtest`, through picker.stats.claims) errs at most alpha on every
   shape at every n it is used at; the group-sequential boundary over the audit's looks and the split over a
   claim's parts hold the family-wise error; looking at every wave without the split does not;
 - the counts a published mean/std/n allows (Cantelli) always hold the true count;
@@ -198,7 +198,7 @@ def _supported_rate(values: np.ndarray, bound, parts: int = 1, looks: tuple[int,
 @pytest.mark.parametrize("shape", sorted(SHAPES))
 def test_sign_test_holds_its_level_on_every_shape_at_every_n(shape: str) -> None:
     # the claim "most runs above b" with b at the median (false, or at the edge): a wrong "supported" <= alpha,
-    # and its mirror "most runs below b" likewise; by simulation through claims.py, and exactly from the binomial
+    # and its mirror "most runs below b" likewise; by simulation through picker.stats.claims, and exactly from the binomial
     from picker.stats.claims import Bound
     from picker.stats.signtest import boundary
 
@@ -321,7 +321,7 @@ EPISODES = 10
 
 
 def pooled_shares(rng: np.random.Generator, sims: int, runs: int) -> tuple[np.ndarray, np.ndarray]:
-    """(sims, runs * EPISODES) episode shares, run after run as claims.py pools them, and each draw's target: the
+    """(sims, runs * EPISODES) episode shares, run after run as picker.stats.claims pools them, and each draw's target: the
     average of its runs' means. A run's mean is a ``shares`` draw; its episodes are Beta around it (40 in all)."""
     mu = np.clip(shares(rng, (sims, runs)), 1e-3, 1 - 1e-3)
     x = rng.beta(40 * mu[..., None], 40 * (1 - mu[..., None]), (sims, runs, EPISODES))

@@ -58,7 +58,7 @@ def test_seeds_needed_two_samples_by_hand() -> None:
     assert n_needed(2.0, lambda n: welch_half_width(2.0, 2.0, n), 100) == 9
 
 
-# ---------------- claims.py on a hand-made collection ----------------
+# ---------------- picker.stats.claims on a hand-made collection ----------------
 def _run(term: int, seed: int, final: list[float], greedy: dict[str, float], train: dict[str, float],
          episodes: list[dict[str, int]] | None = None, scenario: str = "differ") -> Run:
     """A picker run with final returns, selection shares (of 1000 greedy / 6000 training env steps)."""
