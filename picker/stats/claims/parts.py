@@ -55,7 +55,7 @@ def bounded_part(label: str, values: np.ndarray, bound: Bound, s: Settings, leve
 
 def mean_parts(label: str, values: np.ndarray, bound: Bound) -> list[Part]:
     """The mean of returns (or of a ratio or difference of returns) as an estimate only: no valid interval exists
-    for the mean of unbounded values at these n (:data:`.intervals.NO_MEAN`), so the part is never decided."""
+    for the mean of unbounded values at these n (:data:`picker.stats.intervals.NO_MEAN`), so the part is never decided."""
     if values.size == 0:
         return []
     mean = float(values.mean())
@@ -110,7 +110,7 @@ def sign_from_counts(label: str, k_low: int, k_high: int, n: int, s: Settings, p
 
 def sign_parts(label: str, values: np.ndarray, bound: Bound, s: Settings, parts: int, level: str = ACROSS) -> list[Part]:
     """Whether most runs (across runs: one value per seed, seeds in order) or most episodes of one run (within
-    run) are beyond ``bound``: the exact sign test (:mod:`.signtest`); group-sequential over the audit's looks
+    run) are beyond ``bound``: the exact sign test (:mod:`picker.stats.signtest`); group-sequential over the audit's looks
     across runs. Episodes pooled over several runs, whose rates of landing beyond differ, get Hoeffding's
     interval on the indicators instead (valid for independent values with different means)."""
     if values.size == 0:
@@ -138,7 +138,7 @@ def pooled_sign_parts(label: str, values: np.ndarray, runs: int, bound: Bound, s
 
 def count_bounds(mean: float, std: float, n: int, bound: Bound) -> tuple[int, int]:
     """(fewest, most) of n values with this mean and population std that can lie strictly beyond ``bound``
-    (:func:`.signtest.count_beyond_from_moments`, Cantelli on the values' own distribution)."""
+    (:func:`picker.stats.signtest.count_beyond_from_moments`, Cantelli on the values' own distribution)."""
     if bound.kind in ("above", "below"):
         edge = bound.low if bound.kind == "above" else bound.high
         above = bound.kind == "above"

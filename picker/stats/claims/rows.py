@@ -117,7 +117,7 @@ class Rows:
 def return_rows(rows: Rows, cid: str, key: tuple[str, str, str], quantity: str, parts: list[tuple[str, Values]],
                 bound: Bound, question: str, detail: str, rising: str = "", runs_unit: str = "seeds",
                 missing: str = "") -> None:
-    """A return claim's rows at both levels: the mean (an estimate, no interval: :data:`.intervals.NO_MEAN`) and
+    """A return claim's rows at both levels: the mean (an estimate, no interval: :data:`picker.stats.intervals.NO_MEAN`) and
     the typical run (``question``: the sign test over seeds, or over one run's episodes), the headline's.
     No ``parts`` (a baseline the claim needs was not run): one empty row per level, saying ``missing``."""
     if not parts:
