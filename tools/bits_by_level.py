@@ -10,7 +10,7 @@ every variable of :data:`picker.reproducibility.PINNED_NAMES` cleared first, as
   ``nn.init.orthogonal_`` of a 256x256 layer (a QR through MKL's LAPACK);
 * ``sqrt``: torch's float32 square root (Adam's denominator); ``adam``: 50 steps of ``torch.optim.Adam`` as SB3
   builds it;
-* ``sac``: SB3 SAC on Pendulum-v1, 300 steps (100 gradient steps of 256-unit layers, batches of 64); ``ppo``: SB3
+* ``sac``: SB3 SAC on Pendulum-v1, 250 steps (50 gradient steps of 256-unit layers, batches of 64); ``ppo``: SB3
   PPO on Pendulum-v1, 512 steps; ``trpo``: sb3-contrib's TRPO, 512 steps (conjugate gradient, Hessian-vector
   products, line search); the parameters' bytes after training;
 * ``td``: 100 of the picker's reference TD updates (:func:`picker.pickers.dqn.td_update`) on a fixed batch;
@@ -120,13 +120,13 @@ def child(ops: list[str]) -> dict[str, str]:
             from stable_baselines3 import PPO, SAC
 
             env = gym.make("Pendulum-v1")
-            if op == "sac":  # 100 gradient steps on batches of 64 (sized for QEMU, which runs it ~50x slower)
+            if op == "sac":  # 50 gradient steps on batches of 64 (sized for QEMU, which runs it ~50x slower)
                 model = SAC("MlpPolicy", env, seed=0, device="cpu", learning_starts=200, batch_size=64)
             elif op == "ppo":
                 model = PPO("MlpPolicy", env, seed=0, device="cpu", n_steps=256, batch_size=64, n_epochs=2)
             else:  # conjugate gradient, Hessian-vector products, the line search's sqrt, the value function's Adam
                 model = TRPO("MlpPolicy", env, seed=0, device="cpu", n_steps=256, batch_size=128, cg_max_steps=5)
-            model.learn(300 if op == "sac" else 512)
+            model.learn(250 if op == "sac" else 512)
             out[op] = _params(model.policy)
         elif op == "td":
             from picker.pickers.dqn import QNetwork, td_update

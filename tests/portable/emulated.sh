@@ -5,8 +5,8 @@
 # qemu-x86_64 -cpu MODEL must equal the native run's, and no CPU-dependent path may run on the way (MKL's
 # functions, approximate instructions: tools/cpu_paths.py). The models are the ones picker/reproducibility.py's
 # CHECKED_ON names; TCG has no AVX-512, so this machine's own CPU (AVX-512 here) is the native case.
-# Then the test that the trace can see: without PICKER_VECTOR_MATH, VML's sqrt (rsqrtps) is found and its bits
-# differ under an emulated Intel CPU.
+# That the trace can see a missed path (without PICKER_VECTOR_MATH, VML's sqrt and its rsqrtps are found and the bits
+# differ under an emulated Intel CPU) is tests/test_cpu_paths.py's, in the test suite.
 #
 #   bash tests/portable/emulated.sh        # installs Debian's qemu-user when missing (as root)
 set -euo pipefail
@@ -22,14 +22,8 @@ if ! command -v qemu-x86_64 >/dev/null; then
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends qemu-user >/dev/null
 fi
 say "$(qemu-x86_64 --version | head -1)"
-# both classes in one pool of 2 processes (7 runs: ~15 min on 2 cores, SAC's 100 gradient steps the longest part)
+# both classes in one pool of 2 processes (5 models and the 2 native runs; SAC's 50 gradient
+# steps are the longest part)
 "$PYTHON" "$ROOT/tools/cpu_paths.py" --mode "avx2:${AVX2_MODELS// /,}" "portable:${PORTABLE_MODELS// /,}" --check 2>&1 \
     | grep -v '^argv\[0\]='
 
-# the check can see a missed path: MKL's vector maths put back (the square root Adam takes) is found, and differs
-seen=$("$PYTHON" "$ROOT/tools/cpu_paths.py" --mode avx2 --cpu Haswell-v4 --ops sqrt adam --without PICKER_VECTOR_MATH \
-    --check 2>&1 || true)
-echo "$seen" | grep -v '^argv\[0\]='
-echo "$seen" | grep -q 'mkl_vml_kernel_sSqrt.*MKL.*rsqrtps' && echo "$seen" | grep -q 'cpu_paths: FAIL' \
-    || { say "FAIL: without PICKER_VECTOR_MATH the trace did not see VML's sqrt"; exit 1; }
-say "PASS: without PICKER_VECTOR_MATH the trace sees VML's sqrt (rsqrtps) and the bits differ"
