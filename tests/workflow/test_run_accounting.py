@@ -1,0 +1,92 @@
+"""tools/run_accounting.py on a hand-written Snakemake log: jobs, their dependencies, the critical path, the
+seconds at each concurrency, the core-seconds with no job, and what lies outside the jobs' benchmarks."""
+
+from pathlib import Path
+
+from tools import run_accounting
+
+# config (0-3 s) alone; then train A (3-103 s) beside train B (3-53 s); then B's evaluation (60-80 s) beside A;
+# then the report (110-120 s), which reads A and the evaluation
+LOG = """\
+Building DAG of jobs...
+[Tue Dec 22 02:00:00 2026]
+localrule config:
+    output: results/config.json
+    jobid: 1
+    benchmark: benchmarks/config.tsv
+[Tue Dec 22 02:00:03 2026]
+Finished jobid: 1 (Rule: config)
+[Tue Dec 22 02:00:03 2026]
+localrule train:
+    input: results/config.json
+    output: results/a/summary.json, results/a/checkpoints
+    jobid: 2
+    benchmark: benchmarks/train/a.tsv
+    wildcards: name=a
+[Tue Dec 22 02:00:03 2026]
+localrule train:
+    input: results/config.json
+    output: results/b/summary.json, results/b/checkpoints
+    jobid: 3
+    benchmark: benchmarks/train/b.tsv
+[Tue Dec 22 02:00:53 2026]
+Finished jobid: 3 (Rule: train)
+[Tue Dec 22 02:01:00 2026]
+rule evaluate:
+    input: results/b/checkpoints/last.zip
+    output: results/b/final.json
+    jobid: 4
+    threads: 1
+[Tue Dec 22 02:01:20 2026]
+Finished jobid: 4 (Rule: evaluate)
+[Tue Dec 22 02:01:43 2026]
+Finished jobid: 2 (Rule: train)
+[Tue Dec 22 02:01:50 2026]
+localrule report:
+    input: results/a/summary.json, results/b/final.json
+    output: results/report.html
+    jobid: 5
+    threads: 2
+[Tue Dec 22 02:02:00 2026]
+Finished jobid: 5 (Rule: report)
+"""
+
+
+def _write_run(root: Path) -> Path:
+    log = root / ".snakemake" / "log" / "2026-12-22T020000.snakemake.log"
+    log.parent.mkdir(parents=True)
+    log.write_text(LOG)
+    for name, cpu in (("config", 2.5), ("train/a", 90.0), ("train/b", 45.0)):
+        bench = root / "benchmarks" / f"{name}.tsv"
+        bench.parent.mkdir(parents=True, exist_ok=True)
+        bench.write_text(f"s\th:m:s\tmax_rss\tcpu_time\n1.0\t0:00:01\t10\t{cpu}\n")
+    return log
+
+
+def test_the_log_gives_jobs_dependencies_and_the_critical_path(tmp_path):
+    log = _write_run(tmp_path)
+    jobs, span = run_accounting.parse_log(log.read_text().splitlines())
+    assert span == 120
+    assert [(j.jobid, j.rule, j.start, j.finish, j.threads) for j in jobs] == [
+        (1, "config", 0, 3, 1), (2, "train", 3, 103, 1), (3, "train", 3, 53, 1), (4, "evaluate", 60, 80, 1),
+        (5, "report", 110, 120, 2)]
+    # an input inside an output directory (b/checkpoints/last.zip) depends on the job that made the directory
+    assert run_accounting.dependencies(jobs) == {1: [], 2: [1], 3: [1], 4: [3], 5: [2, 4]}
+    chain = run_accounting.critical_path(jobs)
+    assert [(job.jobid, wait) for job, wait in chain] == [(1, 0), (2, 0), (5, 7)]
+    assert run_accounting.concurrency(jobs, span) == {0: 7, 1: 3 + 7 + 23, 2: 50 + 20 + 10}
+
+
+def test_the_accounting_adds_up_to_the_cores_and_names_the_cpu_outside_the_benchmarks(tmp_path):
+    log = _write_run(tmp_path)
+    time_file = tmp_path / "time.txt"
+    time_file.write_text("\tUser time (seconds): 180.00\n\tSystem time (seconds): 12.50\n"
+                         "\tElapsed (wall clock) time (h:mm:ss or m:ss): 2:01.00\n")
+    result = run_accounting.account(tmp_path, log, 2, time_file)
+    busy = 3 + 100 + 50 + 20 + 2 * 10
+    assert result["busy_core_s"] == busy and result["idle_core_s"] == 2 * 120 - busy
+    assert result["benchmarked_cpu_s"] == 2.5 + 90 + 45  # evaluate and report have no benchmark file
+    assert result["outside_benchmarks_cpu_s"] == 192.5 - 137.5
+    assert result["critical_path_s"] == 120
+    text = run_accounting.render(result)
+    assert "outside the jobs' benchmarks: 55 CPU-s" in text and "critical path: 120 s (100% of the wall)" in text
