@@ -1,6 +1,13 @@
 """The report stage: format the statistics tables (``results/stats/``) as HTML and LaTeX/PDF.
 
-``picker.report.data`` loads and checks the tables, ``tables`` and ``figures`` turn them into
-the report's tables and figures (formatting only, no statistic is recomputed), ``provenance``
-gathers config, code version, machine and time spent, and ``render`` writes the outputs.
+No statistic is recomputed here: every number shown is a cell of a statistics table.
+
+- ``data``: load and check the tables; ``provenance``: config, code version, machine, time spent.
+- ``formatting``: the table model (``Cell``, ``Table``) and the only place numbers become text.
+- tables, by what they show: ``board`` (the verdict board), ``claim_tables`` (the claims audit),
+  ``paper_tables`` (the paper's Figs. 4 to 6), ``extension_tables`` (beyond the paper), ``run_tables`` (single
+  runs, imports, diverged runs, the picker jobs' cost); ``tables.build_tables`` calls them in report order.
+- figures, likewise: ``claim_figures``, ``paper_figures``, ``picker_curves`` (Fig. 3), ``extension_figures``,
+  sharing ``plotting``; ``figures.build_figures`` draws them in report order.
+- ``videos``: the replayed episodes; ``render``: the sections, the HTML and the LaTeX bundle.
 """

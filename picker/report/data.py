@@ -133,6 +133,11 @@ def confidence(meta: dict[str, Any]) -> float:
     return float(meta.get("confidence", schema_default("stats.confidence")))
 
 
+def confidence_percent(meta: dict[str, Any]) -> int:
+    """:func:`confidence` as the whole percentage the captions name ("95")."""
+    return int(round(100 * confidence(meta)))
+
+
 def is_missing(value: Any) -> bool:
     """True for NaN, None, pandas NA and empty strings: a cell with nothing to show."""
     if value is None or value is pd.NA or (isinstance(value, str) and value == ""):

@@ -24,11 +24,16 @@ import pandas as pd
 
 from picker.config import Config
 from picker.io import atomic_path, write_text
+from picker.report.board import VERDICT_CSS, VERDICT_MARKS, board_summary
+from picker.report.claim_figures import VERDICT_COLOURS
+from picker.report.claim_tables import ClaimDetail, claim_details, methods_sentence
 from picker.report.data import ReportError, StatsBundle, is_missing
-from picker.report.figures import VERDICT_COLOURS, Figure, build_figures
+from picker.report.figures import build_figures
+from picker.report.formatting import Table
+from picker.report.plotting import Figure
 from picker.report.provenance import Provenance
-from picker.report.formatting import (VERDICT_CSS, VERDICT_MARKS, ClaimDetail, Table, board_summary, build_tables,
-                                      claim_details, failed_warnings, import_warnings, methods_sentence)
+from picker.report.run_tables import failed_warnings, import_warnings
+from picker.report.tables import build_tables
 from picker.report.videos import Video, build_videos
 
 TEMPLATES = Path(__file__).resolve().parent.parent.parent / "report" / "templates"

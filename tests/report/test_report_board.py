@@ -8,9 +8,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from picker.report.board import BOARD_DECIDE_CHARS, BOARD_QUESTION_CHARS, board_summary, board_table, decide_text
 from picker.report.data import load_stats
-from picker.report.formatting import (BOARD_DECIDE_CHARS, BOARD_QUESTION_CHARS, board_summary, board_table,
-                                      decide_text)
 from picker.report.provenance import collect
 from picker.report.render import interval_svg, render
 from report_fixtures import write_fixture

@@ -10,7 +10,7 @@ import pytest
 from matplotlib.colors import to_hex
 from matplotlib.container import ErrorbarContainer
 
-from picker.report.figures import VERDICT_COLOURS, _bound_lines, _sequence_panel, _sequence_title
+from picker.report.claim_figures import VERDICT_COLOURS, _bound_lines, _sequence_panel, _sequence_title
 from report_fixtures import make_claim_sequence
 
 

@@ -14,7 +14,7 @@ import matplotlib.text
 import pandas as pd
 import pytest
 
-from picker.report import figures
+from picker.report import figures, plotting
 from picker.report.data import load_stats
 from report_fixtures import write_fixture
 
@@ -53,13 +53,13 @@ def overlapping(texts: list[tuple[str, tuple[float, float, float, float]]]) -> l
 def draw_all(stats, out: Path, monkeypatch: pytest.MonkeyPatch) -> dict[str, list[tuple[str, str]]]:
     """Build every figure of the report; return, per figure id, its overlapping text pairs."""
     found: dict[str, list[tuple[str, str]]] = {}
-    save = figures._save
+    save = plotting.save_figure
 
     def check(fig, out_dir, fid):  # noqa: ANN001
         found[fid] = overlapping(drawn_texts(fig))
         return save(fig, out_dir, fid)
 
-    monkeypatch.setattr(figures, "_save", check)
+    monkeypatch.setattr(plotting, "save_figure", check)
     figures.build_figures(stats, out, {"differ": "differ", "similar": "similar"})
     return found
 
@@ -95,14 +95,14 @@ def test_long_claim_names_do_not_overlap(stats, tmp_path: Path, monkeypatch: pyt
 def legends(stats, out: Path, monkeypatch: pytest.MonkeyPatch) -> dict[str, list[str]]:
     """Per figure id, the texts of its figure legend (the report collects each figure's legend below its panels)."""
     found: dict[str, list[str]] = {}
-    save = figures._save
+    save = plotting.save_figure
 
     def check(fig, out_dir, fid):  # noqa: ANN001
         found[fid] = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
         found[fid] += [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().get_texts()]
         return save(fig, out_dir, fid)
 
-    monkeypatch.setattr(figures, "_save", check)
+    monkeypatch.setattr(plotting, "save_figure", check)
     figures.build_figures(stats, out, {"differ": "differ", "similar": "similar"})
     return found
 
@@ -122,13 +122,13 @@ def stats_of(root: Path, **kwargs):
 
 def test_panels_of_a_scenario_share_their_scale(stats, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     ylims: dict[str, list[tuple[str, tuple[float, float]]]] = {}
-    save = figures._save
+    save = plotting.save_figure
 
     def check(fig, out_dir, fid):  # noqa: ANN001
         ylims[fid] = [(ax.get_title(), ax.get_ylim()) for ax in fig.axes if ax.get_visible()]
         return save(fig, out_dir, fid)
 
-    monkeypatch.setattr(figures, "_save", check)
+    monkeypatch.setattr(plotting, "save_figure", check)
     figures.build_figures(stats, tmp_path, {"differ": "differ", "similar": "similar"})
     for scenario in ("similar", "differ"):  # Fig. 3: the paper and smdp variants of a scenario on one scale
         assert len({lim for title, lim in ylims["fig3_picker_curves"] if title.startswith(scenario)}) == 1
@@ -172,14 +172,14 @@ def test_fig3_draws_the_papers_whole_curves_under_ours_and_names_its_band(tmp_pa
     (data/paper-results/, read as the claims audit reads them), on the paper's own best-member scale, titled as the
     paper's single run; the caption names the band's method and the seeds it is over, or says there is none."""
     drawn: dict[str, dict] = {}
-    save = figures._save
+    save = plotting.save_figure
 
     def check(fig, out_dir, fid):  # noqa: ANN001
         drawn[fid] = {ax.get_title(): [line.get_xydata() for line in ax.get_lines() if len(line.get_xydata()) > 2]
                       for ax in fig.axes if ax.get_visible()}
         return save(fig, out_dir, fid)
 
-    monkeypatch.setattr(figures, "_save", check)
+    monkeypatch.setattr(plotting, "save_figure", check)
     roles = {"differ": "differ", "similar": "similar"}
     several = figures.build_figures(stats_of(tmp_path / "two", seeds=(0, 1)), tmp_path / "f2", roles)
     panels = drawn["fig3_picker_curves"]
@@ -211,12 +211,12 @@ def test_fig3_step_ticks_stay_apart_at_long_training(tmp_path: Path, monkeypatch
     curves = stats.tables["curves"]
     monkeypatch.setitem(stats.tables, "curves", curves.assign(step=curves["step"] * 200_000 / curves["step"].max()))
     found: dict[str, list] = {}
-    save = figures._save
+    save = plotting.save_figure
 
     def check(fig, out_dir, fid):  # noqa: ANN001
         found[fid] = overlapping(drawn_texts(fig))
         return save(fig, out_dir, fid)
 
-    monkeypatch.setattr(figures, "_save", check)
+    monkeypatch.setattr(plotting, "save_figure", check)
     figures.fig3_picker_curves(stats, tmp_path / "figures", {"differ": "differ", "similar": "similar"})
     assert found["fig3_picker_curves"] == []

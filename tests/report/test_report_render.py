@@ -15,8 +15,9 @@ import pandas as pd
 import pytest
 
 from picker.report import cli as report_cli
+from picker.report.board import decide_text
+from picker.report.claim_tables import CLAIMS_QUESTION_CHARS
 from picker.report.data import ReportError, load_stats
-from picker.report.formatting import CLAIMS_QUESTION_CHARS, decide_text
 from picker.report.provenance import collect, git_state, stage_times
 from picker.config import Config
 from picker.report.render import budget_statement, latex_escape, render

@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 
 from picker.report.data import StatsBundle
-from picker.report.formatting import waves_table
+from picker.report.claim_tables import waves_table
 from report_fixtures import ENV, make_claims
 
 

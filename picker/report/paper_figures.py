@@ -1,0 +1,253 @@
+"""The mirrors of the paper's figures but Fig. 3 (:mod:`picker.report.picker_curves`): Fig. 2 (the sub-policies'
+learning curves), Figs. 4 and 5 (selection shares per picking term) and Fig. 6 (final reward against picking term),
+beside the paper's own numbers (paper.csv) where it gives them; and the reading of those numbers.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+from matplotlib.ticker import PercentFormatter
+
+from picker.report import plotting
+from picker.report.data import StatsBundle, confidence_percent
+from picker.report.paper_tables import selection_phase
+from picker.report.plotting import (Figure, draw_band, figure_legend, member_colours, panel_grid, runs_label,
+                                    seeds_words, several_seeds, t_band_words)
+
+#: the grey lines of this run's member sub-policies: (figure6.csv column, line style, name)
+MEMBER_LINES = (("threshold_min", ":", "min"), ("threshold_avg", "--", "avg"), ("threshold_max", "-.", "max"))
+
+
+def paper_rows(stats: StatsBundle, role: str, quantity: str) -> pd.DataFrame:
+    """paper.csv's rows of one quantity for the paper's scenario ``role`` (differ, similar), values as numbers."""
+    paper = stats.tables.get("paper")
+    if paper is None or paper.empty:  # a bundle without the paper's numbers (a test's, or an older stats stage's)
+        return pd.DataFrame(columns=["figure", "scenario", "term", "member", "quantity", "value"])
+    rows = paper[(paper["scenario"] == role) & (paper["quantity"] == quantity)].copy()
+    rows["value"] = pd.to_numeric(rows["value"], errors="coerce")
+    return rows
+
+
+def paper_best(stats: StatsBundle, role: str) -> float:
+    """The paper's best member reward in scenario ``role`` (its Fig. 4 or Fig. 6 sub-policy rewards); NaN if none."""
+    rewards = paper_rows(stats, role, "subpolicy_reward")
+    return float(rewards["value"].max()) if not rewards.empty else float("nan")
+
+
+def role_of(scenario: str, roles: dict[str, str]) -> str | None:
+    """The paper's name (differ, similar) of a configured scenario, or None if it plays no role of the paper's."""
+    return next((role for role, name in roles.items() if name == scenario), None)
+
+
+def terms_text(terms: list[int]) -> str:
+    """"1, 3, 6": picking terms as the captions list them."""
+    return ", ".join(str(t) for t in terms)
+
+
+#: the paper's code's published result files (data/paper-results/README.md): whole curves ``{role}_k{term}.csv``
+PAPER_RESULTS = Path(__file__).resolve().parents[2] / "data" / "paper-results"
+
+
+def paper_curves(role: str, paper_dir: Path | None = None) -> dict[int, list[Any]]:
+    """The paper's published reward curves of scenario ``role`` (differ, similar): term -> its curve points (one
+    run each, as published: ``index`` = training episode, ``mean`` over 5 greedy episodes). {} if none."""
+    from picker.stats.ingest import read_picker_curve_csv
+
+    folder = PAPER_RESULTS if paper_dir is None else Path(paper_dir)
+    found: dict[int, list[Any]] = {}
+    for path in sorted(folder.glob(f"{role}_k*.csv")) if folder.is_dir() else []:
+        term = path.stem[len(role) + 2:]
+        if term.isdigit():
+            found[int(term)] = read_picker_curve_csv(path, steps_per_index=1)  # step = the index as published
+    return dict(sorted(found.items()))
+
+
+def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:
+    """Fig. 2: each algorithm's sub-policy learning curves, one line per network, on one return scale."""
+    curves = stats["curves"]
+    curves = curves[curves["kind"].isin(["subpolicy", "external"])]
+    if curves.empty:
+        return None
+    algos = list(dict.fromkeys(curves["algo"]))
+    fig, axes = panel_grid(len(algos), sharey=True)  # every panel: returns on the same env
+    palette = dict(zip(dict.fromkeys(curves["arch"]), sns.color_palette("colorblind")))
+    for ax, algo in zip(axes.flat, algos):
+        for arch, group in curves[curves["algo"] == algo].groupby("arch", sort=False):
+            draw_band(ax, group, "step", "mean_ma", "ci_low_ma", "ci_high_ma", runs_label(arch, group), palette[arch])
+        ax.set(title=algo.upper(), xlabel="environment steps", ylabel="return")
+        ax.legend(title="network", fontsize=8)
+    w = stats.metadata.get("moving_average", "?")
+    n = int(curves["n_seeds"].max())
+    caption = (f"Deterministic evaluation return, mean over {n} seed(s), moving average over {w} evaluation points; "
+               f"{t_band_words(stats, curves['n_seeds'])}.")
+    pdf, png = plotting.save_figure(fig, out, "fig2_subpolicy_curves")
+    return Figure("fig2_subpolicy_curves", "Fig. 2: sub-policy learning curves", caption, pdf, png)
+
+
+def _paper_shares(stats: StatsBundle, figure: str) -> pd.DataFrame:
+    """The paper's Fig. 4 or 5 selection shares (paper.csv), integer terms; empty where it gives none."""
+    role = "differ" if figure == "4" else "similar"
+    shares = paper_rows(stats, role, "share")
+    if not shares.empty:
+        shares = shares[shares["figure"].astype(str) == figure].dropna(subset=["term"])
+        shares = shares.assign(term=shares["term"].astype(int))
+    return shares
+
+
+def _selection_panel(ax: plt.Axes, group: pd.DataFrame, members: list[str], terms: list[int], colours: dict[str, Any],
+                     paper_shares: pd.DataFrame, finals: pd.DataFrame, figure: str) -> None:
+    """One variant's bars: each member's mean share per term with its whiskers, the paper's share as a black mark on
+    the bar, and the final reward R above each term."""
+    width = 0.8 / max(1, len(members))
+    for i, member in enumerate(members):
+        m = group[group["member"] == member].set_index("term").reindex(terms)
+        x = np.arange(len(terms)) + (i - (len(members) - 1) / 2) * width
+        err = np.vstack([m["share_mean"] - m["share_ci_low"], m["share_ci_high"] - m["share_mean"]])
+        ax.bar(x, m["share_mean"], width, yerr=np.clip(err, 0, None), capsize=2, label=member,
+               color=colours[str(member)])
+    for i, member in enumerate(members):  # the paper's share beside ours: a black bar-top mark on our bar
+        x = np.arange(len(terms)) + (i - (len(members) - 1) / 2) * width
+        mine = paper_shares[paper_shares["member"] == str(member)].set_index("term")["value"]
+        at = [j for j, t in enumerate(terms) if t in mine.index]
+        if at:
+            ax.plot(x[at], [mine[terms[j]] for j in at], ls="none", marker="_", ms=14, mew=2.2, color="black",
+                    label=f"published by the paper (Fig. {figure})")
+    for j, term in enumerate(terms):
+        fr = finals[finals["term"] == term]
+        if not fr.empty:
+            ax.text(j, 1.02, f"R={float(fr['final_reward'].iloc[0]):.0f}", ha="center", fontsize=8)
+
+
+def _selection_caption(stats: StatsBundle, summary: pd.DataFrame, phase: str, figure: str, terms: list[int],
+                       paper_terms: list[int]) -> str:
+    """What the bars, the whiskers and the paper's marks of Fig. 4 or 5 are, and which terms the paper lacks."""
+    missing = [t for t in terms if t not in paper_terms]
+    if not paper_terms:
+        paper_words = f" The paper gives no selection shares for this scenario (its Fig. {figure} has none)."
+    else:
+        paper_words = (f" Black marks: the paper's Fig. {figure} shares (one run, over its own training), at "
+                       f"k = {terms_text(paper_terms)}"
+                       + (f"; the paper has no k = {terms_text(missing)}." if missing else "."))
+    counts = summary["n_seeds"] if "n_seeds" in summary else pd.Series(dtype=float)  # a bundle without the counts
+    ns = several_seeds(counts)
+    betting = (f"whiskers: the {confidence_percent(stats.metadata)}% betting confidence interval (Waudby-Smith & "
+               f"Ramdas) of the mean share over ")
+    whiskers = (betting + f"{seeds_words(ns)}, valid at any n for shares in [0, 1]"
+                if ns else betting + "seeds" if counts.empty else "every bar is one run (1 run)")
+    return (f"Fraction of environment steps each member controlled during {phase}, mean over seeds ({whiskers}); "
+            f"R is the final reward (last evaluation point)." + paper_words)
+
+
+def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> Figure | None:
+    """Fig. 4/5: env-step share per member and picking term, with interval whiskers across seeds."""
+    summary = stats["selection_summary"]
+    phase = selection_phase(stats)
+    summary = summary[(summary["scenario"] == scenario) & (summary["phase"] == phase)]
+    if summary.empty:
+        return None
+    variants = list(dict.fromkeys(summary["variant"]))
+    fig, axes = panel_grid(len(variants), max_cols=2, height=3.2)
+    members = sorted(dict.fromkeys(summary["member"]))
+    colours = member_colours(stats)
+    terms = sorted(int(t) for t in summary["term"].dropna().unique())
+    f6 = stats["figure6"]
+    paper_shares = _paper_shares(stats, figure)
+    paper_terms = sorted(set(paper_shares["term"])) if not paper_shares.empty else []
+    for ax, variant in zip(axes.flat, variants):
+        finals = f6[(f6["scenario"] == scenario) & (f6["variant"] == variant)]
+        _selection_panel(ax, summary[summary["variant"] == variant], members, terms, colours, paper_shares, finals,
+                         figure)
+        ax.set_xticks(np.arange(len(terms)), [f"k={t}" for t in terms])
+        ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=f"{scenario} / {variant}")
+        ax.yaxis.set_major_formatter(PercentFormatter(1.0))
+    figure_legend(fig, axes, title="member")
+    caption = _selection_caption(stats, summary, phase, figure, terms, paper_terms)
+    fid = f"fig{figure}_selection_{scenario}"
+    pdf, png = plotting.save_figure(fig, out, fid)
+    return Figure(fid, f"Fig. {figure}: selection shares, {scenario}", caption, pdf, png)
+
+
+def _fig6_variant(ax: plt.Axes, g: pd.DataFrame, variant: str, scale: float, color: Any) -> None:
+    """One variant's final reward against term, / ``scale``: the mean with its seed-bootstrap band and t whiskers, or
+    for a source with curves only (no final evaluation) its last curve point, as the paper plotted."""
+    g = g.sort_values("term")
+    terms = g["term"].astype(float)
+    if g["mean"].notna().any():
+        ax.plot(terms, g["mean"] / scale, "o-", color=color, label=f"{variant}: mean")
+        ax.fill_between(terms, g["seed_boot_low"] / scale, g["seed_boot_high"] / scale, color=color,
+                        alpha=0.2, lw=0, label=f"{variant}: seed bootstrap CI")
+        ax.errorbar(terms, g["mean"] / scale,
+                    yerr=np.clip(np.vstack([g["mean"] - g["t_ci_low"], g["t_ci_high"] - g["mean"]]) / scale,
+                                 0, None),
+                    fmt="none", color=color, capsize=3, lw=1)
+    else:
+        ax.plot(terms, g["final_reward"] / scale, "s-", color=color, label=f"{variant}: last curve point")
+
+
+def _fig6_paper(ax: plt.Axes, stats: StatsBundle, group: pd.DataFrame, role: str | None, scale: float) -> str | None:
+    """The paper's single-run final rewards (crosses) on the scale of its own best sub-policy, when this panel is
+    normalised and the paper has the scenario; the caption's note on the terms it lacks (None if it lacks none)."""
+    finals = paper_rows(stats, role, "final_reward") if role else pd.DataFrame()
+    best = paper_best(stats, role) if role else float("nan")
+    paper_scale = best if scale != 1.0 and np.isfinite(best) else (1.0 if scale == 1.0 else np.nan)
+    scenario = group["scenario"].iloc[0]
+    if finals.empty or not np.isfinite(paper_scale):
+        return f"the paper has no such configuration for {scenario}"
+    finals = finals.sort_values("term")
+    ax.plot(finals["term"].astype(float), finals["value"] / paper_scale, "x", color="black", ms=7,
+            label="published by the paper (one run)")
+    ax.set_xticks(sorted({int(t) for t in group["term"].dropna()} | {int(t) for t in finals["term"].dropna()}))
+    missing = sorted({int(t) for t in group["term"].dropna()} - {int(t) for t in finals["term"].dropna()})
+    return f"the paper has no k = {terms_text(missing)} on {scenario}" if missing else None
+
+
+def _fig6_caption(stats: StatsBundle, f6: pd.DataFrame, notes: list[str]) -> str:
+    """What Fig. 6's points, whiskers, band and crosses are, and the paper's missing configurations."""
+    ci = confidence_percent(stats.metadata)
+    ns = several_seeds(f6["n_seeds"])
+    band = (f"band: the {ci}% percentile bootstrap interval of the mean over {seeds_words(ns)}' "
+            f"final means ({stats.metadata.get('bootstrap_reps', '?')} resamples of seeds)" if ns
+            else "no band (1 run per term)")
+    return (f"Mean return of the final evaluation over all seeds' episodes (squares: the last curve point, for "
+            f"sources without a final evaluation), each source divided by its own best member's return (this "
+            f"run's best member here, the paper's best sub-policy reward for the paper), whiskers a "
+            f"{ci}% t interval over those episodes, {band}; grey lines the min / avg / max member reward; crosses the "
+            f"paper's single-run values (the mean of its last 5-episode evaluation point)."
+            + (" " + "; ".join(notes).capitalize() + "." if notes else ""))
+
+
+def fig6_reward_vs_term(stats: StatsBundle, out: Path, roles: dict[str, str] | None = None) -> Figure | None:
+    """Fig. 6: final reward against picking term, each source on the scale of its own best member (this run's
+    final returns / its best member's, the paper's / the paper's best sub-policy reward), raw where no best is known."""
+    f6 = stats["figure6"]
+    if f6.empty:
+        return None
+    roles = roles or {}
+    scenarios = list(dict.fromkeys(f6["scenario"]))
+    fig, axes = panel_grid(len(scenarios), max_cols=2, height=3.4)
+    notes = []
+    for ax, scenario in zip(axes.flat, scenarios):
+        group = f6[f6["scenario"] == scenario]
+        best = float(group["threshold_max"].iloc[0])
+        scale = best if np.isfinite(best) and best > 0 else 1.0
+        for (variant, g), color in zip(group.groupby("variant", sort=False), sns.color_palette("colorblind")):
+            _fig6_variant(ax, g, variant, scale, color)
+        ax.set_xticks(sorted({int(t) for t in group["term"].dropna()}))
+        for col, style, name in MEMBER_LINES:
+            ax.axhline(float(group[col].iloc[0]) / scale, color="0.3", ls=style, lw=1, label=f"{name} member")
+        note = _fig6_paper(ax, stats, group, role_of(scenario, roles), scale)
+        if note is not None:
+            notes.append(note)
+        ax.set(title=scenario, xlabel="picking term k",
+               ylabel="final return / best member" if scale != 1.0 else "final return")
+    figure_legend(fig, axes)
+    caption = _fig6_caption(stats, f6, notes)
+    pdf, png = plotting.save_figure(fig, out, "fig6_reward_vs_term")
+    return Figure("fig6_reward_vs_term", "Fig. 6: final reward against picking term, beside the paper's", caption,
+                  pdf, png)

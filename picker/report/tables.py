@@ -1,0 +1,33 @@
+"""Every table of the report, by id: the builders of each part of the report called in report order."""
+
+from __future__ import annotations
+
+from picker.report.board import board_table
+from picker.report.claim_tables import claims_levels_table, claims_table, waves_table
+from picker.report.data import StatsBundle
+from picker.report.extension_tables import aggregates_table, condition_match_table, improvement_table, tests_table
+from picker.report.formatting import Table
+from picker.report.paper_tables import figure6_sound_table, figure6_table, selection_table
+from picker.report.run_tables import (failed_runs_table, imports_sources_table, imports_table, picker_cost_table,
+                                      runs_table)
+
+
+def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Table]:
+    """Every table of the report by id. ``scenarios`` maps role (differ, similar) to a configured scenario name."""
+    meta = stats.metadata
+    out: list[Table | None] = []
+    if scenarios.get("differ"):
+        out.append(selection_table(stats, scenarios["differ"], "4", meta))
+    if scenarios.get("similar"):
+        out.append(selection_table(stats, scenarios["similar"], "5", meta))
+    for scenario in dict.fromkeys(stats["figure6"]["scenario"]):
+        out += [figure6_table(stats, scenario, meta), figure6_sound_table(stats, scenario, meta)]
+    out += [board_table(stats, meta), claims_table(stats, meta), claims_levels_table(stats, meta),
+            aggregates_table(stats, meta), improvement_table(stats, meta),
+            tests_table(stats, meta),
+            runs_table(stats, ("subpolicy", "external"), "subpolicy_runs", "Sub-policies: final evaluation per run"),
+            runs_table(stats, ("member", "random_picker", "random_actions", "oracle"), "baseline_runs",
+                       "Baselines: members alone, random pickers, random actions"),
+            imports_table(stats, meta), imports_sources_table(stats, meta), failed_runs_table(stats, meta),
+            picker_cost_table(stats, meta), condition_match_table(stats, meta), waves_table(stats, meta)]
+    return {t.id: t for t in out if t is not None}
