@@ -2,7 +2,10 @@
 
 Every Snakemake rule calls one of these commands, so any step can be rerun by hand.
 Each command lives in its stage's ``cli`` module (``picker/<stage>/cli.py``: an ``Args`` dataclass whose
-fields are the options, picker/cli.py), imported only when called (start-up stays fast).
+fields are the options, picker/cli.py), imported only when called (start-up stays fast). No module imports a
+command (pyproject.toml's import contracts): where the stage's run takes the same options, its ``Args`` is
+defined beside the run (picker/pickers/train.py, picker/baselines/evaluate.py, picker/subpolicies/train.py)
+and the command imports it from there.
 """
 
 from __future__ import annotations

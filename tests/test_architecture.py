@@ -1,6 +1,7 @@
 """The import contracts (pyproject.toml, ``[tool.importlinter]``): no import circles, commands on top, shared
-helpers below the stages (issue 37). ``lint-imports`` checks them; these tests run it, and check the one kind of
-circle its contracts cannot see (a package's ``__init__`` and one of its own modules importing each other)."""
+helpers below the stages (issue 37). ``lint-imports`` checks them; these tests run it, check that every
+top-level module of picker/ is in a layer, and check module circles over grimp's graph, which also sees the one
+kind its contracts cannot (a package's ``__init__`` and one of its own modules importing each other)."""
 
 from __future__ import annotations
 
