@@ -61,13 +61,13 @@ def verdict_cell(r: pd.Series) -> Cell:
 
 
 def cpu_text(seconds: float) -> str:
-    """"≈ 5 CPU-min" / "≈ 2.3 CPU-h": a planned cost, rounded as an estimate."""
+    """"≈ 10 CPU-min", or in CPU-hours from two hours on: a planned cost, rounded as an estimate."""
     minutes = seconds / 60
     return f"≈\u00a0{minutes / 60:.1f} CPU-h" if minutes >= 120 else f"≈\u00a0{max(minutes, 1):.0f} CPU-min"
 
 
 def decide_text(r: pd.Series) -> str:
-    """The board's short "what would decide it": "–" when decided, else "+2 agreeing seeds (≈ 5 CPU-min)",
+    """The board's short "what would decide it": "–" when decided, else "+4 agreeing seeds (≈ 10 CPU-min)",
     "train longer", or why no affordable number of runs decides it. The stats stage's full words stay in the
     claims table (column needed); the counts here are its n_needed and n."""
     if r["verdict"] != "inconclusive":

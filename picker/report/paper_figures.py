@@ -56,7 +56,8 @@ PAPER_RESULTS = Path(__file__).resolve().parents[2] / "data" / "paper-results"
 
 def paper_curves(role: str, paper_dir: Path | None = None) -> dict[int, list[Any]]:
     """The paper's published reward curves of scenario ``role`` (differ, similar): term -> its curve points (one
-    run each, as published: ``index`` = training episode, ``mean`` over 5 greedy episodes). {} if none."""
+    run each, as published: ``index`` = training episode, ``mean`` over its greedy evaluation episodes, as
+    data/paper-results/README.md describes them). {} if none."""
     from picker.stats.ingest import read_picker_curve_csv
 
     folder = PAPER_RESULTS if paper_dir is None else Path(paper_dir)

@@ -16,7 +16,7 @@ import subprocess
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import jinja2
 import markupsafe
@@ -214,13 +214,32 @@ def latex_tabular(table: Table) -> str:
     return "\n".join(lines)
 
 
+def _item_tests(env: jinja2.Environment) -> jinja2.Environment:
+    """The template tests that tell a section's items apart: ``is table``, ``is video``, ``is claim``."""
+    env.tests["table"] = lambda x: isinstance(x, Table)
+    env.tests["video"] = lambda x: isinstance(x, Video)
+    env.tests["claim"] = lambda x: isinstance(x, ClaimDetail)
+    return env
+
+
+def _html_env(templates: Path) -> jinja2.Environment:
+    """The HTML templates' environment: autoescaped, figures inlined as PNG data URIs, intervals drawn as SVG."""
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates), autoescape=True,
+                             undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
+    env.filters["data_uri"] = lambda p: "data:image/png;base64," + base64.b64encode(Path(p).read_bytes()).decode()
+    env.filters["interval_svg"] = interval_svg
+    return _item_tests(env)
+
+
 def _latex_env(templates: Path) -> jinja2.Environment:
+    """The LaTeX templates' environment: ``((( )))`` variables and ``((* *))`` blocks (braces are LaTeX's), and
+    ``e`` escaping for LaTeX."""
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates), block_start_string="((*",
                              block_end_string="*))", variable_start_string="(((", variable_end_string=")))",
                              comment_start_string="((=", comment_end_string="=))", trim_blocks=True,
                              lstrip_blocks=True, autoescape=False, undefined=jinja2.StrictUndefined)
     env.filters["e"] = latex_escape
-    return env
+    return _item_tests(env)
 
 
 def compile_pdf(tex: Path, out_pdf: Path, log: Path | None = None) -> None:
@@ -251,6 +270,41 @@ def compile_pdf(tex: Path, out_pdf: Path, log: Path | None = None) -> None:
 
 
 # ---- the whole report ----
+#: ``pick(*ids)``: the figures and tables of those ids that the data allowed, in that order
+Pick = Callable[..., list[Figure | Table]]
+
+
+def _imports_section(stats: StatsBundle, pick: Pick) -> Section:
+    """The imported sub-policies, boxed warnings for those off their expected return."""
+    return Section("imports", "Imported sub-policies",
+                   "Sub-policies people already had, verified by sha256, converted to today's SB3 and "
+                   "re-evaluated here before any picker used them. Each is checked against the return its "
+                   "source reports, where the config gives one.", pick("imports", "imports_sources"),
+                   import_warnings(stats))
+
+
+def _failed_section(stats: StatsBundle, pick: Pick) -> Section:
+    """The runs that diverged, each boxed: left out of every statistic, not silently dropped."""
+    return Section("failed", "Runs that diverged",
+                   "Runs that stopped because a number became NaN or infinite. They are not silently dropped: "
+                   "each is listed here, and every statistic of this report is computed without it.",
+                   pick("failed_runs"), failed_warnings(stats), "Diverged.")
+
+
+def _reached_section(stats: StatsBundle, pick: Pick) -> Section:
+    """The audit's waves and the claims on the first n picker seeds, worded for a sequential or a fixed design."""
+    sequential = bool((stats.metadata.get("audit") or {}).get("sequential"))
+    return Section("claims_reached", "How each verdict was reached",
+                   ("The audit's waves of picker seeds, each look's claims decided and still pursued, and why it "
+                    "stopped; then the claims across runs recomputed on the first 2, 3, ... picker seeds, in seed "
+                    "order, with this run's intervals: how each moved as seeds were added."
+                    if sequential else
+                    "The claims audit's single look (a fixed design); then the claims across runs recomputed on "
+                    "the first 2, 3, ... picker seeds, in seed order: how the interval and the verdict moved as "
+                    "seeds were added. A picture of the evidence, not a sequential test."),
+                   pick("waves", "claim_sequence"))
+
+
 def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[str, Table],
                    roles: dict[str, str]) -> list[Section]:
     """Order figures and tables into sections; items the data did not allow are simply absent."""
@@ -260,31 +314,13 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
     differ, similar = roles.get("differ", ""), roles.get("similar", "")
     details = claim_details(stats, stats.metadata)
     f6_ids = [i for s in dict.fromkeys(stats["figure6"]["scenario"]) for i in (f"fig6_{s}", f"fig6_sound_{s}")]
-    timeline_ids = [f"timeline_{s}" for s in dict.fromkeys(stats["timeline"]["scenario"])] if "timeline" in stats.tables else []
-    # only when the pipeline imported sub-policies (imports.csv has rows); warnings for those off their expected return
-    imports = ([Section("imports", "Imported sub-policies",
-                        "Sub-policies people already had, verified by sha256, converted to today's SB3 and "
-                        "re-evaluated here before any picker used them. Each is checked against the return its "
-                        "source reports, where the config gives one.", pick("imports", "imports_sources"),
-                        import_warnings(stats))]
-               if "imports" in tables else [])
-    failed = ([Section("failed", "Runs that diverged",
-                       "Runs that stopped because a number became NaN or infinite. They are not silently dropped: "
-                       "each is listed here, and every statistic of this report is computed without it.",
-                       pick("failed_runs"), failed_warnings(stats), "Diverged.")]
-              if "failed_runs" in tables else [])
-    # only when there is something to show: the audit's waves, or claim_sequence.csv's rows (>= 2 picker seeds)
-    sequential = bool((stats.metadata.get("audit") or {}).get("sequential"))
-    reached = ([Section("claims_reached", "How each verdict was reached",
-                        ("The audit's waves of picker seeds, each look's claims decided and still pursued, and why it "
-                         "stopped; then the claims across runs recomputed on the first 2, 3, ... picker seeds, in seed "
-                         "order, with this run's intervals: how each moved as seeds were added."
-                         if sequential else
-                         "The claims audit's single look (a fixed design); then the claims across runs recomputed on "
-                         "the first 2, 3, ... picker seeds, in seed order: how the interval and the verdict moved as "
-                         "seeds were added. A picture of the evidence, not a sequential test."),
-                        pick("waves", "claim_sequence"))]
-               if "claim_sequence" in figures or "waves" in tables else [])
+    timeline_ids = ([f"timeline_{s}" for s in dict.fromkeys(stats["timeline"]["scenario"])]
+                    if "timeline" in stats.tables else [])
+    # sections shown only with something in them: imports.csv's rows, failed.csv's, the audit's waves or
+    # claim_sequence.csv's rows (two picker seeds or more)
+    imports = [_imports_section(stats, pick)] if "imports" in tables else []
+    failed = [_failed_section(stats, pick)] if "failed_runs" in tables else []
+    reached = [_reached_section(stats, pick)] if "claim_sequence" in figures or "waves" in tables else []
     return [
         *failed,
         Section("claims", "Claims audit",
@@ -313,6 +349,30 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
     ]
 
 
+def report_title(config: Config) -> str:
+    """The config's ``report.title``, else what the run is: a reproduction, or a re-analysis of published results."""
+    envs = ", ".join(config.envs)
+    return (config.report_title
+            or (f"Re-analysis of published picker results on {envs}" if config.analysis_only
+                else f"Picker reproduction on {envs}"))
+
+
+def _context(stats: StatsBundle, provenance: Provenance, tables: dict[str, Table], figures: dict[str, Figure],
+             sections: list[Section], roles: dict[str, str]) -> dict[str, Any]:
+    """What both templates are rendered with."""
+    config = provenance.typed_config
+    title = report_title(config)
+    bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
+    bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
+                                                config_sha=provenance.config_sha256[:16])
+    return dict(title=title, board=tables.get("board"), board_summary=board_summary(stats),
+                budget=budget_statement(config, provenance.resolved),
+                facts=facts(config, stats, provenance), sections=sections, prov=provenance,
+                meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables),
+                cost_table=tables.get("picker_cost"), verdict_colours=VERDICT_COLOURS,
+                verdict_marks=VERDICT_MARKS, verdict_css=VERDICT_CSS)
+
+
 def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, templates: str | Path = TEMPLATES,
            pdf: bool = True, videos: list[str | Path] = ()) -> dict[str, Path]:
     """Write the whole report into ``out_dir``; return the written paths by name."""
@@ -321,8 +381,7 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     if not (templates / "report.html.j2").exists() or not (templates / "report.tex.j2").exists():
         raise ReportError(f"templates directory {templates} lacks report.html.j2 / report.tex.j2")
     watched = build_videos(list(videos), out)  # checked (and copied) before any figure is drawn
-    config = provenance.typed_config
-    roles = scenario_roles(config, stats)
+    roles = scenario_roles(provenance.typed_config, stats)
     tables = build_tables(stats, roles)
     figures = build_figures(stats, out / "figures", roles)
     sections = build_sections(stats, figures, tables, roles)
@@ -332,36 +391,9 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
                                 "each video; the PDF shows a strip of its stills.", watched))
     for table in tables.values():
         write_text(out / "tables" / f"{table.id}.tex", latex_tabular(table))
-
-    envs = ", ".join(config.envs)
-    title = (config.report_title
-             or (f"Re-analysis of published picker results on {envs}" if config.analysis_only
-                 else f"Picker reproduction on {envs}"))
-    bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
-    bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
-                                                config_sha=provenance.config_sha256[:16])
-    context = dict(title=title, board=tables.get("board"), board_summary=board_summary(stats), budget=budget_statement(config, provenance.resolved),
-                   facts=facts(config, stats, provenance), sections=sections, prov=provenance,
-                   meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables),
-                   cost_table=tables.get("picker_cost"), verdict_colours=VERDICT_COLOURS,
-                   verdict_marks=VERDICT_MARKS, verdict_css=VERDICT_CSS)
-
-    html_env = jinja2.Environment(loader=jinja2.FileSystemLoader(templates), autoescape=True,
-                                  undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
-    html_env.filters["data_uri"] = lambda p: "data:image/png;base64," + base64.b64encode(Path(p).read_bytes()).decode()
-    html_env.filters["interval_svg"] = interval_svg
-    html_env.tests["table"] = lambda x: isinstance(x, Table)
-    html_env.tests["video"] = lambda x: isinstance(x, Video)
-    html_env.tests["claim"] = lambda x: isinstance(x, ClaimDetail)
-    html = html_env.get_template("report.html.j2").render(**context)
-    write_text(out / "report.html", html)
-
-    tex_env = _latex_env(templates)
-    tex_env.tests["table"] = lambda x: isinstance(x, Table)
-    tex_env.tests["video"] = lambda x: isinstance(x, Video)
-    tex_env.tests["claim"] = lambda x: isinstance(x, ClaimDetail)
-    tex = tex_env.get_template("report.tex.j2").render(**context)
-    write_text(out / "report.tex", tex)
+    context = _context(stats, provenance, tables, figures, sections, roles)
+    write_text(out / "report.html", _html_env(templates).get_template("report.html.j2").render(**context))
+    write_text(out / "report.tex", _latex_env(templates).get_template("report.tex.j2").render(**context))
     paths = {"html": out / "report.html", "tex": out / "report.tex", "tables": out / "tables",
              "figures": out / "figures"}
     if pdf:
