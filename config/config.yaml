@@ -1,16 +1,8 @@
 # picker-bench default configuration: a quick but complete run of the whole DAG
-# (every algorithm, both networks, every picking term, a sequential claims audit). Measured end to end
-# (2026-12-18, clean clone, idle 2-core AMD EPYC): 34 min 11 s wall, 3,664 s user CPU, 144 jobs: sub-policies
-# ~10.5 min, the first wave of picker seeds ~20 min, one audit wave ~1 min, stats and report ~1.7 min; with its four
-# videos (report: videos below) 35 min 53 s, 3,837 s user CPU, 148 jobs.
-# It was 1 h 15 min before this sizing (issue 20 item 7: 45 min): two sub-policy seeds, SAC 12k steps, pickers 20k,
-# curves on two seeds, an audit cap of 1.45 planned CPU-h.
-# With the sign-test audit and the avx2 class (2026-12-21, cap 0.9; fresh clone at 97a9195): the first wave and
-# three one-seed waves (seeds 4-6), 167 jobs, 46 min 11 s wall, 3,657 CPU-s of jobs; 2 of its 8 headline claims
-# decided (README, "What the default decides"; in machine mode the same code decided 4 others).
+# (every algorithm, both networks, every picking term, a sequential claims audit), sized for about 45 minutes on
+# 2 cores. Its measured runs (wall time, CPU time, jobs, what they decided) are in docs/measurements.md.
 # Budgets (steps per sub-policy / picker) are named in each env spec: envs/<env>.yaml -> budgets.quick.
-# Measured per job (wall, one core each, 2 jobs at a time): PPO 188 s, TRPO 172, SAC 218; a picker 23 s, 64 s on
-# the curve seed (10 curve points); a baseline 9-12 s. The claims are about picker runs, so the compute left
+# The claims are about picker runs, so the compute left
 # after the sub-policies goes to picker seeds (4) rather than to final episodes (10, was 50) or sub-policy seeds.
 
 envs: [AntBulletEnv-v0]

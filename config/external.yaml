@@ -1,5 +1,5 @@
 # Pickers over imported sub-policies only: no sub-policy is trained (issue 6).
-# The checkpoints are fixtures made by a command (README, "External sub-policies"):
+# The checkpoints are fixtures made by a command (docs/reusing-policies.md):
 #   python -m tools.fixtures fixtures/external
 #   snakemake --cores 2 --configfile config/external.yaml
 # They cover the four loading cases: an SB3 2.x zip, an SB3 1.x zip pickled under old gym,

@@ -10,7 +10,7 @@
 # quotes (its 5-episode evaluations) as expected_return; the import re-evaluates every checkpoint
 # and the report flags one that lands more than `tolerance` away.
 # Cost: 2 scenarios x 6 terms x 2 variants x 5 picker seeds = 120 pickers of 500k environment steps
-# (~0.7 CPU-hour each, README "Paper scale"), about 90 CPU-hours with the baselines: a cluster run.
+# (~0.7 CPU-hour each, docs/cluster.md), about 90 CPU-hours with the baselines: a cluster run.
 
 envs: [AntBulletEnv-v0]
 budget: paper

@@ -1,6 +1,6 @@
 # Paper scale: 1M steps per sub-policy, ~500k environment steps per picker, 5 seeds,
 # every picking term, and the original code's variants beside the correct one.
-# Estimated CPU-hours: see README ("Paper scale").
+# Estimated CPU-hours: docs/cluster.md (python tools/scale_estimate.py).
 
 envs: [AntBulletEnv-v0]
 budget: paper
