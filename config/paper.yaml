@@ -32,7 +32,7 @@ picker:
 # the claims audit: seeds 0-4 are the first wave, then one seed a wave, in order, of what a still-open claim needs.
 # Each headline (what most runs do) is decided by the exact sign test, group-sequential over the looks 5, 6, ..., 12:
 # a one-part claim at 5 agreeing seeds of 5, C4 (3 terms) against the claim at 6 of 6, C1 (6 terms) at 7 of 7.
-# The first wave is ~95 CPU-h (README, Paper scale); one more seed costs per claim 0.24 (C3) to 1.58 CPU-h (C1, every
+# The first wave is ~95 CPU-h (docs/cluster.md); one more seed costs per claim 0.24 (C3) to 1.58 CPU-h (C1, every
 # term) for each scenario and variant, ~9.5 CPU-h for every open claim at once (tools/scale_estimate.py), so the cap
 # leaves room for three to four waves of everything: 8 or 9 seeds.
 audit: {sequential: true, wave: 1, max_seeds: 12, max_cpu_hours: 130}
