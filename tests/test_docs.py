@@ -28,7 +28,8 @@ Which text counts:
 A dry run of ``config/external.yaml`` needs the checkpoints that the docs' preceding command makes
 (``python -m tools.fixtures fixtures/external``); the test makes them there once if they are missing.
 
-The two set-up-and-go lines that ``.ci/run`` runs must stay in the README, exactly.
+The two set-up-and-go lines that ``.ci/run`` runs must stay in the README, exactly, and the README links every
+page of ``docs/``.
 """
 
 from __future__ import annotations
@@ -347,3 +348,9 @@ def test_readme_keeps_the_setup_lines_ci_runs() -> None:
     assert [line for line in SETUP_LINES if line not in readme_bash] == []
     ci = (ROOT / ".ci" / "run").read_text()
     assert "bash install.sh --test\n" in ci and ".venv/bin/pytest" in ci
+
+
+def test_the_readme_links_every_docs_page() -> None:
+    readme = ROOT / "README.md"
+    linked = {(readme.parent / target.partition("#")[0]).resolve() for _, page, target in links() if page == readme}
+    assert [p.name for p in PAGES[1:] if p.resolve() not in linked] == []
