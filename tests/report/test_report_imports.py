@@ -13,6 +13,7 @@ import pytest
 
 from picker.report import render as render_mod
 from picker.report.data import ReportError, load_stats
+from picker.report.latex import latex_escape
 from picker.report.provenance import collect
 from picker.report.render import render
 from report_fixtures import IMPORTS, write_fixture
@@ -83,7 +84,7 @@ def test_warning_only_for_the_import_outside_tolerance(with_imports: dict) -> No
     assert len(warn_rows) == 1 and ">old-ppo<" in warn_rows[0]
     # LaTeX: the boxed sentence in report.tex, the row in bold in the standalone tabular
     boxes = re.findall(r"\\fcolorbox\{red\}\{red!8\}\{\\parbox\{0\.92\\linewidth\}\{(.*)\}\}", with_imports["tex"])
-    assert boxes == [r"\textbf{Outside tolerance.} " + render_mod.latex_escape(OUTSIDE) + " The imported policy does "
+    assert boxes == [r"\textbf{Outside tolerance.} " + latex_escape(OUTSIDE) + " The imported policy does "
                      "not perform as its source says; check the source, its observation normalisation and time feature "
                      "before trusting results built on it."]
     body = (with_imports["out"] / "tables" / "imports.tex").read_text().split(r"\midrule", 1)[1]

@@ -20,7 +20,8 @@ from picker.report.claim_tables import CLAIMS_QUESTION_CHARS
 from picker.report.data import ReportError, load_stats
 from picker.report.provenance import collect, git_state, stage_times
 from picker.config import Config
-from picker.report.render import budget_statement, latex_escape, render
+from picker.report.latex import latex_escape
+from picker.report.render import budget_statement, render
 from report_fixtures import write_fixture, write_videos
 
 FIGURES = ["claim_sequence", "fig2_subpolicy_curves", "fig3_picker_curves", "fig4_selection_differ", "fig5_selection_similar",
@@ -402,7 +403,7 @@ def test_latex_report_compiles(rendered: dict) -> None:
     if shutil.which("latexmk") is None or shutil.which("pdflatex") is None:
         pytest.skip("latexmk/pdflatex not installed (apt-get install texlive-latex-recommended "
                     "texlive-latex-extra latexmk lmodern)")
-    from picker.report.render import compile_pdf
+    from picker.report.latex import compile_pdf
 
     pdf = rendered["out"] / "report.pdf"
     compile_pdf(rendered["paths"]["tex"], pdf)
