@@ -42,8 +42,8 @@ def fig_aggregates(stats: StatsBundle, out: Path) -> Figure | None:
         ax.set_yticklabels(labels, fontsize=7)
         ax.invert_yaxis()
     axes.flat[0].set_xlabel("normalised score")
-    caption = (f"rliable aggregate estimates (tick) with {confidence_percent(stats.metadata)}% stratified bootstrap intervals (bar) "
-               f"over runs, by label; colour is the scenario. Optimality gap: lower is better.")
+    caption = (f"rliable aggregate estimates (tick) with {confidence_percent(stats.metadata)}% stratified bootstrap "
+               f"intervals (bar) over runs, by label; colour is the scenario. Optimality gap: lower is better.")
     pdf, png = plotting.save_figure(fig, out, "aggregates")
     return Figure("aggregates", "Aggregate intervals (IQM, median, mean, optimality gap)", caption, pdf, png)
 
@@ -62,8 +62,8 @@ def fig_improvement(stats: StatsBundle, out: Path) -> Figure | None:
     ax.set_yticks(y, [f"{r.label} vs {r.baseline}" for r in imp.itertuples()], fontsize=7)
     ax.invert_yaxis()
     ax.set(xlim=(0, 1), xlabel="P(picker run > baseline run)")
-    caption = (f"Probability of improvement of each picker over its baseline, with {confidence_percent(stats.metadata)}% bootstrap "
-               f"intervals over runs; 0.5 means no difference.")
+    caption = (f"Probability of improvement of each picker over its baseline, with "
+               f"{confidence_percent(stats.metadata)}% bootstrap intervals over runs; 0.5 means no difference.")
     pdf, png = plotting.save_figure(fig, out, "improvement")
     return Figure("improvement", "Probability of improvement", caption, pdf, png)
 
@@ -81,8 +81,8 @@ def fig_profiles(stats: StatsBundle, out: Path) -> Figure | None:
             draw_band(ax, g, "tau", "fraction", "ci_low", "ci_high", label, color)
         ax.set(title=scenario, xlabel="normalised score τ", ylabel="fraction of runs > τ", ylim=(0, 1.02))
     figure_legend(fig, axes)
-    caption = (f"Performance profiles: fraction of runs scoring above τ, with {confidence_percent(stats.metadata)}% bootstrap bands "
-               f"over runs (rliable).")
+    caption = (f"Performance profiles: fraction of runs scoring above τ, with {confidence_percent(stats.metadata)}% "
+               f"bootstrap bands over runs (rliable).")
     pdf, png = plotting.save_figure(fig, out, "profiles")
     return Figure("profiles", "Performance profiles", caption, pdf, png)
 

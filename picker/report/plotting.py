@@ -45,7 +45,9 @@ def set_style() -> None:
 
 
 def save_figure(fig: plt.Figure, out_dir: Path, fid: str) -> tuple[Path, Path]:
-    """Write ``fig`` to ``out_dir/<fid>.pdf`` and ``.png`` atomically and close it; the two paths."""
+    """Write ``fig`` to ``out_dir/<fid>.pdf`` and ``.png`` atomically and close it; the two paths.
+
+    Every figure module calls it as ``plotting.save_figure``, so that a test can wrap it in this one place."""
     paths = []
     for ext in ("pdf", "png"):
         path = out_dir / f"{fid}.{ext}"
@@ -138,7 +140,7 @@ def t_band_words(stats: StatsBundle, column: pd.Series) -> str:
     ns = several_seeds(column)
     if not ns:
         return "every curve is one run (1 run: no band)"
-    return (f"band: the {confidence_percent(stats.metadata)}% Student-t interval of the mean over {seeds_words(ns)} at each "
-            f"evaluation point, its bounds under the same moving average (the paper's normal-theory band: it assumes normal "
-            f"seeds and under-covers when a minority collapse, tests/stats/test_coverage.py, so it decides no claim); "
-            f"curves marked '(1 run)' have no band")
+    return (f"band: the {confidence_percent(stats.metadata)}% Student-t interval of the mean over {seeds_words(ns)} at "
+            f"each evaluation point, its bounds under the same moving average (the paper's normal-theory band: it "
+            f"assumes normal seeds and under-covers when a minority collapse, tests/stats/test_coverage.py, so it "
+            f"decides no claim); curves marked '(1 run)' have no band")
