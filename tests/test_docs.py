@@ -24,6 +24,8 @@ Which text counts:
 
   Anything else fails, naming the page and line: teach this table the new kind of command.
 - **YAML**: every fenced ``yaml`` block parses.
+- **paths**: a path in inline code that starts with a folder of the tree (``picker/``, ``tools/``, ``config/``, ...)
+  and has no placeholder (``{env}``, ``<Name>``, ``*``) exists.
 
 A dry run of ``config/external.yaml`` needs the checkpoints that the docs' preceding command makes
 (``python -m tools.fixtures fixtures/external``); the test makes them there once if they are missing.
@@ -354,3 +356,22 @@ def test_the_readme_links_every_docs_page() -> None:
     readme = ROOT / "README.md"
     linked = {(readme.parent / target.partition("#")[0]).resolve() for _, page, target in links() if page == readme}
     assert [p.name for p in PAGES[1:] if p.resolve() not in linked] == []
+
+
+#: top-level folders of this repository: a path in inline code that starts with one names a file of the tree
+TREE_FOLDERS = ("picker/", "tools/", "bench/", "tests/", "config/", "envs/", "workflow/", "docs/", "profiles/",
+                "data/", "report/", ".ci/")
+
+
+def test_paths_in_inline_code_exist() -> None:
+    """`picker/stats/`, `tools/cpu_paths.py`, ...: a file or folder the docs name in code must be in the tree."""
+    missing = []
+    for page in PAGES:
+        for number, text in prose(page, keep_code=True):
+            for match in INLINE_CODE.finditer(text):
+                for word in match.group(0).strip("`").split():
+                    word = word.rstrip(",.;:)").split("::")[0]
+                    if word.startswith(TREE_FOLDERS) and not re.search(r"[{}<>*|$]", word) \
+                            and not (ROOT / word).exists():
+                        missing.append(f"{where(page, number)}: {word}")
+    assert missing == []
