@@ -30,7 +30,7 @@ from datetime import datetime
 from pathlib import Path
 
 STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
-RULE = re.compile(r"^(?:local)?rule (\w+):$")
+RULE = re.compile(r"^(?:local)?(?:rule|checkpoint) (\w+):$")
 FINISHED = re.compile(r"^Finished jobid: (\d+)")
 FIELD = re.compile(r"^\s+(input|output|jobid|threads|wildcards|benchmark): (.*)$")
 
@@ -235,12 +235,13 @@ def render(result: dict) -> str:
                      f"outside the jobs' benchmarks: {result['outside_benchmarks_cpu_s']:.0f} CPU-s")
     lines.append("seconds with n job threads running: " +
                  ", ".join(f"{n}: {s:.0f}" for n, s in result["concurrency_s"].items()))
-    lines += ["", f"critical path: {result['critical_path_s']:.0f} s "
-              f"({result['critical_path_s'] / wall:.0%} of the wall)" if wall else "critical path: -"]
+    work = sum(step["wall_s"] for step in result["critical_path"])
+    lines += ["", f"critical path: {result['critical_path_s']:.0f} s ({result['critical_path_s'] / wall:.0%} of the "
+              f"wall): {work:.0f} s in its jobs, {result['critical_path_s'] - work:.0f} s waiting (a job is ready once "
+              f"its inputs are, or at the run's start)" if wall else "critical path: -"]
     for step in result["critical_path"]:
         where = step["outputs"][0] if step["outputs"] else ""
-        lines.append(f"  {step['rule']:<24} {step['wall_s']:>7.0f} s  (started {step['wait_s']:.0f} s after its "
-                     f"input)  {where}")
+        lines.append(f"  {step['rule']:<24} {step['wall_s']:>7.0f} s, after {step['wait_s']:.0f} s ready  {where}")
     return "\n".join(lines)
 
 

@@ -89,4 +89,5 @@ def test_the_accounting_adds_up_to_the_cores_and_names_the_cpu_outside_the_bench
     assert result["outside_benchmarks_cpu_s"] == 192.5 - 137.5
     assert result["critical_path_s"] == 120
     text = run_accounting.render(result)
-    assert "outside the jobs' benchmarks: 55 CPU-s" in text and "critical path: 120 s (100% of the wall)" in text
+    assert "outside the jobs' benchmarks: 55 CPU-s" in text
+    assert "critical path: 120 s (100% of the wall): 113 s in its jobs, 7 s waiting" in text
