@@ -154,6 +154,12 @@ def test_an_altered_checkpoint_fails_the_golden_check_and_is_named_with_the_mach
     golden.write_text("# a comment line\n" + "\n".join(_digest_lines(capsys)) + "\n")
     assert verify.main([str(root), "--digest", "--against", str(golden)]) == 0
     assert "the digest equals" in capsys.readouterr().out
+    captured = tmp_path / "captured.txt"  # the command's whole output, its own verify: notes included
+    assert verify.main([str(root), "--digest"]) == 0
+    captured.write_text(capsys.readouterr().out)
+    assert "verify: results/config.json's sha256" in captured.read_text()
+    assert verify.main([str(root), "--digest", "--against", str(captured)]) == 0
+    assert "the digest equals" in capsys.readouterr().out
     checkpoint = root / SUB / "checkpoints" / "step00000512.zip"
     checkpoint.write_bytes(checkpoint.read_bytes() + b"altered")
     assert verify.main([str(root), "--digest", "--against", str(golden)]) == 1

@@ -44,7 +44,7 @@ def parse_digest(path: Path) -> tuple[str, dict[str, str]]:
     for number, line in enumerate(lines, start=1):
         if line.startswith("digest "):
             digest = line.split()[1]
-        elif line.strip() and not line.startswith("#"):
+        elif line.strip() and not line.startswith(("#", "verify:")):  # verify: the command's own notes
             sha, _, rel = line.partition("  ")
             if len(sha) != 64 or not rel:
                 raise DigestError(f"--against {path}, line {number}: {line!r} is not '<sha256>  <path>'; expected "
