@@ -2,7 +2,7 @@
 
 A spec names the gymnasium id, the module whose import registers it, wrappers applied to
 every instance, hyperparameter presets per algorithm and budgets by name. Adding an
-environment to picker-bench means adding one such file (see README, "Adding an environment").
+environment to picker-bench means adding one such file (docs/adding-an-environment.md).
 """
 
 from __future__ import annotations

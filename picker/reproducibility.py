@@ -50,9 +50,8 @@ CHECKED_ON: dict[str, list[str]] = {
 #: the CPU flags (/proc/cpuinfo) the avx2 class needs: the kernels it pins use them
 AVX2_FLAGS = ("avx2", "fma")
 
-#: The environment of every job in portable mode. Measured on one machine (Xeon, AVX-512; torch 2.13,
-#: numpy 2.4.6), each knob alone against the default, in separate processes (README, "Reproducibility:
-#: portable or machine"): what changes bits, and what it costs (SAC training, CPU time, bench/bench_portable.py).
+#: The environment of every job in portable mode: each library on its generic x86-64 path. Which knob changes which
+#: bits, and what the class costs: docs/reproducibility.md (its measurements: docs/measurements.md).
 PORTABLE_ENV: dict[str, str] = {
     # torch's ATen kernels built for the baseline ISA instead of AVX2/AVX-512. Changes bits (matmul, tanh,
     # exp, Linear, an MLP's Adam steps): (a @ b).tanh().sum() -2.290737152 native vs -2.290803909
@@ -94,7 +93,7 @@ PORTABLE_ENV: dict[str, str] = {
 
 
 #: The environment of every job in the avx2 class: each library on its AVX2 code path, and MKL out of the numbers.
-#: What each knob does and what it was measured to change: tools/bits_by_level.py and the README.
+#: What each knob does and what it was measured to change: tools/bits_by_level.py and docs/reproducibility.md.
 AVX2_ENV: dict[str, str] = {
     # torch's ATen kernels built for AVX2 (on the CPUs that have AVX-512 they would take those): the same bits
     # as AVX-512's in every op tools/bits_by_level.py probes on an AMD EPYC, SAC, PPO and the TD update included.

@@ -4,7 +4,7 @@ The import stage turns every external policy named in the config into the projec
 format (``results/{env}/external/{name}/``: an SB3 2.x ``policy.zip``, ``normalization.npz``,
 ``summary.json``), so that the picker stage never opens a foreign file.
 
-Security model (see README, "External sub-policies"):
+Security model (docs/reusing-policies.md):
 
 * only files named in the config are opened (for a zoo folder: the model zip, ``<env>/config.yml``
   and ``<env>/vecnormalize.pkl`` inside the named folder);

@@ -58,9 +58,7 @@ properties:
       at its Haswell core type and torch's matrix products through numpy's OpenBLAS instead of MKL
       (picker/blas.py), bitwise equal on any x86-64 CPU with AVX2 and FMA, Intel or AMD; machine: the
       libraries choose kernels by CPU, results repeat on this CPU only. Recorded with the effective settings in results/config.json.
-      Default avx2: bench/bench_portable.py measured it at 1.01x machine's CPU time on PPO, 1.18x on SAC and
-      1.04-1.09x on picker training (portable: 1.9x over the same work); README, "Reproducibility: avx2,
-      portable or machine".
+      Default avx2. What each class pins and costs: docs/reproducibility.md.
     type: string
     enum: [portable, avx2, machine]
     default: avx2
