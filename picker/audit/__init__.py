@@ -19,7 +19,7 @@ claims are computed once, on every seed of ``picker.seeds``. With ``sequential: 
   :mod:`picker.resources`, the same on every machine, so the waves are too) past ``max_cpu_hours``.
 - The audit stops when no claim is pursued, at ``max_seeds``, or at the CPU cap: ``waves.csv`` says which.
 
-The Snakemake checkpoint ``audit`` (workflow/rules/audit.smk) runs :func:`picker.audit.plan.audit` after
+The Snakemake checkpoint ``audit`` (workflow/rules/audit.smk) runs :func:`picker.stats.audit.audit` after
 each wave (``python -m picker audit``, :mod:`picker.audit.cli`) and writes the next wave's files
 (``results/audit/wave{w}.json``); the stats stage runs the same function on every wave's results and
 writes ``waves.csv`` and the frozen claims.

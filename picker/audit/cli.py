@@ -1,4 +1,4 @@
-"""``python -m picker audit --wave W FILE ...``: the sequential audit's look after wave W (picker/audit/plan.py).
+"""``python -m picker audit --wave W FILE ...``: the sequential audit's look after wave W (picker/stats/audit.py).
 
 Reads the listed result files (every wave up to W), recomputes the claims at each look, and writes
 ``results/audit/wave{W}.json``: the claims decided and still open, and the next wave's seeds and files

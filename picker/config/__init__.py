@@ -171,7 +171,7 @@ def _check_audit(config: dict[str, Any], source: str) -> None:
 
 @dataclass(frozen=True)
 class Audit:
-    """Config ``audit``: how the claims audit spends picker seeds (picker/audit/plan.py)."""
+    """Config ``audit``: how the claims audit spends picker seeds (picker/stats/audit.py)."""
 
     sequential: bool
     wave: int

@@ -163,7 +163,7 @@ claim_cost.csv
     mean over its runs; an added seed runs no curve evaluations; a baseline's final evaluation estimated as
     the pickers'). A timing, so kept out of claims.csv, whose bytes depend on the results alone.
 waves.csv
-    One row per look of the claims audit (picker/audit/plan.py; one row for a fixed design): ``wave``,
+    One row per look of the claims audit (picker/stats/audit.py; one row for a fixed design): ``wave``,
     ``n_seeds`` and ``seeds`` (the first n picker seeds, in order), ``new_seeds`` and ``runs`` (the picker and
     baseline runs the wave added), ``planned_cpu_seconds`` / ``planned_cpu_total`` (the job-cost model's
     CPU-seconds of the wave and of the run so far, the first wave with its sub-policies: the same on every

@@ -20,7 +20,7 @@ import pandas as pd
 from picker import layout
 from picker.config import Config
 from picker.io import atomic_path, read_json, write_json
-from picker.audit import plan as audit_mod
+from picker.stats import audit as audit_mod
 from picker.stats import claims as claims_mod
 from picker.stats import collect as collect_mod
 from picker.stats import tables
@@ -81,7 +81,7 @@ def claim_roles(config: Config) -> tuple[dict[str, str], dict[str, dict[str, str
 
 def run_audit(config: Config, collection: collect_mod.Collection, upto: int | None = None,
               s: tables.Settings | None = None, selections: pd.DataFrame | None = None) -> audit_mod.Result:
-    """The claims audit (picker/audit/plan.py) on ``collection``, priced by the job-cost model of the DAG.
+    """The claims audit (picker/stats/audit.py) on ``collection``, priced by the job-cost model of the DAG.
     ``s`` and ``selections``: the settings and selections table, if the caller has already computed them."""
     from picker.workflow import Stages  # the job-cost model of the rules; imports Snakemake
 

@@ -39,7 +39,7 @@ class Settings:
     affordable_seeds: int = schema_default("stats.claims.affordable_seeds")  # claims: "seeds it would take" beyond this are not affordable
     affordable_episodes: int = schema_default("stats.claims.affordable_episodes")  # claims: likewise for episodes at the within-run level
     reference_scores: dict[str, dict[str, float]] = field(default_factory=dict)  # env -> {random, expert}
-    #: the sequential audit's planned cumulative seed counts (picker/audit/plan.py); () for a fixed design
+    #: the sequential audit's planned cumulative seed counts (picker/stats/audit.py); () for a fixed design
     looks: tuple[int, ...] = ()
     #: picker seeds at the look the claims are computed at (the sequential audit's; 0 for a fixed design)
     n_seeds: int = 0

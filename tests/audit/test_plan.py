@@ -1,4 +1,4 @@
-"""The claims audit over picker seeds (picker/audit/plan.py): one look for a fixed design; waves for a
+"""The claims audit over picker seeds (picker/stats/audit.py): one look for a fixed design; waves for a
 sequential one, taken in order, running only what an open claim needs, with verdicts frozen where decided.
 
 The fixture is a "differ" scenario (members a 1000, b 500, c 250: scenario base 583.3) with pickers at
@@ -22,7 +22,7 @@ import pandas as pd
 import pytest
 
 from picker.config import Audit
-from picker.audit import plan as audit_mod
+from picker.stats import audit as audit_mod
 from picker.stats import claims
 from picker.stats.collect import Collection
 from picker.stats.ingest import Run

@@ -1,5 +1,5 @@
 # audit stage (sequential claims audit only, config audit.sequential: true): after each wave of picker seeds,
-# recompute the claims and plan the next wave (picker/audit/plan.py). A checkpoint: the next wave's jobs are
+# recompute the claims and plan the next wave (picker/stats/audit.py). A checkpoint: the next wave's jobs are
 # known only once it has run. The stats stage reads every wave's results (common.smk: audit_later_files).
 
 

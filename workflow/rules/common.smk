@@ -45,7 +45,7 @@ wildcard_constraints:
     **{name: _alternatives(values) for name, values in STAGES.wildcard_values().items()},
 
 
-# ---- the sequential claims audit (audit.smk; picker/audit/plan.py): waves of picker seeds ----
+# ---- the sequential claims audit (audit.smk; picker/stats/audit.py): waves of picker seeds ----
 def audit_record(wave):
     """results/audit/wave{wave}.json, once the checkpoint of that wave has run (Snakemake re-evaluates after it)."""
     return read_json(checkpoints.audit.get(wave=wave).output[0])  # a damaged record is named, not a traceback

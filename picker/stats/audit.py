@@ -1,4 +1,8 @@
-"""The claims audit's plan: its looks, what each decides, and the next wave (see :mod:`picker.audit`)."""
+"""The claims audit's plan: its looks, what each decides, and the next wave (the method: :mod:`picker.audit`).
+
+Built on the claims (:mod:`picker.stats.claims`); the stats stage (:mod:`picker.stats.run`) and the audit
+stage's command (:mod:`picker.audit.cli`) both run :func:`audit`.
+"""
 
 from __future__ import annotations
 
