@@ -248,6 +248,8 @@ def check_for(tokens: list[str], line: str) -> Check | str:
         text = script.read_text()
         missing = [flag for flag in args[1:] if flag.startswith("-") and flag not in text]
         return f"{args[0]} does not handle {missing}" if missing else Check(("true",))
+    if program == "lint-imports":  # the import contracts (pyproject.toml), which tests/test_architecture.py runs
+        return Check((str(Path(SNAKEMAKE).parent / "lint-imports"), "--help"))
     if program == "pytest":
         missing = [a for a in args if not a.startswith("-") and not (ROOT / a.split("::")[0]).exists()]
         return f"pytest of paths that do not exist: {missing}" if missing else Check(("true",))
