@@ -32,7 +32,9 @@ from pathlib import Path
 STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
 RULE = re.compile(r"^(?:local)?(?:rule|checkpoint) (\w+):$")
 FINISHED = re.compile(r"^Finished jobid: (\d+)")
-FIELD = re.compile(r"^\s+(input|output|jobid|threads|wildcards|benchmark): (.*)$")
+FIELD = re.compile(r"^\s+(input|output|jobid|threads|wildcards|benchmark|log): (.*)$")
+#: the line every job's command ends its log with (picker/__main__.py, cpu_line)
+CPU_LINE = re.compile(r"^picker cpu: (.*)$")
 
 
 @dataclass
@@ -47,7 +49,10 @@ class Job:
     inputs: list[str] = field(default_factory=list)
     outputs: list[str] = field(default_factory=list)
     benchmark: str | None = None
+    log: str | None = None
     cpu_s: float | None = None
+    own_cpu_s: float | None = None
+    startup_cpu_s: float | None = None
 
     @property
     def wall(self) -> float:
@@ -69,7 +74,8 @@ def parse_log(lines: list[str]) -> tuple[list[Job], float]:
         if current is not None and "jobid" in current:
             jobs[current["jobid"]] = Job(current["jobid"], current["rule"], current["start"],
                                          threads=current.get("threads", 1), inputs=current.get("input", []),
-                                         outputs=current.get("output", []), benchmark=current.get("benchmark"))
+                                         outputs=current.get("output", []), benchmark=current.get("benchmark"),
+                                         log=current.get("log"))
 
     for line in lines:
         line = line.rstrip("\n")
@@ -98,8 +104,8 @@ def parse_log(lines: list[str]) -> tuple[list[Job], float]:
                 current[key] = [part.strip() for part in value.split(",") if part.strip()]
             elif key in ("jobid", "threads"):
                 current[key] = int(value)
-            elif key == "benchmark":
-                current[key] = value.strip()
+            elif key in ("benchmark", "log"):
+                current[key] = value.split(",")[0].strip()
     close()
     span = (last - first).total_seconds() if first else 0.0
     return sorted(jobs.values(), key=lambda job: (job.start, job.jobid)), span
@@ -115,6 +121,19 @@ def read_benchmarks(jobs: list[Job], root: Path) -> None:
                 job.cpu_s = float(values[header.index("cpu_time")])
             except (ValueError, IndexError):
                 job.cpu_s = None
+
+
+def read_cpu_lines(jobs: list[Job], root: Path) -> None:
+    """Each job's own CPU and start-up from the last ``picker cpu:`` line of its log (None without one)."""
+    for job in jobs:
+        if not job.log or not (root / job.log).is_file():
+            continue
+        lines = [m.group(1) for line in (root / job.log).read_text(errors="replace").splitlines()
+                 if (m := CPU_LINE.match(line))]
+        if lines:
+            fields = dict(pair.split("=", 1) for pair in lines[-1].split() if "=" in pair)
+            job.own_cpu_s = float(fields["user_s"]) + float(fields["system_s"])
+            job.startup_cpu_s = float(fields["startup_user_s"]) + float(fields["startup_system_s"])
 
 
 def read_time(path: Path) -> dict[str, float]:
@@ -187,23 +206,32 @@ def concurrency(jobs: list[Job], span: float) -> dict[int, float]:
 def account(root: Path, log: Path, cores: int, time_file: Path | None) -> dict:
     jobs, span = parse_log(log.read_text().splitlines())
     read_benchmarks(jobs, root)
+    read_cpu_lines(jobs, root)
     running = [job for job in jobs if job.finish is None]
     for job in running:  # a log of a run that has not ended: count them up to its last stamp
         job.finish = span
     wall = span
     per_rule: dict[str, dict] = {}
     for job in jobs:
-        row = per_rule.setdefault(job.rule, {"jobs": 0, "wall_s": 0.0, "busy_core_s": 0.0, "cpu_s": 0.0})
+        row = per_rule.setdefault(job.rule, {"jobs": 0, "wall_s": 0.0, "busy_core_s": 0.0, "cpu_s": 0.0,
+                                             "recorded": 0, "own_cpu_s": 0.0, "startup_cpu_s": 0.0})
         row["jobs"] += 1
         row["wall_s"] += job.wall
         row["busy_core_s"] += job.wall * job.threads
         row["cpu_s"] += job.cpu_s or 0.0
+        if job.own_cpu_s is not None:
+            row["recorded"] += 1
+            row["own_cpu_s"] += job.own_cpu_s
+            row["startup_cpu_s"] += job.startup_cpu_s
     busy = sum(row["busy_core_s"] for row in per_rule.values())
     job_cpu = sum(row["cpu_s"] for row in per_rule.values())
+    own_cpu = sum(row["own_cpu_s"] for row in per_rule.values())
+    recorded = sum(row["recorded"] for row in per_rule.values())
     result = {"log": str(log), "cores": cores, "wall_s": wall, "jobs": len(jobs), "unfinished": len(running),
               "per_rule": per_rule,
               "core_s": cores * wall, "busy_core_s": busy, "idle_core_s": cores * wall - busy,
-              "benchmarked_cpu_s": job_cpu, "concurrency_s": concurrency(jobs, span),
+              "benchmarked_cpu_s": job_cpu, "recorded_jobs": recorded, "own_cpu_s": own_cpu,
+              "startup_cpu_s": sum(row["startup_cpu_s"] for row in per_rule.values()), "concurrency_s": concurrency(jobs, span),
               "critical_path": [{"rule": job.rule, "jobid": job.jobid, "wall_s": job.wall, "wait_s": wait,
                                  "outputs": job.outputs[:1]} for job, wait in critical_path(jobs)]}
     result["critical_path_s"] = sum(step["wall_s"] + step["wait_s"] for step in result["critical_path"])
@@ -211,6 +239,8 @@ def account(root: Path, log: Path, cores: int, time_file: Path | None) -> dict:
         tree = read_time(time_file)
         result["time"] = tree
         result["outside_benchmarks_cpu_s"] = tree["user_s"] + tree["system_s"] - job_cpu
+        if recorded:
+            result["outside_jobs_cpu_s"] = tree["user_s"] + tree["system_s"] - own_cpu
     return result
 
 
@@ -219,20 +249,32 @@ def render(result: dict) -> str:
     unfinished = f" ({result['unfinished']} not finished)" if result["unfinished"] else ""
     lines = [f"run: {result['jobs']} jobs{unfinished}, {wall:.0f} s wall ({wall / 60:.1f} min) on {result['cores']} cores "
              f"({result['log']})", "",
-             f"{'rule':<26}{'jobs':>6}{'wall s':>10}{'busy core-s':>13}{'bench CPU-s':>13}{'CPU/busy':>10}"]
+             f"{'rule':<26}{'jobs':>6}{'wall s':>10}{'busy core-s':>13}{'bench CPU-s':>13}{'own CPU-s':>11}"
+             f"{'start-up':>10}{'own/busy':>10}"]
     for rule, row in sorted(result["per_rule"].items(), key=lambda kv: -kv[1]["busy_core_s"]):
-        ratio = row["cpu_s"] / row["busy_core_s"] if row["busy_core_s"] else float("nan")
+        if row["recorded"]:
+            own = row["own_cpu_s"]
+            ratio = f"{own / row['busy_core_s']:.2f}" if row["busy_core_s"] else "-"
+            own_text, startup = f"{own:.0f}", f"{row['startup_cpu_s']:.0f}"
+        else:
+            own_text = startup = ratio = "-"
         lines.append(f"{rule:<26}{row['jobs']:>6}{row['wall_s']:>10.0f}{row['busy_core_s']:>13.0f}"
-                     f"{row['cpu_s']:>13.0f}{ratio:>10.2f}")
+                     f"{row['cpu_s']:>13.0f}{own_text:>11}{startup:>10}{ratio:>10}")
     lines += ["", f"core-seconds: {result['core_s']:.0f} = {result['busy_core_s']:.0f} busy in jobs "
               f"({result['busy_core_s'] / result['core_s']:.0%}) + {result['idle_core_s']:.0f} with no job "
               f"({result['idle_core_s'] / result['core_s']:.0%})",
               f"jobs' benchmarked CPU: {result['benchmarked_cpu_s']:.0f} s "
               f"({result['benchmarked_cpu_s'] / result['busy_core_s']:.0%} of their busy core-seconds)"]
+    if result["recorded_jobs"]:
+        lines.append(f"jobs' own CPU (their logs' 'picker cpu:' lines, {result['recorded_jobs']} of {result['jobs']} "
+                     f"jobs): {result['own_cpu_s']:.0f} s, of which start-up (interpreter, imports) "
+                     f"{result['startup_cpu_s']:.0f} s")
     if "time" in result:
         tree = result["time"]
         lines.append(f"process tree (/usr/bin/time): {tree['user_s']:.0f} s user + {tree['system_s']:.0f} s system; "
-                     f"outside the jobs' benchmarks: {result['outside_benchmarks_cpu_s']:.0f} CPU-s")
+                     f"outside the jobs' benchmarks: {result['outside_benchmarks_cpu_s']:.0f} CPU-s"
+                     + (f"; outside the jobs' own records (Snakemake, its shells, jobs without a record): "
+                        f"{result['outside_jobs_cpu_s']:.0f} CPU-s" if "outside_jobs_cpu_s" in result else ""))
     lines.append("seconds with n job threads running: " +
                  ", ".join(f"{n}: {s:.0f}" for n, s in result["concurrency_s"].items()))
     work = sum(step["wall_s"] for step in result["critical_path"])

@@ -20,6 +20,7 @@ Finished jobid: 1 (Rule: config)
 localrule train:
     input: results/config.json
     output: results/a/summary.json, results/a/checkpoints
+    log: logs/train/a.log
     jobid: 2
     benchmark: benchmarks/train/a.tsv
     wildcards: name=a
@@ -27,6 +28,7 @@ localrule train:
 localrule train:
     input: results/config.json
     output: results/b/summary.json, results/b/checkpoints
+    log: logs/train/b.log
     jobid: 3
     benchmark: benchmarks/train/b.tsv
 [Tue Dec 22 02:00:53 2026]
@@ -60,6 +62,12 @@ def _write_run(root: Path) -> Path:
         bench = root / "benchmarks" / f"{name}.tsv"
         bench.parent.mkdir(parents=True, exist_ok=True)
         bench.write_text(f"s\th:m:s\tmax_rss\tcpu_time\n1.0\t0:00:01\t10\t{cpu}\n")
+    # the jobs' own records (picker/__main__.py): a's CPU beyond its benchmark's last sample; b without a record
+    (root / "logs" / "train").mkdir(parents=True)
+    (root / "logs" / "train" / "a.log").write_text(
+        "argv[0]=\ntraining\npicker cpu: command=subpolicies user_s=97.000 system_s=1.000 wall_s=100.000 "
+        "startup_user_s=2.250 startup_system_s=0.250\n")
+    (root / "logs" / "train" / "b.log").write_text("training\n")
     return log
 
 
@@ -87,7 +95,32 @@ def test_the_accounting_adds_up_to_the_cores_and_names_the_cpu_outside_the_bench
     assert result["busy_core_s"] == busy and result["idle_core_s"] == 2 * 120 - busy
     assert result["benchmarked_cpu_s"] == 2.5 + 90 + 45  # evaluate and report have no benchmark file
     assert result["outside_benchmarks_cpu_s"] == 192.5 - 137.5
+    assert (result["recorded_jobs"], result["own_cpu_s"], result["startup_cpu_s"]) == (1, 98.0, 2.5)
+    assert result["per_rule"]["train"]["recorded"] == 1 and result["outside_jobs_cpu_s"] == 192.5 - 98.0
     assert result["critical_path_s"] == 120
     text = run_accounting.render(result)
     assert "outside the jobs' benchmarks: 55 CPU-s" in text
     assert "critical path: 120 s (100% of the wall): 113 s in its jobs, 7 s waiting" in text
+
+
+def test_a_job_ends_its_log_with_its_own_cpu_when_the_workflow_asks(tmp_path):
+    """picker/__main__.py prints the line tools/run_accounting.py reads, only under PICKER_CPU_RECORD=1 (which
+    workflow/rules/common.smk sets for every job)."""
+    import os
+    import subprocess
+    import sys
+
+    command = [sys.executable, "-m", "picker", "config", "config/smoke.yaml"]
+    root = Path(__file__).resolve().parents[2]
+    env = {k: v for k, v in os.environ.items() if k != "PICKER_CPU_RECORD"}
+    quiet = subprocess.run(command, cwd=root, env=env, capture_output=True, text=True, check=True)
+    assert "picker cpu:" not in quiet.stderr
+    loud = subprocess.run(command, cwd=root, env={**env, "PICKER_CPU_RECORD": "1"}, capture_output=True, text=True,
+                          check=True)
+    line = loud.stderr.strip().splitlines()[-1]
+    assert run_accounting.CPU_LINE.match(line), line
+    log = tmp_path / "job.log"
+    log.write_text(loud.stdout + loud.stderr)
+    job = run_accounting.Job(1, "config", 0.0, log="job.log")
+    run_accounting.read_cpu_lines([job], tmp_path)
+    assert 0 < job.startup_cpu_s <= job.own_cpu_s

@@ -20,6 +20,10 @@ from picker.workflow import Stages, stage_benchmarks
 # one that runs Snakemake (a venv need not be activated), here and in cluster jobs.
 os.environ["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")])
 
+# Every job's command ends its log with its own CPU-seconds and start-up (picker/__main__.py's cpu_line), which
+# tools/run_accounting.py reads: Snakemake's benchmarks sample a job's CPU too seldom to account for it.
+os.environ["PICKER_CPU_RECORD"] = "1"
+
 # Config `reproducibility` (picker/reproducibility.py): in portable mode every job runs with torch, MKL, numpy,
 # OpenBLAS and oneDNN on their generic x86-64 paths and one thread. They must be in the environment before a
 # job's python loads torch and numpy, so they are set here, once, and inherited by every job (a cluster job
