@@ -304,6 +304,10 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         log = logs[-1]
     result = account(opts.root, log, opts.cores, opts.time)
+    if not result["jobs"] or not result["wall_s"]:
+        print(f"run_accounting: {log} names no job that ran (a --quiet run logs none; run without --quiet)",
+              file=sys.stderr)
+        return 2
     print(render(result))
     if opts.json:
         opts.json.write_text(json.dumps(result, indent=1))
