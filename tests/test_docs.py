@@ -219,6 +219,10 @@ def check_for(tokens: list[str], line: str) -> Check | str:
             return f"eval of something other than $(COMMAND): {line}"
         parts = simple_commands(inner[1])
         return check_for(parts[0], line) if len(parts) == 1 else f"eval of more than one command: {line}"
+    if program == "time":  # /usr/bin/time [-v] [-o FILE] COMMAND: check the command it times
+        while args and args[0].startswith("-"):
+            args = args[2:] if args[0] in ("-o", "-f", "--output", "--format") else args[1:]
+        return check_for(args, line) if args else f"time of no command: {line}"
     if program in ("python", "python3"):
         if args[:1] == ["-m"] and len(args) >= 2:
             module, rest = args[1], args[2:]
