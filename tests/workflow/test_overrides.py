@@ -86,7 +86,7 @@ def test_invalid_overrides_name_the_real_problem(entries: list[str], message: st
 
 
 def test_readme_override_example_dry_runs_with_three_seeds() -> None:
-    """The README's own example, run by Snakemake itself (a dry run: nothing is trained)."""
+    """docs/configuration.md's override example, run by Snakemake itself (a dry run: nothing is trained)."""
     out = subprocess.run([str(SNAKEMAKE), "-n", "--nolock", "--quiet", "rules", "--config",
                           "envs=[HopperBulletEnv-v0]", "seeds=[0,1,2]", "picker={seeds: [0, 1, 2]}"],
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
@@ -98,7 +98,9 @@ def test_readme_override_example_dry_runs_with_three_seeds() -> None:
 
 def test_budget_overrides_reach_the_jobs_and_the_banner() -> None:
     """`budgets:` replaces the env spec's step counts for one run: in every job's command and in the report."""
-    out = subprocess.run([str(SNAKEMAKE), "-n", "--nolock", "-p", "--configfile", str(ROOT / "config" / "smoke.yaml"),
+    # --forceall: every job's command, even where a smoke run in this tree has made its outputs already
+    out = subprocess.run([str(SNAKEMAKE), "-n", "--forceall", "--nolock", "-p",
+                          "--configfile", str(ROOT / "config" / "smoke.yaml"),
                           "--config", "budgets={picker: {timesteps: 3000}, subpolicy: {sac: {timesteps: 600}}}"],
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
