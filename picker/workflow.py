@@ -30,6 +30,12 @@ from picker.scenarios.build import ScenarioError, member_names, parse_member, su
 STATS_SECONDS_PER_CONFIG_SEED_REP = 95 / (15 * 2 * 2000)
 
 
+def record_job_cpu() -> None:
+    """Have every job's command end its log with its own CPU line (``PICKER_CPU_RECORD=1``, which
+    ``picker/__main__.py`` reads as ``CPU_RECORD_VARIABLE``); inherited by every job Snakemake starts."""
+    os.environ["PICKER_CPU_RECORD"] = "1"
+
+
 class Stages:
     """What the rules of every stage need from the config, as values and per-job functions.
 

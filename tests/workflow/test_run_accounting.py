@@ -124,3 +124,14 @@ def test_a_job_ends_its_log_with_its_own_cpu_when_the_workflow_asks(tmp_path):
     job = run_accounting.Job(1, "config", 0.0, log="job.log")
     run_accounting.read_cpu_lines([job], tmp_path)
     assert 0 < job.startup_cpu_s <= job.own_cpu_s
+
+
+def test_the_workflow_asks_for_the_line_by_the_name_the_command_reads(monkeypatch):
+    from picker.__main__ import CPU_RECORD_VARIABLE
+    from picker.workflow import record_job_cpu
+
+    monkeypatch.delenv(CPU_RECORD_VARIABLE, raising=False)
+    record_job_cpu()
+    import os
+
+    assert os.environ[CPU_RECORD_VARIABLE] == "1"

@@ -13,7 +13,7 @@ from picker.io import read_json
 from picker.layout import (AUDIT_WAVE_JSON, CONFIG_JSON, EXTERNAL_DIR, EXTERNAL_SOURCE_JSON, MEMBER_DIR, ORACLE_DIR,
                            ORACLE_VIDEO, PICKER_DIR, PICKER_VIDEO, RANDOM_ACTIONS_DIR, RANDOM_PICKER_DIR, REPORT_DIR,
                            SCENARIO_JSON, STATS_DIR, STATS_JSON, SUBPOLICY_DIR, TABLES, VIDEO_EXTRAS, bench_path, log_path)
-from picker.workflow import Stages, stage_benchmarks
+from picker.workflow import Stages, record_job_cpu, stage_benchmarks
 
 
 # Rules call `python -m picker ...`; put this interpreter first on PATH so that `python` is the
@@ -22,7 +22,7 @@ os.environ["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), os.envir
 
 # Every job's command ends its log with its own CPU-seconds and start-up (picker/__main__.py's cpu_line), which
 # tools/run_accounting.py reads: Snakemake's benchmarks sample a job's CPU too seldom to account for it.
-os.environ["PICKER_CPU_RECORD"] = "1"
+record_job_cpu()
 
 # Config `reproducibility` (picker/reproducibility.py): in portable mode every job runs with torch, MKL, numpy,
 # OpenBLAS and oneDNN on their generic x86-64 paths and one thread. They must be in the environment before a
