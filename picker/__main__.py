@@ -12,9 +12,10 @@ from __future__ import annotations
 
 import importlib
 import os
-import resource
 import sys
 import time
+
+from picker.jobcpu import CPU_RECORD_VARIABLE, cpu_line, cpu_seconds
 
 #: command -> (module, one-line help). Each module defines ``main(argv: list[str]) -> int`` (and ``parser()``
 #: except config, whose command still lives in picker/config.py).
@@ -35,29 +36,6 @@ COMMANDS: dict[str, tuple[str, str]] = {
 #: the commands' names before each stage had one name everywhere (rule, .smk file, package, command)
 RENAMED = {"check-config": "config", "train": "subpolicies", "fetch": "imports fetch", "import": "imports convert",
            "scenario": "scenarios", "pick": "pickers", "baseline": "baselines"}
-
-
-#: set to 1 (workflow/rules/common.smk sets it for every job), a command ends by printing :func:`cpu_line` to
-#: stderr, which the rules send to the job's log: tools/run_accounting.py sums them. Snakemake's own benchmarks
-#: sample a job's CPU every 0.5 s for 15 s and then every 30 s, so they miss up to 30 s of each job's CPU.
-CPU_RECORD_VARIABLE = "PICKER_CPU_RECORD"
-#: how the line starts; the rest is ``key=value`` pairs
-CPU_LINE_PREFIX = "picker cpu:"
-
-
-def _cpu_seconds() -> tuple[float, float]:
-    """(user, system) CPU-seconds of this process and its waited-for children (latexmk, ffmpeg, ...)."""
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return own.ru_utime + children.ru_utime, own.ru_stime + children.ru_stime
-
-
-def cpu_line(command: str, started: float, startup: tuple[float, float]) -> str:
-    """One line: the command, its CPU (user, system), its wall seconds since ``started`` (perf_counter), and the CPU
-    it had spent before the command's own code ran (``startup``: the interpreter, the imports, the class's routing)."""
-    user, system = _cpu_seconds()
-    return (f"{CPU_LINE_PREFIX} command={command} user_s={user:.3f} system_s={system:.3f} "
-            f"wall_s={time.perf_counter() - started:.3f} startup_user_s={startup[0]:.3f} "
-            f"startup_system_s={startup[1]:.3f}")
 
 
 def usage() -> str:
@@ -90,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     module = importlib.import_module(COMMANDS[name][0])
-    startup = _cpu_seconds()
+    startup = cpu_seconds()
     try:
         return int(module.main(rest) or 0)
     except CorruptFile as exc:  # a damaged intermediate file: one line naming it, not a traceback

@@ -19,6 +19,7 @@ from typing import Any
 from snakemake.io import apply_wildcards
 
 from picker import layout
+from picker.jobcpu import CPU_RECORD_VARIABLE
 from picker.config import Config, Scenario
 from picker.imports.fetch import DEFAULT_CACHE
 from picker.imports.sources import REMOTE_KINDS, entry_where, parse_entry, source_kind
@@ -31,9 +32,9 @@ STATS_SECONDS_PER_CONFIG_SEED_REP = 95 / (15 * 2 * 2000)
 
 
 def record_job_cpu() -> None:
-    """Have every job's command end its log with its own CPU line (``PICKER_CPU_RECORD=1``, which
-    ``picker/__main__.py`` reads as ``CPU_RECORD_VARIABLE``); inherited by every job Snakemake starts."""
-    os.environ["PICKER_CPU_RECORD"] = "1"
+    """Have every job's command end its log with its own CPU line (:mod:`picker.jobcpu`); inherited by every job
+    Snakemake starts."""
+    os.environ[CPU_RECORD_VARIABLE] = "1"
 
 
 class Stages:

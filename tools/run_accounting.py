@@ -29,12 +29,14 @@ from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parents[1]  # tools/ -> the repository root
+sys.path.insert(0, str(ROOT))
+from picker.jobcpu import parse_cpu_line  # noqa: E402
+
 STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
 RULE = re.compile(r"^(?:local)?(?:rule|checkpoint) (\w+):$")
 FINISHED = re.compile(r"^Finished jobid: (\d+)")
 FIELD = re.compile(r"^\s+(input|output|jobid|threads|wildcards|benchmark|log): (.*)$")
-#: the line every job's command ends its log with (picker/__main__.py, cpu_line)
-CPU_LINE = re.compile(r"^picker cpu: (.*)$")
 
 
 @dataclass
@@ -128,10 +130,10 @@ def read_cpu_lines(jobs: list[Job], root: Path) -> None:
     for job in jobs:
         if not job.log or not (root / job.log).is_file():
             continue
-        lines = [m.group(1) for line in (root / job.log).read_text(errors="replace").splitlines()
-                 if (m := CPU_LINE.match(line))]
-        if lines:
-            fields = dict(pair.split("=", 1) for pair in lines[-1].split() if "=" in pair)
+        records = [fields for line in (root / job.log).read_text(errors="replace").splitlines()
+                   if (fields := parse_cpu_line(line)) is not None]
+        if records:
+            fields = records[-1]
             job.own_cpu_s = float(fields["user_s"]) + float(fields["system_s"])
             job.startup_cpu_s = float(fields["startup_user_s"]) + float(fields["startup_system_s"])
 

@@ -3,6 +3,7 @@ seconds at each concurrency, the core-seconds with no job, and what lies outside
 
 from pathlib import Path
 
+from picker.jobcpu import parse_cpu_line
 from tools import run_accounting
 
 # config (0-3 s) alone; then train A (3-103 s) beside train B (3-53 s); then B's evaluation (60-80 s) beside A;
@@ -118,7 +119,7 @@ def test_a_job_ends_its_log_with_its_own_cpu_when_the_workflow_asks(tmp_path):
     loud = subprocess.run(command, cwd=root, env={**env, "PICKER_CPU_RECORD": "1"}, capture_output=True, text=True,
                           check=True)
     line = loud.stderr.strip().splitlines()[-1]
-    assert run_accounting.CPU_LINE.match(line), line
+    assert parse_cpu_line(line)["command"] == "config", line
     log = tmp_path / "job.log"
     log.write_text(loud.stdout + loud.stderr)
     job = run_accounting.Job(1, "config", 0.0, log="job.log")
@@ -127,7 +128,7 @@ def test_a_job_ends_its_log_with_its_own_cpu_when_the_workflow_asks(tmp_path):
 
 
 def test_the_workflow_asks_for_the_line_by_the_name_the_command_reads(monkeypatch):
-    from picker.__main__ import CPU_RECORD_VARIABLE
+    from picker.jobcpu import CPU_RECORD_VARIABLE
     from picker.workflow import record_job_cpu
 
     monkeypatch.delenv(CPU_RECORD_VARIABLE, raising=False)

@@ -20,7 +20,7 @@ from picker.workflow import Stages, record_job_cpu, stage_benchmarks
 # one that runs Snakemake (a venv need not be activated), here and in cluster jobs.
 os.environ["PATH"] = os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")])
 
-# Every job's command ends its log with its own CPU-seconds and start-up (picker/__main__.py's cpu_line), which
+# Every job's command ends its log with its own CPU-seconds and start-up (picker/jobcpu.py), which
 # tools/run_accounting.py reads: Snakemake's benchmarks sample a job's CPU too seldom to account for it.
 record_job_cpu()
 
