@@ -3,8 +3,9 @@
 Snakemake's benchmarks sample a job's CPU every 0.5 s for its first 15 s and then every 30 s
 (``snakemake/benchmark.py``), so they miss up to 30 s of each job's CPU. Under ``PICKER_CPU_RECORD=1``
 (:func:`picker.workflow.record_job_cpu`, called by workflow/rules/common.smk for every job) ``python -m picker``
-ends by printing :func:`cpu_line` to stderr, which the rules send to the job's log; tools/run_accounting.py reads
-it back with :func:`parse_cpu_line`.
+ends by printing :func:`cpu_line` to stderr, which the rules send to the job's log; the run's accounting
+(picker/runaccount.py) and the report's time per stage (picker/report/provenance.py) read it back with
+:func:`last_cpu_record`.
 """
 
 from __future__ import annotations
@@ -41,3 +42,17 @@ def parse_cpu_line(line: str) -> dict[str, str] | None:
     if match is None:
         return None
     return dict(pair.split("=", 1) for pair in match.group(1).split() if "=" in pair)
+
+
+def last_cpu_record(text: str) -> tuple[float, float] | None:
+    """(own CPU-seconds, start-up CPU-seconds) of the last :func:`cpu_line` in a log's ``text``: user + system of
+    the whole command, and of what ran before its code; None for a log without one (a log of an older run)."""
+    records = [fields for line in text.splitlines() if (fields := parse_cpu_line(line)) is not None]
+    if not records:
+        return None
+    fields = records[-1]
+    try:
+        return (float(fields["user_s"]) + float(fields["system_s"]),
+                float(fields["startup_user_s"]) + float(fields["startup_system_s"]))
+    except (KeyError, ValueError):  # a line cut short (a job killed while writing it) counts as none
+        return None

@@ -1,10 +1,12 @@
-"""tools/run_accounting.py on a hand-written Snakemake log: jobs, their dependencies, the critical path, the
+"""The run's accounting (picker/runaccount.py, with tools/run_accounting.py its command line and the Snakefile's
+onsuccess handler its printer) on a hand-written Snakemake log: jobs, their dependencies, the critical path, the
 seconds at each concurrency, the core-seconds with no job, and what lies outside the jobs' benchmarks."""
 
 from pathlib import Path
 
 from picker.jobcpu import parse_cpu_line
-from tools import run_accounting
+from picker import runaccount as run_accounting
+from tools import run_accounting as run_accounting_cli
 
 # config (0-3 s) alone; then train A (3-103 s) beside train B (3-53 s); then B's evaluation (60-80 s) beside A;
 # then the report (110-120 s), which reads A and the evaluation
@@ -105,7 +107,7 @@ def test_the_accounting_adds_up_to_the_cores_and_names_the_cpu_outside_the_bench
 
 
 def test_a_job_ends_its_log_with_its_own_cpu_when_the_workflow_asks(tmp_path):
-    """picker/__main__.py prints the line tools/run_accounting.py reads, only under PICKER_CPU_RECORD=1 (which
+    """picker/__main__.py prints the line picker/runaccount.py reads, only under PICKER_CPU_RECORD=1 (which
     workflow/rules/common.smk sets for every job)."""
     import os
     import subprocess
@@ -136,3 +138,52 @@ def test_the_workflow_asks_for_the_line_by_the_name_the_command_reads(monkeypatc
     import os
 
     assert os.environ[CPU_RECORD_VARIABLE] == "1"
+
+
+def test_the_command_line_prints_the_table_and_names_what_it_cannot_read(tmp_path, capsys):
+    log = _write_run(tmp_path)
+    assert run_accounting_cli.main([str(tmp_path), "--json", str(tmp_path / "a.json")]) == 0  # the newest log
+    out = capsys.readouterr().out
+    assert out.startswith("run: 5 jobs, 120 s wall (2.0 min) on 2 cores") and str(log) in out
+    assert (tmp_path / "a.json").exists()
+    bad = tmp_path / "time.txt"
+    bad.write_text("not the output of time -v\n")
+    assert run_accounting_cli.main([str(tmp_path), "--time", str(bad)]) == 2
+    assert "lacks ['system_s', 'user_s', 'wall_s']" in capsys.readouterr().err
+    assert run_accounting_cli.main([str(tmp_path / "elsewhere")]) == 2
+    assert "no Snakemake log under" in capsys.readouterr().err
+
+
+def test_the_onsuccess_handler_prints_the_runs_table(tmp_path, capsys):
+    """What the Snakefile's onsuccess handler calls with Snakemake's ``log`` (a list of its log files)."""
+    import io
+
+    log = _write_run(tmp_path)
+    out = io.StringIO()
+    assert run_accounting.on_success([str(log)], cores=2, root=tmp_path, out=out)
+    text = out.getvalue()
+    assert "run: 5 jobs, 120 s wall (2.0 min) on 2 cores" in text
+    assert "critical path: 120 s" in text
+    assert run_accounting.on_success([str(log)], cores=None, root=tmp_path, out=io.StringIO())  # a cluster run
+    assert capsys.readouterr().out == ""  # all of it went to ``out``
+
+
+def test_the_onsuccess_handler_never_raises(tmp_path):
+    """A log it cannot read, a log without jobs, no log at all: one line each, and the run stays successful."""
+    import io
+
+    def one_line(*args, **kwargs) -> str:
+        out = io.StringIO()
+        assert run_accounting.on_success(*args, out=out, **kwargs) is False
+        assert len(out.getvalue().strip().splitlines()) == 1, out.getvalue()
+        return out.getvalue()
+
+    assert "FileNotFoundError" in one_line([str(tmp_path / "gone.snakemake.log")], cores=2, root=tmp_path)
+    assert "run itself succeeded" in one_line([str(tmp_path / "gone.snakemake.log")], cores=2, root=tmp_path)
+    quiet = tmp_path / "quiet.snakemake.log"
+    quiet.write_text("Building DAG of jobs...\n")
+    assert "names no job that ran" in one_line([str(quiet)], cores=2, root=tmp_path)
+    assert "wrote no log" in one_line([], cores=2, root=tmp_path)
+    garbled = tmp_path / "garbled.snakemake.log"
+    garbled.write_text("[Tue Dec 22 02:00:00 2026]\nrule x:\n    jobid: not-a-number\n")
+    assert "run accounting failed (ValueError" in one_line([str(garbled)], cores=2, root=tmp_path)
