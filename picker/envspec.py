@@ -54,6 +54,10 @@ class EnvSpec:
         """A fresh env (registration import, time limit, spec wrappers); reset with ``seed`` if given.
         ``render_mode`` ("rgb_array": off-screen frames) is passed to gymnasium only when given."""
         importlib.import_module(self.module)
+        if self.module == "pybullet_envs_gymnasium":
+            from picker import bullet
+
+            bullet.install()  # the same bits with fewer Python calls a step (picker/bullet.py)
         kwargs = {"render_mode": render_mode} if render_mode else {}
         env = gym.make(self.id, max_episode_steps=self.max_episode_steps, **kwargs)
         if wrappers:
