@@ -134,7 +134,16 @@ class DivergenceCheck(BaseCallback):
 
     Raises :class:`picker.io.Divergence` naming the quantity and the training step, before SB3 would fail
     somewhere less telling (a NaN distribution parameter) or, worse, go on training on NaN.
+
+    The parameters are read at the first rollout start at or after every ``param_every`` steps: an off-policy
+    algorithm (SAC) starts a rollout every step, and reading its 34 tensors there was ~7% of its job's CPU. A
+    non-finite parameter shows in the next actions anyway, which are checked every step.
     """
+
+    def __init__(self, param_every: int = 100) -> None:
+        super().__init__()
+        self.param_every = param_every
+        self.next_param_check = 0
 
     def _on_step(self) -> bool:
         for key in ("rewards", "actions", "new_obs"):
@@ -149,6 +158,9 @@ class DivergenceCheck(BaseCallback):
         for key, value in self.model.logger.name_to_value.items():
             if "loss" in key and isinstance(value, (int, float)) and not np.isfinite(value):
                 raise Divergence(f"the logged {key}", self.num_timesteps, value)
+        if self.num_timesteps < self.next_param_check:
+            return
+        self.next_param_check = self.num_timesteps + self.param_every
         for name, param in self.model.policy.named_parameters():
             if not torch.isfinite(param).all():
                 raise Divergence(f"policy parameter {name}", self.num_timesteps, "not finite")
