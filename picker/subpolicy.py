@@ -21,6 +21,7 @@ import torch.nn.functional as F
 from stable_baselines3.common.policies import ActorCriticPolicy, BasePolicy
 from torch import nn
 
+from picker import blas
 
 #: algo -> (module, class) of its SB3 / sb3-contrib implementation; the names are :data:`picker.envspec.ALGOS`.
 ALGO_CLASSES = {
@@ -96,22 +97,31 @@ _ELEMENTWISE: dict[type, Callable[[nn.Module], Callable[[torch.Tensor], torch.Te
 }
 
 
-def _as_chain(modules: list[nn.Module]) -> list[Callable[[torch.Tensor], torch.Tensor]] | None:
-    """The modules as a flat list of tensor functions, or None if one is not a Linear, an elementwise
-    activation, Flatten or Identity (then the caller keeps the modules' own forward)."""
-    steps: list[Callable[[torch.Tensor], torch.Tensor]] = []
+def _leaves(modules: list[nn.Module]) -> list[nn.Module] | None:
+    """The Linear and elementwise activation leaves of ``modules``, in order, or None if one is not a Linear, an
+    elementwise activation, Flatten or Identity (then the caller keeps the modules' own forward)."""
+    out: list[nn.Module] = []
     for module in modules:
         leaves = [m for m in module.modules() if not list(m.children())] if list(module.children()) else [module]
         for leaf in leaves:
-            if isinstance(leaf, nn.Linear):
-                steps.append(lambda x, w=leaf.weight, b=leaf.bias: F.linear(x, w, b))
-            elif type(leaf) in _ELEMENTWISE:
-                steps.append(_ELEMENTWISE[type(leaf)](leaf))
+            if isinstance(leaf, nn.Linear) or type(leaf) in _ELEMENTWISE:
+                out.append(leaf)
             elif isinstance(leaf, (nn.Flatten, nn.Identity)):
                 continue  # observations arrive flat, as (1, obs_dim)
             else:
                 return None
-    return steps
+    return out
+
+
+def _torch_steps(leaves: list[nn.Module]) -> list[Callable[[torch.Tensor], torch.Tensor]]:
+    return [(lambda x, w=leaf.weight, b=leaf.bias: F.linear(x, w, b)) if isinstance(leaf, nn.Linear)
+            else _ELEMENTWISE[type(leaf)](leaf) for leaf in leaves]
+
+
+def _as_chain(modules: list[nn.Module]) -> list[Callable[[torch.Tensor], torch.Tensor]] | None:
+    """The modules as a flat list of tensor functions, or None if :func:`_leaves` refuses one."""
+    leaves = _leaves(modules)
+    return None if leaves is None else _torch_steps(leaves)
 
 
 def _chained(steps: list[Callable[[torch.Tensor], torch.Tensor]], squash: bool) -> Callable[[torch.Tensor], torch.Tensor]:
@@ -123,6 +133,24 @@ def _chained(steps: list[Callable[[torch.Tensor], torch.Tensor]], squash: bool) 
     return forward
 
 
+def _policy_chain(policy: BasePolicy) -> tuple[list[nn.Module], bool] | None:
+    """(leaves from the observation to the deterministic action, whether a tanh squashes them) for the MLP
+    policies of flat Box observations; None for any other policy (it keeps its modules' forward)."""
+    if not (isinstance(policy.observation_space, gym.spaces.Box) and len(policy.observation_space.shape) == 1):
+        return None
+    actor = getattr(policy, "actor", None)
+    if isinstance(policy, ActorCriticPolicy):  # PPO, TRPO, A2C: the Gaussian's mean
+        modules, squash = [policy.pi_features_extractor, policy.mlp_extractor.policy_net, policy.action_net], False
+    elif actor is not None and hasattr(actor, "get_action_dist_params"):  # SAC, TQC: tanh of the mean
+        modules, squash = [actor.features_extractor, actor.latent_pi, actor.mu], True
+    elif actor is not None and isinstance(getattr(actor, "mu", None), nn.Sequential):  # DDPG, TD3: mu ends in Tanh
+        modules, squash = [actor.features_extractor, actor.mu], False
+    else:
+        return None
+    leaves = _leaves(modules)
+    return None if leaves is None else (leaves, squash)
+
+
 def _deterministic_forward(policy: BasePolicy) -> Callable[[torch.Tensor], torch.Tensor]:
     """The shortest path from an observation batch to the deterministic action (before clipping).
 
@@ -130,34 +158,45 @@ def _deterministic_forward(policy: BasePolicy) -> Callable[[torch.Tensor], torch
     tensor functions sharing the modules' parameters (no per-module call overhead, ~2x faster);
     anything else goes through the modules themselves.
     """
-    flat_box = isinstance(policy.observation_space, gym.spaces.Box) and len(policy.observation_space.shape) == 1
-    if isinstance(policy, ActorCriticPolicy):  # PPO, TRPO, A2C: the Gaussian's mean
-        steps = _as_chain([policy.pi_features_extractor, policy.mlp_extractor.policy_net, policy.action_net])
-        if flat_box and steps is not None:
-            return _chained(steps, squash=False)
-
+    chain = _policy_chain(policy)
+    if chain is not None:
+        return _chained(_torch_steps(chain[0]), squash=chain[1])
+    actor = getattr(policy, "actor", None)
+    if isinstance(policy, ActorCriticPolicy):
         def forward(obs: torch.Tensor) -> torch.Tensor:
             features = policy.extract_features(obs, policy.pi_features_extractor)
             return policy.action_net(policy.mlp_extractor.forward_actor(features))
 
         return forward
-    actor = getattr(policy, "actor", None)
-    if actor is not None and hasattr(actor, "get_action_dist_params"):  # SAC, TQC: tanh of the mean
-        steps = _as_chain([actor.features_extractor, actor.latent_pi, actor.mu])
-        if flat_box and steps is not None:
-            return _chained(steps, squash=True)
-
+    if actor is not None and hasattr(actor, "get_action_dist_params"):
         def forward(obs: torch.Tensor) -> torch.Tensor:
             mean, _, _ = actor.get_action_dist_params(obs)
             return torch.tanh(mean)
 
         return forward
-    if actor is not None and isinstance(getattr(actor, "mu", None), nn.Sequential):  # DDPG, TD3: mu ends in Tanh
-        steps = _as_chain([actor.features_extractor, actor.mu])
-        if flat_box and steps is not None:
-            return _chained(steps, squash=False)
+    if actor is not None and isinstance(getattr(actor, "mu", None), nn.Sequential):
         return actor
     return lambda obs: policy._predict(obs, deterministic=True)
+
+
+#: a step of :func:`_numpy_steps`: a layer's (weight^T, bias) as numpy views, or an activation's torch function
+NumpyStep = tuple[np.ndarray, np.ndarray | None] | Callable[[torch.Tensor], torch.Tensor]
+
+
+def _numpy_steps(leaves: list[nn.Module]) -> list[NumpyStep] | None:
+    """The chain for :meth:`SubPolicy.act`'s numpy path: each Linear as numpy views of its weight (transposed)
+    and bias, made once, each activation as its torch function; None unless every layer is float32 on the CPU
+    (what :func:`picker.blas.linear` hands numpy)."""
+    steps: list[NumpyStep] = []
+    for leaf in leaves:
+        if not isinstance(leaf, nn.Linear):
+            steps.append(_ELEMENTWISE[type(leaf)](leaf))
+            continue
+        params = [leaf.weight] if leaf.bias is None else [leaf.weight, leaf.bias]
+        if any(p.dtype is not torch.float32 or not p.is_cpu or p.layout is not torch.strided for p in params):
+            return None
+        steps.append((leaf.weight.detach().numpy().T, None if leaf.bias is None else leaf.bias.detach().numpy()))
+    return steps
 
 
 @dataclass
@@ -173,6 +212,9 @@ class SubPolicy:
         info: provenance (checkpoint path, sha256, algo, step, measured return, ...).
         view: maps the env's observation to the one the policy was trained on, first (a scenario's
             ``member_observation: own``: :func:`picker.pickers.train.own_observation`); None: the env's as it is.
+        fast_path: act through numpy views of the layers when torch's products go to numpy anyway (the avx2
+            class, :mod:`picker.blas` installed): the same operations as the torch path, without its per-layer
+            conversions and checks. False: always the torch path (bench/bench_picker.py measures both).
     """
 
     name: str
@@ -182,10 +224,14 @@ class SubPolicy:
     time_feature: TimeFeature | None = None
     info: dict[str, Any] = field(default_factory=dict)
     view: Callable[[np.ndarray], np.ndarray] | None = None
+    fast_path: bool = True
 
     def __post_init__(self) -> None:
         self.policy.set_training_mode(False)
         self._forward = _deterministic_forward(self.policy)
+        chain = _policy_chain(self.policy)
+        self._numpy_steps = None if chain is None else _numpy_steps(chain[0])
+        self._numpy_squash = chain is not None and chain[1]
         self._squashed = bool(getattr(self.policy, "squash_output", False))
         self._low = torch.as_tensor(self.action_space.low, dtype=torch.float32)
         self._high = torch.as_tensor(self.action_space.high, dtype=torch.float32)
@@ -205,7 +251,6 @@ class SubPolicy:
             obs = self.normalization(obs)
         return obs
 
-    @torch.inference_mode()
     def act(self, obs: np.ndarray, t: int = 0) -> np.ndarray:
         """Deterministic action for one env observation; ``t`` is the step count since reset.
 
@@ -213,6 +258,34 @@ class SubPolicy:
         onto the action space's bounds, any other is clipped to them (done in torch: numpy's
         ``clip`` costs more than the network on arrays this small).
         """
+        if self._numpy_steps is not None and self.fast_path and blas.installed():
+            x = self.preprocess(obs, t)
+            if x.ndim == 1 and x.flags.c_contiguous:
+                return self._act_numpy(x.reshape(1, -1))
+        return self._act_torch(obs, t)
+
+    def _act_numpy(self, x: np.ndarray) -> np.ndarray:
+        """:meth:`_act_torch` in the avx2 class, operation for operation: each layer as :func:`picker.blas.linear`
+        computes it there (``y = np.matmul(x, W.T); y += b`` on a (1, n) row), each activation, the squash and the
+        clamp by the same torch functions on the same arrays (numpy's tanh would give other bits)."""
+        for step in self._numpy_steps:
+            if type(step) is tuple:
+                x = np.matmul(x, step[0])
+                if step[1] is not None:
+                    x += step[1]
+            else:
+                x = step(torch.from_numpy(x)).numpy()
+        action = torch.from_numpy(x[0])
+        if self._numpy_squash:
+            action = torch.tanh(action)
+        if self._squashed:
+            action = self._low + (action + 1.0) * self._half_range
+        else:
+            action = torch.clamp(action, self._low, self._high)
+        return action.numpy()
+
+    @torch.inference_mode()
+    def _act_torch(self, obs: np.ndarray, t: int) -> np.ndarray:
         x = torch.from_numpy(self.preprocess(obs, t)).unsqueeze(0)
         action = self._forward(x)[0]
         if self._squashed:
