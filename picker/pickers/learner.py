@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from picker import blas
 from picker.pickers.dqn import QNetwork, ReplayMemory
 from picker.pickers.env import PickerEnv, PickerError
 from picker.pickers.fused import make_update
@@ -122,21 +123,44 @@ def epsilon(decisions: int, args: PickerArgs) -> float:
     return args.eps_end + (args.eps_start - args.eps_end) * math.exp(-decisions / args.eps_decay)
 
 
-def greedy_chooser(qnet: QNetwork) -> Callable[[np.ndarray], int]:
+FAST_CHOOSER = True  # whether greedy_chooser takes its numpy path in the avx2 class (bench/ measures both)
+
+def greedy_chooser(qnet: QNetwork, fast: bool | None = None) -> Callable[[np.ndarray], int]:
     """argmax_a Q(obs, a) for one observation (ties go to the lowest index, as torch.argmax).
 
     The forward is ``qnet.forward``'s kernels (``F.linear`` is ``addmm`` for a 2-D input) into
     preallocated buffers, fed and read through numpy views: a third of the torch calls per decision.
     Parameters are read at every call, so the chooser follows the training (and a fused update's flat buffers).
+    In the avx2 class (:mod:`picker.blas` installed) with ``fast`` (default :data:`FAST_CHOOSER`), a layer is the
+    patched ``addmm``'s numpy calls on views of the parameters (renewed if their storage moves) and torch's ``relu_``.
     """
     linears = qnet._linears
     obs_row = torch.empty(1, linears[0].in_features)
     obs_view = obs_row.numpy()[0]
     outs = [torch.empty(1, layer.out_features) for layer in linears]
     q_view = outs[-1].numpy()[0]
+    fast = FAST_CHOOSER if fast is None else fast
+    layers = [(layer._parameters, out, out.numpy(), out is not outs[-1]) for layer, out in zip(linears, outs)]
+    inputs = [obs_row.numpy()] + [out.numpy() for out in outs[:-1]]
+    views: dict[tuple[int, ...], list[tuple[np.ndarray, np.ndarray]]] = {}  # data pointers -> (weight^T, bias)
+
+    def numpy_views() -> list[tuple[np.ndarray, np.ndarray]]:
+        params = [(p["weight"], p["bias"]) for p, _, _, _ in layers]
+        key = tuple(t.data_ptr() for pair in params for t in pair)
+        if key not in views:
+            views.clear()
+            views[key] = [(w.detach().numpy().T, b.detach().numpy()) for w, b in params]
+        return views[key]
 
     def choose(obs: np.ndarray) -> int:
         obs_view[:] = obs
+        if fast and blas.installed():
+            for x, (weight_t, bias), (_, out, out_view, hidden) in zip(inputs, numpy_views(), layers):
+                np.matmul(x, weight_t, out=out_view)
+                out_view += bias
+                if hidden:
+                    out.relu_()
+            return int(q_view.argmax())
         with torch.no_grad():
             x = obs_row
             for layer, out in zip(linears, outs):

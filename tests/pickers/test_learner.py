@@ -203,3 +203,75 @@ def test_diverging_learning_rate_fails_the_picker_run():
     with pytest.raises(Divergence, match=r"diverged: the TD loss is (nan|inf) at training env step \d+") as exc:
         train(env, eval_env, args)
     assert 16 <= exc.value.step < 2000
+
+
+CHOOSER_SCRIPT = r"""
+import sys
+sys.path.insert(0, "tests/pickers")
+from picker.reproducibility import activate
+assert activate()
+import numpy as np, torch
+from picker import blas
+from picker.pickers import learner
+from picker.pickers.env import PickerEnv
+from picker_helpers import LineEnv, constant_policy
+assert blas.installed()
+torch.set_num_threads(1)
+original, calls = learner.greedy_chooser, [0]
+
+
+def both(qnet, fast=None):  # each greedy choice by the numpy path and the torch path, compared
+    new, old = original(qnet, fast=True), original(qnet, fast=False)
+
+    def choose(obs):
+        a, q = new(obs), new.q_values.copy()
+        b = old(obs)
+        assert a == b and np.array_equal(q.view(np.uint32), old.q_values.view(np.uint32)), (a, b, q, old.q_values)
+        calls[0] += 1
+        return a
+
+    choose.q_values = new.q_values
+    return choose
+
+
+def run(td_update, fast=True):
+    members = [constant_policy(f"m{i}", v, LineEnv(context=True)) for i, v in enumerate([-1.0, 1.0, 0.5])]
+    for m in members:
+        m.fast_path = fast
+    env, eval_env = (PickerEnv(LineEnv(context=True), members, 1) for _ in range(2))
+    args = learner.PickerArgs(timesteps=800, eval_every=400, eval_episodes=2, batch_size=16, seed=1, eps_decay=50.0,
+                              td_update=td_update)
+    return learner.train(env, eval_env, args)
+
+
+learner.greedy_chooser = both
+for td_update in ("fused", "reference"):
+    run(td_update)
+assert calls[0] > 1000, calls
+learner.greedy_chooser = original
+results = {}
+for fast in (False, True):  # the whole run on the old paths and on the new: the same bits
+    learner.FAST_CHOOSER = fast
+    r = run("fused", fast)
+    results[fast] = (np.array(r.curve_returns), np.array(r.losses), r.selections,
+                     torch.cat([p.detach().reshape(-1) for p in r.qnet.parameters()]).numpy())
+(ra, la, sa, pa), (rb, lb, sb, pb) = results[False], results[True]
+assert np.array_equal(ra, rb) and np.array_equal(la, lb) and sa == sb and np.array_equal(pa.view(np.uint32), pb.view(np.uint32))
+print("chooser ok", calls[0])
+"""
+
+
+def test_the_choosers_numpy_path_gives_the_torch_paths_bits_along_training():
+    """In the avx2 class greedy_chooser computes its layers by numpy on views of the parameters; along short k=1
+    trainings (fused and reference update: the views must follow in-place updates and the fused update's flat
+    buffers) every greedy choice and its Q-values equal the torch path's, and a whole run on the old paths
+    (FAST_CHOOSER False, members' fast_path False) gives the new run's curve, losses, selections and parameters."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from picker.reproducibility import AVX2_ENV, unpinned_environment
+
+    done = subprocess.run([sys.executable, "-c", CHOOSER_SCRIPT], env=unpinned_environment() | AVX2_ENV,
+                          cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0 and "chooser ok" in done.stdout, done.stdout[-2000:] + done.stderr[-3000:]
