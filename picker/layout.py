@@ -72,6 +72,17 @@ def bench_path(rule: str, pattern: str) -> str:
     return f"benchmarks/{rule}/{pattern}.tsv"
 
 
+def benchmark_log(benchmark: str | Path) -> str:
+    """The log of the job a benchmark file is of: ``[...]/benchmarks/<x>.tsv`` -> ``[...]/logs/<x>.log`` (every
+    rule names its log and its benchmark alike: :func:`log_path`, :func:`bench_path`, ``logs/stats.log`` beside
+    ``benchmarks/stats.tsv``)."""
+    parts = Path(benchmark).parts
+    if "benchmarks" not in parts:
+        raise ValueError(f"{benchmark}: not under a benchmarks/ folder; expected benchmarks/<rule>/<wildcards>.tsv")
+    i = len(parts) - 1 - parts[::-1].index("benchmarks")
+    return str(Path(*parts[:i], "logs", *parts[i + 1:]).with_suffix(".log"))
+
+
 def run_file(kind: str, **fields: Any) -> str:
     """The identifying file of one run, e.g. ``run_file("picker", env=..., scenario=..., variant=..., term=6, seed=0)``."""
     folder, name = RUN_FILES[kind]

@@ -3,7 +3,7 @@
 Example (what the ``report`` rule runs)::
 
     python -m picker report --stats-dir results/stats --config-json results/config.json \
-        --out-dir results/report --benchmarks benchmarks/subpolicies/....tsv ...
+        --out-dir results/report --benchmarks benchmarks/subpolicies/....tsv ... --logs logs/subpolicies/....log ...
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from pathlib import Path
 
 from picker import cli, layout
 from picker.report.data import ReportError, load_stats
-from picker.report.provenance import collect
+from picker.report.provenance import collect, job_log
 from picker.report.render import TEMPLATES, render
 
 PROG = "python -m picker report"
@@ -33,6 +33,9 @@ class Args:
     """where report.html, report.tex, report.pdf go"""
     benchmarks: list[str] | None = None
     """Snakemake benchmark TSVs of the stages (default: every benchmarks/**/*.tsv)"""
+    logs: list[str] | None = None
+    """the same jobs' logs, whose last line is the job's own CPU (logs/<x>.log of benchmarks/<x>.tsv; default: the
+    log of each benchmark, where there is one)"""
     templates: str = str(TEMPLATES)
     """directory of report.html.j2 and report.tex.j2"""
     repo: str = "."
@@ -51,13 +54,16 @@ def main(argv: list[str]) -> int:
     args = cli.from_namespace(Args, parser().parse_args(argv))
     benchmarks = ([Path(p) for p in args.benchmarks] if args.benchmarks is not None
                   else sorted(Path("benchmarks").glob("**/*.tsv")))
+    logs = ([Path(p) for p in args.logs] if args.logs is not None
+            else [Path(log) for p in benchmarks if (log := job_log(p)) is not None and Path(log).is_file()])
     try:
-        missing = [str(p) for p in benchmarks if not p.exists()]
-        if missing:
-            raise ReportError(f"--benchmarks: files not found: {', '.join(missing[:5])}"
-                              + (f" and {len(missing) - 5} more" if len(missing) > 5 else ""))
+        for option, paths in (("--benchmarks", benchmarks), ("--logs", logs)):
+            missing = [str(p) for p in paths if not p.exists()]
+            if missing:
+                raise ReportError(f"{option}: files not found: {', '.join(missing[:5])}"
+                                  + (f" and {len(missing) - 5} more" if len(missing) > 5 else ""))
         stats = load_stats(args.stats_dir)
-        provenance = collect(args.config_json, benchmarks, stats.files, repo=args.repo)
+        provenance = collect(args.config_json, benchmarks, stats.files, repo=args.repo, logs=logs)
         paths = render(stats, provenance, args.out_dir, args.templates, pdf=not args.no_pdf, videos=args.videos or [])
     except ReportError as exc:
         print(f"report: {exc}", file=sys.stderr)

@@ -28,7 +28,7 @@ from picker.report.figures import build_figures
 from picker.report.formatting import Table
 from picker.report.latex import compile_pdf, latex_env, latex_tabular
 from picker.report.plotting import Figure
-from picker.report.provenance import Provenance
+from picker.report.provenance import STAGES_CAPTION, Provenance
 from picker.report.run_tables import failed_warnings, import_warnings
 from picker.report.tables import build_tables
 from picker.report.videos import Video, build_videos
@@ -294,7 +294,7 @@ def _context(stats: StatsBundle, provenance: Provenance, tables: dict[str, Table
                 facts=facts(config, stats, provenance), sections=sections, prov=provenance,
                 meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables),
                 cost_table=tables.get("picker_cost"), verdict_colours=VERDICT_COLOURS,
-                verdict_marks=VERDICT_MARKS, verdict_css=VERDICT_CSS)
+                verdict_marks=VERDICT_MARKS, verdict_css=VERDICT_CSS, stages_caption=STAGES_CAPTION)
 
 
 def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, templates: str | Path = TEMPLATES,

@@ -3,7 +3,7 @@
 The numbers are made up but shaped like real ones (returns near the paper's ~1000, shares that
 sum to one, intervals around their estimates), so the report can be rendered and checked
 against them. ``write_fixture`` lays out a whole project root: ``results/stats/*.csv``,
-``results/stats/stats.json``, ``results/config.json`` and ``benchmarks/<rule>/*.tsv``.
+``results/stats/stats.json``, ``results/config.json``, ``benchmarks/<rule>/*.tsv`` and ``logs/<rule>/*.log``.
 """
 
 from __future__ import annotations
@@ -396,7 +396,8 @@ def write_fixture(
     imports: tuple[dict[str, Any], ...] = (),
     headlines: int = 5,
 ) -> dict[str, Any]:
-    """Write stats tables, stats.json, config.json and benchmark TSVs under ``root``; return paths and tables.
+    """Write stats tables, stats.json, config.json, benchmark TSVs and the jobs' logs under ``root``; return paths
+    and tables.
 
     ``headlines``: 5 (one per claim), or up to 8 (the default run's count: C1, C2 and C5 also on the other
     scenario, copies of their rows)."""
@@ -438,8 +439,22 @@ def write_fixture(
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(header + f"{s}\t0:00:{int(s) % 60:02d}\t100.0\t200.0\t90.0\t95.0\t1.0\t2.0\t50.0\t{cpu}\n")
         benches.append(path)
+    # each job's log beside its benchmark (picker/layout.benchmark_log), ending with its own CPU line
+    # (picker/jobcpu.py): user + system 119.5, 640.0 and 9.8 CPU-s beyond their benchmarks' samples; the picker
+    # job's log is an older run's, without the line, so its benchmark's cpu_time stands in
+    logs = []
+    for rule, name, own, startup in [("subpolicies", "AntBulletEnv-v0/ppo-mlp/seed0", (117.0, 2.5), (1.75, 0.25)),
+                                     ("subpolicies", "AntBulletEnv-v0/sac-mlp/seed0", (630.0, 10.0), (2.0, 0.5)),
+                                     ("pickers", "AntBulletEnv-v0/similar/paper/k1/seed0", None, None),
+                                     ("stats", "stats", (9.0, 0.8), (1.25, 0.25))]:
+        path = root / "logs" / rule / f"{name}.log"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        line = ("" if own is None else f"picker cpu: command={rule} user_s={own[0]:.3f} system_s={own[1]:.3f} "
+                f"wall_s=1.000 startup_user_s={startup[0]:.3f} startup_system_s={startup[1]:.3f}\n")
+        path.write_text(f"{rule}: working\n{line}")
+        logs.append(path)
     return {"root": root, "stats_dir": stats_dir, "stats_json": stats_json, "config_json": config_json,
-            "benchmarks": benches, "tables": tables, "config": config}
+            "benchmarks": benches, "logs": logs, "tables": tables, "config": config}
 
 
 def write_videos(root: Path) -> list[Path]:

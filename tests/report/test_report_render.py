@@ -75,7 +75,7 @@ def rendered(tmp_path_factory: pytest.TempPathFactory) -> dict:
     root = tmp_path_factory.mktemp("report")
     fx = write_fixture(root, terms=(1, 3, 6), variants=("paper", "smdp"))
     stats = load_stats(fx["stats_dir"])
-    prov = collect(fx["config_json"], fx["benchmarks"], stats.files, repo=root)
+    prov = collect(fx["config_json"], fx["benchmarks"], stats.files, repo=root, logs=fx["logs"])
     videos = write_videos(root)
     paths = render(stats, prov, root / "out", pdf=False, videos=videos)
     parser = TableParser()
@@ -319,7 +319,8 @@ def test_latex_escape() -> None:
 @pytest.mark.slow
 def test_rendering_is_deterministic(rendered: dict) -> None:
     stats = load_stats(rendered["stats_dir"])
-    prov = collect(rendered["config_json"], rendered["benchmarks"], stats.files, repo=rendered["root"])
+    prov = collect(rendered["config_json"], rendered["benchmarks"], stats.files, repo=rendered["root"],
+                   logs=rendered["logs"])
     again = render(stats, prov, rendered["root"] / "again", pdf=False, videos=rendered["videos"])
     assert again["html"].read_bytes() == rendered["paths"]["html"].read_bytes()
     assert again["tex"].read_bytes() == rendered["paths"]["tex"].read_bytes()
@@ -366,15 +367,62 @@ def test_cli_reports_bad_input_without_traceback(tmp_path: Path, capsys: pytest.
 
 def test_stage_times_sum_benchmarks(tmp_path: Path) -> None:
     fx = write_fixture(tmp_path)
-    times = {s.rule: s for s in stage_times(fx["benchmarks"])}
+    times = {s.rule: s for s in stage_times(fx["benchmarks"])}  # no logs: every job's CPU is its benchmark's
     assert times["subpolicies"].jobs == 2
     assert times["subpolicies"].wall_s == pytest.approx(120.5 + 600.0)
-    assert times["subpolicies"].cpu_h == pytest.approx((118.0 + 590.0) / 3600)
+    assert times["subpolicies"].bench_cpu_s == pytest.approx(118.0 + 590.0)
+    assert times["subpolicies"].cpu_s == pytest.approx(118.0 + 590.0) and times["subpolicies"].from_benchmark == 2
+    assert times["subpolicies"].startup_cpu_s is None
     bad = tmp_path / "benchmarks" / "x" / "bad.tsv"
     bad.parent.mkdir(parents=True)
     bad.write_text("seconds\n1\n")
     with pytest.raises(ReportError, match=r"bad\.tsv: benchmark file lacks columns \['s', 'cpu_time'\]"):
         stage_times([bad])
+
+
+def test_stage_times_take_each_jobs_own_cpu_from_its_log(tmp_path: Path) -> None:
+    """The ``picker cpu:`` line a job's log ends with gives its own CPU and start-up; a log without one (an older
+    run's) falls back to the benchmark's cpu_time and is counted as such."""
+    fx = write_fixture(tmp_path)
+    times = {s.rule: s for s in stage_times(fx["benchmarks"], fx["logs"])}
+    sub = times["subpolicies"]
+    assert (sub.jobs, sub.from_benchmark) == (2, 0)
+    assert sub.cpu_s == pytest.approx(119.5 + 640.0) and sub.startup_cpu_s == pytest.approx(2.0 + 2.5)
+    assert sub.bench_cpu_s == pytest.approx(118.0 + 590.0)  # Snakemake's sampled figure, kept beside it
+    assert sub.cpu_per_wall == pytest.approx((119.5 + 640.0) / (120.5 + 600.0))
+    picker = times["pickers"]
+    assert (picker.cpu_s, picker.from_benchmark, picker.startup_cpu_s) == (58.5, 1, None)
+    assert times["stats"].cpu_s == pytest.approx(9.8) and times["stats"].startup_cpu_s == pytest.approx(1.5)
+    stray = tmp_path / "logs" / "nothing" / "else.log"
+    stray.parent.mkdir(parents=True)
+    stray.write_text("x\n")
+    with pytest.raises(ReportError, match=r"else\.log is no benchmarked job's log"):
+        stage_times(fx["benchmarks"], [*fx["logs"], stray])
+
+
+def test_the_time_per_stage_table_shows_own_cpu_beside_the_benchmark(rendered: dict) -> None:
+    rows = {r[0][0]: [cell for cell, _ in r] for r in _rows(rendered["parsed"], "stages")}
+    # rule, jobs, wall, own CPU, start-up, CPU per wall, benchmark cpu_time, max RSS
+    assert rows["subpolicies"] == ["subpolicies", "2", "720.5", "759.5", "4.5", "1.05", "708.0", "100"]
+    assert rows["pickers"] == ["pickers", "1", "60.0", "58.5 (1 of 1 from benchmark)", "–", "0.97", "58.5", "100"]
+    assert rows["total"] == ["total", "4", "790.5", "827.8 (1 of 4 from benchmark)", "6.0", "1.05", "775.5", ""]
+    caption = rendered["html"].split('data-table="stages"', 1)[1].split('<p class="caption">', 1)[1].split("</p>", 1)[0]
+    assert "every 0.5 s for its first 15 s and every 30 s after" in caption and "under-reads" in caption
+    tex = rendered["paths"]["tex"].read_text().split("Time per stage", 1)[1]
+    assert "pickers & 1 & 60.0 & 58.5 (1 of 1 from benchmark) & -- & 0.97 & 58.5 & 100" in tex
+    assert "benchmark cpu\\_time (s)" in tex and "every 0.5 s for its first 15 s" in tex
+
+
+def test_cli_reads_the_logs_beside_the_benchmarks(tmp_path: Path, capsys: pytest.CaptureFixture,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    fx = write_fixture(tmp_path)
+    args = ["--stats-dir", str(fx["stats_dir"]), "--config-json", str(fx["config_json"]), "--out-dir",
+            str(tmp_path / "out"), "--no-pdf", "--repo", str(tmp_path), "--benchmarks", *map(str, fx["benchmarks"])]
+    assert report_cli.main([*args, "--logs", str(tmp_path / "logs" / "gone.log")]) == 1
+    assert "--logs: files not found" in capsys.readouterr().err
+    assert report_cli.main(args) == 0  # without --logs: the log of each benchmark, where there is one
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert "759.5" in html and "58.5 (1 of 1 from benchmark)" in html
 
 
 def test_git_state_outside_a_repository(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -390,10 +438,10 @@ def test_input_hashes_cover_every_input(rendered: dict) -> None:
     # every file the fixture wrote but the per-episode tables, which only the stats stage reads
     read = [rendered["config_json"], *sorted(p for p in stats_dir.iterdir()
                                              if p.name not in ("episodes.csv", "evaluations.csv")),
-            *rendered["benchmarks"]]
+            *rendered["benchmarks"], *rendered["logs"]]
     expected = {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in read}
     shown = {path: digest for (path, _), (digest, _) in _rows(rendered["parsed"], "inputs")}
-    assert len(expected) == 1 + 20 + 4  # config.json, stats.json + 19 tables, 4 benchmark TSVs
+    assert len(expected) == 1 + 20 + 4 + 4  # config.json, stats.json + 19 tables, 4 benchmark TSVs, their 4 logs
     assert shown == expected
     assert f"<dd>{'0' * 64}</dd>" in rendered["html"]  # the config sha256 the fixture's config.json states
 

@@ -66,3 +66,15 @@ def test_tables_are_registered_once_with_their_columns() -> None:
     assert layout.table_path("claims") == "results/stats/claims.csv"
     with pytest.raises(KeyError, match="no statistics table 'claim'"):
         layout.table_path("claim")
+
+
+def test_a_benchmarks_job_logs_beside_it():
+    """The report reads each job's own CPU from the log beside its benchmark (workflow/rules/common.smk report_logs)."""
+    from picker.layout import bench_path, benchmark_log, log_path
+
+    pattern = "AntBulletEnv-v0/similar/paper/k6/seed0"
+    assert benchmark_log(bench_path("pickers", pattern)) == log_path("pickers", pattern)
+    assert benchmark_log("benchmarks/stats.tsv") == "logs/stats.log"  # the rules without wildcards
+    assert benchmark_log("/runs/a/benchmarks/config.tsv") == "/runs/a/logs/config.log"
+    with pytest.raises(ValueError, match="not under a benchmarks/ folder"):
+        benchmark_log("results/stats.tsv")

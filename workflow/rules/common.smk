@@ -82,3 +82,8 @@ def stats_later_waves(wildcards):
 def report_benchmarks(wildcards):
     """Benchmark files of every job the report's results came from, later waves included."""
     return stage_benchmarks(workflow.rules, STAGES.all_targets() + audit_later_files(), exclude=["all", "report"])
+
+
+def report_logs(wildcards):
+    """The log of each of those jobs (its last line is its own CPU: picker/jobcpu.py), beside its benchmark."""
+    return [layout.benchmark_log(path) for path in report_benchmarks(wildcards)]

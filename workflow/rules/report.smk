@@ -9,6 +9,7 @@ rule report:
         tables=[layout.table_path(name) for name in STATS_TABLES],
         config=CONFIG_JSON,
         benchmarks=report_benchmarks,
+        logs=report_logs,
         templates=["report/templates/report.html.j2", "report/templates/report.tex.j2"],
         paper=sorted(str(p) for p in Path("data/paper-results").glob("*.csv")),  # the paper's own curves beside ours (Figs. 3-6)
         videos=STAGES.report_videos,
@@ -49,4 +50,4 @@ rule report:
         cpus_per_task=1,
     shell:
         "python -m picker report --stats-dir $(dirname {input.stats}) --config-json {input.config}"
-        " --out-dir $(dirname {output.html}) --benchmarks {input.benchmarks}{params.videos} > {log} 2>&1"
+        " --out-dir $(dirname {output.html}) --benchmarks {input.benchmarks} --logs {input.logs}{params.videos} > {log} 2>&1"
