@@ -5,6 +5,7 @@
 from snakemake.utils import min_version
 
 from picker.config import load_config
+from picker.runaccount import on_success
 
 min_version("9.0")
 
@@ -44,3 +45,9 @@ rule all:
     default_target: True
     input:
         STAGES.all_targets(),
+
+
+# When a run succeeds, print where its time went (picker/runaccount.py over the log Snakemake passes as `log`;
+# tools/run_accounting.py prints the same for any run). It never fails the run: an error is one line.
+onsuccess:
+    on_success(log, cores=workflow.resource_settings.cores)
