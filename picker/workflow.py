@@ -61,6 +61,7 @@ class Stages:
             "pickers": self.picker_seconds,
             **{f"baselines_{kind}": self.baseline_seconds
                for kind in ("member", "random_picker", "random_actions", "oracle")},
+            **{rule: self.batch_seconds for rule, _, _ in self.baseline_batches()},
         }
 
     # ---- values the rules and wildcard constraints use ----
@@ -239,6 +240,33 @@ class Stages:
 
     def baseline_runtime(self, wildcards: Any) -> int:
         return runtime_minutes(self.baseline_seconds(wildcards))
+
+    def baseline_batches(self) -> list[tuple[str, list[str], list[str]]]:
+        """(rule, scenarios, members) of the batch rules (workflow/rules/baselines.smk): one job runs every
+        member alone and every term's random picker of one scenario and first-wave seed. A rule's outputs name
+        its members, so scenarios are grouped by their member list: ``baselines_batch``, then ``_2``, ..."""
+        groups: dict[tuple[str, ...], list[str]] = {}
+        for name in self.config.scenarios:
+            groups.setdefault(tuple(self.scenario_members(name)), []).append(name)
+        return [("baselines_batch" + (f"_{i + 1}" if i else ""), scenarios, list(members))
+                for i, (members, scenarios) in enumerate(groups.items())]
+
+    def batch_seconds(self, wildcards: Any) -> float:
+        """Expected seconds of one batch job: its baselines' (the scenario's members, then one random picker a
+        term), the start-up paid once."""
+        return (len(self.scenario_members(wildcards.scenario)) + len(self.config.terms)) * self.baseline_seconds(wildcards)
+
+    def batch_runtime(self, wildcards: Any) -> int:
+        return runtime_minutes(self.batch_seconds(wildcards))
+
+    def baseline_seed_values(self) -> tuple[list[int], list[int]]:
+        """(seeds whose members and random pickers run in batches, seeds whose run one job each). The first wave
+        (``picker.seeds``) asks for every baseline of every scenario, so a batch computes exactly what is asked; a
+        later wave of the sequential audit asks for only what its open claims need, so its baselines run alone
+        (a batch would compute more than the audit planned)."""
+        first = list(self.config.picker_seeds)
+        later = sorted(set(self.config.audit.seeds(self.config.picker_seeds)) - set(first))
+        return first, later
 
     # ---- stats ----
     def stats_runtime(self) -> int:

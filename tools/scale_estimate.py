@@ -33,11 +33,17 @@ from tools.inspect_dag import run_inspection  # noqa: E402
 STAGES = [
     ("sub-policies", {"subpolicies", "imports_convert", "imports_fetch", "config"}),
     ("scenarios", {"scenarios"}),
-    ("pickers + baselines", {"pickers", "baselines_member", "baselines_random_picker", "baselines_random_actions",
-                             "baselines_oracle"}),
+    ("pickers + baselines", {"pickers", "baselines_batch", "baselines_member", "baselines_random_picker",
+                             "baselines_random_actions", "baselines_oracle"}),
     ("stats", {"stats"}),
     ("report", {"report"}),
 ]
+
+
+def stage_of(rule: str) -> str:
+    """The stage of a rule; ``baselines_batch_2``, ... (scenarios with other member lists) are baselines too."""
+    base = "baselines_batch" if rule.startswith("baselines_batch") else rule
+    return next((name for name, rules in STAGES if base in rules), "other")
 
 
 def job_seconds(job: dict, margin: float) -> float:
@@ -65,6 +71,8 @@ def claim_seed_costs(jobs: list[dict], margin: float) -> list[tuple[str, str, st
             pickers[(w["scenario"], w["variant"], int(w["term"]))].append(job_seconds(job, margin))
         elif job["rule"] == "baselines_member":
             baselines[w.get("scenario", "")].append(job_seconds(job, margin))
+        elif job["rule"].startswith("baselines_batch"):  # a first-wave batch: its outputs are its baselines
+            baselines[w.get("scenario", "")].append(job_seconds(job, margin) / max(1, job.get("outputs", 1)))
     rows = []
     for scenario, variant in sorted({(sc, v) for sc, v, _ in pickers}):
         terms = sorted(t for sc, v, t in pickers if (sc, v) == (scenario, variant))
@@ -101,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         seconds = [job_seconds(j, args.margin) for j in rule_jobs]
         cpu_s = sum(s * j["threads"] for s, j in zip(seconds, rule_jobs))
         total_cpu_s += cpu_s
-        stage = next((name for name, rules in STAGES if rule in rules), "other")
+        stage = stage_of(rule)
         stage_cpu[stage] += cpu_s
         mems = sorted({j["resources"]["mem_mb"] for j in rule_jobs})
         cpus = sorted({j["threads"] for j in rule_jobs})
@@ -114,8 +122,8 @@ def main(argv: list[str] | None = None) -> int:
     for nodes in args.nodes:
         slots = nodes * args.cores_per_node
         wall = 0.0
-        for _, rules in STAGES:
-            stage = [j for j in jobs if j["rule"] in rules]
+        for name, _ in STAGES:
+            stage = [j for j in jobs if stage_of(j["rule"]) == name]
             if stage:
                 longest = max(job_seconds(j, args.margin) for j in stage)
                 cpu = sum(job_seconds(j, args.margin) * j["threads"] for j in stage)

@@ -1,5 +1,8 @@
 """``python -m picker baselines {member,random-picker,random-actions,oracle}``: what a picker is judged against.
 
+(``python -m picker baselines batch``: the members and random pickers of one scenario and seed in one process,
+picker/baselines/batch.py.)
+
 Every baseline of run seed ``s`` plays the same final-evaluation episodes as the pickers of
 that seed (first reset with ``final_seed + 1000 * s``, then one RNG stream), so differences
 come from the policies, not the episodes.
@@ -32,6 +35,7 @@ from picker.envspec import load_spec
 from picker.io import write_json
 from picker.layout import run_record
 from picker.schema import schema_default
+from picker.subpolicy import SubPolicy
 
 
 @dataclass(kw_only=True)
@@ -114,9 +118,12 @@ def oracle_chooser(spec, n_members: int) -> Callable[[np.ndarray], int]:
     return choose
 
 
-def run(opts: Args) -> dict[str, Any]:
+def run(opts: Args, loaded: tuple[dict[str, Any], list[SubPolicy]] | None = None) -> dict[str, Any]:
     """Play one baseline's final episodes as ``python -m picker baselines`` does (picker/baselines/cli.py); write
-    and return its ``final.json`` record. Raises :class:`PickerError` or :class:`SpecError` on unusable input."""
+    and return its ``final.json`` record. Raises :class:`PickerError` or :class:`SpecError` on unusable input.
+
+    ``loaded``: the scenario record and its members as :func:`load_members` returns them for ``opts.scenario``,
+    when a batch (picker/baselines/batch.py) has loaded them already; None loads them."""
     torch.set_num_threads(opts.threads)
     eval_seed = final_seed(opts.final_seed, opts.seed)
     if opts.final_episodes < 1:
@@ -131,7 +138,7 @@ def run(opts: Args) -> dict[str, Any]:
         if not opts.scenario:
             raise PickerError(f"baseline {opts.kind} needs --scenario")
         spec = load_spec(opts.env)
-        scenario, members = load_members(opts.scenario, spec)
+        scenario, members = loaded if loaded is not None else load_members(opts.scenario, spec)
         names = [m.name for m in members]
         identity = dict(env=opts.env, scenario=scenario["name"], seed=opts.seed)
         if opts.kind == "member":
@@ -162,6 +169,7 @@ def run(opts: Args) -> dict[str, Any]:
             write_trace(Path(opts.out).parent, ev.trace, names, eval_seed, 1)
     record["run"] = run_record(opts.kind.replace("-", "_"), **identity)
     write_json(Path(opts.out), record)
-    print(f"{opts.kind} {opts.member or ''} {opts.env} seed {opts.seed}: {record['mean']:.2f} +- {record['std']:.2f} "
+    label = opts.member or (f"k={opts.term}" if opts.kind == "random-picker" else "")
+    print(f"{opts.kind} {label} {opts.env} seed {opts.seed}: {record['mean']:.2f} +- {record['std']:.2f} "
           f"over {record['episodes']} episodes from seed {eval_seed}")
     return record

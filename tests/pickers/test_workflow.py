@@ -24,12 +24,30 @@ def test_smoke_dag_has_every_picker_stage_job(tmp_path):
                          capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert out.returncode == 0, out.stderr + out.stdout
     counts = dict(re.findall(r"^(\w+)\s+(\d+)$", out.stdout, re.M))
-    # smoke: 2 scenarios x 3 members x 2 seeds; 2 scenarios x 2 variants x 2 terms x 2 seeds; ...
+    # smoke: 2 scenarios x 2 variants x 2 terms x 2 seeds pickers; the 3 members and 2 random pickers of each
+    # scenario and seed in one batch job (2 x 2), instead of 12 + 8 jobs; random actions per seed
     assert counts["scenarios"] == "2"
     assert counts["pickers"] == "16"
-    assert counts["baselines_member"] == "12"
-    assert counts["baselines_random_picker"] == "8"
+    assert counts["baselines_batch"] == "4"
+    assert "baselines_member" not in counts and "baselines_random_picker" not in counts
     assert counts["baselines_random_actions"] == "2"
+
+
+def test_batches_take_the_first_wave_and_later_waves_run_alone():
+    """A later audit wave asks for some baselines only: its seeds run one job a baseline; the first wave's in
+    batches, one rule per member list (a rule's outputs name its members)."""
+    config = {"envs": ["Pendulum-v1"], "budget": "smoke", "seeds": [0],
+              "subpolicies": {"algos": ["ppo", "sac"], "archs": ["mlp"]},
+              "picker": {"seeds": [0, 1, 2, 3], "terms": [1, 6]},
+              "audit": {"sequential": True, "max_seeds": 7},
+              "scenarios": {"similar": {"rule": "similar"}, "differ": {"rule": "differ", "fractions": [0.5]},
+                            "pair": {"rule": "fixed", "members": ["ppo-mlp/seed0", "sac-mlp/seed0"]}}}
+    stages = Stages(Config.from_dict(config), failed=lambda folder: False)
+    assert stages.baseline_seed_values() == ([0, 1, 2, 3], [4, 5, 6])
+    assert stages.baseline_batches() == [("baselines_batch", ["similar", "differ"], ["ppo", "sac"]),
+                                         ("baselines_batch_2", ["pair"], ["ppo-mlp-seed0", "sac-mlp-seed0"])]
+    wildcards = _Wildcards(env="Pendulum-v1", scenario="similar", seed="0")
+    assert stages.batch_seconds(wildcards) == 4 * stages.baseline_seconds(wildcards)
 
 
 # ---- fixed scenarios mixing trained runs and external sub-policies ----

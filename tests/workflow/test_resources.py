@@ -39,7 +39,7 @@ def test_limits_come_from_the_expected_seconds() -> None:
 
     jobs = run_inspection(ROOT / "Snakefile", ROOT / "config/paper.yaml")["jobs"]
     timed = [j for j in jobs if j["expected_s"] is not None]
-    assert {j["rule"] for j in timed} >= {"subpolicies", "pickers", "baselines_member", "baselines_random_picker"}
+    assert {j["rule"] for j in timed} >= {"subpolicies", "pickers", "baselines_batch"}
     assert [j for j in timed if j["resources"]["runtime"] != runtime_minutes(j["expected_s"])] == []
 
 

@@ -1,5 +1,48 @@
 # Baselines stage: what pickers are judged against, on the same final-evaluation episodes as
 # the pickers of the same run seed (picker/baselines/evaluate.py).
+#
+# The first wave's seeds (picker.seeds) run every member alone and every term's random picker of a scenario in one
+# job (baselines_batch: picker/baselines/batch.py, the same bytes as one job each), so ten-episode baselines do not
+# each pay a process's start-up; a later audit wave's seeds run one job a baseline (baselines_member,
+# baselines_random_picker), as that wave asks for only some of them. STAGES.baseline_seed_values splits the seeds.
+BATCH_SEEDS, SINGLE_SEEDS = STAGES.baseline_seed_values()
+
+for _rule, _scenarios, _members in STAGES.baseline_batches():
+    # named outputs (snakemake --lint refuses {output[i]}): m0, m1, ... the members', t0, t1, ... the terms'
+    _outs = {f"m{i}": f"{MEMBER_DIR}/final.json".replace("{member}", m) for i, m in enumerate(_members)}
+    _outs |= {f"t{i}": f"{RANDOM_PICKER_DIR}/final.json".replace("{term}", str(k)) for i, k in enumerate(CONFIG.terms)}
+
+    rule:
+        name:
+            _rule
+        input:
+            scenario=SCENARIO_JSON,
+        output:
+            **_outs,
+        wildcard_constraints:
+            scenario=_alternatives(_scenarios),
+            seed=_alternatives(BATCH_SEEDS),
+        params:
+            final_episodes=EVAL.final_episodes,
+            final_seed=EVAL.final_seed,
+        log:
+            log_path(_rule, "{env}/{scenario}/seed{seed}"),
+        benchmark:
+            bench_path(_rule, "{env}/{scenario}/seed{seed}")
+        conda:
+            "../envs/picker.yaml"
+        threads: 1
+        resources:
+            runtime=STAGES.batch_runtime,
+            mem_mb=1500,
+            cpus_per_task=1,
+        shell:
+            "python -m picker baselines batch --env {wildcards.env} --scenario {input.scenario} --seed {wildcards.seed}"
+            f" --members {' '.join(_members)}"
+            f" --member-outs {' '.join(f'{{output.m{i}}}' for i in range(len(_members)))}"
+            f" --terms {' '.join(map(str, CONFIG.terms))}"
+            f" --term-outs {' '.join(f'{{output.t{i}}}' for i in range(len(CONFIG.terms)))}"
+            " --final-episodes {params.final_episodes} --final-seed {params.final_seed} > {log} 2>&1"
 
 
 rule baselines_member:
@@ -7,6 +50,8 @@ rule baselines_member:
         scenario=SCENARIO_JSON,
     output:
         f"{MEMBER_DIR}/final.json",
+    wildcard_constraints:
+        seed=_alternatives(SINGLE_SEEDS),
     params:
         final_episodes=EVAL.final_episodes,
         final_seed=EVAL.final_seed,
@@ -32,6 +77,8 @@ rule baselines_random_picker:
         scenario=SCENARIO_JSON,
     output:
         f"{RANDOM_PICKER_DIR}/final.json",
+    wildcard_constraints:
+        seed=_alternatives(SINGLE_SEEDS),
     params:
         final_episodes=EVAL.final_episodes,
         final_seed=EVAL.final_seed,
