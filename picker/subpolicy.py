@@ -258,11 +258,11 @@ class SubPolicy:
         onto the action space's bounds, any other is clipped to them (done in torch: numpy's
         ``clip`` costs more than the network on arrays this small).
         """
-        if self._numpy_steps is not None and self.fast_path and blas.installed():
-            x = self.preprocess(obs, t)
-            if x.ndim == 1 and x.flags.c_contiguous:
-                return self._act_numpy(x.reshape(1, -1))
-        return self._act_torch(obs, t)
+        x = self.preprocess(obs, t)
+        fast = self._numpy_steps is not None and self.fast_path and blas.installed()
+        if fast and x.ndim == 1 and x.flags.c_contiguous:
+            return self._act_numpy(x.reshape(1, -1))
+        return self._act_torch(x)
 
     def _act_numpy(self, x: np.ndarray) -> np.ndarray:
         """:meth:`_act_torch` in the avx2 class, operation for operation: each layer as :func:`picker.blas.linear`
@@ -285,8 +285,8 @@ class SubPolicy:
         return action.numpy()
 
     @torch.inference_mode()
-    def _act_torch(self, obs: np.ndarray, t: int) -> np.ndarray:
-        x = torch.from_numpy(self.preprocess(obs, t)).unsqueeze(0)
+    def _act_torch(self, obs: np.ndarray) -> np.ndarray:
+        x = torch.from_numpy(obs).unsqueeze(0)
         action = self._forward(x)[0]
         if self._squashed:
             action = self._low + (action + 1.0) * self._half_range

@@ -256,7 +256,8 @@ for fast in (False, True):  # the whole run on the old paths and on the new: the
     results[fast] = (np.array(r.curve_returns), np.array(r.losses), r.selections,
                      torch.cat([p.detach().reshape(-1) for p in r.qnet.parameters()]).numpy())
 (ra, la, sa, pa), (rb, lb, sb, pb) = results[False], results[True]
-assert np.array_equal(ra, rb) and np.array_equal(la, lb) and sa == sb and np.array_equal(pa.view(np.uint32), pb.view(np.uint32))
+assert np.array_equal(ra, rb) and np.array_equal(la, lb) and sa == sb
+assert np.array_equal(pa.view(np.uint32), pb.view(np.uint32))
 print("chooser ok", calls[0])
 """
 

@@ -75,7 +75,7 @@ for name, (policy, normalization, time_feature) in cases.items():
                     fast_path=False)
     assert fast._numpy_steps is not None, name
     taken = []
-    fast._act_torch = lambda obs, t: taken.append(t)  # the fast path must not fall back
+    fast._act_torch = lambda obs: taken.append(obs)  # the fast path must not fall back
     for t, obs in enumerate(observations):
         a, b = fast.act(obs, t), old.act(obs, t)
         assert a.dtype == b.dtype == np.float32 and a.shape == b.shape == (8,), (name, a, b)
