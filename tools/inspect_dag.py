@@ -61,7 +61,8 @@ def inspect_workflow(snakefile: Path, configfile: Path | None) -> dict[str, Any]
             resources = {name: job.resources.get(name) for name in REQUIRED_RESOURCES}
             seconds = expected[job.rule.name](job.wildcards) if job.rule.name in expected else None
             jobs.append({"rule": job.rule.name, "wildcards": dict(job.wildcards_dict), "outputs": len(job.output),
-                         "threads": job.threads, "resources": resources, "expected_s": seconds})
+                         "log": [str(f) for f in job.log], "threads": job.threads, "resources": resources,
+                         "expected_s": seconds})
     return {"rules": rules, "jobs": jobs}
 
 

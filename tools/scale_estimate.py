@@ -16,6 +16,12 @@ paper-scale run:
 - wall time on N nodes = sum over stages (in DAG order: sub-policies, scenarios, pickers and
   baselines, stats, report) of max(longest job of the stage, stage CPU-seconds / (N x cores));
   stages overlap a little in reality (baselines start as soon as their scenario exists).
+
+``--calibrate DIR`` scales the model by a finished run instead: every job of that run's DAG
+(``--calibrate-config``, the default config unless given) whose log in ``DIR/logs/`` ends with its own CPU line
+(picker/jobcpu.py) gives measured CPU-seconds against the model's expected seconds, summed per rule (per
+algorithm for sub-policies); each job of the estimated config then counts its expected seconds times its rule's
+ratio (start-up included, as the measured figures include it). Rules the run did not have keep the model.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]  # tools/ -> the repository root
 sys.path.insert(0, str(ROOT))
+from picker.jobcpu import last_cpu_record  # noqa: E402
 from picker.resources import RUNTIME_MARGIN, STARTUP_S  # noqa: E402
 from tools.inspect_dag import run_inspection  # noqa: E402
 
@@ -46,8 +53,35 @@ def stage_of(rule: str) -> str:
     return next((name for name, rules in STAGES if base in rules), "other")
 
 
+def calibration_key(job: dict) -> tuple[str, ...]:
+    """What a measured ratio is shared by: the rule, and for sub-policies the algorithm (SAC's rate is not PPO's)."""
+    rule = "baselines_batch" if job["rule"].startswith("baselines_batch") else job["rule"]
+    return (rule, job["wildcards"]["algo"]) if rule == "subpolicies" else (rule,)
+
+
+def calibrate(run_dir: Path, configfile: Path) -> dict[tuple[str, ...], tuple[int, float, float]]:
+    """key -> (jobs, measured CPU-s, model seconds) over the jobs of ``configfile``'s DAG whose log in ``run_dir``
+    ends with its own CPU line."""
+    sums: dict[tuple[str, ...], list[float]] = defaultdict(lambda: [0, 0.0, 0.0])
+    for job in run_inspection(ROOT / "Snakefile", configfile)["jobs"]:
+        if job.get("expected_s") is None or not job.get("log"):
+            continue
+        log = run_dir / job["log"][0]
+        record = last_cpu_record(log.read_text(errors="replace")) if log.is_file() else None
+        if record is None:
+            continue
+        entry = sums[calibration_key(job)]
+        entry[0] += 1
+        entry[1] += record[0]
+        entry[2] += job["expected_s"]
+    return {key: (int(n), measured, model) for key, (n, measured, model) in sums.items()}
+
+
 def job_seconds(job: dict, margin: float) -> float:
-    """Expected seconds of one job: its registered estimate plus start-up, else its limit / margin."""
+    """Expected seconds of one job: the model's times a run's ratio (``--calibrate``), else the model's plus
+    start-up, else its limit / margin."""
+    if job.get("calibrated_s") is not None:
+        return job["calibrated_s"]
     if job.get("expected_s") is not None:
         return job["expected_s"] + STARTUP_S
     return job["resources"]["runtime"] * 60 / margin
@@ -94,8 +128,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cores-per-node", type=int, default=32)
     parser.add_argument("--margin", type=float, default=RUNTIME_MARGIN,
                         help="the limits' safety margin, for rules without expected seconds")
+    parser.add_argument("--calibrate", type=Path, metavar="DIR",
+                        help="a finished run's working directory: scale the model by its jobs' measured CPU")
+    parser.add_argument("--calibrate-config", type=Path, default=ROOT / "config/config.yaml",
+                        help="the config that run used (default: the default config)")
     args = parser.parse_args(argv)
     jobs = run_inspection(ROOT / "Snakefile", args.configfile.resolve())["jobs"]
+    if args.calibrate is not None:
+        if not (args.calibrate / "logs").is_dir():
+            parser.error(f"--calibrate {args.calibrate}: no logs/ folder there; give the working directory of a "
+                         f"finished run (where snakemake ran)")
+        ratios = calibrate(args.calibrate.resolve(), args.calibrate_config.resolve())
+        print(f"calibration from {args.calibrate} ({args.calibrate_config.name}): measured CPU-s / model seconds")
+        for key, (n, measured, model) in sorted(ratios.items()):
+            print(f"  {'/'.join(key):<28}{n:>5} jobs {measured:>9.0f} CPU-s {model:>9.0f} s model  x{measured / model:.2f}")
+        for job in jobs:
+            found = ratios.get(calibration_key(job)) if job.get("expected_s") is not None else None
+            if found:
+                job["calibrated_s"] = job["expected_s"] * found[1] / found[2]
     by_rule: dict[str, list[dict]] = defaultdict(list)
     for job in jobs:
         by_rule[job["rule"]].append(job)
@@ -113,7 +163,8 @@ def main(argv: list[str] | None = None) -> int:
         stage_cpu[stage] += cpu_s
         mems = sorted({j["resources"]["mem_mb"] for j in rule_jobs})
         cpus = sorted({j["threads"] for j in rule_jobs})
-        source = "measured rates" if all(j.get("expected_s") is not None for j in rule_jobs) else "limit / margin"
+        source = ("calibrated" if all(j.get("calibrated_s") is not None for j in rule_jobs) else
+                  "measured rates" if all(j.get("expected_s") is not None for j in rule_jobs) else "limit / margin")
         print(f"{rule:<24}{len(rule_jobs):>6}{'/'.join(map(str, cpus)):>6}{'/'.join(map(str, mems)):>8}"
               f"{min(limits):>8} min{max(limits):>8} min{sum(seconds) / len(seconds) / 60:>10.1f}"
               f"{cpu_s / 3600:>8.1f}  {source}")
