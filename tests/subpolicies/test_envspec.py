@@ -6,22 +6,25 @@ from picker.envspec import ALGOS, OFF_POLICY, SpecError, known_envs, load_spec
 
 
 def test_shipped_envs():
-    assert {"AntBulletEnv-v0", "HalfCheetahBulletEnv-v0", "HopperBulletEnv-v0", "Pendulum-v1"} <= set(known_envs())
+    assert {"AntBulletEnv-v0", "HalfCheetahBulletEnv-v0", "HopperBulletEnv-v0", "Walker2DBulletEnv-v0",
+            "Pendulum-v1"} <= set(known_envs())
 
 
 #: The specs that offer every algorithm; others (e.g. the lame ants) may offer a subset, consistently.
-EVERY_ALGO = ["AntBulletEnv-v0", "HalfCheetahBulletEnv-v0", "HopperBulletEnv-v0", "Pendulum-v1"]
+EVERY_ALGO = ["AntBulletEnv-v0", "HalfCheetahBulletEnv-v0", "HopperBulletEnv-v0", "Walker2DBulletEnv-v0", "Pendulum-v1"]
 
 
 @pytest.mark.parametrize("name", known_envs())
 def test_every_spec_has_presets_and_budgets(name):
-    """Each algo a spec budgets has a `paper` and a `zoo` preset, in every budget; the paper's three at least."""
+    """Each algo a spec budgets has a `paper` preset, and a `zoo` one where the spec offers zoo (all but
+    Walker2DBulletEnv-v0, whose zoo values are not transcribed), in every budget; the paper's three at least."""
     spec = load_spec(name)
     algos = set(spec.budget("smoke")["subpolicy"])
     assert {"ppo", "trpo", "sac"} <= algos <= set(ALGOS)
     if name in EVERY_ALGO:
         assert algos == set(ALGOS)
-    for preset in ("paper", "zoo"):
+    assert "paper" in spec.presets and ("zoo" in spec.presets or name == "Walker2DBulletEnv-v0")
+    for preset in spec.presets:
         for algo in algos:
             assert set(spec.preset(preset, algo)) == {"hyperparams", "policy_kwargs", "normalize", "n_envs", "wrappers"}
     for budget in ("smoke", "quick", "paper"):
@@ -40,7 +43,7 @@ def test_paper_preset_is_sb3_defaults_and_budgets_match_families(name):
         assert all(steps[algo] == steps["sac"] for algo in OFF_POLICY)
 
 
-@pytest.mark.parametrize("name", EVERY_ALGO)
+@pytest.mark.parametrize("name", [n for n in EVERY_ALGO if n != "Walker2DBulletEnv-v0"])
 def test_zoo_presets_of_the_new_algos(name):
     """What the zoo's agents need: A2C normalises observations with gSDE; DDPG/TD3 explore with normal noise;
     on the pybullet envs DDPG, TD3 and TQC see TimeFeatureWrapper's feature, as the zoo's agents did."""

@@ -1,0 +1,51 @@
+# Walker2DBulletEnv-v0: pybullet's 2-D walker (22-dim observations, 6-dim actions, up to 1000-step episodes).
+# Only the paper preset (SB3 / sb3-contrib defaults): rl-baselines3-zoo's tuned values for this env are not
+# transcribed here, so `preset: zoo` is refused for it rather than filled in with another env's values.
+id: Walker2DBulletEnv-v0
+module: pybullet_envs_gymnasium        # imported before gymnasium.make, to register the id
+max_episode_steps: 1000
+wrappers: []
+reference_scores: null   # no published range; scores are normalised by the measured random policy and best sub-policy
+
+presets:
+  paper:
+    ppo: {}
+    trpo: {}
+    sac: {}
+    a2c: {}
+    ddpg: {}
+    td3: {}
+    tqc: {}
+
+# Budgets by name; a config picks one with `budget:`. Steps are environment steps (as HopperBulletEnv-v0's).
+budgets:
+  smoke:
+    subpolicy:
+      ppo: {timesteps: 2048, checkpoint_every: 1024}
+      trpo: {timesteps: 2048, checkpoint_every: 1024}
+      sac: {timesteps: 400, checkpoint_every: 200}
+      a2c: {timesteps: 2048, checkpoint_every: 1024}
+      ddpg: {timesteps: 400, checkpoint_every: 200}
+      td3: {timesteps: 400, checkpoint_every: 200}
+      tqc: {timesteps: 400, checkpoint_every: 200}
+    picker: {timesteps: 2000, eval_every: 1000}
+  quick:
+    subpolicy:
+      ppo: {timesteps: 100000, checkpoint_every: 20000}
+      trpo: {timesteps: 100000, checkpoint_every: 20000}
+      sac: {timesteps: 15000, checkpoint_every: 5000}
+      a2c: {timesteps: 100000, checkpoint_every: 20000}
+      ddpg: {timesteps: 15000, checkpoint_every: 5000}
+      td3: {timesteps: 15000, checkpoint_every: 5000}
+      tqc: {timesteps: 15000, checkpoint_every: 5000}
+    picker: {timesteps: 20000, eval_every: 10000}
+  paper:
+    subpolicy:
+      ppo: {timesteps: 1000000, checkpoint_every: 20000}
+      trpo: {timesteps: 1000000, checkpoint_every: 20000}
+      sac: {timesteps: 1000000, checkpoint_every: 20000}
+      a2c: {timesteps: 1000000, checkpoint_every: 20000}
+      ddpg: {timesteps: 1000000, checkpoint_every: 20000}
+      td3: {timesteps: 1000000, checkpoint_every: 20000}
+      tqc: {timesteps: 1000000, checkpoint_every: 20000}
+    picker: {timesteps: 500000, eval_every: 10000}
