@@ -155,10 +155,13 @@ KEYS = ("source", "env", "kind", "scenario", "variant", "term", "member", "algo"
 @dataclass(frozen=True)
 class Table:
     """One statistics table: its columns in order, and whether a run may leave it without rows (a config
-    without that stage, e.g. no imports); the report refuses an empty table that may not be."""
+    without that stage, e.g. no imports); the report refuses an empty table that may not be. ``across_tasks``:
+    a statistic across tasks (envs), written only by a config whose claims run on >= 2 envs (:func:`stats_tables`),
+    so a single-env run's outputs are those of before."""
 
     columns: tuple[str, ...]
     may_be_empty: bool = False
+    across_tasks: bool = False
 
 
 #: name -> table, in the order the stats stage writes them (picker/stats/__init__.py documents each column)
@@ -209,7 +212,27 @@ TABLES: dict[str, Table] = {
                        "decisions", "reward"), may_be_empty=True),
     "timeline_q": Table(("env", "scenario", "variant", "term", "seed", "episode", "step", "member", "q"),
                         may_be_empty=True),
+    # ---- across tasks (envs): only for a config whose claims run on >= 2 envs (picker/stats/claims/across.py,
+    # picker/stats/tasks.py) ----
+    "claims_across_tasks": Table(("claim_id", "claim", "scenario", "variant", "question", "n_tasks", "supported",
+                                  "not_supported", "inconclusive", "absent", "tasks", "headline", "every_task",
+                                  "at_least_one_task", "supported_corrected", "alpha", "false_supports_bound",
+                                  "method", "assumes", "detail"), may_be_empty=True, across_tasks=True),
+    "aggregates_across_tasks": Table(("scenario", "label", "kind", "variant", "term", "metric", "estimate", "ci_low",
+                                      "ci_high", "n_runs", "n_tasks", "tasks", "seeds", "normalization", "status"),
+                                     may_be_empty=True, across_tasks=True),
+    "improvement_across_tasks": Table(("scenario", "label", "variant", "term", "baseline", "probability", "ci_low",
+                                       "ci_high", "n_a", "n_b", "n_tasks", "tasks", "status"),
+                                      may_be_empty=True, across_tasks=True),
+    "profiles_across_tasks": Table(("scenario", "label", "tau", "fraction", "ci_low", "ci_high", "n_runs", "n_tasks",
+                                    "tasks", "status"), may_be_empty=True, across_tasks=True),
 }
+
+
+def stats_tables(tasks: int) -> tuple[str, ...]:
+    """The tables the stats stage writes for a config whose claims run on ``tasks`` envs (its outputs, in order):
+    every table, less the across-task ones below 2 tasks."""
+    return tuple(name for name, table in TABLES.items() if tasks >= 2 or not table.across_tasks)
 
 
 def table_path(name: str, stats_dir: str | Path = STATS_DIR) -> str:

@@ -325,6 +325,20 @@ class Config:
         return list(self.external.get("subpolicies") or [])
 
     @property
+    def task_envs(self) -> tuple[str, ...]:
+        """The envs the claims are computed on, the *tasks* of the statistics across tasks: every env a scenario's
+        pickers run on (none when ``external_results.only``) or an external picker run names, in the order of
+        ``envs``; ``envs`` itself when there is none. Fixed by the config, so the stats rule's outputs are known
+        before any job (:func:`picker.layout.stats_tables`)."""
+        used = {str(run["env"]) for run in self.external_results.get("runs") or ()
+                if isinstance(run, dict) and run.get("kind") == "picker" and run.get("env")}
+        if not self.analysis_only:
+            used |= {env for scenario in self.scenarios.values() for env in scenario.envs}
+        if not used:
+            return self.envs
+        return tuple(env for env in self.envs if env in used) + tuple(sorted(used - set(self.envs)))
+
+    @property
     def analysis_only(self) -> bool:
         """``external_results.only``: re-analyse published runs; nothing is trained or evaluated."""
         return bool(self.external_results.get("only"))

@@ -49,6 +49,6 @@ def main(argv: list[str]) -> int:
         print(f"stats: {exc}", file=sys.stderr)
         return 1
     run_mod.write(out, args.out, config, sha)
-    n = {name: len(out[name]) for name in run_mod.TABLES}
+    n = {name: len(out[name]) for name in run_mod.written_tables(config)}
     print(f"stats: {out['_meta'].iloc[0]['n_runs']} runs -> {args.out}: " + ", ".join(f"{k} {v}" for k, v in n.items()))
     return 0

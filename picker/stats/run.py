@@ -24,10 +24,18 @@ from picker.stats import audit as audit_mod
 from picker.stats import claims as claims_mod
 from picker.stats import collect as collect_mod
 from picker.stats import tables
+from picker.stats.claims.across import across_tasks_table
+from picker.stats.rliable_tasks import rliable_across_tasks
 from picker.stats.ingest import IngestError
 
 #: Output tables, in the order they are written (results/stats/<name>.csv): the registry in picker/layout.py.
 TABLES = tuple(layout.TABLES)
+
+
+def written_tables(config: Config) -> tuple[str, ...]:
+    """The tables a run of ``config`` writes (the stats rule's outputs): the across-task ones only when its
+    claims run on >= 2 envs (:attr:`Config.task_envs`, :func:`picker.layout.stats_tables`)."""
+    return layout.stats_tables(len(config.task_envs))
 
 
 def read_config(path: str | Path) -> tuple[Config, str | None]:
@@ -136,6 +144,9 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".", wor
         "condition_match": tables.condition_match_table(collection.runs, s),
         "timeline": tables.timeline_table(collection.runs),
         "timeline_q": tables.timeline_q_table(collection.runs),
+        # across tasks (envs): header only, and not written (written_tables), below 2 task envs
+        "claims_across_tasks": across_tasks_table(audited.claims, s, config.task_envs),
+        **rliable_across_tasks(collection, s, config.task_envs),
     }
     out["_meta"] = pd.DataFrame([{  # carried to stats.json, not written as a table
         "seeds": sorted({r.seed for r in collection.runs if r.seed is not None}),
@@ -162,13 +173,15 @@ def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
 
 
 def write(out: dict[str, pd.DataFrame], out_dir: str | Path, config: Config, config_sha: str | None) -> None:
-    """Write every table as CSV and everything again in stats.json (with metadata), atomically."""
+    """Write every table of the config (:func:`written_tables`) as CSV and everything again in stats.json (with
+    metadata), atomically."""
     out_dir = Path(out_dir)
-    for name in TABLES:
+    names = written_tables(config)
+    for name in names:
         with atomic_path(out_dir / f"{name}.csv") as tmp:
             out[name].to_csv(tmp, index=False)
     meta = out["_meta"].iloc[0].to_dict()
     write_json(out_dir / "stats.json", {
         "metadata": {**meta, "config_sha256": config_sha, "envs": list(config.envs)},
-        "tables": {name: _records(out[name]) for name in TABLES},
+        "tables": {name: _records(out[name]) for name in names},
     })

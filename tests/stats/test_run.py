@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from picker.stats import cli
+from picker import layout
 from picker.stats.run import TABLES
 
 from stats_fixtures import ENV, make_results
@@ -66,14 +67,18 @@ def test_tables_from_results_tree(results_tree: tuple[Path, list[Path]]) -> None
     assert cost.loc[6, "n_runs"] == 1 and cost.loc[6, "curve_eval_share"] == pytest.approx(10 / 20)
     stats = json.loads((out / "stats.json").read_text())
     assert stats["metadata"]["bootstrap_reps"] == 50 and stats["metadata"]["seeds"] == [0, 1]
-    assert set(stats["tables"]) == set(TABLES)
+    # one env: every table but the across-task ones, which a single-env run does not write (its outputs unchanged)
+    single = layout.stats_tables(1)
+    assert set(stats["tables"]) == set(single) and set(TABLES) - set(single) == {
+        "claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks", "profiles_across_tasks"}
+    assert not any((out / f"{name}.csv").exists() for name in set(TABLES) - set(single))
     assert len(stats["tables"]["runs"]) == len(runs)
 
 
 def test_same_inputs_same_numbers(results_tree: tuple[Path, list[Path]]) -> None:
     root, files = results_tree
     assert _run(root, files, "a") == 0 and _run(root, files, "b") == 0
-    for name in TABLES:
+    for name in layout.stats_tables(1):
         assert (root / "a" / f"{name}.csv").read_text() == (root / "b" / f"{name}.csv").read_text(), name
 
 

@@ -68,6 +68,32 @@ def test_tables_are_registered_once_with_their_columns() -> None:
         layout.table_path("claim")
 
 
+
+def test_across_task_tables_are_written_only_for_claims_on_several_envs() -> None:
+    # the stats rule's outputs (workflow/rules/common.smk STATS_TABLES): a single-env config's are those of before
+    from pathlib import Path
+
+    import yaml
+
+    from picker.config import Config, check_config
+    from picker.stats.run import written_tables
+
+    across = {name for name, table in layout.TABLES.items() if table.across_tasks}
+    assert across == {"claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks",
+                      "profiles_across_tasks"}
+    assert set(layout.stats_tables(1)) == set(layout.TABLES) - across and layout.stats_tables(2) == tuple(layout.TABLES)
+    root = Path(__file__).resolve().parents[2] / "config"
+    tasks = {}
+    for name in ("config.yaml", "paper-results.yaml", "beyond.yaml"):
+        raw = yaml.safe_load((root / name).read_text())
+        check_config(raw)
+        config = Config.from_dict(raw)
+        tasks[name] = config.task_envs
+        assert written_tables(config) == layout.stats_tables(len(config.task_envs))
+    assert tasks == {"config.yaml": ("AntBulletEnv-v0",), "paper-results.yaml": ("AntBulletEnv-v0",),
+                     "beyond.yaml": ("AntSwitchingLame-v0", "AntIndicated-v0")}  # the scenarios' envs, not the skills'
+
+
 def test_a_benchmarks_job_logs_beside_it():
     """The report reads each job's own CPU from the log beside its benchmark (workflow/rules/common.smk report_logs)."""
     from picker.layout import bench_path, benchmark_log, log_path

@@ -12,7 +12,7 @@ from picker import layout, reproducibility
 from picker.io import read_json
 from picker.layout import (AUDIT_WAVE_JSON, CONFIG_JSON, EXTERNAL_DIR, EXTERNAL_SOURCE_JSON, MEMBER_DIR, ORACLE_DIR,
                            ORACLE_VIDEO, PICKER_DIR, PICKER_VIDEO, RANDOM_ACTIONS_DIR, RANDOM_PICKER_DIR, REPORT_DIR,
-                           SCENARIO_JSON, STATS_DIR, STATS_JSON, SUBPOLICY_DIR, TABLES, VIDEO_EXTRAS, bench_path, log_path)
+                           SCENARIO_JSON, STATS_DIR, STATS_JSON, SUBPOLICY_DIR, VIDEO_EXTRAS, bench_path, log_path)
 from picker.workflow import Stages, record_job_cpu, stage_benchmarks
 
 
@@ -38,7 +38,8 @@ THREADS = CONFIG.threads
 STATS_THREADS = min(2, os.cpu_count() or 1)
 #: rule -> expected seconds of one job; tools/scale_estimate.py sums them
 EXPECTED_SECONDS = STAGES.expected_seconds
-STATS_TABLES = list(TABLES)
+#: the stats rule's tables: the across-task ones only when the claims run on >= 2 envs (picker/layout.py)
+STATS_TABLES = list(layout.stats_tables(len(CONFIG.task_envs)))
 
 
 def _alternatives(values):

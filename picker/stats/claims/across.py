@@ -1,0 +1,198 @@
+"""Claims across tasks (claims_across_tasks.csv): each claim's per-task headline verdicts, counted over the tasks.
+
+A config whose claims run on several envs (*tasks*, :attr:`picker.config.Config.task_envs`) has one headline row
+per (claim, env, scenario, variant) in claims.csv, each decided at alpha by the exact sign test. Across tasks
+three questions are asked of them, each with its multiplicity made explicit:
+
+- **On every task** (of those that have the claim's scenario): supported only if every task's headline is
+  supported. An intersection-union test (Berger 1982): each task at alpha gives level alpha for "on every task",
+  no correction. Not supported if some task is not supported at alpha / T (Bonferroni over the T tasks).
+- **On at least one task**: supported if some task is supported at alpha / T (Bonferroni: the sign test of
+  each of its parts recomputed at alpha / T from the counts its rows carry, group-sequential over the audit's
+  looks where the row's was; stopping a task's audit early only lowers the error, since the boundary holds
+  however the looks stop). Not supported only if every task is not supported (intersection-union, each at alpha).
+- **k of T tasks**, each at alpha: a count, not a test of the family. Its expected number of wrong
+  "supported" is at most T alpha (one alpha per task whose claim is false), which the row says.
+
+A task whose scenario is absent (a config may run a scenario on some envs only) is counted as *absent*: it is
+neither a failure nor one of the T tasks tested. A headline row whose exact counts cannot be read back (a
+within-run headline: its counts may be a range from a published point's moments; a row with no data) is taken
+as inconclusive at alpha / T, which can only lower the corrected verdicts' error. The counts are read back
+from the rows (``measurement`` is the fraction of ``n`` runs beyond, per part) and checked: the sign test at
+alpha on them must give the row's own verdict, or they are not used.
+
+The error rates of the three at T = 2..4 tasks and n = 4..12 seeds, on the coverage suite's shapes:
+tests/stats/test_across_tasks.py (``python tests/stats/test_across_tasks.py`` prints the table).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import pandas as pd
+
+from picker.stats.claims.verdicts import combine
+from picker.stats.evidence import ACROSS
+from picker.stats.intervals import SIGN, SIGN_SEQ
+from picker.stats.settings import COLUMNS, Settings
+from picker.stats.signtest import sign_verdict
+
+VERDICTS = ("supported", "not supported", "inconclusive")
+EVERY, ANY = "on every task", "on at least one task"
+
+METHOD = ("on every task: intersection-union over the tasks (each task's headline at alpha); "
+          "on at least one task: Bonferroni (each task's sign test at alpha / T); "
+          "k of T: each task at alpha (a count)")
+
+
+def assumes(t: int, alpha: float) -> str:
+    """What the three verdicts of a row over ``t`` tasks assume, in words (claims_across_tasks.csv ``assumes``)."""
+    return (f"independent runs within each task (the sign test's assumption), no shape assumed; tasks need not be "
+            f"independent. {EVERY}: each task at alpha = {alpha:g} gives level {alpha:g} for the intersection, no "
+            f"correction needed; {ANY}: supported if some task is at alpha / T = {alpha / max(t, 1):.4g}, not "
+            f"supported only if every task is at alpha; k of T tasks, each at alpha: at most T alpha = "
+            f"{t * alpha:.4g} tasks wrongly supported on average")
+
+
+@dataclass(frozen=True)
+class TaskHeadline:
+    """One task's headline of a claim: its verdict at alpha and, where the rows carry them, the exact counts
+    (runs beyond, runs) of each of its parts and the looks its sign test was group-sequential over."""
+
+    env: str
+    verdict: str
+    counts: tuple[tuple[int, int], ...] | None
+    looks: tuple[int, ...] = ()
+
+    def at(self, alpha: float) -> str:
+        """The task's verdict with its sign test at ``alpha`` (parts: supported only if every part is, not
+        supported if any is at alpha / parts); inconclusive without counts."""
+        if not self.counts:
+            return "inconclusive"
+        parts = len(self.counts)
+        return combine([sign_verdict(k, n, alpha, parts, self.looks).verdict for k, n in self.counts])
+
+
+def headline_counts(head: Mapping[str, Any], parts: Sequence[Mapping[str, Any]], looks: tuple[int, ...],
+                    alpha: float) -> tuple[tuple[tuple[int, int], ...] | None, tuple[int, ...]]:
+    """((k, n) per part, looks) of a headline row and its ``role: part`` rows, or (None, ()) when the row carries
+    no exact counts: it is not an across-runs sign-test row, a part's fraction times n is not a whole count, or the
+    sign test at ``alpha`` on the counts does not give the row's verdict. ``looks``: the audit's planned looks,
+    used when the row's method is the group-sequential sign test."""
+    if head.get("level") != ACROSS or head.get("method") not in (SIGN.name, SIGN_SEQ.name):
+        return None, ()
+    schedule = tuple(looks) if head.get("method") == SIGN_SEQ.name else ()
+    counts = []
+    for row in (parts or [head]):
+        n, fraction = row.get("n"), row.get("measurement")
+        if n is None or fraction is None or not (math.isfinite(float(n)) and math.isfinite(float(fraction))):
+            return None, ()
+        n = int(n)
+        k = round(float(fraction) * n)
+        if n <= 0 or not 0 <= k <= n or abs(float(fraction) * n - k) > 1e-6:
+            return None, ()
+        counts.append((k, n))
+    task = TaskHeadline("", str(head.get("verdict")), tuple(counts), schedule)
+    if task.at(alpha) != task.verdict:
+        return None, ()
+    return task.counts, schedule
+
+
+def task_headlines(claims: pd.DataFrame, s: Settings) -> dict[tuple[str, str, str], dict[str, TaskHeadline]]:
+    """(claim, scenario, variant) -> env -> that task's headline (claims.csv's ``headline`` rows and their parts)."""
+    alpha = 1 - s.confidence
+    out: dict[tuple[str, str, str], dict[str, TaskHeadline]] = {}
+    if claims.empty:
+        return out
+    heads = claims[claims.headline.astype(bool)]
+    part_rows = claims[claims.role == "part"]
+    for head in heads.to_dict("records"):
+        mine = part_rows[(part_rows.claim_id == head["claim_id"]) & (part_rows.env == head["env"])
+                         & (part_rows.scenario == head["scenario"]) & (part_rows.variant == head["variant"])
+                         & (part_rows.level == head["level"]) & (part_rows.quantity == head["quantity"])]
+        counts, looks = headline_counts(head, mine.to_dict("records"), s.looks, alpha)
+        key = (str(head["claim_id"]), str(head["scenario"]), str(head["variant"]))
+        out.setdefault(key, {})[str(head["env"])] = TaskHeadline(str(head["env"]), str(head["verdict"]), counts, looks)
+    return out
+
+
+@dataclass(frozen=True)
+class Across:
+    """A claim's verdicts across its T tasks (the tasks that have it)."""
+
+    every: str
+    any: str
+    counts: dict[str, int]  # verdict at alpha -> tasks
+    supported_corrected: int  # tasks supported at alpha / T
+
+
+def across(tasks: Sequence[TaskHeadline], alpha: float) -> Across:
+    """"On every task", "on at least one task" and the count of verdicts over ``tasks`` (each at ``alpha``)."""
+    t = len(tasks)
+    counts = {v: sum(1 for task in tasks if task.verdict == v) for v in VERDICTS}
+    corrected = [task.at(alpha / t) for task in tasks] if t else []
+    if t and counts["supported"] == t:
+        every = "supported"
+    elif "not supported" in corrected:
+        every = "not supported"
+    else:
+        every = "inconclusive"
+    if "supported" in corrected:
+        anyone = "supported"
+    elif t and counts["not supported"] == t:
+        anyone = "not supported"
+    else:
+        anyone = "inconclusive"
+    return Across(every, anyone, counts, corrected.count("supported"))
+
+
+def headline(cid: str, scenario: str, variant: str, result: Across, absent: int) -> str:
+    """"C3 differ/paper: supported on 3 of 4 tasks, not supported on 1" (and inconclusive on, absent on)."""
+    t = sum(result.counts.values())
+    words = f"{cid} {scenario}/{variant}: supported on {result.counts['supported']} of {t} task{'s' if t != 1 else ''}"
+    for verdict in ("not supported", "inconclusive"):
+        if result.counts[verdict]:
+            words += f", {verdict} on {result.counts[verdict]}"
+    if absent:
+        words += f"; absent on {absent} (no {scenario} scenario there)"
+    return words
+
+
+def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] | None = None) -> pd.DataFrame:
+    """claims_across_tasks.csv: one row per (claim, scenario, variant) over ``tasks`` (the config's task envs;
+    default: the envs of claims.csv's headlines). Header only below 2 tasks: one task has no across."""
+    columns = COLUMNS["claims_across_tasks"]
+    heads = task_headlines(claims, s)
+    envs = list(tasks) if tasks is not None else sorted({env for by_env in heads.values() for env in by_env})
+    if len(envs) < 2 or not heads:
+        return pd.DataFrame(columns=columns)
+    alpha = 1 - s.confidence
+    words = claims.drop_duplicates("claim_id").set_index("claim_id")["claim"].to_dict()
+    questions = (claims[claims.headline.astype(bool)].drop_duplicates(["claim_id", "scenario", "variant"])
+                 .set_index(["claim_id", "scenario", "variant"])["question"].to_dict())
+    rows = []
+    for (cid, scenario, variant), by_env in sorted(heads.items()):
+        present = [by_env[env] for env in envs if env in by_env] + [by_env[e] for e in sorted(set(by_env) - set(envs))]
+        absent = [env for env in envs if env not in by_env]
+        t = len(present)
+        result = across(present, alpha)
+        listing = [f"{task.env}: {task.verdict}" for task in present] + [f"{env}: absent" for env in absent]
+        uncounted = [task.env for task in present if task.counts is None]
+        detail = (f"T = {t} task(s) with the {scenario} scenario of {len(envs)} configured; absent tasks are not "
+                  f"tested and not counted as failures")
+        if uncounted:
+            detail += (f"; no exact sign-test counts in the headline rows of {', '.join(uncounted)} (a within-run "
+                       f"or undecidable headline): taken as inconclusive at alpha / T")
+        rows.append({"claim_id": cid, "claim": words.get(cid, ""), "scenario": scenario, "variant": variant,
+                     "question": questions.get((cid, scenario, variant), ""), "n_tasks": t,
+                     "supported": result.counts["supported"], "not_supported": result.counts["not supported"],
+                     "inconclusive": result.counts["inconclusive"], "absent": len(absent),
+                     "tasks": "; ".join(listing), "headline": headline(cid, scenario, variant, result, len(absent)),
+                     "every_task": result.every, "at_least_one_task": result.any,
+                     "supported_corrected": result.supported_corrected, "alpha": alpha,
+                     "false_supports_bound": t * alpha, "method": METHOD, "assumes": assumes(t, alpha),
+                     "detail": detail})
+    return pd.DataFrame(rows, columns=columns)
