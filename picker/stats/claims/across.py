@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import pandas as pd
@@ -57,6 +58,12 @@ def assumes(t: int, alpha: float) -> str:
             f"{t * alpha:.4g} tasks wrongly supported on average")
 
 
+@lru_cache(maxsize=8192)
+def _verdict(k: int, n: int, alpha: float, parts: int, looks: tuple[int, ...]) -> str:
+    """:func:`picker.stats.signtest.sign_verdict`'s verdict, cached: a function of the counts alone."""
+    return sign_verdict(k, n, alpha, parts, looks).verdict
+
+
 @dataclass(frozen=True)
 class TaskHeadline:
     """One task's headline of a claim: its verdict at alpha and, where the rows carry them, the exact counts
@@ -73,7 +80,7 @@ class TaskHeadline:
         if not self.counts:
             return "inconclusive"
         parts = len(self.counts)
-        return combine([sign_verdict(k, n, alpha, parts, self.looks).verdict for k, n in self.counts])
+        return combine([_verdict(k, n, alpha, parts, self.looks) for k, n in self.counts])
 
 
 def headline_counts(head: Mapping[str, Any], parts: Sequence[Mapping[str, Any]], looks: tuple[int, ...],
