@@ -190,3 +190,28 @@ def test_a_fixed_scenario_is_judged_as_the_paper_scenario_its_role_names(tmp_pat
     assert _run(tmp_path, files) == 0
     claims = pd.read_csv(tmp_path / "stats" / "claims.csv")
     assert {"C2", "C3", "C4"} & set(claims.claim_id) == judged
+
+
+def test_a_two_env_config_writes_the_across_task_tables(tmp_path: Path, monkeypatch) -> None:
+    # the fixture's results written again under a second env (its spec exists, so reference scores load): the
+    # claims run on 2 envs, so the stats write the across-task tables too, with rows, and stats.json holds them
+    import stats_fixtures
+
+    files = make_results(tmp_path, seeds=(0, 1, 2))
+    monkeypatch.setattr(stats_fixtures, "ENV", "HopperBulletEnv-v0")
+    files += make_results(tmp_path, seeds=(0, 1, 2))
+    path = tmp_path / "results/config.json"
+    record = json.loads(path.read_text())
+    record["config"]["envs"] = [ENV, "HopperBulletEnv-v0"]
+    path.write_text(json.dumps(record))
+    assert _run(tmp_path, files) == 0
+    out = tmp_path / "stats"
+    stats = json.loads((out / "stats.json").read_text())
+    assert set(stats["tables"]) == set(TABLES) == set(layout.stats_tables(2))
+    across = pd.read_csv(out / "claims_across_tasks.csv")
+    assert set(across.claim_id) == {"C1", "C2", "C4"} and set(across.n_tasks) == {2} and set(across.absent) == {0}
+    aggregates = pd.read_csv(out / "aggregates_across_tasks.csv")
+    assert set(aggregates.tasks) == {f"{ENV} HopperBulletEnv-v0"} and set(aggregates.n_runs) == {3}
+    assert aggregates.status.str.startswith("descriptive").all()
+    for name in ("improvement_across_tasks", "profiles_across_tasks"):
+        assert len(pd.read_csv(out / f"{name}.csv")) > 0, name
