@@ -202,6 +202,29 @@ imports.csv
     expected return). Values are the summaries' own; a summary whose verdict contradicts its numbers is
     refused.
 
+Across tasks (only when the config's claims run on >= 2 envs, ``Config.task_envs``; a single-env run writes none)
+------------------------------------------------------------------------------------------------------------------
+claims_across_tasks.csv
+    One row per (``claim_id``, ``scenario``, ``variant``) over the task envs (:mod:`.claims.across`): ``n_tasks``
+    (T, the tasks that have the scenario), ``supported`` / ``not_supported`` / ``inconclusive`` (tasks whose
+    claims.csv headline says so, each at alpha), ``absent`` (configured tasks without the scenario: not tested,
+    not failures), ``tasks`` ("env: verdict; ..."), ``headline`` ("C3 differ/paper: supported on 3 of 4 tasks, not
+    supported on 1"), ``every_task`` (supported only if every task is: intersection-union, no correction; not
+    supported if some task is at alpha / T), ``at_least_one_task`` (supported if some task is at alpha / T:
+    Bonferroni, each task's sign test recomputed from the counts its rows carry; not supported only if every task
+    is), ``supported_corrected`` (tasks supported at alpha / T), ``alpha``, ``false_supports_bound`` (T alpha: the
+    expected number of tasks wrongly "supported" in the count, at most), ``method``, ``assumes``, ``detail``
+    (which tasks carry no exact counts: within-run headlines, taken as inconclusive at alpha / T). Error rates:
+    tests/stats/test_across_tasks.py.
+aggregates_across_tasks.csv, improvement_across_tasks.csv, profiles_across_tasks.csv
+    rliable over (runs x tasks) matrices of normalised scores (:mod:`.rliable_tasks`), per scenario run on >= 2
+    tasks: the picker per variant and term, ``<scenario>/best-member`` (each task's best member baseline) and the
+    random picker per term; runs = the seeds a configuration has on every task (``seeds``, ``n_runs``; ``tasks``,
+    ``n_tasks``). Aggregates: iqm | median | mean | optimality_gap with the stratified bootstrap; improvement:
+    each picker term over the best member and over the random picker at its term; profiles as profiles.csv.
+    ``status`` on every row: "descriptive: percentile bootstrap, coverage untested at n runs x T tasks; decides
+    nothing".
+
 External results
 ----------------
 ``external_results: {only: false, runs: [...], scenarios: [...]}`` in the config. Each run entry:
