@@ -126,7 +126,11 @@ def stable_zip(path: str | os.PathLike) -> None:
       SB3 only logs it; it becomes 0.0;
     - the memory addresses in the readable repr SB3 writes beside each pickled class ("<function
       ActorCriticPolicy.__init__ at 0x7f03d3a7ca40>"). SB3 loads the ``:serialized:`` pickle, never these;
-      they become "at 0x0".
+      they become "at 0x0";
+    - ``system_info.txt``'s ``OS`` line: the machine's kernel release and build
+      ("Linux-6.18.44-fc-v5701-x86_64-with-glibc2.36 # 1 SMP PREEMPT_DYNAMIC @0"), which made the same training
+      give other bytes on every machine; it keeps the system's name ("Linux"). The versions below it stay
+      (constraints.txt pins them; a version change is a change of content). SB3 only prints this file.
 
     Entries keep SB3's order and compression. SB3 loads the result as it loads its own."""
     path = Path(path)
@@ -136,12 +140,16 @@ def stable_zip(path: str | os.PathLike) -> None:
         for info, content in entries:
             if info.filename == "data":
                 content = json.dumps(_stable_data(json.loads(content)), indent=4).encode()
+            elif info.filename == "system_info.txt":
+                content = _OS_LINE.sub(lambda m: f"- OS: {m.group(1)}", content.decode()).encode()
             fixed = zipfile.ZipInfo(info.filename, date_time=ZIP_EPOCH)
             fixed.compress_type, fixed.external_attr = info.compress_type, info.external_attr
             target.writestr(fixed, content)
 
 
 _ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
+#: system_info.txt's OS line: the system's name, then its release, build and C library (machine details)
+_OS_LINE = re.compile(r"^- OS: ([A-Za-z]+)[^\n]*$", re.M)
 
 
 def _stable_data(data: dict[str, Any]) -> dict[str, Any]:

@@ -196,3 +196,26 @@ def test_checkpoint_bytes_equal_across_processes(tmp_path):
         assert x.read_bytes() == y.read_bytes(), f"{x.name}: the two processes' zips differ"
     episodes = algo_class("ppo").load(outs[0][-1]).ep_info_buffer
     assert episodes and all(e["t"] == 0.0 for e in episodes)
+
+
+def test_checkpoint_bytes_do_not_hold_the_machines_kernel(tmp_path):
+    """SB3's system_info.txt names the kernel's release and build: the same training on another machine would
+    give other bytes (the golden digests of tests/portable/ are recorded on one machine and checked on others).
+    stable_zip keeps the system's name and the versions, not the machine's details."""
+    import zipfile
+
+    from picker.io import stable_zip
+
+    lines = "- OS: {os}\n- Python: 3.11.7\n- Stable-Baselines3: 2.9.2\n- PyTorch: 2.13.0+cpu\n"
+    paths = []
+    for i, os_line in enumerate(["Linux-6.18.44-fc-v5701-x86_64-with-glibc2.36 # 1 SMP PREEMPT_DYNAMIC @0",
+                                 "Linux-6.1.0-28-cloud-amd64-x86_64-with-glibc2.36 # 1 SMP Debian 6.1.119-1"]):
+        path = tmp_path / f"{i}.zip"
+        with zipfile.ZipFile(path, "w") as z:
+            z.writestr("data", "{}")
+            z.writestr("system_info.txt", lines.format(os=os_line))
+        stable_zip(path)
+        paths.append(path)
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    with zipfile.ZipFile(paths[0]) as z:
+        assert z.read("system_info.txt").decode() == lines.format(os="Linux")
