@@ -18,13 +18,9 @@ from picker.report.extension_tables import METRIC_NAMES
 from picker.report.plotting import WIDTH, Figure, draw_band, figure_legend, member_colours, panel_grid, runs_label
 
 
-def fig_aggregates(stats: StatsBundle, out: Path) -> Figure | None:
-    """rliable's aggregates (IQM, median, mean, optimality gap): one panel per metric, a label per row, the
-    estimate and its bootstrap interval as the stats stage gave them; None without aggregates."""
-    agg = stats["aggregates"]
-    if agg.empty:
-        return None
-    metrics = [m for m in METRIC_NAMES if m in set(agg["metric"])]
+def draw_aggregates(agg: pd.DataFrame, metrics: list[str]) -> plt.Figure:
+    """One panel per metric of ``agg`` (an aggregates table's rows), a label per row: the estimate (tick) and its
+    bootstrap interval (bar, coloured by scenario) as the stats stage gave them."""
     labels = list(dict.fromkeys(agg["label"]))
     fig, axes = plt.subplots(1, len(metrics), figsize=(WIDTH, 0.28 * len(labels) + 1.4), squeeze=False, sharey=True,
                              layout="constrained")
@@ -42,6 +38,16 @@ def fig_aggregates(stats: StatsBundle, out: Path) -> Figure | None:
         ax.set_yticklabels(labels, fontsize=7)
         ax.invert_yaxis()
     axes.flat[0].set_xlabel("normalised score")
+    return fig
+
+
+def fig_aggregates(stats: StatsBundle, out: Path) -> Figure | None:
+    """rliable's aggregates (IQM, median, mean, optimality gap): one panel per metric, a label per row, the
+    estimate and its bootstrap interval as the stats stage gave them; None without aggregates."""
+    agg = stats["aggregates"]
+    if agg.empty:
+        return None
+    fig = draw_aggregates(agg, [m for m in METRIC_NAMES if m in set(agg["metric"])])
     caption = (f"rliable aggregate estimates (tick) with {confidence_percent(stats.metadata)}% stratified bootstrap "
                f"intervals (bar) over runs, by label; colour is the scenario. Optimality gap: lower is better.")
     pdf, png = plotting.save_figure(fig, out, "aggregates")
@@ -68,11 +74,9 @@ def fig_improvement(stats: StatsBundle, out: Path) -> Figure | None:
     return Figure("improvement", "Probability of improvement", caption, pdf, png)
 
 
-def fig_profiles(stats: StatsBundle, out: Path) -> Figure | None:
-    """Performance profiles per scenario: the fraction of runs above each normalised score, with its band."""
-    prof = stats["profiles"]
-    if prof.empty:
-        return None
+def draw_profiles(prof: pd.DataFrame) -> plt.Figure:
+    """One panel per scenario of ``prof`` (a profiles table's rows): each label's fraction of runs above each
+    normalised score τ, with its band, as the stats stage gave them."""
     scenarios = list(dict.fromkeys(prof["scenario"]))
     fig, axes = panel_grid(len(scenarios), max_cols=2, height=3.2)
     for ax, scenario in zip(axes.flat, scenarios):
@@ -81,6 +85,15 @@ def fig_profiles(stats: StatsBundle, out: Path) -> Figure | None:
             draw_band(ax, g, "tau", "fraction", "ci_low", "ci_high", label, color)
         ax.set(title=scenario, xlabel="normalised score τ", ylabel="fraction of runs > τ", ylim=(0, 1.02))
     figure_legend(fig, axes)
+    return fig
+
+
+def fig_profiles(stats: StatsBundle, out: Path) -> Figure | None:
+    """Performance profiles per scenario: the fraction of runs above each normalised score, with its band."""
+    prof = stats["profiles"]
+    if prof.empty:
+        return None
+    fig = draw_profiles(prof)
     caption = (f"Performance profiles: fraction of runs scoring above τ, with {confidence_percent(stats.metadata)}% "
                f"bootstrap bands over runs (rliable).")
     pdf, png = plotting.save_figure(fig, out, "profiles")
