@@ -46,9 +46,16 @@ def _evidence_text(r: pd.Series, n_parts: int = 0) -> str:
     return text
 
 
-def _claim_scenario(r: pd.Series) -> Cell:
-    """"differ / paper": a claims row's scenario and, where it has one, variant."""
-    return text_cell(r["scenario"] + (f" / {r['variant']}" if r.get("variant") else ""))
+def _claim_scenario(r: pd.Series, several_envs: bool = False) -> Cell:
+    """"differ / paper": a claims row's scenario and, where it has one, variant; and its env (task), "differ / paper
+    (HopperBulletEnv-v0)", when the claims run on several envs."""
+    return text_cell(r["scenario"] + (f" / {r['variant']}" if r.get("variant") else "")
+                     + (f" ({r['env']})" if several_envs else ""))
+
+
+def several_envs(claims: pd.DataFrame) -> bool:
+    """Whether the claims run on more than one env (task): then every claims row names its env."""
+    return not claims.empty and claims["env"].nunique() > 1
 
 
 def _needed_cell(r: pd.Series) -> Cell:
@@ -101,7 +108,7 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
     rows, anchors = [], []
     for _, r in head.iterrows():
         anchors.append(claim_anchor(r) + "-row")
-        rows.append([Cell(r["claim_id"], link=claim_anchor(r)), _claim_scenario(r),
+        rows.append([Cell(r["claim_id"], link=claim_anchor(r)), _claim_scenario(r, several_envs(claims)),
                      text_cell(shorten(str(r["question"]), CLAIMS_QUESTION_CHARS)),
                      interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3),
                      Cell(fmt(as_float(r["mean"])), {"value": as_float(r["mean"])}), verdict_cell(r),
@@ -110,7 +117,10 @@ def claims_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
                  caption=("The headline verdict of each claim of the paper: is the fraction of runs beyond the claim's "
                           "bound above one half? Its exact sign-test interval: above 0.5 supported, below not "
                           "supported. Mean: the estimate. Each claim in full (its evidence, method, what it assumes, "
-                          "what would decide it): its id, in the per-claim section."),
+                          "what would decide it): its id, in the per-claim section."
+                          + (" The claims run on several envs (tasks): each row's env is in brackets after its "
+                             "scenario, and the verdicts counted over the tasks are in the section Across tasks."
+                             if several_envs(claims) else "")),
                  columns=["id", "scenario", "question", "fraction beyond [CI]", "mean", "verdict",
                           "what would decide it"],
                  rows=rows, align="llp{0.3\\linewidth}rrlp{0.18\\linewidth}", row_ids=anchors)
@@ -158,7 +168,7 @@ def claims_levels_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | Non
     rows, css = [], []
     for _, r in claims.iterrows():
         n = as_float(r["n"])
-        rows.append([text_cell(r["claim_id"]), _claim_scenario(r), text_cell(r["level"]), text_cell(r["quantity"]),
+        rows.append([text_cell(r["claim_id"]), _claim_scenario(r, several_envs(claims)), text_cell(r["level"]), text_cell(r["quantity"]),
                      text_cell(r["role"]), text_cell(r["part"] or "–"),
                      Cell(f"{round(n)} {r['unit']}" if not math.isnan(n) else "–", {"n": n}),
                      interval_cell(r["measurement"], r["ci_low"], r["ci_high"], 3), text_cell(r["method"] or "–"),
