@@ -3,7 +3,7 @@
 :func:`build_figures` draws them in report order. The figures themselves live by what they show:
 :mod:`~picker.report.claim_figures` (how each verdict was reached), :mod:`~picker.report.paper_figures` and
 :mod:`~picker.report.picker_curves` (the paper's Figs. 2 to 6), :mod:`~picker.report.extension_figures` (beyond the
-paper); what they share (style, colours, writing the files) is :mod:`~picker.report.plotting`. Their names are
+paper), :mod:`~picker.report.across_figures` (across tasks, for a config of several envs); what they share (style, colours, writing the files) is :mod:`~picker.report.plotting`. Their names are
 importable from here too.
 """
 
@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from picker.report.across_figures import fig_aggregates_across, fig_profiles_across
 from picker.report.claim_figures import VERDICT_COLOURS, fig_claim_sequence
 from picker.report.data import StatsBundle
 from picker.report.extension_figures import (fig_aggregates, fig_efficiency, fig_improvement, fig_profiles,
@@ -21,8 +22,8 @@ from picker.report.picker_curves import fig3_picker_curves
 from picker.report.plotting import Figure, member_colours, set_style
 
 __all__ = ["PAPER_RESULTS", "VERDICT_COLOURS", "Figure", "build_figures", "fig2_subpolicy_curves", "fig3_picker_curves",
-           "fig6_reward_vs_term", "fig_aggregates", "fig_claim_sequence", "fig_efficiency", "fig_improvement",
-           "fig_profiles", "fig_selection", "fig_selection_time", "fig_timeline", "member_colours", "paper_curves"]
+           "fig6_reward_vs_term", "fig_aggregates", "fig_aggregates_across", "fig_claim_sequence", "fig_efficiency", "fig_improvement",
+           "fig_profiles", "fig_profiles_across", "fig_selection", "fig_selection_time", "fig_timeline", "member_colours", "paper_curves"]
 
 
 def build_figures(stats: StatsBundle, out_dir: str | Path, scenarios: dict[str, str]) -> dict[str, Figure]:
@@ -40,4 +41,5 @@ def build_figures(stats: StatsBundle, out_dir: str | Path, scenarios: dict[str, 
                 fig_profiles(stats, out), fig_efficiency(stats, out), fig_selection_time(stats, out)]
     traced = stats["timeline"]["scenario"] if not stats["timeline"].empty else []
     figures += [fig_timeline(stats, out, str(name)) for name in dict.fromkeys(traced)]
+    figures += [fig_aggregates_across(stats, out), fig_profiles_across(stats, out)]  # None for a single env
     return {f.id: f for f in figures if f is not None}

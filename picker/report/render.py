@@ -20,6 +20,7 @@ import pandas as pd
 
 from picker.config import Config
 from picker.io import write_text
+from picker.report.across_tables import SECTION_ID as ACROSS_SECTION
 from picker.report.board import VERDICT_CSS, VERDICT_MARKS, board_summary
 from picker.report.claim_figures import VERDICT_COLOURS
 from picker.report.claim_tables import ClaimDetail, claim_details, methods_sentence
@@ -229,6 +230,19 @@ def _reached_section(stats: StatsBundle, pick: Pick) -> Section:
                    pick("waves", "claim_sequence"))
 
 
+def _across_section(pick: Pick) -> Section:
+    """The claims across tasks (envs), and rliable's aggregates, profiles and probability of improvement across
+    them: descriptive, their captions say so."""
+    return Section(ACROSS_SECTION, "Across tasks",
+                   "This config's claims run on several envs (tasks). First each claim's per-task headline verdicts "
+                   "counted over the tasks, and the two questions asked of them with their multiplicity explicit: on "
+                   "every task, on at least one task. Then rliable's statistics of normalised scores across the "
+                   "tasks: descriptive, their percentile bootstrap's coverage untested at these numbers of runs and "
+                   "tasks; they decide nothing.",
+                   pick("claims_across_tasks", "aggregates_across_tasks", "profiles_across_tasks",
+                        "improvement_across_tasks"))
+
+
 def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[str, Table],
                    roles: dict[str, str]) -> list[Section]:
     """Order figures and tables into sections; items the data did not allow are simply absent."""
@@ -245,6 +259,10 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
     imports = [_imports_section(stats, pick)] if "imports" in tables else []
     failed = [_failed_section(stats, pick)] if "failed_runs" in tables else []
     reached = [_reached_section(stats, pick)] if "claim_sequence" in figures or "waves" in tables else []
+    # shown only for a config whose claims run on >= 2 envs (a single env's stats have no across-task tables)
+    across = ([_across_section(pick)] if any(i in figures or i in tables for i in (
+        "claims_across_tasks", "aggregates_across_tasks", "profiles_across_tasks", "improvement_across_tasks"))
+        else [])
     return [
         *failed,
         Section("claims", "Claims audit",
@@ -258,6 +276,7 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
                    "verdict with its numbers, the evidence it rests on, its method, how it was measured, what the "
                    "method assumes and what would decide it, in the statistics stage's words. "
                    + methods_sentence(stats.metadata), details)] if details else []),
+        *across,
         *imports,
         Section("mirrors", "Mirrors of the paper's figures",
                 "Figures 2 to 6 of the paper, recomputed here, with the paper's own numbers beside ours where it "
@@ -289,12 +308,14 @@ def _context(stats: StatsBundle, provenance: Provenance, tables: dict[str, Table
     bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
     bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
                                                 config_sha=provenance.config_sha256[:16])
-    return dict(title=title, board=tables.get("board"), board_summary=board_summary(stats),
+    return dict(title=title, board=tables.get("board"), board_across=tables.get("board_across"),
+                board_summary=board_summary(stats),
                 budget=budget_statement(config, provenance.resolved),
                 facts=facts(config, stats, provenance), sections=sections, prov=provenance,
                 meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables),
                 cost_table=tables.get("picker_cost"), verdict_colours=VERDICT_COLOURS,
-                verdict_marks=VERDICT_MARKS, verdict_css=VERDICT_CSS, stages_caption=STAGES_CAPTION)
+                verdict_marks=VERDICT_MARKS, verdict_css=VERDICT_CSS, stages_caption=STAGES_CAPTION,
+                across_section=ACROSS_SECTION)
 
 
 def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, templates: str | Path = TEMPLATES,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from picker.report.across_tables import (across_board_table, aggregates_across_table, claims_across_table,
+                                         improvement_across_table)
 from picker.report.board import board_table
 from picker.report.claim_tables import claims_levels_table, claims_table, waves_table
 from picker.report.data import StatsBundle
@@ -29,5 +31,8 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
             runs_table(stats, ("member", "random_picker", "random_actions", "oracle"), "baseline_runs",
                        "Baselines: members alone, random pickers, random actions"),
             imports_table(stats, meta), imports_sources_table(stats, meta), failed_runs_table(stats, meta),
-            picker_cost_table(stats, meta), condition_match_table(stats, meta), waves_table(stats, meta)]
+            picker_cost_table(stats, meta), condition_match_table(stats, meta), waves_table(stats, meta),
+            # across tasks (envs): None for a single-env config, whose stats have no across-task rows
+            across_board_table(stats, meta), claims_across_table(stats, meta), aggregates_across_table(stats, meta),
+            improvement_across_table(stats, meta)]
     return {t.id: t for t in out if t is not None}

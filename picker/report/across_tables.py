@@ -1,0 +1,169 @@
+"""The report's tables across tasks (envs), for a config whose claims run on two envs or more: the verdict board's
+lines, the claims across tasks, and rliable's aggregates and probability of improvement across tasks.
+
+Each reads one of the stats stage's across-task tables as it is (claims_across_tasks.csv from
+:mod:`picker.stats.claims.across`; aggregates_across_tasks.csv and improvement_across_tasks.csv from
+:mod:`picker.stats.rliable_tasks`) and computes nothing: the multiplicity words are the tables' ``method`` and
+``assumes``, the rliable captions carry their ``status``. A single-env config writes none of these tables, the
+loader gives them empty (:mod:`picker.report.data`), every builder here returns None, and nothing of them shows.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pandas as pd
+
+from picker.report.board import VERDICT_CSS
+from picker.report.data import StatsBundle, confidence, confidence_percent, is_missing
+from picker.report.formatting import Cell, Table, as_float, fmt, fmt_int, int_cell, interval_cell, text_cell
+
+#: the across-task tables the report reads (picker/layout.py: ``across_tasks=True``)
+ACROSS_TABLES = ("claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks",
+                 "profiles_across_tasks")
+#: the id of the across-task section (its HTML anchor, its LaTeX label ``sec:<id>``)
+SECTION_ID = "across_tasks"
+#: rliable's metrics shown across tasks, as the report names them
+ACROSS_METRICS = {"iqm": "IQM", "optimality_gap": "optimality gap"}
+
+
+def has_across_tasks(stats: StatsBundle) -> bool:
+    """Whether any across-task table has rows (a config whose claims run on >= 2 envs)."""
+    return any(name in stats.tables and not stats[name].empty for name in ACROSS_TABLES)
+
+
+def unique_text(frame: pd.DataFrame, column: str) -> list[str]:
+    """The distinct non-empty values of ``frame[column]``, first seen first."""
+    return list(dict.fromkeys(str(v) for v in frame[column] if not is_missing(v)))
+
+
+def status_sentence(frame: pd.DataFrame) -> str:
+    """The rows' ``status`` (what the interval is, that it decides nothing), each distinct one once."""
+    statuses = unique_text(frame, "status")
+    return f"Status{' by row' if len(statuses) > 1 else ''}: " + " | ".join(statuses) + "." if statuses else ""
+
+
+def multiplicity_sentence(frame: pd.DataFrame) -> str:
+    """What the across-task verdicts are and assume, in claims_across_tasks.csv's own words (``method``,
+    ``assumes``; the assumption's numbers depend on T, so each distinct T's is given)."""
+    methods = " | ".join(unique_text(frame, "method"))
+    by_t = frame.drop_duplicates("assumes")
+    assumes = [str(r["assumes"]) if len(by_t) == 1 else f"at T = {fmt_int(r['n_tasks'])}: {r['assumes']}"
+               for _, r in by_t.iterrows() if not is_missing(r["assumes"])]
+    return f"Method: {methods}. Assumes: " + " | ".join(assumes) + "."
+
+
+def _verdict(value: Any) -> Cell:
+    """An across-task verdict in words, classed by its colour."""
+    return text_cell(value, "verdict " + VERDICT_CSS.get(str(value), ""))
+
+
+def _over_cell(r: pd.Series) -> Cell:
+    """"2 tasks", or "2 of 3 tasks (1 absent)": the tasks the row's verdicts are over."""
+    t, absent = as_float(r["n_tasks"]), as_float(r["absent"])
+    text = f"{fmt_int(t)} task{'s' if t != 1 else ''}"
+    if absent > 0:
+        text = f"{fmt_int(t)} of {fmt_int(t + absent)} tasks ({fmt_int(absent)} absent)"
+    return Cell(text, {"n_tasks": t, "absent": absent})
+
+
+def across_anchor(r: pd.Series) -> str:
+    """The HTML anchor of a claims_across_tasks row in the section's table."""
+    raw = f"across-{r['claim_id']}-{r['scenario']}-{r['variant']}"
+    return "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in raw)
+
+
+def across_board_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """The verdict board's lines across tasks: one per (claim, scenario, variant) of claims_across_tasks.csv, its
+    headline sentence, the tasks it is over, and the "on every task" and "on at least one task" verdicts; None
+    without rows (a single-env config)."""
+    across = stats["claims_across_tasks"] if "claims_across_tasks" in stats.tables else pd.DataFrame()
+    if across.empty:
+        return None
+    rows = [[Cell(str(r["headline"]), link=across_anchor(r)), _over_cell(r), _verdict(r["every_task"]),
+             _verdict(r["at_least_one_task"])] for _, r in across.iterrows()]
+    alpha = 1 - confidence(meta)
+    return Table(id="board_across", title="Across tasks",
+                 caption=(f"One line per claim, scenario and variant over the tasks (envs) that have its scenario: "
+                          f"each task's headline verdict above (its sign test at {alpha:g}) counted; a task without "
+                          f"the scenario is absent, neither tested nor a failure. " + multiplicity_sentence(across)),
+                 columns=["across tasks", "over", "on every task", "on at least one task"], rows=rows,
+                 align="p{0.5\\linewidth}lll")
+
+
+def claims_across_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """claims_across_tasks.csv as it is: per (claim, scenario, variant) each task's verdict, the two verdicts across
+    them, the tasks supported at alpha / T and the bound on wrong supports of the count; None without rows."""
+    across = stats["claims_across_tasks"]
+    if across.empty:
+        return None
+    rows = [[text_cell(r["claim_id"]), text_cell(f"{r['scenario']} / {r['variant']}" if r["variant"] else r["scenario"]),
+             text_cell(r["tasks"]), _over_cell(r), _verdict(r["every_task"]), _verdict(r["at_least_one_task"]),
+             int_cell(r["supported_corrected"]), Cell(fmt(r["false_supports_bound"], 2),
+                                                      {"value": as_float(r["false_supports_bound"])}),
+             text_cell(r["detail"])]
+            for _, r in across.iterrows()]
+    return Table(id="claims_across_tasks", title="Claims across tasks",
+                 caption=("Each claim's headline verdicts on the tasks (envs), from the per-task rows of the claims "
+                          "audit: per task its verdict; on every task and on at least one task, the two verdicts "
+                          "across them; supported at alpha / T, the tasks whose sign test still decides at the "
+                          "Bonferroni level; wrong supports, the most tasks that the count “k of T, each at alpha” "
+                          "supports wrongly on average (T alpha). " + multiplicity_sentence(across)),
+                 columns=["id", "scenario", "per task", "over", "on every task", "on at least one task",
+                          "supported at alpha / T", "wrong supports (mean) at most", "how it was counted"],
+                 rows=rows, align="llp{0.22\\linewidth}lllrrp{0.25\\linewidth}",
+                 row_ids=[across_anchor(r) for _, r in across.iterrows()])
+
+
+def normalization_sentence(frame: pd.DataFrame) -> str:
+    """Each scenario's per-task normalisation, as the table's ``normalization`` column names it."""
+    parts = [f"{scenario}: {'; '.join(unique_text(group, 'normalization'))}"
+             for scenario, group in frame.groupby("scenario", sort=False)]
+    return "Normalised per task as " + " | ".join(parts) + "." if parts else ""
+
+
+def aggregates_across_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """rliable's aggregates across tasks: one row per (scenario, label), IQM and optimality gap with their
+    intervals; None without rows."""
+    agg = stats["aggregates_across_tasks"]
+    if agg.empty:
+        return None
+    metrics = [m for m in ACROSS_METRICS if m in set(agg["metric"])]
+    rows = []
+    for (scenario, label), group in agg.groupby(["scenario", "label"], sort=False):
+        row = [text_cell(scenario), text_cell(label)]
+        for metric in metrics:
+            m = group[group["metric"] == metric]
+            row.append(interval_cell(m["estimate"].iloc[0], m["ci_low"].iloc[0], m["ci_high"].iloc[0], 3)
+                       if not m.empty else Cell("–"))
+        row += [int_cell(group["n_runs"].iloc[0]), text_cell(group["tasks"].iloc[0])]
+        rows.append(row)
+    caption = (f"rliable aggregates across tasks: for each scenario run on two tasks or more, each configuration's "
+               f"normalised final scores as a matrix of runs (the seeds every task has, in order) by tasks, with "
+               f"{confidence_percent(meta)}% stratified bootstrap intervals ({meta.get('bootstrap_reps', '?')} "
+               f"resamples of runs within each task). IQM: interquartile mean; optimality gap: mean shortfall below "
+               f"1 (lower is better); best-member: on each task that task's best member. "
+               + normalization_sentence(agg) + " " + status_sentence(agg))
+    return Table(id="aggregates_across_tasks", title="Aggregate performance across tasks (rliable)", caption=caption,
+                 columns=["scenario", "label", *[ACROSS_METRICS[m] for m in metrics], "runs", "tasks"], rows=rows,
+                 align="ll" + "r" * (len(metrics) + 1) + "l")
+
+
+def improvement_across_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
+    """rliable's probability of improvement across tasks of each picker over each task's best member and the random
+    picker at its term; None without rows."""
+    imp = stats["improvement_across_tasks"]
+    if imp.empty:
+        return None
+    rows = [[text_cell(r["scenario"]), text_cell(r["label"]), text_cell(r["baseline"]),
+             interval_cell(r["probability"], r["ci_low"], r["ci_high"], 0, pct=True),
+             Cell(f"{fmt_int(r['n_a'])}/{fmt_int(r['n_b'])}", {"n_a": as_float(r["n_a"]), "n_b": as_float(r["n_b"])}),
+             text_cell(r["tasks"])] for _, r in imp.iterrows()]
+    return Table(id="improvement_across_tasks", title="Probability of improvement across tasks",
+                 caption=(f"P(X > Y) across tasks: on each task the probability that a run of the picker scores above "
+                          f"a run of the baseline (Mann-Whitney form, ties one half), averaged over the tasks "
+                          f"(rliable), with a {confidence_percent(meta)}% stratified bootstrap interval (runs of each "
+                          f"resampled within each task). Baselines: each task's best member, and the random picker at "
+                          f"the same term. " + status_sentence(imp)),
+                 columns=["scenario", "picker", "baseline", "P(improvement)", "runs", "tasks"], rows=rows,
+                 align="lllrrl")
