@@ -446,15 +446,14 @@ def test_input_hashes_cover_every_input(rendered: dict) -> None:
     assert f"<dd>{'0' * 64}</dd>" in rendered["html"]  # the config sha256 the fixture's config.json states
 
 
-@pytest.mark.latex
-def test_latex_report_compiles(rendered: dict) -> None:
+def compile_report(tex: Path, pdf: Path) -> int:
+    """Compile a rendered report.tex into ``pdf`` (skipping without latexmk/pdflatex); its page count."""
     if shutil.which("latexmk") is None or shutil.which("pdflatex") is None:
         pytest.skip("latexmk/pdflatex not installed (apt-get install texlive-latex-recommended "
                     "texlive-latex-extra latexmk lmodern)")
     from picker.report.latex import compile_pdf
 
-    pdf = rendered["out"] / "report.pdf"
-    compile_pdf(rendered["paths"]["tex"], pdf)
+    compile_pdf(tex, pdf)
     data = pdf.read_bytes()
     assert data[:5] == b"%PDF-"
     pages = len(re.findall(rb"/Type\s*/Page(?!s)", data))
@@ -463,6 +462,12 @@ def test_latex_report_compiles(rendered: dict) -> None:
 
         info = subprocess.run(["pdfinfo", str(pdf)], capture_output=True, text=True, check=True).stdout
         pages = int(re.search(r"Pages:\s+(\d+)", info).group(1))
+    return pages
+
+
+@pytest.mark.latex
+def test_latex_report_compiles(rendered: dict) -> None:
+    pages = compile_report(rendered["paths"]["tex"], rendered["out"] / "report.pdf")
     assert 5 <= pages <= 40, f"unexpected page count {pages}"
 
 
