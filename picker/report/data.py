@@ -92,6 +92,22 @@ def _within_tolerance(path: Path, value: Any) -> bool | None:
                       f"(no expected_return configured)")
 
 
+#: per-env tables whose rows the report shows by ``label`` (and ``baseline``), grouped by scenario and label
+TASK_LABELLED = ("aggregates", "improvement", "profiles", "efficiency", "tests")
+
+
+def _name_tasks(tables: dict[str, pd.DataFrame]) -> None:
+    """With several envs (tasks) in a table of :data:`TASK_LABELLED`, its labels name their env ("HopperBulletEnv-v0:
+    differ/paper/k1"), so that two tasks' rows of one scenario and label are not shown as one. One env: unchanged."""
+    for name in TASK_LABELLED:
+        frame = tables.get(name)
+        if frame is None or "env" not in frame or frame["env"].nunique() < 2:
+            continue
+        for column in ("label", "baseline"):
+            if column in frame:
+                frame[column] = frame["env"].astype(str) + ": " + frame[column].astype(str)
+
+
 def load_stats(stats_dir: str | Path) -> StatsBundle:
     """Read every table of ``stats_dir`` and the metadata in its ``stats.json``; raise ReportError if unusable."""
     stats_dir = Path(stats_dir)
@@ -112,6 +128,7 @@ def load_stats(stats_dir: str | Path) -> StatsBundle:
         files.append(path)
         if tables[name].empty and name not in OPTIONAL_TABLES:
             raise ReportError(f"{path} has no rows; the report cannot show {name} without data")
+    _name_tasks(tables)
     for name in ("claims", "claim_sequence"):  # a verdict the report cannot colour would be shown wrongly
         bad = sorted(set(tables[name]["verdict"]) - set(VERDICTS))
         if bad:

@@ -152,20 +152,25 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
     summary = summary[(summary["scenario"] == scenario) & (summary["phase"] == phase)]
     if summary.empty:
         return None
-    variants = list(dict.fromkeys(summary["variant"]))
-    fig, axes = panel_grid(len(variants), max_cols=2, height=3.2)
+    # one panel per (task, variant): with several envs (tasks) each has its own members' shares and rewards
+    envs = list(dict.fromkeys(summary["env"])) if "env" in summary else [None]
+    panels = [(env, variant) for env in envs
+              for variant in dict.fromkeys(summary[summary["env"] == env]["variant"] if env else summary["variant"])]
+    fig, axes = panel_grid(len(panels), max_cols=2, height=3.2)
     members = sorted(dict.fromkeys(summary["member"]))
     colours = member_colours(stats)
     terms = sorted(int(t) for t in summary["term"].dropna().unique())
     f6 = stats["figure6"]
     paper_shares = _paper_shares(stats, figure)
     paper_terms = sorted(set(paper_shares["term"])) if not paper_shares.empty else []
-    for ax, variant in zip(axes.flat, variants):
-        finals = f6[(f6["scenario"] == scenario) & (f6["variant"] == variant)]
-        _selection_panel(ax, summary[summary["variant"] == variant], members, terms, colours, paper_shares, finals,
-                         figure)
+    for ax, (env, variant) in zip(axes.flat, panels):
+        mine = summary[(summary["variant"] == variant) & ((summary["env"] == env) if env else True)]
+        finals = f6[(f6["scenario"] == scenario) & (f6["variant"] == variant) & ((f6["env"] == env) if env else True)]
+        _selection_panel(ax, mine, sorted(dict.fromkeys(mine["member"])), terms, colours,
+                         paper_shares if env in (None, envs[0]) else paper_shares.iloc[0:0], finals, figure)
         ax.set_xticks(np.arange(len(terms)), [f"k={t}" for t in terms])
-        ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=f"{scenario} / {variant}")
+        title = f"{scenario} / {variant}" if len(envs) == 1 else f"{env}: {scenario} / {variant}"
+        ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=title)
         ax.yaxis.set_major_formatter(PercentFormatter(1.0))
     figure_legend(fig, axes, title="member")
     caption = _selection_caption(stats, summary, phase, figure, terms, paper_terms)
