@@ -54,7 +54,8 @@ def test_motor_joints_and_legs_are_where_the_module_says():
 
 
 def test_lame_joints_get_zero_torque():
-    """The torque each joint is given, read at pybullet's setJointMotorControl2 call.
+    """The torque each joint is given, read at pybullet's setJointMotorControl2 call (or, with picker/bullet.py's
+    replacements, the step's one setJointMotorControlArray call).
 
     ``getJointState``'s appliedJointMotorTorque reads 0 for every joint under TORQUE_CONTROL (pybullet
     reports it for position and velocity control only), so it could not tell a lame joint from a healthy one.
@@ -70,7 +71,14 @@ def test_lame_joints_get_zero_torque():
             torques.setdefault(kwargs["jointIndex"], []).append(kwargs["force"])
         return pybullet.setJointMotorControl2(*args, physicsClientId=client._client, **kwargs)
 
+    def spy_array(body, indices, mode, *args, **kwargs):  # picker/bullet.py sets a step's torques in one call
+        if mode == pybullet.TORQUE_CONTROL:
+            for index, force in zip(indices, kwargs["forces"]):
+                torques.setdefault(index, []).append(force)
+        return pybullet.setJointMotorControlArray(body, indices, mode, *args, physicsClientId=client._client, **kwargs)
+
     client.setJointMotorControl2 = spy  # shadows BulletClient.__getattr__ for this client only
+    client.setJointMotorControlArray = spy_array
     for a in actions(50):
         env.step(a)
     by_name = {j.joint_name: torques[j.jointIndex] for j in robot.ordered_joints}

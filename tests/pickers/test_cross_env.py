@@ -97,4 +97,6 @@ def test_the_beyond_dag(tmp_path) -> None:
     # skills on the two lame ants only; 2 scenarios, each on its one env, x 2 variants x 2 terms x 2 picker seeds
     assert counts["subpolicies"] == "2" and counts["scenarios"] == "2"
     assert counts["pickers"] == "16" and counts["baselines_oracle"] == "2"  # the switching scenario only
-    assert counts["baselines_member"] == "8" and counts["baselines_random_actions"] == "4"  # picker envs x seeds
+    # each scenario and seed's 2 members and 2 random pickers in one batch job; random actions: picker envs x seeds
+    assert counts["baselines_batch"] == "4" and "baselines_member" not in counts
+    assert counts["baselines_random_actions"] == "4"
