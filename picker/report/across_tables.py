@@ -16,6 +16,7 @@ import pandas as pd
 
 from picker.report.board import VERDICT_CSS
 from picker.report.data import StatsBundle, confidence, confidence_percent, is_missing
+from picker.report.extension_tables import metric_rows
 from picker.report.formatting import Cell, Table, as_float, fmt, fmt_int, int_cell, interval_cell, text_cell
 
 #: the across-task tables the report reads (picker/layout.py: ``across_tasks=True``)
@@ -129,15 +130,7 @@ def aggregates_across_table(stats: StatsBundle, meta: dict[str, Any]) -> Table |
     if agg.empty:
         return None
     metrics = [m for m in ACROSS_METRICS if m in set(agg["metric"])]
-    rows = []
-    for (scenario, label), group in agg.groupby(["scenario", "label"], sort=False):
-        row = [text_cell(scenario), text_cell(label)]
-        for metric in metrics:
-            m = group[group["metric"] == metric]
-            row.append(interval_cell(m["estimate"].iloc[0], m["ci_low"].iloc[0], m["ci_high"].iloc[0], 3)
-                       if not m.empty else Cell("–"))
-        row += [int_cell(group["n_runs"].iloc[0]), text_cell(group["tasks"].iloc[0])]
-        rows.append(row)
+    rows = metric_rows(agg, metrics, "tasks")
     caption = (f"rliable aggregates across tasks: for each scenario run on two tasks or more, each configuration's "
                f"normalised final scores as a matrix of runs (the seeds every task has, in order) by tasks, with "
                f"{confidence_percent(meta)}% stratified bootstrap intervals ({meta.get('bootstrap_reps', '?')} "

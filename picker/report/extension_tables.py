@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import pandas as pd
+
 from picker.report.data import StatsBundle, confidence_percent
 from picker.report.formatting import Cell, Table, as_float, fmt_int, int_cell, interval_cell, num_cell, text_cell
 
@@ -13,10 +15,9 @@ from picker.report.formatting import Cell, Table, as_float, fmt_int, int_cell, i
 METRIC_NAMES = {"iqm": "IQM", "median": "median", "mean": "mean", "optimality_gap": "optimality gap"}
 
 
-def aggregates_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
-    """rliable aggregates: one row per (scenario, label), one column per metric, estimate [interval]."""
-    agg = stats["aggregates"]
-    metrics = [m for m in METRIC_NAMES if m in set(agg["metric"])]
+def metric_rows(agg: pd.DataFrame, metrics: list[str], last: str) -> list[list[Cell]]:
+    """One row per (scenario, label) of an rliable aggregates table: scenario, label, each metric's estimate
+    [interval] (– where it has none), the runs, and the ``last`` column's value."""
     rows = []
     for (scenario, label), group in agg.groupby(["scenario", "label"], sort=False):
         row = [text_cell(scenario), text_cell(label)]
@@ -24,8 +25,15 @@ def aggregates_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
             m = group[group["metric"] == metric]
             row.append(interval_cell(m["estimate"].iloc[0], m["ci_low"].iloc[0], m["ci_high"].iloc[0], 3)
                        if not m.empty else Cell("–"))
-        row += [int_cell(group["n_runs"].iloc[0]), text_cell(group["normalization"].iloc[0])]
-        rows.append(row)
+        rows.append(row + [int_cell(group["n_runs"].iloc[0]), text_cell(group[last].iloc[0])])
+    return rows
+
+
+def aggregates_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
+    """rliable aggregates: one row per (scenario, label), one column per metric, estimate [interval]."""
+    agg = stats["aggregates"]
+    metrics = [m for m in METRIC_NAMES if m in set(agg["metric"])]
+    rows = metric_rows(agg, metrics, "normalization")
     ci = confidence_percent(meta)
     reps = meta.get("bootstrap_reps", "?")
     caption = (f"rliable aggregates of normalised final scores over runs (seeds), with {ci}% stratified bootstrap "
