@@ -58,22 +58,32 @@ def test_same_bytes_with_and_without_the_replacements(task):
     assert fast == reference
 
 
-def test_a_changed_original_is_left_alone(monkeypatch):
-    """A replacement is installed only over the source it reproduces (an upgrade that edits one keeps it)."""
+@pytest.fixture
+def originals():
+    """pybullet_envs_gymnasium as published for the test (an env made earlier in this process installed the
+    replacements), put back as it was after it."""
     from picker import bullet
 
+    was = bullet._PATCHES is not None and bullet._PATCHES.installed()
+    bullet.uninstall()
+    yield bullet
+    if was:
+        bullet.install()
+
+
+def test_a_changed_original_is_left_alone(monkeypatch, originals):
+    """A replacement is installed only over the source it reproduces (an upgrade that edits one keeps it)."""
+    bullet = originals
     monkeypatch.setitem(bullet.ORIGINAL_SOURCES, "calc_state", "0" * 12)
     patches = bullet._patches()
     assert [name for _, name, _ in patches.patches] == ["__getattr__", "apply_action"]
 
 
-def test_the_recorded_sources_are_those_installed():
+def test_the_recorded_sources_are_those_installed(originals):
     from pybullet_envs_gymnasium.robot_locomotors import WalkerBase
     from pybullet_utils.bullet_client import BulletClient
 
-    from picker import bullet
-
-    bullet.uninstall()
-    originals = {"__getattr__": BulletClient.__getattr__, "calc_state": WalkerBase.calc_state,
+    bullet = originals
+    functions = {"__getattr__": BulletClient.__getattr__, "calc_state": WalkerBase.calc_state,
                  "apply_action": WalkerBase.apply_action}
-    assert {name: bullet.source_digest(f) for name, f in originals.items()} == bullet.ORIGINAL_SOURCES
+    assert {name: bullet.source_digest(f) for name, f in functions.items()} == bullet.ORIGINAL_SOURCES
