@@ -165,7 +165,8 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
     paper_terms = sorted(set(paper_shares["term"])) if not paper_shares.empty else []
     for ax, (env, variant) in zip(axes.flat, panels):
         mine = summary[(summary["variant"] == variant) & ((summary["env"] == env) if env else True)]
-        finals = f6[(f6["scenario"] == scenario) & (f6["variant"] == variant) & ((f6["env"] == env) if env else True)]
+        finals = f6[(f6["scenario"] == scenario) & (f6["variant"] == variant)
+                    & ((f6["env"] == env) if env and "env" in f6 else True)]
         _selection_panel(ax, mine, sorted(dict.fromkeys(mine["member"])), terms, colours,
                          paper_shares if env in (None, envs[0]) else paper_shares.iloc[0:0], finals, figure)
         ax.set_xticks(np.arange(len(terms)), [f"k={t}" for t in terms])
