@@ -151,15 +151,15 @@ def _policy_chain(policy: BasePolicy) -> tuple[list[nn.Module], bool] | None:
     return None if leaves is None else (leaves, squash)
 
 
-def _deterministic_forward(policy: BasePolicy) -> Callable[[torch.Tensor], torch.Tensor]:
+def _deterministic_forward(policy: BasePolicy, chain: tuple[list[nn.Module], bool] | None
+                           ) -> Callable[[torch.Tensor], torch.Tensor]:
     """The shortest path from an observation batch to the deterministic action (before clipping).
 
     For the MLP policies used here (flat Box observations) the modules are replayed as plain
     tensor functions sharing the modules' parameters (no per-module call overhead, ~2x faster);
     anything else goes through the modules themselves.
     """
-    chain = _policy_chain(policy)
-    if chain is not None:
+    if chain is not None:  # _policy_chain(policy)
         return _chained(_torch_steps(chain[0]), squash=chain[1])
     actor = getattr(policy, "actor", None)
     if isinstance(policy, ActorCriticPolicy):
@@ -228,8 +228,8 @@ class SubPolicy:
 
     def __post_init__(self) -> None:
         self.policy.set_training_mode(False)
-        self._forward = _deterministic_forward(self.policy)
         chain = _policy_chain(self.policy)
+        self._forward = _deterministic_forward(self.policy, chain)
         self._numpy_steps = None if chain is None else _numpy_steps(chain[0])
         self._numpy_squash = chain is not None and chain[1]
         self._squashed = bool(getattr(self.policy, "squash_output", False))
@@ -276,18 +276,14 @@ class SubPolicy:
             else:
                 x = step(torch.from_numpy(x)).numpy()
         action = torch.from_numpy(x[0])
-        if self._numpy_squash:
-            action = torch.tanh(action)
-        if self._squashed:
-            action = self._low + (action + 1.0) * self._half_range
-        else:
-            action = torch.clamp(action, self._low, self._high)
-        return action.numpy()
+        return self._bounded(torch.tanh(action) if self._numpy_squash else action)
 
     @torch.inference_mode()
     def _act_torch(self, obs: np.ndarray) -> np.ndarray:
-        x = torch.from_numpy(obs).unsqueeze(0)
-        action = self._forward(x)[0]
+        return self._bounded(self._forward(torch.from_numpy(obs).unsqueeze(0))[0])
+
+    def _bounded(self, action: torch.Tensor) -> np.ndarray:
+        """The network's action in the action space's bounds: a squashed one mapped from [-1, 1], any other clamped."""
         if self._squashed:
             action = self._low + (action + 1.0) * self._half_range
         else:
