@@ -16,8 +16,8 @@ import pandas as pd
 
 from picker.report.board import VERDICT_CSS
 from picker.report.data import StatsBundle, confidence, confidence_percent, is_missing
-from picker.report.extension_tables import metric_rows
-from picker.report.formatting import Cell, Table, as_float, fmt, fmt_int, int_cell, interval_cell, text_cell
+from picker.report.extension_tables import improvement_cells, metric_rows
+from picker.report.formatting import Cell, Table, as_float, fmt, fmt_int, int_cell, text_cell
 
 #: the across-task tables the report reads (picker/layout.py: ``across_tasks=True``)
 ACROSS_TABLES = ("claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks",
@@ -148,8 +148,7 @@ def improvement_across_table(stats: StatsBundle, meta: dict[str, Any]) -> Table 
     imp = stats["improvement_across_tasks"]
     if imp.empty:
         return None
-    rows = [[text_cell(r["scenario"]), text_cell(r["label"]), text_cell(r["baseline"]),
-             interval_cell(r["probability"], r["ci_low"], r["ci_high"], 0, pct=True),
+    rows = [improvement_cells(r) + [
              Cell(f"{fmt_int(r['n_a'])}/{fmt_int(r['n_b'])}", {"n_a": as_float(r["n_a"]), "n_b": as_float(r["n_b"])}),
              text_cell(r["tasks"])] for _, r in imp.iterrows()]
     return Table(id="improvement_across_tasks", title="Probability of improvement across tasks",

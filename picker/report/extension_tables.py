@@ -29,6 +29,13 @@ def metric_rows(agg: pd.DataFrame, metrics: list[str], last: str) -> list[list[C
     return rows
 
 
+def improvement_cells(r: pd.Series) -> list[Cell]:
+    """An improvement row's scenario, picker, baseline and P(improvement) [interval], as both improvement tables
+    show them."""
+    return [text_cell(r["scenario"]), text_cell(r["label"]), text_cell(r["baseline"]),
+            interval_cell(r["probability"], r["ci_low"], r["ci_high"], 0, pct=True)]
+
+
 def aggregates_table(stats: StatsBundle, meta: dict[str, Any]) -> Table:
     """rliable aggregates: one row per (scenario, label), one column per metric, estimate [interval]."""
     agg = stats["aggregates"]
@@ -49,8 +56,7 @@ def improvement_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
     imp = stats["improvement"]
     if imp.empty:
         return None
-    rows = [[text_cell(r["scenario"]), text_cell(r["label"]), text_cell(r["baseline"]),
-             interval_cell(r["probability"], r["ci_low"], r["ci_high"], 0, pct=True)] for _, r in imp.iterrows()]
+    rows = [improvement_cells(r) for _, r in imp.iterrows()]
     ci = confidence_percent(meta)
     return Table(id="improvement", title="Probability of improvement",
                  caption=(f"P(X > Y): the probability that a run of the picker scores above a run of the baseline "
