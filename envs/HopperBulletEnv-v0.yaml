@@ -68,16 +68,16 @@ budgets:
       td3: {timesteps: 400, checkpoint_every: 200}
       tqc: {timesteps: 400, checkpoint_every: 200}
     picker: {timesteps: 2000, eval_every: 1000}
-  quick:
+  quick:   # config/tasks.yaml's budget (issue 39): the Ant's quick budget, so that four tasks fit ~2 h on 2 cores
     subpolicy:
-      ppo: {timesteps: 100000, checkpoint_every: 20000}
-      trpo: {timesteps: 100000, checkpoint_every: 20000}
-      sac: {timesteps: 15000, checkpoint_every: 5000}
-      a2c: {timesteps: 100000, checkpoint_every: 20000}
-      ddpg: {timesteps: 15000, checkpoint_every: 5000}
-      td3: {timesteps: 15000, checkpoint_every: 5000}
-      tqc: {timesteps: 15000, checkpoint_every: 5000}
-    picker: {timesteps: 20000, eval_every: 10000}   # ~1 min a job at k=1 (bench_picker.py); 50 final episodes dominate
+      ppo: {timesteps: 80000, checkpoint_every: 20000}
+      trpo: {timesteps: 80000, checkpoint_every: 20000}
+      sac: {timesteps: 8000, checkpoint_every: 2000}
+      a2c: {timesteps: 80000, checkpoint_every: 20000}
+      ddpg: {timesteps: 8000, checkpoint_every: 2000}
+      td3: {timesteps: 8000, checkpoint_every: 2000}
+      tqc: {timesteps: 8000, checkpoint_every: 2000}
+    picker: {timesteps: 10000, eval_every: 1000, eval_episodes: 5}   # 10 curve points of 5 episodes, as the Ant's
   paper:
     subpolicy:
       ppo: {timesteps: 1000000, checkpoint_every: 20000}
