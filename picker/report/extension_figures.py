@@ -4,6 +4,7 @@ efficiency over runs; the selection shares over training time; and who acts when
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -180,9 +181,9 @@ def _timeline_strip(strip: plt.Axes, panel: pd.DataFrame, term: int, episodes: l
     strip.grid(False)
 
 
-def _timeline_caption(scenario: str, conditioned: bool, with_oracle: bool) -> str:
+def _timeline_caption(where: str, conditioned: bool, with_oracle: bool) -> str:
     """What the strips, ticks, condition rows and Q-values of a timeline are: one seed, not a statistic."""
-    return (f"Who acts when on {scenario}: each strip is one traced final-evaluation episode of the first picker "
+    return (f"Who acts when on {where}: each strip is one traced final-evaluation episode of the first picker "
             "seed (the first evaluation.trace_episodes episodes), coloured by the member acting at each env step; "
             "ticks mark where decisions begin (k > 1)"
             + ("; above each episode, the condition it ran under (one grey shade per condition)" if conditioned else "")
@@ -192,17 +193,40 @@ def _timeline_caption(scenario: str, conditioned: bool, with_oracle: bool) -> st
             "averaging: a picture of what a run did, not a statistic.")
 
 
-def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
-    """Who acts when: for each variant and term of ``scenario``, one strip per traced final episode of the first
-    picker seed, coloured by the acting member (the report's member colours), with ticks where decisions begin and,
-    on a switching env, the condition above; under it, every member's Q-value at each decision of the first
-    episode."""
-    segments = stats["timeline"]
-    segments = segments[segments["scenario"] == scenario] if not segments.empty else segments
+def timeline_keys(timeline: pd.DataFrame) -> list[tuple[str | None, str]]:
+    """The (env, scenario) of each timeline figure, env by env in the table's order: with one env (or no env
+    column) env is None, one figure a scenario as before; with several envs (tasks) one figure a (env, scenario)."""
+    if timeline.empty:
+        return []
+    if "env" not in timeline or timeline["env"].nunique() < 2:
+        return [(None, str(s)) for s in dict.fromkeys(timeline["scenario"])]
+    return [(str(env), str(s)) for env in dict.fromkeys(timeline["env"])
+            for s in dict.fromkeys(timeline[timeline["env"] == env]["scenario"])]
+
+
+def timeline_id(env: str | None, scenario: str) -> str:
+    """The figure id (and file name) of a timeline: ``timeline_<scenario>``, or with an env
+    ``timeline_<env>_<scenario>``, the env's characters other than letters, digits, ``_`` and ``-`` as ``-``."""
+    return f"timeline_{scenario}" if env is None else f"timeline_{re.sub(r'[^A-Za-z0-9_-]', '-', env)}_{scenario}"
+
+
+def _of(frame: pd.DataFrame, env: str | None, scenario: str) -> pd.DataFrame:
+    """``frame``'s rows of ``scenario`` (and of ``env`` unless None)."""
+    if frame.empty:
+        return frame
+    return frame[(frame["scenario"] == scenario) & ((frame["env"] == env) if env is not None else True)]
+
+
+def fig_timeline(stats: StatsBundle, out: Path, scenario: str, env: str | None = None) -> Figure | None:
+    """Who acts when: for each variant and term of ``scenario`` (on ``env``; None: every env of the table, for a
+    single-env one), one strip per traced final episode of the first picker seed, coloured by the acting member
+    (the report's member colours), with ticks where decisions begin and, on a switching env, the condition above;
+    under it, every member's Q-value at each decision of the first episode."""
+    segments = _of(stats["timeline"], env, scenario)
     if segments.empty:
         return None
-    q_values = stats["timeline_q"]
-    q_values = q_values[q_values["scenario"] == scenario] if not q_values.empty else q_values
+    q_values = _of(stats["timeline_q"], env, scenario)
+    where = scenario if env is None else f"{env} / {scenario}"
     # the oracle (switching envs: the member of the current condition at every step) last, with no Q-values
     panels = sorted({(str(v), int(t)) for v, t in zip(segments["variant"], segments["term"])},
                     key=lambda vt: (vt[0] == "oracle", vt[0], vt[1]))
@@ -219,7 +243,7 @@ def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
         strip, qax = fig.add_subplot(gridspec[2 * index]), fig.add_subplot(gridspec[2 * index + 1])
         axes += [strip, qax]
         panel = segments[(segments["variant"] == variant) & (segments["term"] == term)]
-        title = (f"{scenario} / {variant}" + ("" if variant == "oracle" else f" / k={term}")
+        title = (f"{where} / {variant}" + ("" if variant == "oracle" else f" / k={term}")
                  + f" (seed {int(panel['seed'].min())})")
         _timeline_strip(strip, panel, term, episodes, conditioned, title, colours)
         if variant == "oracle":
@@ -232,7 +256,7 @@ def fig_timeline(stats: StatsBundle, out: Path, scenario: str) -> Figure | None:
             qax.plot(group["step"], group["q"], color=colours.get(str(member), "grey"), lw=0.9, label=str(member))
         qax.set(xlim=strip.get_xlim(), xlabel="env step of the episode", ylabel=f"Q (ep {episodes[0]})")
     figure_legend(fig, np.array(axes), title="member")
-    caption = _timeline_caption(scenario, conditioned, any(v == "oracle" for v, _ in panels))
-    fid = f"timeline_{scenario}"
+    caption = _timeline_caption(where, conditioned, any(v == "oracle" for v, _ in panels))
+    fid = timeline_id(env, scenario)
     pdf, png = plotting.save_figure(fig, out, fid)
-    return Figure(fid, f"Who acts when: {scenario}", caption, pdf, png)
+    return Figure(fid, f"Who acts when: {where}", caption, pdf, png)

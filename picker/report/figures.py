@@ -15,7 +15,7 @@ from picker.report.across_figures import fig_aggregates_across, fig_profiles_acr
 from picker.report.claim_figures import VERDICT_COLOURS, fig_claim_sequence
 from picker.report.data import StatsBundle
 from picker.report.extension_figures import (fig_aggregates, fig_efficiency, fig_improvement, fig_profiles,
-                                             fig_selection_time, fig_timeline)
+                                             fig_selection_time, fig_timeline, timeline_keys)
 from picker.report.paper_figures import (PAPER_RESULTS, fig2_subpolicy_curves, fig6_reward_vs_term, fig_selection,
                                          paper_curves)
 from picker.report.picker_curves import fig3_picker_curves
@@ -39,7 +39,6 @@ def build_figures(stats: StatsBundle, out_dir: str | Path, scenarios: dict[str, 
         figures.append(fig_selection(stats, out, scenarios["similar"], "5"))
     figures += [fig6_reward_vs_term(stats, out, scenarios), fig_aggregates(stats, out), fig_improvement(stats, out),
                 fig_profiles(stats, out), fig_efficiency(stats, out), fig_selection_time(stats, out)]
-    traced = stats["timeline"]["scenario"] if not stats["timeline"].empty else []
-    figures += [fig_timeline(stats, out, str(name)) for name in dict.fromkeys(traced)]
+    figures += [fig_timeline(stats, out, scenario, env) for env, scenario in timeline_keys(stats["timeline"])]
     figures += [fig_aggregates_across(stats, out), fig_profiles_across(stats, out)]  # None for a single env
     return {f.id: f for f in figures if f is not None}

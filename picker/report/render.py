@@ -25,6 +25,7 @@ from picker.report.board import VERDICT_CSS, VERDICT_MARKS, board_summary
 from picker.report.claim_figures import VERDICT_COLOURS
 from picker.report.claim_tables import ClaimDetail, claim_details, methods_sentence
 from picker.report.data import ReportError, StatsBundle, is_missing
+from picker.report.extension_figures import timeline_id, timeline_keys
 from picker.report.figures import build_figures
 from picker.report.formatting import Table
 from picker.report.latex import compile_pdf, latex_env, latex_tabular
@@ -252,8 +253,8 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
     differ, similar = roles.get("differ", ""), roles.get("similar", "")
     details = claim_details(stats, stats.metadata)
     f6_ids = [i for s in dict.fromkeys(stats["figure6"]["scenario"]) for i in (f"fig6_{s}", f"fig6_sound_{s}")]
-    timeline_ids = ([f"timeline_{s}" for s in dict.fromkeys(stats["timeline"]["scenario"])]
-                    if "timeline" in stats.tables else [])
+    timeline_ids = ([timeline_id(env, s) for env, s in timeline_keys(stats["timeline"])]
+                    if "timeline" in stats.tables else [])  # one a scenario; with several envs one a (env, scenario)
     # sections shown only with something in them: imports.csv's rows, failed.csv's, the audit's waves or
     # claim_sequence.csv's rows (two picker seeds or more)
     imports = [_imports_section(stats, pick)] if "imports" in tables else []
