@@ -208,6 +208,8 @@ TABLES: dict[str, Table] = {
                           "curve_eval_share"), may_be_empty=True),
     "condition_match": Table(("env", "scenario", "kind", "label", "variant", "term", "mean", "ci_low", "ci_high",
                               "n_seeds", "n_episodes"), may_be_empty=True),
+    "scenario_checks": Table(("env", "scenario", "rule", "target", "built", "distance", "threshold", "reason"),
+                             may_be_empty=True),
     "timeline": Table(("env", "scenario", "variant", "term", "seed", "episode", "start", "end", "member", "condition",
                        "decisions", "reward"), may_be_empty=True),
     "timeline_q": Table(("env", "scenario", "variant", "term", "seed", "episode", "step", "member", "q"),

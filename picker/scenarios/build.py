@@ -16,6 +16,16 @@ Rules (config ``scenarios: {name: {rule: ..., ...}}``):
   is one path component in ``baselines/{scenario}/member-{member}/...``.
 
 Ties are broken by (algo, arch, seed, step) order so the choice is deterministic.
+
+Both chosen-by-return rules always find members; whether those members are what the rule means is checked after
+(:func:`split_check`, by the stats stage from the record's returns, so that a scenario's file is the rule's choice
+alone). A member's distance from the scenario's target return (the common return of ``similar``, the lead's of
+``differ``) is measured in units of ``|target|``, so that it means the same for negative returns (Pendulum) as for
+positive ones. A ``similar`` scenario is built when every member is within :data:`SPLIT_DISTANCE` of the common
+return, a ``differ`` scenario when every other member is at least that far from the lead's. A scenario that is not
+built is still written (its pickers and baselines run, and the report shows them), but no claim is decided on it:
+the claims count its task as one where the scenario could not be built.
+
 Output: ``results/{env}/scenarios/{scenario}.json`` (docs/results-layout.md).
 """
 
@@ -32,6 +42,12 @@ import numpy as np
 from picker.io import read_json
 
 RULES = ("similar", "differ", "fixed")
+
+#: a member this far from the scenario's target return, in units of |target|, is different from it
+#: (:func:`split_check`): between the paper's own scenarios, whose "similar" members are within 0.034 of the common
+#: return (PPO 996, TRPO 963, SAC 983) and whose "differ" members are at least 0.51 from the lead's (PPO 2024,
+#: TRPO 1000, SAC 557)
+SPLIT_DISTANCE = 0.25
 
 
 class ScenarioError(ValueError):
@@ -291,6 +307,43 @@ def build_fixed(summary_paths: list[str | Path], names: list[str], env: str | No
             print(f"warning: members {other!r} and {m['name']!r} are the same checkpoint ({m['summary']}, "
                   f"step {m['step']})", file=sys.stderr)
     return members
+
+
+def split_check(rule: str, target: float | None, members: list[dict[str, Any]]) -> dict[str, Any]:
+    """Whether the members of a ``similar`` or ``differ`` scenario are split as the rule means (see the module doc).
+
+    A member's *distance* is how far its return is from the scenario's ``target`` (the common return of similar,
+    the lead's of differ) in units of ``|target|``. Returns ``{"built": bool, "distance": float | None,
+    "threshold": SPLIT_DISTANCE, "reason": str}``: ``distance`` is the largest member distance (similar) or the
+    smallest non-lead one (differ); ``reason`` says why a scenario is not built ("" when it is). A ``fixed``
+    scenario names its members and is always built (``distance`` None), as is a record with no ``target`` (one not
+    written by this module, e.g. by hand), which has nothing to check against."""
+    out: dict[str, Any] = {"built": True, "distance": None, "threshold": SPLIT_DISTANCE, "reason": ""}
+    if rule not in ("similar", "differ") or not members or target is None:
+        return out  # nothing chosen by closeness to a return (or a hand-made record without its target): unchecked
+    if not np.isfinite(target) or target == 0:
+        return dict(out, built=False, reason=f"its target return is {target}: distances in units of it are undefined")
+    scale = abs(float(target))
+    if rule == "similar":
+        far = max(members, key=lambda m: abs(float(m["mean"]) - target))
+        distance = abs(float(far["mean"]) - target) / scale
+        if distance > SPLIT_DISTANCE:
+            return dict(out, built=False, distance=distance,
+                        reason=f"members not similar: {far['name']} returns {float(far['mean']):.1f}, "
+                               f"{distance:.2f} x |{target:.1f}| from the common return (similar needs <= "
+                               f"{SPLIT_DISTANCE:g})")
+        return dict(out, distance=distance)
+    others = [m for m in members if m.get("target") != target]  # the lead's own target is the scenario's
+    if not others:
+        return out
+    near = min(others, key=lambda m: abs(float(m["mean"]) - target))
+    distance = abs(float(near["mean"]) - target) / scale
+    if distance < SPLIT_DISTANCE:
+        return dict(out, built=False, distance=distance,
+                    reason=f"members not different: {near['name']} returns {float(near['mean']):.1f}, "
+                           f"{distance:.2f} x |{target:.1f}| from the lead's return (differ needs >= "
+                           f"{SPLIT_DISTANCE:g})")
+    return dict(out, distance=distance)
 
 
 def build(name: str, rule: str, summaries: list[str], algos: list[str] | None = None,

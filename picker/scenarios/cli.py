@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from picker import cli
 from picker.io import write_json
 from picker.scenarios import build as build_mod
-from picker.scenarios.build import RULES, ScenarioError, build
+from picker.scenarios.build import RULES, ScenarioError, build, split_check
 
 PROG = "python -m picker scenarios"
 
@@ -56,4 +56,8 @@ def main(argv: list[str]) -> int:
     for m in scenario["members"]:
         print(f"{args.name}: {m['name']:<8} {m['algo']}-{m['arch']} seed{m['seed']} step {m['step']}: "
               f"{m['mean']:.1f} +- {m['std']:.1f}")
+    split = split_check(args.rule, scenario["target"], scenario["members"])
+    if not split["built"]:
+        print(f"{args.name}: not built by its rule ({split['reason']}); its runs go on, and no claim is decided on "
+              f"it (results/stats/scenario_checks.csv)")
     return 0

@@ -171,6 +171,12 @@ waves.csv
     "C3 env/scenario/variant", "; "-separated: decided at this look; still open; open and decidable within
     ``audit.max_seeds``), ``next_configurations`` / ``next_cpu_seconds`` (what the next wave runs), and
     ``stop`` (why the audit stopped here; empty while it goes on).
+scenario_checks.csv
+    One row per scenario record (:mod:`.scenario_checks`): ``env``, ``scenario``, ``rule``, ``target`` (the common
+    return of similar, the lead's of differ), ``built`` (whether the members are split as the rule means),
+    ``distance`` (in units of |target|: the farthest member's of similar, the nearest non-lead member's of differ),
+    ``threshold`` (picker.scenarios.build.SPLIT_DISTANCE), ``reason`` (why not built; empty when built). A scenario
+    that is not built has no claims.csv rows; its runs are in every other table.
 timeline.csv
     Who acts when, in the traced final episodes (the pickers' trace.npz, ``evaluation.trace_episodes`` of them) of
     each picker configuration's first picker seed: one row per segment of an episode in which one ``member``

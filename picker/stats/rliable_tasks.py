@@ -31,6 +31,7 @@ from picker.stats import aggregate as agg
 from picker.stats.collect import Collection
 from picker.stats.references import best_member, run_score, scenario_configs
 from picker.stats.rliable_tables import normalization
+from picker.stats.scenario_checks import not_built
 from picker.stats.settings import Settings, table_frame
 
 #: the tables of this module, in the order :func:`rliable_across_tasks` returns them
@@ -73,14 +74,19 @@ def _by_seed(runs: list[Any]) -> dict[int, float]:
 
 def score_matrices(c: Collection, s: Settings, tasks: Sequence[str] | None = None) -> list[Scenario]:
     """Every scenario run on >= 2 of ``tasks`` (default: every env with a scenario) with a normalisation: its
-    configurations' (runs x tasks) matrices, runs = the seeds common to every task, in order."""
+    configurations' (runs x tasks) matrices, runs = the seeds common to every task, in order. A task where the
+    scenario is not built (:mod:`picker.stats.scenario_checks`) is left out, and the normalisation note says so."""
     configs = scenario_configs(c)
     envs = list(tasks) if tasks is not None else sorted({env for env, _ in configs})
+    unbuilt = not_built(c)
     out = []
     for scenario in sorted({sc for _, sc in configs}):
         used, norms, left_out = [], [], []
         for env in envs:
             if (env, scenario) not in configs:
+                continue
+            if (env, scenario) in unbuilt:
+                left_out.append(f"{env} left out (not built: its members not split by the rule)")
                 continue
             rnd, ref, norm = normalization(c, env, scenario, s)
             if norm.startswith("none"):

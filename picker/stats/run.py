@@ -26,6 +26,7 @@ from picker.stats import collect as collect_mod
 from picker.stats import tables
 from picker.stats.claims.across import across_tasks_table
 from picker.stats.rliable_tasks import rliable_across_tasks
+from picker.stats.scenario_checks import not_built, scenario_checks_table
 from picker.stats.ingest import IngestError
 
 #: Output tables, in the order they are written (results/stats/<name>.csv): the registry in picker/layout.py.
@@ -145,7 +146,8 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".", wor
         "timeline": tables.timeline_table(collection.runs),
         "timeline_q": tables.timeline_q_table(collection.runs),
         # across tasks (envs): header only, and not written (written_tables), below 2 task envs
-        "claims_across_tasks": across_tasks_table(audited.claims, s, config.task_envs),
+        "scenario_checks": scenario_checks_table(collection),
+        "claims_across_tasks": across_tasks_table(audited.claims, s, config.task_envs, not_built(collection)),
         **rliable_across_tasks(collection, s, config.task_envs),
     }
     out["_meta"] = pd.DataFrame([{  # carried to stats.json, not written as a table

@@ -186,3 +186,56 @@ def test_mixed_scenario_loads_for_the_picker(tmp_path, mixed_inputs):
                     "--summaries", *map(str, mixed_inputs), "--out", str(out)]) == 0
     _, members = load_members(out, load_spec("Pendulum-v1"))
     assert [m.name for m in members] == ["zoo-trpo", "ppo-mlp-seed1@1000"]
+
+
+def _members(rule, target, means):
+    """Scenario members as the rules write them: the lead of differ carries the scenario's target as its own."""
+    out = []
+    for i, mean in enumerate(means):
+        own = target if (rule == "similar" or i == 0) else 0.5 * target
+        out.append({"name": f"m{i}", "mean": mean, "target": own})
+    return out
+
+
+@pytest.mark.parametrize("rule, target, means, built, distance", [
+    ("similar", 996.0, [996.0, 963.0, 983.0], True, 33 / 996),        # the paper's Fig. 5/6 members
+    ("similar", 1000.0, [1000.0, 740.0, 1010.0], False, 0.26),        # one member a quarter below
+    ("similar", 1000.0, [1000.0, 750.0, 1240.0], True, 0.25),         # the threshold itself is similar
+    ("similar", -500.0, [-500.0, -400.0, -600.0], True, 0.2),         # negative returns: units of |target|
+    ("similar", -500.0, [-500.0, -300.0, -600.0], False, 0.4),
+    ("differ", 2024.0, [2024.0, 1000.0, 557.0], True, 1024 / 2024),   # the paper's Fig. 4 members
+    ("differ", 1000.0, [1000.0, 800.0, 300.0], False, 0.2),           # the second member is near the lead
+    ("differ", -884.8, [-884.8, -884.8, -1089.2], False, 0.0),        # Pendulum smoke: two members alike
+    ("differ", -100.0, [-100.0, -300.0, -900.0], True, 2.0),          # fractions above 1 of a negative lead
+])
+def test_split_check(rule, target, means, built, distance):
+    split = sc.split_check(rule, target, _members(rule, target, means))
+    assert split["built"] is built and split["distance"] == pytest.approx(distance)
+    assert split["threshold"] == sc.SPLIT_DISTANCE
+    assert (split["reason"] == "") is built
+    if not built:
+        assert ("not similar" if rule == "similar" else "not different") in split["reason"]
+
+
+def test_split_check_of_zero_target_and_unchecked_records():
+    zero = sc.split_check("similar", 0.0, _members("similar", 0.0, [0.0, 1.0]))
+    assert not zero["built"] and "target return is 0.0" in zero["reason"]
+    assert sc.split_check("fixed", None, [{"name": "a", "mean": 1.0}])["built"]
+    assert sc.split_check("differ", None, _members("differ", 1.0, [1.0, 0.99]))["built"]  # hand-made, no target
+
+
+def test_cli_names_a_scenario_it_cannot_split(tmp_path, pendulum_zips, capsys):
+    """One checkpoint an algorithm, two alike (100, 95) and one far (50). Differ: the second member has only its 95,
+    0.05 x |100| from the lead's return. Similar: the common return is the lowest best, 50, and ppo's 100 is
+    1.0 x |50| from it. Both files are written, and both are named as not built."""
+    paths = [write_summary(tmp_path / "subpolicies" / f"{algo}-mlp" / "seed0", algo, "mlp", 0,
+                           [(1000, pendulum_zips[algo], mean)])
+             for algo, mean in (("ppo", 100.0), ("trpo", 95.0), ("sac", 50.0))]
+    for rule, extra in (("differ", ["--fractions", "0.5", "0.275"]), ("similar", [])):
+        out = tmp_path / f"{rule}.json"
+        code = sc_main(["--name", rule, "--rule", rule, "--algos", "ppo", "trpo", "sac", *extra,
+                        "--summaries", *map(str, paths), "--out", str(out)])
+        printed = capsys.readouterr().out
+        assert code == 0 and out.exists()
+        assert f"{rule}: not built by its rule (members not {'different' if rule == 'differ' else 'similar'}" in printed
+        assert "split" not in json.loads(out.read_text())  # the scenario file is the rule's choice alone

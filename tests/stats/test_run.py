@@ -215,3 +215,38 @@ def test_a_two_env_config_writes_the_across_task_tables(tmp_path: Path, monkeypa
     assert aggregates.status.str.startswith("descriptive").all()
     for name in ("improvement_across_tasks", "profiles_across_tasks"):
         assert len(pd.read_csv(out / f"{name}.csv")) > 0, name
+
+
+def test_a_scenario_its_rule_cannot_split_decides_no_claim(tmp_path: Path, monkeypatch) -> None:
+    # two envs with the fixture's "similar" scenario; on the second its record's target and members say the members
+    # are not similar (-200 .. -400 around -400: 0.5 x |-400|): its runs are in the tables, no claim rests on it,
+    # and the across-task claims name it as not built there
+    import stats_fixtures
+
+    files = make_results(tmp_path, seeds=(0, 1, 2))
+    monkeypatch.setattr(stats_fixtures, "ENV", "HopperBulletEnv-v0")
+    files += make_results(tmp_path, seeds=(0, 1, 2))
+    scenario_json = tmp_path / "results/HopperBulletEnv-v0/scenarios/similar.json"
+    record = json.loads(scenario_json.read_text())
+    scenario_json.write_text(json.dumps(dict(record, target=-400.0)))
+    path = tmp_path / "results/config.json"
+    resolved = json.loads(path.read_text())
+    resolved["config"]["envs"] = [ENV, "HopperBulletEnv-v0"]
+    path.write_text(json.dumps(resolved))
+    assert _run(tmp_path, files) == 0
+    out = tmp_path / "stats"
+    checks = pd.read_csv(out / "scenario_checks.csv").set_index("env")
+    assert bool(checks.loc[ENV, "built"]) and not bool(checks.loc["HopperBulletEnv-v0", "built"])
+    assert checks.loc["HopperBulletEnv-v0", "distance"] == pytest.approx(0.5)
+    assert "members not similar: ppo returns -200.0" in checks.loc["HopperBulletEnv-v0", "reason"]
+    claims = pd.read_csv(out / "claims.csv")
+    assert set(claims.env) == {ENV}
+    runs = pd.read_csv(out / "runs.csv")
+    assert "HopperBulletEnv-v0" in set(runs.env)  # its pickers still ran and are shown
+    across = pd.read_csv(out / "claims_across_tasks.csv")
+    assert set(across.n_tasks) == {1} and set(across.absent) == {1}
+    assert across.headline.str.contains("not built on 1").all()
+    assert across.tasks.str.contains("HopperBulletEnv-v0: not built").all()
+    assert not across.headline.str.contains("absent on").any()
+    aggregates = pd.read_csv(out / "aggregates_across_tasks.csv")
+    assert aggregates.empty  # one built task left: nothing to aggregate across

@@ -14,8 +14,9 @@ three questions are asked of them, each with its multiplicity made explicit:
 - **k of T tasks**, each at alpha: a count, not a test of the family. Its expected number of wrong
   "supported" is at most T alpha (one alpha per task whose claim is false), which the row says.
 
-A task whose scenario is absent (a config may run a scenario on some envs only) is counted as *absent*: it is
-neither a failure nor one of the T tasks tested. A headline row whose exact counts cannot be read back (a
+A task whose scenario is absent (a config may run a scenario on some envs only) or not built (its members not
+split by its rule, :mod:`picker.stats.scenario_checks`) is counted as *absent*: it is neither a failure nor one of
+the T tasks tested, and the headline names the tasks where it was not built. A headline row whose exact counts cannot be read back (a
 within-run headline: its counts may be a range from a published point's moments; a row with no data) is taken
 as inconclusive at alpha / T, which can only lower the corrected verdicts' error. The counts are read back
 from the rows (``measurement`` is the fraction of ``n`` runs beyond, per part) and checked: the sign test at
@@ -156,21 +157,28 @@ def across(tasks: Sequence[TaskHeadline], alpha: float) -> Across:
     return Across(every, anyone, counts, corrected.count("supported"))
 
 
-def headline(cid: str, scenario: str, variant: str, result: Across, absent: int) -> str:
-    """"C3 differ/paper: supported on 3 of 4 tasks, not supported on 1" (and inconclusive on, absent on)."""
+def headline(cid: str, scenario: str, variant: str, result: Across, absent: int, unbuilt: int = 0) -> str:
+    """"C3 differ/paper: supported on 3 of 4 tasks, not supported on 1" (and inconclusive on, not built on,
+    absent on)."""
     t = sum(result.counts.values())
     words = f"{cid} {scenario}/{variant}: supported on {result.counts['supported']} of {t} task{'s' if t != 1 else ''}"
     for verdict in ("not supported", "inconclusive"):
         if result.counts[verdict]:
             words += f", {verdict} on {result.counts[verdict]}"
-    if absent:
-        words += f"; absent on {absent} (no {scenario} scenario there)"
+    if unbuilt:
+        words += f"; not built on {unbuilt} (the rule could not split its members there)"
+    if absent - unbuilt:
+        words += f"; absent on {absent - unbuilt} (no {scenario} scenario there)"
     return words
 
 
-def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] | None = None) -> pd.DataFrame:
+def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] | None = None,
+                       unbuilt: Mapping[tuple[str, str], str] | None = None) -> pd.DataFrame:
     """claims_across_tasks.csv: one row per (claim, scenario, variant) over ``tasks`` (the config's task envs;
-    default: the envs of claims.csv's headlines). Header only below 2 tasks: one task has no across."""
+    default: the envs of claims.csv's headlines). Header only below 2 tasks: one task has no across.
+    ``unbuilt``: (env, scenario) -> why that scenario is not built (:mod:`picker.stats.scenario_checks`); such a
+    task has no claim rows, so it is absent, and is named as not built."""
+    unbuilt = dict(unbuilt or {})
     columns = COLUMNS["claims_across_tasks"]
     heads = task_headlines(claims, s)
     envs = list(tasks) if tasks is not None else sorted({env for by_env in heads.values() for env in by_env})
@@ -186,10 +194,14 @@ def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] |
         absent = [env for env in envs if env not in by_env]
         t = len(present)
         result = across(present, alpha)
-        listing = [f"{task.env}: {task.verdict}" for task in present] + [f"{env}: absent" for env in absent]
+        listing = [f"{task.env}: {task.verdict}" for task in present] + [
+            f"{env}: not built ({unbuilt[(env, scenario)]})" if (env, scenario) in unbuilt else f"{env}: absent"
+            for env in absent]
+        not_built_here = sum(1 for env in absent if (env, scenario) in unbuilt)
         uncounted = [task.env for task in present if task.counts is None]
-        detail = (f"T = {t} task(s) with the {scenario} scenario of {len(envs)} configured; absent tasks are not "
-                  f"tested and not counted as failures")
+        detail = (f"T = {t} task(s) with the {scenario} scenario built, of {len(envs)} configured; absent tasks "
+                  f"(no such scenario, or not built: its members not split by its rule) are not tested and not "
+                  f"counted as failures")
         if uncounted:
             detail += (f"; no exact sign-test counts in the headline rows of {', '.join(uncounted)} (a within-run "
                        f"or undecidable headline): taken as inconclusive at alpha / T")
@@ -197,7 +209,7 @@ def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] |
                      "question": questions.get((cid, scenario, variant), ""), "n_tasks": t,
                      "supported": result.counts["supported"], "not_supported": result.counts["not supported"],
                      "inconclusive": result.counts["inconclusive"], "absent": len(absent),
-                     "tasks": "; ".join(listing), "headline": headline(cid, scenario, variant, result, len(absent)),
+                     "tasks": "; ".join(listing), "headline": headline(cid, scenario, variant, result, len(absent), not_built_here),
                      "every_task": result.every, "at_least_one_task": result.any,
                      "supported_corrected": result.supported_corrected, "alpha": alpha,
                      "false_supports_bound": t * alpha, "method": METHOD, "assumes": assumes(t, alpha),

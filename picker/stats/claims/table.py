@@ -17,6 +17,7 @@ from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS, WITHIN
 from picker.stats.ingest import Run
 from picker.stats.references import run_score
+from picker.stats.scenario_checks import not_built
 from picker.stats.settings import COLUMNS, Settings
 from picker.stats.summaries import per_seed_shares
 
@@ -26,6 +27,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
                  uses_out: dict[tuple[str, str, str, str], list[Run]] | None = None,
                  registry: Mapping[str, Claim] = REGISTRY) -> pd.DataFrame:
     """One row per claim, (env, scenario, variant), level and quantity; ``headline`` marks the row each verdict rests on.
+    A scenario that is not built (:mod:`picker.stats.scenario_checks`) has no rows.
 
     ``variants``: config ``picker.variants`` ({name: {update, observe}}), for C7's pairs of variants.
     ``uses_out``: if given, filled with (claim, env, scenario, variant) -> the runs the claim is computed from
@@ -39,8 +41,11 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
     timed = [r.phase_seconds["final_eval"] for runs in pickers.values() for rs in runs.values() for r in rs
              if r.phase_seconds is not None]
     final_eval_estimate = float(np.mean(timed)) if timed else math.nan
+    unbuilt = not_built(c)  # scenarios whose members the rule could not split: no claim is decided on them
     for key, by_term in sorted(pickers.items()):
         env, scenario, variant = key
+        if (env, scenario) in unbuilt:
+            continue
         x = Configuration(c, s, key, by_term, paper_rule(c, env, scenario, scenario_rules), shares, pickers, variants)
         first = len(rows.rows)
         uses: dict[str, list[Run]] = {}  # claim -> the runs (configurations) it is computed from
