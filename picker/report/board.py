@@ -156,12 +156,28 @@ def _open_words(what: str, ids: list[str]) -> str:
     return f"{who}: {what}"
 
 
+def unbuilt_sentence(stats: StatsBundle) -> list[str]:
+    """The scenarios whose members their rule could not split (scenario_checks.csv), in one sentence; [] if none."""
+    checks = stats.tables.get("scenario_checks")
+    if checks is None or checks.empty:
+        return []
+    unbuilt = checks[~checks["built"].astype(str).isin(["True", "true"])]
+    if unbuilt.empty:
+        return []
+    several = checks["env"].nunique() > 1
+    names = [f"{r['env'] + ' ' if several else ''}{r['scenario']} ({r['reason']})" for _, r in unbuilt.iterrows()]
+    one = len(names) == 1
+    return [f"Not built, so no claim is decided on {'it' if one else 'them'} ({'its' if one else 'their'} runs are "
+            f"shown): {'; '.join(names)}."]
+
+
 def board_summary(stats: StatsBundle) -> list[str]:
-    """Two to four sentences above the board, from the headline rows: what is decided, and what the rest need."""
+    """Two to five sentences above the board, from the headline rows: what is decided, what the rest need, and
+    which scenarios were not built."""
     claims = claims_with_cost(stats)
     head = claims[claims["headline"]]
     if head.empty:
-        return ["No headline claim could be computed from these statistics."]
+        return ["No headline claim could be computed from these statistics."] + unbuilt_sentence(stats)
     names = {i: claim_label(r, head) for i, r in head.iterrows()}
     decided = head[head["verdict"] != "inconclusive"]
     open_ = head[head["verdict"] == "inconclusive"]
@@ -178,6 +194,7 @@ def board_summary(stats: StatsBundle) -> list[str]:
             by_decide.setdefault(decide_text(r), []).append(names[i])
         words = [_open_words(what, ids) for what, ids in by_decide.items()]
         out.append(f"{'The rest' if not decided.empty else 'What would decide them'}: {'; '.join(words)}.")
+    out += unbuilt_sentence(stats)
     out.append("Each verdict asks whether most runs (seeds) are beyond the claim's bound, by an exact sign test; "
                "the bar is that fraction's interval, against one half.")
     return out

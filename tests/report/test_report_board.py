@@ -152,3 +152,21 @@ def test_pdf_board_is_on_page_one_with_short_cells(tmp_path: Path) -> None:
     assert "most runs beat every" in text[starts[0]]  # C1's question: shortened, not gone
     details = " ".join(" ".join(text[end:]).split())
     assert "on the healthy and on the lame ant alike" in details  # the whole question, in the per-claim section
+
+
+def test_summary_names_a_scenario_that_was_not_built(rendered: dict) -> None:
+    # scenario_checks.csv as the stats stage writes it: one scenario built, one not; the summary names the one not
+    stats = rendered["stats"]
+    assert not any(s.startswith("Not built") for s in board_summary(stats))  # the fixture's table is empty
+    reason = "members not different: trpo returns 900.0, 0.10 x |1000.0| from the lead's return (differ needs >= 0.25)"
+    stats.tables["scenario_checks"] = pd.DataFrame([
+        {"env": "AntBulletEnv-v0", "scenario": "similar", "rule": "similar", "target": 900.0, "built": True,
+         "distance": 0.05, "threshold": 0.25, "reason": ""},
+        {"env": "AntBulletEnv-v0", "scenario": "differ", "rule": "differ", "target": 1000.0, "built": False,
+         "distance": 0.1, "threshold": 0.25, "reason": reason}])
+    try:
+        summary = board_summary(stats)
+        assert summary[-2] == f"Not built, so no claim is decided on it (its runs are shown): differ ({reason})."
+        assert len(summary) <= 5
+    finally:
+        del stats.tables["scenario_checks"]
