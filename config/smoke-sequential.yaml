@@ -37,6 +37,8 @@ stats:
   confidence: 0.95
   bootstrap_reps: 200
   seed: 12345
-  claims: {even_tolerance: 0.6}
+  # split_distance null: the smoke's untrained PPO and TRPO return the same, so its differ scenario would not be
+  # built (scenario_checks.csv) and no claim would be left for the audit to pursue; the smoke exercises the audit
+  claims: {even_tolerance: 0.6, split_distance: null}
 
 report: {}

@@ -309,17 +309,19 @@ def build_fixed(summary_paths: list[str | Path], names: list[str], env: str | No
     return members
 
 
-def split_check(rule: str, target: float | None, members: list[dict[str, Any]]) -> dict[str, Any]:
+def split_check(rule: str, target: float | None, members: list[dict[str, Any]],
+                threshold: float | None = SPLIT_DISTANCE) -> dict[str, Any]:
     """Whether the members of a ``similar`` or ``differ`` scenario are split as the rule means (see the module doc).
 
     A member's *distance* is how far its return is from the scenario's ``target`` (the common return of similar,
-    the lead's of differ) in units of ``|target|``. Returns ``{"built": bool, "distance": float | None,
-    "threshold": SPLIT_DISTANCE, "reason": str}``: ``distance`` is the largest member distance (similar) or the
+    the lead's of differ) in units of ``|target|``; ``threshold`` is where different begins (default
+    :data:`SPLIT_DISTANCE`, config ``stats.claims.split_distance``; None: nothing is checked). Returns
+    ``{"built": bool, "distance": float | None, "threshold": threshold, "reason": str}``: ``distance`` is the largest member distance (similar) or the
     smallest non-lead one (differ); ``reason`` says why a scenario is not built ("" when it is). A ``fixed``
     scenario names its members and is always built (``distance`` None), as is a record with no ``target`` (one not
     written by this module, e.g. by hand), which has nothing to check against."""
-    out: dict[str, Any] = {"built": True, "distance": None, "threshold": SPLIT_DISTANCE, "reason": ""}
-    if rule not in ("similar", "differ") or not members or target is None:
+    out: dict[str, Any] = {"built": True, "distance": None, "threshold": threshold, "reason": ""}
+    if rule not in ("similar", "differ") or not members or target is None or threshold is None:
         return out  # nothing chosen by closeness to a return (or a hand-made record without its target): unchecked
     if not np.isfinite(target) or target == 0:
         return dict(out, built=False, reason=f"its target return is {target}: distances in units of it are undefined")
@@ -327,22 +329,22 @@ def split_check(rule: str, target: float | None, members: list[dict[str, Any]]) 
     if rule == "similar":
         far = max(members, key=lambda m: abs(float(m["mean"]) - target))
         distance = abs(float(far["mean"]) - target) / scale
-        if distance > SPLIT_DISTANCE:
+        if distance > threshold:
             return dict(out, built=False, distance=distance,
                         reason=f"members not similar: {far['name']} returns {float(far['mean']):.1f}, "
                                f"{distance:.2f} x |{target:.1f}| from the common return (similar needs <= "
-                               f"{SPLIT_DISTANCE:g})")
+                               f"{threshold:g})")
         return dict(out, distance=distance)
     others = [m for m in members if m.get("target") != target]  # the lead's own target is the scenario's
     if not others:
         return out
     near = min(others, key=lambda m: abs(float(m["mean"]) - target))
     distance = abs(float(near["mean"]) - target) / scale
-    if distance < SPLIT_DISTANCE:
+    if distance < threshold:
         return dict(out, built=False, distance=distance,
                     reason=f"members not different: {near['name']} returns {float(near['mean']):.1f}, "
                            f"{distance:.2f} x |{target:.1f}| from the lead's return (differ needs >= "
-                           f"{SPLIT_DISTANCE:g})")
+                           f"{threshold:g})")
     return dict(out, distance=distance)
 
 

@@ -38,6 +38,7 @@ class Settings:
     oracle_share: float = schema_default("stats.claims.oracle_share")  # claim C6: the picker reaches this share of the oracle's return
     affordable_seeds: int = schema_default("stats.claims.affordable_seeds")  # claims: "seeds it would take" beyond this are not affordable
     affordable_episodes: int = schema_default("stats.claims.affordable_episodes")  # claims: likewise for episodes at the within-run level
+    split_distance: float | None = schema_default("stats.claims.split_distance")  # scenarios: not built beyond this (null: no check)
     reference_scores: dict[str, dict[str, float]] = field(default_factory=dict)  # env -> {random, expert}
     #: the sequential audit's planned cumulative seed counts (picker/stats/audit.py); () for a fixed design
     looks: tuple[int, ...] = ()

@@ -222,6 +222,9 @@ def test_split_check_of_zero_target_and_unchecked_records():
     assert not zero["built"] and "target return is 0.0" in zero["reason"]
     assert sc.split_check("fixed", None, [{"name": "a", "mean": 1.0}])["built"]
     assert sc.split_check("differ", None, _members("differ", 1.0, [1.0, 0.99]))["built"]  # hand-made, no target
+    unchecked = sc.split_check("differ", 1.0, _members("differ", 1.0, [1.0, 0.99]), threshold=None)
+    assert unchecked["built"] and unchecked["distance"] is None  # stats.claims.split_distance: null
+    assert not sc.split_check("differ", 1.0, _members("differ", 1.0, [1.0, 0.5]), threshold=0.6)["built"]
 
 
 def test_cli_names_a_scenario_it_cannot_split(tmp_path, pendulum_zips, capsys):

@@ -217,7 +217,8 @@ def test_a_two_env_config_writes_the_across_task_tables(tmp_path: Path, monkeypa
         assert len(pd.read_csv(out / f"{name}.csv")) > 0, name
 
 
-def test_a_scenario_its_rule_cannot_split_decides_no_claim(tmp_path: Path, monkeypatch) -> None:
+@pytest.mark.parametrize("split_distance", [0.25, None])
+def test_a_scenario_its_rule_cannot_split_decides_no_claim(tmp_path: Path, monkeypatch, split_distance) -> None:
     # two envs with the fixture's "similar" scenario; on the second its record's target and members say the members
     # are not similar (-200 .. -400 around -400: 0.5 x |-400|): its runs are in the tables, no claim rests on it,
     # and the across-task claims name it as not built there
@@ -232,10 +233,15 @@ def test_a_scenario_its_rule_cannot_split_decides_no_claim(tmp_path: Path, monke
     path = tmp_path / "results/config.json"
     resolved = json.loads(path.read_text())
     resolved["config"]["envs"] = [ENV, "HopperBulletEnv-v0"]
+    resolved["config"].setdefault("stats", {}).setdefault("claims", {})["split_distance"] = split_distance
     path.write_text(json.dumps(resolved))
     assert _run(tmp_path, files) == 0
     out = tmp_path / "stats"
     checks = pd.read_csv(out / "scenario_checks.csv").set_index("env")
+    if split_distance is None:  # nothing checked: both built, and the claims run on both
+        assert checks.built.all() and checks.reason.str.contains("not checked").all()
+        assert set(pd.read_csv(out / "claims.csv").env) == {ENV, "HopperBulletEnv-v0"}
+        return
     assert bool(checks.loc[ENV, "built"]) and not bool(checks.loc["HopperBulletEnv-v0", "built"])
     assert checks.loc["HopperBulletEnv-v0", "distance"] == pytest.approx(0.5)
     assert "members not similar: ppo returns -200.0" in checks.loc["HopperBulletEnv-v0", "reason"]

@@ -234,6 +234,7 @@ properties:
           oracle_share: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.8, description: "C6: the share of the oracle's return the picker must reach on the switching task"}
           affordable_seeds: {type: integer, minimum: 2, default: 50, description: "beside an inconclusive verdict: seeds it would take, up to this many (more: 'no affordable number')"}
           affordable_episodes: {type: integer, minimum: 2, default: 1000, description: "likewise for episodes at the within-run level"}
+          split_distance: {type: [number, "null"], minimum: 0, default: 0.25, description: "a similar scenario whose member is farther than this from its common return, or a differ scenario whose other member is nearer than this to the lead's (in units of |target|), is not built: no claim is decided on it (scenario_checks.csv); null: no check"}
   audit:
     description: "how the claims audit spends seeds (picker/audit/plan.py): all of picker.seeds at once (sequential: false), or picker.seeds as the first wave, then waves of `wave` further seeds, in order, of only the configurations a still-open claim needs, until every claim is decided or a cap is reached"
     type: object
