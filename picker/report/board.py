@@ -7,6 +7,7 @@ Also the pieces the claims tables share with it: a claim's name and anchor, its 
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
 
 import pandas as pd
@@ -38,14 +39,24 @@ def claim_anchor(r: pd.Series) -> str:
     return "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in raw)
 
 
+def short_env(env: str, envs: list[str]) -> str:
+    """A task's short name in a board label: ``HopperBulletEnv-v0`` -> ``Hopper``, ``Pendulum-v1`` -> ``Pendulum``
+    (the id without pybullet's ``BulletEnv`` and the version), or the whole id where two of ``envs`` would share
+    it."""
+    def short(name: str) -> str:
+        return re.sub(r"(BulletEnv)?-v\d+$", "", name) or name
+
+    return short(env) if sum(short(e) == short(env) for e in set(envs)) == 1 else env
+
+
 def claim_label(r: pd.Series, head: pd.DataFrame) -> str:
-    """"C1 similar": a headline claim named by its id, scenario and, only where the board holds several, env and
-    variant."""
+    """"C1 similar": a headline claim named by its id, scenario and, only where the board holds several, env (its
+    short name, so that the PDF's first column stays narrow) and variant."""
     label = f"{r['claim_id']} {r['scenario']}".strip()
     if head["variant"].nunique() > 1 and r["variant"]:
         label += f"/{r['variant']}"
     if head["env"].nunique() > 1:
-        label += f" ({r['env']})"
+        label += f" ({short_env(str(r['env']), [str(e) for e in head['env'].unique()])})"
     return label
 
 

@@ -177,8 +177,8 @@ def test_the_claims_tables_name_each_rows_env(two_env: dict) -> None:
                                                             two_env["tables"]["claims"].query("headline")["env"]]
     levels = _rows(two_env["parsed"], "claims_levels")
     assert {r[1][0].rsplit(" (", 1)[1] for r in levels} == {f"{ENV})", f"{ENV2})"}
-    board = _rows(two_env["parsed"], "board")
-    assert {r[0][0].rsplit(" (", 1)[1] for r in board} == {f"{ENV})", f"{ENV2})"}
+    board = _rows(two_env["parsed"], "board")  # the board names tasks short, for its narrow first PDF column
+    assert {r[0][0].rsplit(" (", 1)[1] for r in board} == {"Ant)", "Hopper)"}
 
 
 @pytest.mark.latex

@@ -170,3 +170,16 @@ def test_summary_names_a_scenario_that_was_not_built(rendered: dict) -> None:
         assert len(summary) <= 5
     finally:
         del stats.tables["scenario_checks"]
+
+
+def test_board_labels_name_tasks_by_short_names() -> None:
+    # with several tasks the label carries the task, short enough for the PDF board's first column
+    from picker.report.board import claim_label, short_env
+
+    head = pd.DataFrame({"claim_id": ["C1", "C1"], "scenario": ["similar", "similar"], "variant": ["paper", "paper"],
+                         "env": ["HopperBulletEnv-v0", "Walker2DBulletEnv-v0"]})
+    assert [claim_label(r, head) for _, r in head.iterrows()] == ["C1 similar (Hopper)", "C1 similar (Walker2D)"]
+    assert short_env("Pendulum-v1", ["Pendulum-v1", "AntBulletEnv-v0"]) == "Pendulum"
+    # two ids with one short name keep their whole ids
+    assert short_env("AntBulletEnv-v0", ["AntBulletEnv-v0", "Ant-v4"]) == "AntBulletEnv-v0"
+    assert claim_label(head.iloc[0], head.iloc[:1]) == "C1 similar"  # one task: no task in the label
