@@ -8,6 +8,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +52,20 @@ def latex_tabular(table: Table) -> str:
         lines.append(" & ".join(cells) + r" \\")
     lines += [r"\bottomrule", r"\end{tabular}", ""]
     return "\n".join(lines)
+
+
+#: a table with more rows is set in the PDF as consecutive parts of at most this many rows, each scaled to the line
+#: width, outside a float: one box of hundreds of rows (the claims of four tasks) is taller than TeX can scale
+LONG_TABLE_ROWS = 45
+
+
+def latex_parts(table: Table) -> list[str]:
+    """The standalone tabulars of ``table``'s parts (:data:`LONG_TABLE_ROWS` rows each, every part with the header);
+    one part, the whole table, when it is short."""
+    n = LONG_TABLE_ROWS
+    return [latex_tabular(replace(table, rows=table.rows[i:i + n], row_css=table.row_css[i:i + n],
+                                  row_ids=table.row_ids[i:i + n]))
+            for i in range(0, max(len(table.rows), 1), n)]
 
 
 def latex_env(templates: Path) -> jinja2.Environment:

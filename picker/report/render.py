@@ -28,7 +28,7 @@ from picker.report.data import ReportError, StatsBundle, is_missing
 from picker.report.extension_figures import timeline_id, timeline_keys
 from picker.report.figures import build_figures
 from picker.report.formatting import Table
-from picker.report.latex import compile_pdf, latex_env, latex_tabular
+from picker.report.latex import LONG_TABLE_ROWS, compile_pdf, latex_env, latex_parts, latex_tabular
 from picker.report.plotting import Figure
 from picker.report.provenance import STAGES_CAPTION, Provenance
 from picker.report.run_tables import failed_warnings, import_warnings
@@ -316,7 +316,7 @@ def _context(stats: StatsBundle, provenance: Provenance, tables: dict[str, Table
                 meta=stats.metadata, bibtex=bibtex, roles=roles, n_figures=len(figures), n_tables=len(tables),
                 cost_table=tables.get("picker_cost"), verdict_colours=VERDICT_COLOURS,
                 verdict_marks=VERDICT_MARKS, verdict_css=VERDICT_CSS, stages_caption=STAGES_CAPTION,
-                across_section=ACROSS_SECTION)
+                across_section=ACROSS_SECTION, long_rows=LONG_TABLE_ROWS)
 
 
 def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, templates: str | Path = TEMPLATES,
@@ -337,6 +337,10 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
                                 "each video; the PDF shows a strip of its stills.", watched))
     for table in tables.values():
         write_text(out / "tables" / f"{table.id}.tex", latex_tabular(table))
+        parts = latex_parts(table)
+        if len(parts) > 1:  # the PDF sets a long table part by part (report.tex.j2)
+            for k, part in enumerate(parts, 1):
+                write_text(out / "tables" / f"{table.id}-part{k}.tex", part)
     context = _context(stats, provenance, tables, figures, sections, roles)
     write_text(out / "report.html", _html_env(templates).get_template("report.html.j2").render(**context))
     write_text(out / "report.tex", _item_tests(latex_env(templates)).get_template("report.tex.j2").render(**context))
