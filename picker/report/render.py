@@ -337,9 +337,8 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
                                 "each video; the PDF shows a strip of its stills.", watched))
     for table in tables.values():
         write_text(out / "tables" / f"{table.id}.tex", latex_tabular(table))
-        parts = latex_parts(table)
-        if len(parts) > 1:  # the PDF sets a long table part by part (report.tex.j2)
-            for k, part in enumerate(parts, 1):
+        if len(table.rows) > LONG_TABLE_ROWS:  # the PDF sets a long table part by part (report.tex.j2)
+            for k, part in enumerate(latex_parts(table), 1):
                 write_text(out / "tables" / f"{table.id}-part{k}.tex", part)
     context = _context(stats, provenance, tables, figures, sections, roles)
     write_text(out / "report.html", _html_env(templates).get_template("report.html.j2").render(**context))

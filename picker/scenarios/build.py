@@ -316,8 +316,8 @@ def split_check(rule: str, target: float | None, members: list[dict[str, Any]],
     A member's *distance* is how far its return is from the scenario's ``target`` (the common return of similar,
     the lead's of differ) in units of ``|target|``; ``threshold`` is where different begins (default
     :data:`SPLIT_DISTANCE`, config ``stats.claims.split_distance``; None: nothing is checked). Returns
-    ``{"built": bool, "distance": float | None, "threshold": threshold, "reason": str}``: ``distance`` is the largest member distance (similar) or the
-    smallest non-lead one (differ); ``reason`` says why a scenario is not built ("" when it is). A ``fixed``
+    ``{"built": bool, "distance": float | None, "threshold": threshold, "reason": str}``: ``distance`` is the
+    largest member distance (similar) or the smallest non-lead one (differ); ``reason`` says why a scenario is not built ("" when it is). A ``fixed``
     scenario names its members and is always built (``distance`` None), as is a record with no ``target`` (one not
     written by this module, e.g. by hand), which has nothing to check against."""
     out: dict[str, Any] = {"built": True, "distance": None, "threshold": threshold, "reason": ""}

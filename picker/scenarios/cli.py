@@ -58,6 +58,7 @@ def main(argv: list[str]) -> int:
               f"{m['mean']:.1f} +- {m['std']:.1f}")
     split = split_check(args.rule, scenario["target"], scenario["members"])
     if not split["built"]:
-        print(f"{args.name}: not built by its rule ({split['reason']}); its runs go on, and no claim is decided on "
-              f"it (results/stats/scenario_checks.csv)")
+        print(f"{args.name}: not built by its rule ({split['reason']}, at the default split distance); its runs go "
+              f"on, and the stats stage decides no claim on it unless stats.claims.split_distance says otherwise "
+              f"(results/stats/scenario_checks.csv)")
     return 0

@@ -2,8 +2,9 @@
 decided on it (:func:`picker.scenarios.build.split_check`, from the members' returns its scenario record holds).
 
 A ``similar`` scenario whose members are not near a common return, or a ``differ`` scenario whose members are not
-far from the lead's (config ``stats.claims.split_distance``, default 0.25 of |target|), is *not built*: its pickers and baselines ran and the report shows them, but claims.csv has
-no row on it, and the claims across tasks count its task as one where the scenario could not be built.
+far from the lead's (config ``stats.claims.split_distance``, default 0.25 of |target|), is *not built*: its pickers
+and baselines ran and the report shows them, but claims.csv has no row on it, and the claims across tasks count its
+task as one where the scenario could not be built.
 """
 
 from __future__ import annotations
