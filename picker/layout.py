@@ -148,6 +148,31 @@ def parse(path: str | Path) -> tuple[str, dict[str, Any]] | None:
     return None
 
 
+# ---- the stage a result file is of (python -m picker verify --digest counts files per stage) ----
+#: results/{env}/<folder>/... -> its stage: the stages run once per env (the templates above)
+ENV_STAGES: dict[str, str] = {"subpolicies": "sub-policies", "scenarios": "scenarios", "pickers": "pickers",
+                              "baselines": "baselines", "external": "external"}
+#: results/<folder>/... -> its stage: the stages across envs (AUDIT_WAVE_JSON, STATS_DIR)
+SHARED_STAGES: dict[str, str] = {"audit": "audit", "stats": "stats"}
+#: every stage in pipeline order; "other" for the rest (config.json, external-sources/, videos/, report/)
+STAGES: tuple[str, ...] = (*ENV_STAGES.values(), *SHARED_STAGES.values(), "other")
+
+
+def stage(path: str | Path) -> str:
+    """The stage (one of :data:`STAGES`) a result file belongs to, by its path relative to the project root:
+    ``results/{env}/pickers/...`` -> ``"pickers"``, ``results/stats/runs.csv`` -> ``"stats"``, anything not inside
+    one stage's folder -> ``"other"``. Pure (reads no file), so that a digest's per-stage counts follow the
+    paths alone (a golden file holds nothing else)."""
+    parts = Path(path).as_posix().split("/")
+    if len(parts) < 3 or parts[0] != RESULTS:
+        return "other"
+    if parts[1] in SHARED_STAGES:
+        return SHARED_STAGES[parts[1]]
+    if len(parts) >= 4 and parts[2] in ENV_STAGES:
+        return ENV_STAGES[parts[2]]
+    return "other"
+
+
 # ---- the statistics tables: results/stats/<name>.csv, and again inside stats.json ----
 KEYS = ("source", "env", "kind", "scenario", "variant", "term", "member", "algo", "arch", "seed")
 

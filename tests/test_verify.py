@@ -194,3 +194,65 @@ def test_a_digest_agrees_with_compare_runs(tmp_path):
              ep_lengths=np.array([[200], [200]]))
     assert not compare_runs(first, second, models=True).ok and run_digest(first)[0] != run_digest(second)[0]
     assert digest_mod.compare(run_digest(first), *run_digest(second))[0].startswith(f"{SUB}/evaluations.npz: sha256")
+
+
+def test_the_stage_of_each_kind_of_result_path():
+    from picker import layout
+
+    env = {"env": "Pendulum-v1"}
+    paths = {
+        layout.run_file("subpolicy", **env, algo="ppo", arch="mlp", seed=0): "sub-policies",
+        f"{SUB}/checkpoints/step00000512.zip": "sub-policies",
+        layout.SCENARIO_JSON.format(**env, scenario="differ"): "scenarios",
+        f"{PICK}/qnet.pt": "pickers",
+        layout.run_file("member", **env, scenario="differ", member=0, seed=0): "baselines",
+        layout.run_file("random_actions", **env, seed=0): "baselines",
+        layout.run_file("external", **env, name="zoo-sac"): "external",
+        layout.AUDIT_WAVE_JSON.format(wave=1): "audit",
+        layout.table_path("runs"): "stats",
+        layout.STATS_JSON: "stats",
+        layout.CONFIG_JSON: "other",
+        layout.EXTERNAL_SOURCE_JSON.format(name="zoo-sac"): "other",
+        layout.PICKER_VIDEO.format(**env, scenario="differ", variant="paper", term=6, seed=0): "other",
+        "results/Pendulum-v1/pickers": "other",  # the folder itself, no file in it
+        "elsewhere/Pendulum-v1/pickers/x.json": "other",  # not under results/
+    }
+    assert {path: layout.stage(path) for path in paths} == paths
+    assert layout.stage(Path(f"{PICK}/final.json")) == "pickers"
+    assert layout.STAGES == ("sub-policies", "scenarios", "pickers", "baselines", "external", "audit", "stats", "other")
+
+
+def test_a_golden_check_counts_equal_differing_and_one_sided_files_per_stage(tmp_path, capsys):
+    root = recorded_run(tmp_path / "run")  # 4 sub-policy files, 2 picker files
+    stats = root / "results" / "stats"
+    stats.mkdir()
+    (stats / "runs.csv").write_text("env,final_mean\nPendulum-v1,-800.0\n")
+    (stats / "curves.csv").write_text("env,mean\nPendulum-v1,-850.0\n")
+    golden = tmp_path / "golden.txt"
+    assert verify.main([str(root), "--digest"]) == 0
+    golden.write_text("\n".join(_digest_lines(capsys)) + "\n")
+    (stats / "runs.csv").write_text("env,final_mean\nPendulum-v1,-799.0\n")  # one stats file differs
+    (root / PICK / "qnet.pt").unlink()  # one picker file only in the golden file
+    baseline = root / "results/Pendulum-v1/baselines/differ/member-0/seed0"
+    baseline.mkdir(parents=True)
+    (baseline / "final.json").write_text(json.dumps({"mean": -700.0}))  # one baseline file only in this run
+    assert verify.main([str(root), "--digest", "--against", str(golden)]) == 1
+    out = capsys.readouterr().out.splitlines()
+    start = out.index("verify: stage         equal  differ  only in run  only in golden")
+    assert out[start:start + 5] == [  # no row for the stages neither side has a file of
+        "verify: stage         equal  differ  only in run  only in golden",
+        "verify: sub-policies      4       0            0               0",
+        "verify: pickers           1       0            0               1",
+        "verify: baselines         0       0            1               0",
+        "verify: stats             1       1            0               0",
+    ]
+    # then the first-difference lines, as before
+    assert out[start + 5].startswith(f"verify: the digest DIFFERS from {golden}: 3 file(s); the first: "
+                                     "results/stats/runs.csv: sha256 ")
+    assert out[start + 6:start + 8] == [f"verify:     {PICK}/qnet.pt: in the golden file, not in this run",
+                                        "verify:     results/Pendulum-v1/baselines/differ/member-0/seed0/final.json: "
+                                        "in this run, not in the golden file"]
+    from picker.compare import run_digest
+
+    assert digest_mod.stage_counts(digest_mod.parse_digest(golden)[1], run_digest(root)[1]) == {
+        "sub-policies": (4, 0, 0, 0), "pickers": (1, 0, 0, 1), "baselines": (0, 0, 1, 0), "stats": (1, 1, 0, 0)}

@@ -9,8 +9,10 @@ describes the machine). The printout is also the golden file's format:
     digest <sha256> (<n> files)
 
 ``--against GOLDEN`` compares the run with such a file (CI: ``tests/portable/golden-portable.txt``, the
-smoke-size portable run) and names the first file that differs, the files only one side has, and the CPU
-and versions this ran on, so that a failure on a new CI machine says which machine broke the promise.
+smoke-size portable run). When they differ it prints, per stage (:func:`picker.layout.stage`: sub-policies,
+scenarios, pickers, ..., stats), how many files are equal, differ, or only one side has, so that a reader
+sees where two runs part; then the first file that differs, the files only one side has, and the CPU and
+versions this ran on, so that a failure on a new CI machine says which machine broke the promise.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from pathlib import Path
 
 from picker.compare import run_digest
 from picker.io import package_versions, sha256_file
-from picker.layout import root_candidates
+from picker.layout import STAGES, root_candidates, stage
 
 #: the packages whose versions a digest depends on (all of them are pinned by constraints.txt)
 VERSIONED = ("torch", "numpy", "stable-baselines3", "sb3-contrib", "gymnasium", "pybullet", "pybullet_envs_gymnasium")
@@ -84,6 +86,32 @@ def compare(golden: tuple[str, dict[str, str]], digest: str, shas: dict[str, str
     return out or [f"digest {digest[:16]} here, {want_digest[:16]} in the golden file (its lines do not add up to it)"]
 
 
+#: the columns of :func:`stage_table`, after the stage's name
+STAGE_COLUMNS = ("equal", "differ", "only in run", "only in golden")
+
+
+def stage_counts(want: dict[str, str], shas: dict[str, str]) -> dict[str, tuple[int, int, int, int]]:
+    """Stage -> (equal, differ, only in this run, only in the golden file) file counts of a golden file's
+    ``{file: sha256}`` and this run's, in :data:`~picker.layout.STAGES` order, for each stage either side has a
+    file of."""
+    counts = {name: [0, 0, 0, 0] for name in STAGES}
+    for rel in set(want) | set(shas):
+        column = (2 if rel not in want else 3 if rel not in shas else 0 if want[rel] == shas[rel] else 1)
+        counts[stage(rel)][column] += 1
+    return {name: tuple(row) for name, row in counts.items() if any(row)}
+
+
+def stage_table(counts: dict[str, tuple[int, int, int, int]]) -> list[str]:
+    """:func:`stage_counts` as aligned lines (a header, then one row a stage), each starting ``verify:`` so
+    that a captured output read as a golden file skips them."""
+    rows = [("stage", *STAGE_COLUMNS), *((name, *map(str, row)) for name, row in counts.items())]
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    lines = []
+    for name, *cells in rows:  # the stage's name to the left, the counts to the right
+        lines.append("verify: " + "  ".join([name.ljust(widths[0]), *(c.rjust(w) for c, w in zip(cells, widths[1:]))]))
+    return lines
+
+
 def results_root(path: str | Path) -> Path:
     """The project root of ``path`` (a root holding results/, its results/ or results/report/, as
     :func:`picker.layout.root_candidates`): a digest needs no config.json, so a run stopped early
@@ -112,6 +140,8 @@ def main(root: Path, under: str, against: str) -> int:
     if not differences:
         print(f"verify: the digest equals {against} ({len(shas)} files) on {machine()}")
         return 0
+    for line in stage_table(stage_counts(golden[1], shas)):
+        print(line)
     print(f"verify: the digest DIFFERS from {against}: {len(differences)} file(s); the first: {differences[0]}")
     for line in differences[1:6]:
         print(f"verify:     {line}")
