@@ -39,6 +39,7 @@ stats:
   seed: 12345
   # split_distance null: the smoke's untrained PPO and TRPO return the same, so its differ scenario would not be
   # built (scenario_checks.csv) and no claim would be left for the audit to pursue; the smoke exercises the audit
-  claims: {even_tolerance: 0.6, split_distance: null}
+  # floor null too: its untrained members stand at the level of random actions, which the floor would refuse
+  claims: {even_tolerance: 0.6, split_distance: null, floor: null}
 
 report: {}

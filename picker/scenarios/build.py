@@ -22,7 +22,10 @@ Both chosen-by-return rules always find members; whether those members are what 
 alone). A member's distance from the scenario's target return (the common return of ``similar``, the lead's of
 ``differ``) is measured in units of ``|target|``, so that it means the same for negative returns (Pendulum) as for
 positive ones. A ``similar`` scenario is built when every member is within :data:`SPLIT_DISTANCE` of the common
-return, a ``differ`` scenario when every other member is at least that far from the lead's. A scenario that is not
+return, a ``differ`` scenario when every other member is at least that far from the lead's. Where the task's
+random-actions return is known, both rules also need members that stand above it (:data:`FLOOR`): the task's best
+checkpoint at least :data:`SPLIT_DISTANCE` x |best| above random actions, and every ``similar`` member (the
+``differ`` lead) at least a :data:`FLOOR` of the way from random actions to that best. A scenario that is not
 built is still written (its pickers and baselines run, and the report shows them), but no claim is decided on it:
 the claims count its task as one where the scenario could not be built.
 
@@ -48,6 +51,13 @@ RULES = ("similar", "differ", "fixed")
 #: return (PPO 996, TRPO 963, SAC 983) and whose "differ" members are at least 0.51 from the lead's (PPO 2024,
 #: TRPO 1000, SAC 557)
 SPLIT_DISTANCE = 0.25
+
+#: a similar scenario's members, and a differ scenario's lead, must reach this fraction of the way from the task's
+#: random-actions return to its best checkpoint (:func:`split_check`): a scenario of members at the level of random
+#: actions asks nothing of the picker. Between the paper's own members: its similar level (PPO 996, TRPO 963, SAC
+#: 983) is ~0.35 of the way from random actions (~408 on AntBulletEnv-v0, measured here) to its best (PPO 2024),
+#: its differ's weakest member (SAC 557, weak by design and not checked) ~0.09
+FLOOR = 0.25
 
 
 class ScenarioError(ValueError):
@@ -310,7 +320,8 @@ def build_fixed(summary_paths: list[str | Path], names: list[str], env: str | No
 
 
 def split_check(rule: str, target: float | None, members: list[dict[str, Any]],
-                threshold: float | None = SPLIT_DISTANCE) -> dict[str, Any]:
+                threshold: float | None = SPLIT_DISTANCE, *, random_return: float | None = None,
+                best_return: float | None = None, floor: float | None = FLOOR) -> dict[str, Any]:
     """Whether the members of a ``similar`` or ``differ`` scenario are split as the rule means (see the module doc).
 
     A member's *distance* is how far its return is from the scenario's ``target`` (the common return of similar,
@@ -319,10 +330,24 @@ def split_check(rule: str, target: float | None, members: list[dict[str, Any]],
     ``{"built": bool, "distance": float | None, "threshold": threshold, "reason": str}``: ``distance`` is the
     largest member distance (similar) or the smallest non-lead one (differ); ``reason`` says why a scenario is not built ("" when it is). A ``fixed``
     scenario names its members and is always built (``distance`` None), as is a record with no ``target`` (one not
-    written by this module, e.g. by hand), which has nothing to check against."""
-    out: dict[str, Any] = {"built": True, "distance": None, "threshold": threshold, "reason": ""}
-    if rule not in ("similar", "differ") or not members or target is None or threshold is None:
+    written by this module, e.g. by hand), which has nothing to check against.
+
+    The floor (:func:`floor_check`) is checked after the split, when ``random_return`` (the task's random-actions
+    mean) and ``floor`` are given; ``best_return`` is the task's best checkpoint (default: the best member's
+    return). The result then also holds ``floor`` and ``floor_return`` (None when unchecked)."""
+    out: dict[str, Any] = {"built": True, "distance": None, "threshold": threshold, "reason": "",
+                           "floor": floor, "floor_return": None}
+    if rule not in ("similar", "differ") or not members or target is None:
         return out  # nothing chosen by closeness to a return (or a hand-made record without its target): unchecked
+    split = _split(rule, target, members, threshold, out) if threshold is not None else out
+    if not split["built"]:
+        return split
+    return floor_check(rule, target, members, split, random_return, best_return, floor, threshold)
+
+
+def _split(rule: str, target: float, members: list[dict[str, Any]], threshold: float,
+           out: dict[str, Any]) -> dict[str, Any]:
+    """The split half of :func:`split_check`: ``out`` updated with the distance and, if not built, the reason."""
     if not np.isfinite(target) or target == 0:
         return dict(out, built=False, reason=f"its target return is {target}: distances in units of it are undefined")
     scale = abs(float(target))
@@ -335,7 +360,7 @@ def split_check(rule: str, target: float | None, members: list[dict[str, Any]],
                                f"{distance:.2f} x |{target:.1f}| from the common return (similar needs <= "
                                f"{threshold:g})")
         return dict(out, distance=distance)
-    others = [m for m in members if m.get("target") != target]  # the lead's own target is the scenario's
+    others = [m for m in members if not _is_lead(m, target)]
     if not others:
         return out
     near = min(others, key=lambda m: abs(float(m["mean"]) - target))
@@ -346,6 +371,46 @@ def split_check(rule: str, target: float | None, members: list[dict[str, Any]],
                            f"{distance:.2f} x |{target:.1f}| from the lead's return (differ needs >= "
                            f"{threshold:g})")
     return dict(out, distance=distance)
+
+
+def _is_lead(member: dict[str, Any], target: float) -> bool:
+    """A differ scenario's lead: the member whose own target is the scenario's (its best checkpoint's return)."""
+    return member.get("target") == target
+
+
+def floor_check(rule: str, target: float, members: list[dict[str, Any]], out: dict[str, Any],
+                random_return: float | None, best_return: float | None, floor: float | None,
+                threshold: float | None) -> dict[str, Any]:
+    """Whether a split scenario's members stand above random actions (the floor half of :func:`split_check`).
+
+    ``span`` = ``best_return - random_return`` (best: the task's best checkpoint, default the best member). Not
+    built when the best does not stand ``threshold`` x |best| above random actions (no trained checkpoint is
+    different from random actions, so a floor between them means nothing), or when a ``similar`` member (the
+    ``differ`` lead) is below ``random_return + floor * span``. Unchecked (``floor_return`` None) when
+    ``random_return`` or ``floor`` is None, or a return is not finite."""
+    if floor is None or random_return is None:
+        return out
+    best = max(float(m["mean"]) for m in members) if best_return is None else float(best_return)
+    if not (np.isfinite(random_return) and np.isfinite(best)):
+        return out
+    span = best - float(random_return)
+    floor_return = float(random_return) + floor * span
+    out = dict(out, floor_return=floor_return)
+    where = (f"{floor:g} of the way from random actions' {float(random_return):.1f} to the best checkpoint's "
+             f"{best:.1f}")
+    if span <= (threshold or 0.0) * abs(best) or span <= 0:
+        need = f">= {threshold:g} x |{best:.1f}| above them" if threshold else "to be above them"
+        return dict(out, built=False, reason=f"no checkpoint stands above random actions: the best returns {best:.1f}, "
+                                             f"random actions {float(random_return):.1f} (needs {need})")
+    checked = members if rule == "similar" else [m for m in members if _is_lead(m, target)]
+    if not checked:
+        return out
+    low = min(checked, key=lambda m: float(m["mean"]))
+    if float(low["mean"]) < floor_return:
+        role = "member" if rule == "similar" else "lead"
+        return dict(out, built=False, reason=f"{role} below the floor: {low['name']} returns {float(low['mean']):.1f}, "
+                                             f"below {floor_return:.1f} ({where})")
+    return out
 
 
 def build(name: str, rule: str, summaries: list[str], algos: list[str] | None = None,

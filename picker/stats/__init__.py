@@ -175,8 +175,11 @@ scenario_checks.csv
     One row per scenario record (:mod:`.scenario_checks`): ``env``, ``scenario``, ``rule``, ``target`` (the common
     return of similar, the lead's of differ), ``built`` (whether the members are split as the rule means),
     ``distance`` (in units of |target|: the farthest member's of similar, the nearest non-lead member's of differ),
-    ``threshold`` (picker.scenarios.build.SPLIT_DISTANCE), ``reason`` (why not built; empty when built). A scenario
-    that is not built has no claims.csv rows; its runs are in every other table.
+    ``threshold`` (``stats.claims.split_distance``), ``random_return`` (the task's random-actions mean over the
+    first look's seeds), ``best_return`` (its best checkpoint evaluation), ``floor`` (``stats.claims.floor``) and
+    ``floor_return`` (random + floor x (best - random): what a similar member and a differ lead must reach; empty
+    when unchecked), ``reason`` (why not built; empty when built). A scenario that is not built has no claims.csv
+    rows; its runs are in every other table.
 timeline.csv
     Who acts when, in the traced final episodes (the pickers' trace.npz, ``evaluation.trace_episodes`` of them) of
     each picker configuration's first picker seed: one row per segment of an episode in which one ``member``

@@ -78,7 +78,7 @@ def score_matrices(c: Collection, s: Settings, tasks: Sequence[str] | None = Non
     scenario is not built (:mod:`picker.stats.scenario_checks`) is left out, and the normalisation note says so."""
     configs = scenario_configs(c)
     envs = list(tasks) if tasks is not None else sorted({env for env, _ in configs})
-    unbuilt = not_built(c, s.split_distance)
+    unbuilt = not_built(c, *s.checks)
     out = []
     for scenario in sorted({sc for _, sc in configs}):
         used, norms, left_out = [], [], []

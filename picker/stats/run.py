@@ -146,9 +146,9 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".", wor
         "timeline": tables.timeline_table(collection.runs),
         "timeline_q": tables.timeline_q_table(collection.runs),
         # across tasks (envs): header only, and not written (written_tables), below 2 task envs
-        "scenario_checks": scenario_checks_table(collection, s.split_distance),
+        "scenario_checks": scenario_checks_table(collection, *s.checks),
         "claims_across_tasks": across_tasks_table(audited.claims, s, config.task_envs,
-                                                  not_built(collection, s.split_distance)),
+                                                  not_built(collection, *s.checks)),
         **rliable_across_tasks(collection, s, config.task_envs),
     }
     out["_meta"] = pd.DataFrame([{  # carried to stats.json, not written as a table
@@ -158,7 +158,7 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".", wor
         "claims_settings": {"within": s.within, "even_tolerance": s.even_tolerance, "greedy_share": s.greedy_share,
                             "synergy_terms": list(s.synergy_terms), "long_term": s.long_term, "oracle_share": s.oracle_share,
                             "affordable_seeds": s.affordable_seeds, "affordable_episodes": s.affordable_episodes,
-                            "split_distance": s.split_distance},
+                            "split_distance": s.split_distance, "floor": s.floor},
         "n_runs": len(collection.runs), "files": collection.files,
         "audit": {"sequential": config.audit.sequential, "wave": config.audit.wave, "max_seeds": config.audit.max_seeds,
                   "max_cpu_hours": config.audit.max_cpu_hours, "looks": list(config.audit.looks(config.picker_seeds)),

@@ -4,7 +4,11 @@ decided on it (:func:`picker.scenarios.build.split_check`, from the members' ret
 A ``similar`` scenario whose members are not near a common return, or a ``differ`` scenario whose members are not
 far from the lead's (config ``stats.claims.split_distance``, default 0.25 of |target|), is *not built*: its pickers
 and baselines ran and the report shows them, but claims.csv has no row on it, and the claims across tasks count its
-task as one where the scenario could not be built.
+task as one where the scenario could not be built. So is one whose members stand at the level of random actions
+(config ``stats.claims.floor``, default 0.25 of the way from the task's random-actions return to its best
+checkpoint; the similar members and the differ lead are checked): random actions' return is the mean of the task's
+random-actions baseline runs, over every seed read, and the best checkpoint the highest evaluation of any trained
+sub-policy of the task (its best scenario member when none was read, e.g. external sub-policies only).
 """
 
 from __future__ import annotations
@@ -13,39 +17,69 @@ from typing import Any
 
 import pandas as pd
 
-from picker.scenarios.build import split_check
+import numpy as np
+
+from picker.scenarios.build import FLOOR, split_check
 from picker.stats.collect import Collection
+from picker.stats.references import final_mean
 from picker.stats.settings import table_frame
 
 
-def scenario_split(record: dict[str, Any], threshold: float | None) -> dict[str, Any]:
-    """:func:`split_check` of one scenario record at ``threshold`` (config ``stats.claims.split_distance``; a
-    record without a chosen-by-return rule, e.g. an external scenario's member rewards, is built)."""
+def random_return(c: Collection, env: str, first_seeds: int | None = None) -> float | None:
+    """The mean final return of ``env``'s random-actions baseline runs (None when none was read): of the first
+    ``first_seeds`` of them in seed order (None: all), so that a sequential audit's later waves, which may add
+    random-actions seeds, do not move a floor its first look has already judged a scenario by."""
+    runs = sorted((r for r in c.runs if r.kind == "random_actions" and r.env == env and r.final_returns is not None),
+                  key=lambda r: (r.seed is None, r.seed or 0))
+    values = [final_mean(r) for r in runs[:first_seeds]]
+    return float(np.mean(values)) if values else None
+
+
+def best_checkpoint(c: Collection, env: str) -> float | None:
+    """The highest checkpoint evaluation of any trained sub-policy of ``env`` (None when none was read)."""
+    values = [p.mean for r in c.runs if r.kind == "subpolicy" and r.env == env for p in r.curve]
+    return float(max(values)) if values else None
+
+
+def scenario_split(c: Collection, env: str, record: dict[str, Any], threshold: float | None,
+                   floor: float | None = FLOOR, first_seeds: int | None = None) -> dict[str, Any]:
+    """:func:`split_check` of one scenario record of ``env`` at ``threshold`` (config ``stats.claims.split_distance``)
+    and ``floor`` (``stats.claims.floor``); a record without a chosen-by-return rule, e.g. an external scenario's
+    member rewards, is built. ``first_seeds``: :func:`random_return`'s."""
     return split_check(str(record.get("rule", "")), record.get("target"), list(record.get("members") or []),
-                       threshold)
+                       threshold, random_return=random_return(c, env, first_seeds), best_return=best_checkpoint(c, env),
+                       floor=floor)
 
 
-def not_built(c: Collection, threshold: float | None) -> dict[tuple[str, str], str]:
-    """(env, scenario) -> why it is not built, for every scenario record of ``c`` that is not at ``threshold``."""
+def not_built(c: Collection, threshold: float | None, floor: float | None = FLOOR,
+              first_seeds: int | None = None) -> dict[tuple[str, str], str]:
+    """(env, scenario) -> why it is not built, for every scenario record of ``c`` not built at ``threshold`` and
+    ``floor`` (``first_seeds``: :func:`random_return`'s)."""
     out = {}
     for env, by_name in c.scenarios.items():
         for name, record in by_name.items():
-            split = scenario_split(record, threshold)
+            split = scenario_split(c, env, record, threshold, floor, first_seeds)
             if not split["built"]:
                 out[(env, name)] = split["reason"]
     return out
 
 
-def scenario_checks_table(c: Collection, threshold: float | None) -> pd.DataFrame:
-    """One row per scenario record: env, scenario, rule, target, built, distance, threshold, reason (at
-    ``threshold``; None: nothing checked, every scenario built, with a reason that says so)."""
+def scenario_checks_table(c: Collection, threshold: float | None, floor: float | None = FLOOR,
+                          first_seeds: int | None = None) -> pd.DataFrame:
+    """One row per scenario record: env, scenario, rule, target, built, distance, threshold, the task's random-actions
+    and best-checkpoint returns, floor, floor_return, reason (at ``threshold`` and ``floor``; None: that half
+    unchecked, and a built scenario's reason says so)."""
     rows = []
     for env in sorted(c.scenarios):
+        rnd, best = random_return(c, env, first_seeds), best_checkpoint(c, env)
         for name in sorted(c.scenarios[env]):
             record = c.scenarios[env][name]
-            split = scenario_split(record, threshold)
-            reason = split["reason"] or ("not checked (stats.claims.split_distance: null)" if threshold is None else "")
+            split = scenario_split(c, env, record, threshold, floor, first_seeds)
+            unchecked = ([] if threshold is not None else ["stats.claims.split_distance: null"]) + (
+                [] if floor is not None else ["stats.claims.floor: null"])
+            reason = split["reason"] or (f"not checked ({'; '.join(unchecked)})" if unchecked else "")
             rows.append({"env": env, "scenario": name, "rule": record.get("rule", ""), "target": record.get("target"),
                          "built": bool(split["built"]), "distance": split["distance"],
-                         "threshold": split["threshold"], "reason": reason})
+                         "threshold": split["threshold"], "random_return": rnd, "best_return": best,
+                         "floor": split["floor"], "floor_return": split["floor_return"], "reason": reason})
     return table_frame("scenario_checks", rows)

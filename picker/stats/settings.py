@@ -39,11 +39,18 @@ class Settings:
     affordable_seeds: int = schema_default("stats.claims.affordable_seeds")  # claims: "seeds it would take" beyond this are not affordable
     affordable_episodes: int = schema_default("stats.claims.affordable_episodes")  # claims: likewise for episodes at the within-run level
     split_distance: float | None = schema_default("stats.claims.split_distance")  # scenarios: not built beyond this (null: no check)
+    floor: float | None = schema_default("stats.claims.floor")  # scenarios: members this far from random to best (null: no check)
     reference_scores: dict[str, dict[str, float]] = field(default_factory=dict)  # env -> {random, expert}
     #: the sequential audit's planned cumulative seed counts (picker/stats/audit.py); () for a fixed design
     looks: tuple[int, ...] = ()
     #: picker seeds at the look the claims are computed at (the sequential audit's; 0 for a fixed design)
     n_seeds: int = 0
+
+    @property
+    def checks(self) -> tuple[float | None, float | None, int | None]:
+        """(split distance, floor, first seeds) of :func:`picker.stats.scenario_checks.not_built`: the random-actions
+        return of the floor is taken over the first look's seeds, fixed before any claim is decided."""
+        return self.split_distance, self.floor, (self.looks[0] if self.looks else None)
 
     def looks_valid(self, valid_from: int, n: int) -> int:
         """How many of the planned looks a method valid from ``valid_from`` can decide at, for a part with ``n``

@@ -227,6 +227,48 @@ def test_split_check_of_zero_target_and_unchecked_records():
     assert not sc.split_check("differ", 1.0, _members("differ", 1.0, [1.0, 0.5]), threshold=0.6)["built"]
 
 
+@pytest.mark.parametrize("rule, target, means, random_, best, built, floor_return, why", [
+    # the issue's default Ant: random actions 408, best checkpoint 826; similar at SAC's 355: under the floor
+    ("similar", 355.1, [370.0, 360.0, 355.1], 408.0, 826.0, False, 512.5, "member below the floor: m2 returns 355.1"),
+    # the same members a level higher: 0.25 of the way from 408 to 826 is 512.5, and 520 clears it
+    ("similar", 520.0, [530.0, 540.0, 520.0], 408.0, 826.0, True, 512.5, ""),
+    # the paper's similar members (~0.35 of the way from ~408 to 2024) clear it; so does its differ lead, whose
+    # SAC (557, ~0.09 of the way) is weak by design and not checked
+    ("similar", 996.0, [996.0, 963.0, 983.0], 408.0, 2024.0, True, 812.0, ""),
+    ("differ", 2024.0, [2024.0, 1000.0, 557.0], 408.0, 2024.0, True, 812.0, ""),
+    # a differ lead below the floor of a better checkpoint elsewhere in the task
+    ("differ", 600.0, [600.0, 300.0, 150.0], 408.0, 1400.0, False, 656.0, "lead below the floor: m0 returns 600.0"),
+    # negative returns (HalfCheetah, Pendulum): the same fractions of the way, in return units
+    ("similar", -300.0, [-300.0, -280.0, -320.0], -1200.0, 170.0, True, -857.5, ""),
+    ("similar", -1000.0, [-1000.0, -980.0, -1010.0], -1200.0, 170.0, False, -857.5, "m2 returns -1010.0"),
+    # no checkpoint different from random actions (0.25 x |best|): neither scenario asks anything
+    ("differ", 450.0, [450.0, 200.0, 100.0], 408.0, 450.0, False, 418.5, "no checkpoint stands above random actions"),
+])
+def test_floor(rule, target, means, random_, best, built, floor_return, why):
+    split = sc.split_check(rule, target, _members(rule, target, means), random_return=random_, best_return=best)
+    assert split["built"] is built, split
+    assert split["floor"] == sc.FLOOR and split["floor_return"] == pytest.approx(floor_return)
+    assert (why in split["reason"]) if why else split["reason"] == ""
+
+
+def test_floor_unchecked_without_random_actions_or_with_floor_null():
+    low = _members("similar", 355.1, [370.0, 360.0, 355.1])
+    assert sc.split_check("similar", 355.1, low, random_return=None, best_return=826.0)["floor_return"] is None
+    off = sc.split_check("similar", 355.1, low, random_return=408.0, best_return=826.0, floor=None)
+    assert off["built"] and off["floor_return"] is None
+    # the split is judged first: members that are not similar are named as such, whatever the floor
+    wide = sc.split_check("similar", 355.1, _members("similar", 355.1, [528.2, 497.1, 355.1]),
+                          random_return=408.0, best_return=826.0)
+    assert not wide["built"] and "not similar" in wide["reason"]
+    # split_distance null still checks the floor; the default best is the best member's return
+    only_floor = sc.split_check("similar", 450.0, _members("similar", 450.0, [900.0, 880.0, 450.0]), threshold=None,
+                                random_return=408.0)
+    assert not only_floor["built"] and only_floor["floor_return"] == pytest.approx(531.0)
+    assert "m2 returns 450.0, below 531.0" in only_floor["reason"]
+    below = sc.split_check("similar", 370.0, low, threshold=None, random_return=408.0)
+    assert not below["built"] and below["reason"].endswith("random actions 408.0 (needs to be above them)")
+
+
 def test_cli_names_a_scenario_it_cannot_split(tmp_path, pendulum_zips, capsys):
     """One checkpoint an algorithm, two alike (100, 95) and one far (50). Differ: the second member has only its 95,
     0.05 x |100| from the lead's return. Similar: the common return is the lowest best, 50, and ppo's 100 is

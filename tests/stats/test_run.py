@@ -256,3 +256,39 @@ def test_a_scenario_its_rule_cannot_split_decides_no_claim(tmp_path: Path, monke
     assert not across.headline.str.contains("absent on").any()
     aggregates = pd.read_csv(out / "aggregates_across_tasks.csv")
     assert aggregates.empty  # one built task left: nothing to aggregate across
+
+
+def test_a_scenario_at_the_level_of_random_actions_decides_no_claim(tmp_path: Path, monkeypatch) -> None:
+    # two envs with the fixture's "similar" scenario (members -200, -300, -400 around -300: 0.33 x |-300|, similar at
+    # split_distance 0.5). On the second, random actions return -350 (their runs rewritten): the floor is 0.25 of
+    # the way from -350 to the best checkpoint's -199.33 (ppo seed 2's last evaluation: -198, -201, -199), -312.33,
+    # and sac's -400 is below it
+    import stats_fixtures
+
+    files = make_results(tmp_path, seeds=(0, 1, 2))
+    monkeypatch.setattr(stats_fixtures, "ENV", "HopperBulletEnv-v0")
+    files += make_results(tmp_path, seeds=(0, 1, 2))
+    for env in (ENV, "HopperBulletEnv-v0"):
+        scenario_json = tmp_path / f"results/{env}/scenarios/similar.json"
+        scenario_json.write_text(json.dumps(dict(json.loads(scenario_json.read_text()), target=-300.0)))
+    for seed in (0, 1, 2):
+        final = tmp_path / f"results/HopperBulletEnv-v0/baselines/random-actions/seed{seed}/final.json"
+        record = json.loads(final.read_text())
+        final.write_text(json.dumps(dict(record, returns=[-350.0] * 5, mean=-350.0, std=0.0)))
+    path = tmp_path / "results/config.json"
+    resolved = json.loads(path.read_text())
+    resolved["config"]["envs"] = [ENV, "HopperBulletEnv-v0"]
+    resolved["config"].setdefault("stats", {}).setdefault("claims", {})["split_distance"] = 0.5
+    path.write_text(json.dumps(resolved))
+    assert _run(tmp_path, files) == 0
+    out = tmp_path / "stats"
+    checks = pd.read_csv(out / "scenario_checks.csv").set_index("env")
+    assert bool(checks.loc[ENV, "built"]) and checks.loc[ENV, "floor_return"] < -400.0
+    hopper = checks.loc["HopperBulletEnv-v0"]
+    assert not bool(hopper["built"]) and hopper["random_return"] == pytest.approx(-350.0)
+    assert hopper["best_return"] == pytest.approx(-200.0 + 2 / 3) and hopper["floor"] == pytest.approx(0.25)
+    assert hopper["floor_return"] == pytest.approx(-350.0 + 0.25 * (150.0 + 2 / 3))
+    assert hopper["reason"].startswith("member below the floor: sac returns -400.0, below -312.3")
+    assert set(pd.read_csv(out / "claims.csv").env) == {ENV}
+    across = pd.read_csv(out / "claims_across_tasks.csv")
+    assert across.tasks.str.contains("HopperBulletEnv-v0: not built").all()

@@ -235,6 +235,7 @@ properties:
           affordable_seeds: {type: integer, minimum: 2, default: 50, description: "beside an inconclusive verdict: seeds it would take, up to this many (more: 'no affordable number')"}
           affordable_episodes: {type: integer, minimum: 2, default: 1000, description: "likewise for episodes at the within-run level"}
           split_distance: {type: [number, "null"], minimum: 0, default: 0.25, description: "a similar scenario whose member is farther than this from its common return, or a differ scenario whose other member is nearer than this to the lead's (in units of |target|), is not built: no claim is decided on it (scenario_checks.csv); null: no check"}
+          floor: {type: [number, "null"], minimum: 0, maximum: 1, default: 0.25, description: "a similar scenario whose member, or a differ scenario whose lead, returns less than this fraction of the way from the task's random-actions return to its best checkpoint is not built, as is any scenario of a task whose best checkpoint is not split_distance x |best| above random actions (scenario_checks.csv); null: no check"}
   audit:
     description: "how the claims audit spends seeds (picker/audit/plan.py): all of picker.seeds at once (sequential: false), or picker.seeds as the first wave, then waves of `wave` further seeds, in order, of only the configurations a still-open claim needs, until every claim is decided or a cap is reached"
     type: object

@@ -41,7 +41,7 @@ def claims_table(c: Collection, selections: pd.DataFrame, s: Settings, scenario_
     timed = [r.phase_seconds["final_eval"] for runs in pickers.values() for rs in runs.values() for r in rs
              if r.phase_seconds is not None]
     final_eval_estimate = float(np.mean(timed)) if timed else math.nan
-    unbuilt = not_built(c, s.split_distance)  # scenarios whose members the rule could not split: no claim is decided on them
+    unbuilt = not_built(c, *s.checks)  # scenarios whose members the rule could not split: no claim is decided on them
     for key, by_term in sorted(pickers.items()):
         env, scenario, variant = key
         if (env, scenario) in unbuilt:
