@@ -17,6 +17,7 @@ from picker import layout
 from picker.config import Audit
 from picker.stats import claims as claims_mod
 from picker.stats.claims import SEEDED_KINDS
+from picker.stats.claims.across import open_across, task_headlines
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS
 from picker.stats.ingest import Run
@@ -102,14 +103,18 @@ def pursued(row: pd.Series, n_seeds: int, max_seeds: int) -> bool:
 
 def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: dict[str, str],
           variants: dict[str, dict[str, str]] | None, plan: Audit, first: tuple[int, ...],
-          cost: Cost | None = None, base_seconds: float = math.nan, upto: int | None = None) -> Result:
+          cost: Cost | None = None, base_seconds: float = math.nan, upto: int | None = None,
+          tasks: tuple[str, ...] = ()) -> Result:
     """Run the audit's looks on the results in ``c`` (picker seeds in ``plan``'s order from ``first``).
 
     A later wave's runs count only for the configurations that wave planned (as the DAG runs them); a claim
     leaves the audit for good once decided or not pursued, with its rows from that look. ``cost`` prices one
     job of a configuration and ``base_seconds`` everything of the first wave (sub-policies included), both
     from the job-cost model; without them the CPU cap is not applied. ``upto``: stop after this look (the
-    checkpoint of wave ``upto``); default: every look whose results are in ``c``."""
+    checkpoint of wave ``upto``); default: every look whose results are in ``c``. ``tasks``: the config's task envs
+    (:attr:`picker.config.Config.task_envs`); with two or more, a claim decided at alpha on a task but not at
+    alpha / T (T: the tasks with its scenario built) stays pursued while agreeing seeds could decide it there
+    (:func:`picker.stats.claims.across.open_across`), as the question across tasks needs."""
     looks = plan.looks(first)
     order = plan.seeds(first)
     s_look = replace(s, looks=looks if plan.sequential else ())
@@ -139,11 +144,14 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
         table["wave"] = k
         last = table
         decided_here, dropped, pursue = [], [], []
+        across_open = _across_open(table, replace(s_look, n_seeds=n), tasks) if plan.sequential and k < len(looks) - 1 else {}
         for key in _claim_keys(table):
             if key in closed:
                 continue
             head = _headline(table, key)
-            if head["verdict"] != "inconclusive":
+            if key in across_open:
+                pursue.append(key)
+            elif head["verdict"] != "inconclusive":
                 decided_here.append(key)
             elif plan.sequential and pursued(head, n, plan.max_seeds):
                 pursue.append(key)
@@ -160,8 +168,8 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
                "runs": sum(1 for r in sub.runs if r.kind in SEEDED_KINDS and r.seed in set(new)),
                "planned_cpu_seconds": waves[-1]["next_cpu_seconds"] if k > 0 else base_seconds,
                "decided": "; ".join(map(claim_label, decided_here)),
-               "open": "; ".join(map(claim_label, pursue + dropped)),
-               "pursued": "; ".join(map(claim_label, pursue)), "next_configurations": 0,
+               "open": "; ".join(_label(key, across_open) for key in pursue + dropped),
+               "pursued": "; ".join(_label(key, across_open) for key in pursue), "next_configurations": 0,
                "next_cpu_seconds": 0.0, "stop": ""}
         if k > 0:
             planned += row["planned_cpu_seconds"]
@@ -202,6 +210,28 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
                       stop="no results")
     return Result(_frozen_claims(last, closed), pd.DataFrame(waves, columns=COLUMNS["waves"]),
                   next_seeds, next_files, stop)
+
+
+def _across_open(table: pd.DataFrame, s: Settings, tasks: tuple[str, ...]) -> dict[ClaimKey, int]:
+    """The claims of ``table`` decided at alpha on a task but kept open for the question across tasks
+    (:func:`picker.stats.claims.across.open_across`), with their T: the config's ``tasks`` that have the claim's
+    scenario built (a headline row in ``table``). Empty below two tasks."""
+    if len(tasks) < 2:
+        return {}
+    alpha = 1 - s.confidence
+    out: dict[ClaimKey, int] = {}
+    for (cid, scenario, variant), by_env in task_headlines(table, s).items():
+        t = sum(1 for env in tasks if env in by_env)
+        for env, task in by_env.items():
+            if env in tasks and open_across(task, t, alpha):
+                out[(cid, env, scenario, variant)] = t
+    return out
+
+
+def _label(key: ClaimKey, across_open: dict[ClaimKey, int]) -> str:
+    """A claim as waves.csv names it; one kept open for the tasks says so (decided at alpha, not yet at alpha / T)."""
+    return (f"{claim_label(key)} (decided at alpha, open at alpha / {across_open[key]} across tasks)"
+            if key in across_open else claim_label(key))
 
 
 def _said(needed: str, why: str) -> str:

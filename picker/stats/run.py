@@ -99,7 +99,7 @@ def run_audit(config: Config, collection: collect_mod.Collection, upto: int | No
     return audit_mod.audit(collection, tables.selections_table(collection.runs) if selections is None else selections,
                            settings(config, collection) if s is None else s, rules, variants, config.audit,
                            config.picker_seeds, stages.job_seconds if stages else None,
-                           stages.first_wave_seconds() if stages else math.nan, upto)
+                           stages.first_wave_seconds() if stages else math.nan, upto, config.task_envs)
 
 
 def claim_cost(claims: pd.DataFrame) -> pd.DataFrame:

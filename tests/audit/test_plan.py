@@ -15,7 +15,9 @@ configurations that wave planned, as the DAG would have run them.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -190,3 +192,41 @@ def test_a_fixed_design_accepts_any_seeds() -> None:
     typed = load_config(config)
     assert not typed.audit.sequential and typed.audit.looks(typed.picker_seeds) == (2,)
     assert typed.audit.seeds(typed.picker_seeds) == (0, 7)
+
+
+def _two_tasks() -> Collection:
+    """The fixture on two tasks, "Ant" and "Hop", with the same runs."""
+    c = _collection()
+    hop = [dataclasses.replace(r, env="Hop") for r in c.runs]
+    c.runs.extend(hop)
+    c.scenarios["Hop"] = c.scenarios["Ant"]
+    return c
+
+
+def test_across_tasks_a_claim_decided_at_alpha_stays_open_until_alpha_over_t() -> None:
+    from picker.stats.claims.across import across_tasks_table, task_headlines
+
+    c = _two_tasks()
+    looks = replace(Settings(), looks=SEQUENTIAL.looks((0, 1, 2, 3)))
+    alone, result = (audit_mod.audit(c, selections_table(c.runs), Settings(), {"differ": "differ"}, None, SEQUENTIAL,
+                                     (0, 1, 2, 3), tasks=tasks) for tasks in ((), ("Ant", "Hop")))
+    # one task at a time: C1 frozen at 7 of 8 (wave 2), C2 at 10 of 12 (wave 4), C3 at 6 of 6 not beyond (wave 1)
+    def frozen(r) -> dict[str, tuple[int, int]]:  # claim -> (the wave, the seeds) of its headline
+        return {cid: (int(_headline(r, cid).wave), int(_headline(r, cid).n)) for cid in ("C1", "C2", "C3")}
+
+    assert frozen(alone) == {"C1": (2, 8), "C2": (4, 12), "C3": (1, 6)}
+    # over two tasks, C1 and C2 are kept open until alpha / 2 (9 of 10, 12 of 14); C3's 6 of 6 is already there
+    assert frozen(result) == {"C1": (3, 10), "C2": (5, 14), "C3": (1, 6)}
+    waves = result.waves.set_index("wave")
+    assert "C1 Ant/differ/paper (decided at alpha, open at alpha / 2 across tasks)" in waves.loc[2, "pursued"]
+    assert waves.loc[5, "stop"] == "every claim decided"
+    for claims_table, supported in ((alone.claims, "inconclusive"), (result.claims, "supported")):
+        heads = task_headlines(claims_table, looks)
+        assert {heads[(cid, "differ", "paper")]["Ant"].at(0.05 / 2) for cid in ("C1", "C2")} == {supported}
+        # "on at least one task" needs a task supported at alpha / T: only the audit that kept them open answers it
+        across = across_tasks_table(claims_table, looks, ("Ant", "Hop")).set_index("claim_id")
+        assert list(across.loc[["C1", "C2"], "at_least_one_task"]) == [supported] * 2
+    # one task: nothing changes (T = 1, alpha / T = alpha)
+    single = audit_mod.audit(_collection(), selections_table(_collection().runs), Settings(), {"differ": "differ"}, None,
+                             SEQUENTIAL, (0, 1, 2, 3), tasks=("Ant",))
+    pd.testing.assert_frame_equal(single.claims, _audit(SEQUENTIAL).claims)

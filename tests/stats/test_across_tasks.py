@@ -6,7 +6,9 @@ is at the null's boundary (P(a run strictly beyond) = 1/2, or below it where tie
 gives task j of sim i the shape ``SHAPES[(i + j) % 10]``: tasks of different shapes side by side, every shape
 in every position. A task's headline is what claims.csv carries: the claims' own typical part
 (:func:`picker.stats.claims.sign_parts`, the exact sign test) at a fixed design of n seeds, or in a sequential
-audit over the default's looks 4-12 the first look that decides (else the last), as the audit freezes it; its
+audit over the default's looks 4-12 the first look that decides (else the last), as the audit freezes it on one
+task; or, as the audit runs a config of T tasks, the first look that decides at alpha / T, or at alpha when agreeing
+seeds could not take it to alpha / T by the last look (:func:`picker.stats.claims.across.open_across`); its
 counts are read back from that row (:func:`picker.stats.claims.across.headline_counts`) and the across-task
 verdicts computed by :func:`picker.stats.claims.across.across`, the code claims_across_tasks.csv comes from.
 
@@ -18,7 +20,9 @@ What it checks (each within 3 Monte Carlo standard errors):
   "on every task: supported" <= alpha with no correction;
 - every task at theta = 1/2 taken as true (the limit from above, on the continuous shapes, where theta is
   exactly 1/2): "on every task: not supported" (Bonferroni) <= alpha;
-- and, that the correction is needed: "some task supported at alpha", uncorrected, errs more than alpha.
+- and, that the correction is needed: "some task supported at alpha", uncorrected, errs more than alpha;
+- that the audit over T tasks can answer "on at least one task": with every task's runs beyond in 90% of seeds
+  (a true claim), it is supported more often than when each task stops at its first decision at alpha.
 
 ``python tests/stats/test_across_tasks.py`` prints the table (docs/claims-audit.md quotes it).
 """
@@ -34,15 +38,20 @@ import pytest
 
 from picker.stats import claims
 from picker.stats.claims import Bound
-from picker.stats.claims.across import TaskHeadline, across, headline_counts
+from picker.stats.claims.across import TaskHeadline, across, headline_counts, open_across
 from picker.stats.evidence import ACROSS
 from picker.stats.tables import Settings
 
 from test_coverage import ALPHA, SHAPES, least_favourable_bound
 
 TASKS = (2, 3, 4)
-#: the per-task designs: one look at 4, 5, 8 or 12 seeds; the default audit's looks 4..12 (group-sequential)
-DESIGNS = {"n=4": (4,), "n=5": (5,), "n=8": (8,), "n=12": (12,), "looks 4-12": tuple(range(4, 13))}
+#: the per-task designs: one look at 4, 5, 8 or 12 seeds; the default audit's looks 4..12 (group-sequential), each
+#: task stopped at its first decision at alpha, or (TO_ALPHA_T) kept open to alpha / T as the audit of T tasks does
+TO_ALPHA_T = "looks 4-12, to alpha/T"
+DESIGNS = {"n=4": (4,), "n=5": (5,), "n=8": (8,), "n=12": (12,), "looks 4-12": tuple(range(4, 13)),
+           TO_ALPHA_T: tuple(range(4, 13))}
+#: P(a run beyond) on every task in the power column: a true claim
+POWER_THETA = 0.9
 SIMS = 2000
 NAMES = sorted(SHAPES)
 
@@ -58,26 +67,28 @@ def bounds() -> dict[str, tuple[float, float]]:
 
 
 def task_headline(values: np.ndarray, bound: Bound, looks: tuple[int, ...],
-                  memo: dict | None = None) -> TaskHeadline:
-    """One task's headline, as claims.csv carries it, from its seeds' values in order. ``memo``: headlines by the
+                  memo: dict | None = None, tasks: int = 1) -> TaskHeadline:
+    """One task's headline, as claims.csv carries it, from its seeds' values in order; ``tasks``: the T of the audit
+    (a decision at alpha is kept open while agreeing seeds could take it to alpha / T). ``memo``: headlines by the
     seeds' pattern of beyond / not beyond (:func:`picker.stats.claims.beyond`), all a sign-test row depends on, so
     each pattern is judged once by the claims' code on the first values that show it (4,096 patterns at most)."""
     if memo is not None:
-        key = (tuple(claims.beyond(values[:looks[-1]], bound)), looks)
+        key = (tuple(claims.beyond(values[:looks[-1]], bound)), looks, tasks)
         if key not in memo:
-            memo[key] = task_headline(values, bound, looks)
+            memo[key] = task_headline(values, bound, looks, tasks=tasks)
         return memo[key]
     sequential = len(looks) > 1
     s = replace(Settings(), looks=looks if sequential else ())
     for n in looks:
         part = claims.sign_parts("k6", values[:n], bound, s, 1)[0]
-        if part.verdict != "inconclusive":
+        row = {"level": ACROSS, "method": part.method.name, "n": part.n, "measurement": part.estimate,
+               "verdict": part.verdict}
+        counts, used = headline_counts(row, [], s.looks, ALPHA)
+        assert counts is not None  # an across-runs sign-test row always carries its counts
+        head = TaskHeadline("", part.verdict, counts, used)
+        if part.verdict != "inconclusive" and not open_across(head, tasks, ALPHA):
             break
-    row = {"level": ACROSS, "method": part.method.name, "n": part.n, "measurement": part.estimate,
-           "verdict": part.verdict}
-    counts, used = headline_counts(row, [], s.looks, ALPHA)
-    assert counts is not None  # an across-runs sign-test row always carries its counts
-    return TaskHeadline("", part.verdict, counts, used)
+    return head
 
 
 def mcse_ceiling(p: float, sims: int) -> float:
@@ -91,15 +102,19 @@ def error_rate_table(sims: int = SIMS, seed: int = 39) -> tuple[dict, ...]:
     b = bounds()
     draws = {name: SHAPES[name](rng, (sims, max(TASKS), 12)) for name in NAMES}
     continuous = [name for name in NAMES if abs(b[name][1] - 0.5) < 3e-3 and name not in ("ties", "discrete_shares")]
+    true_draws = (rng.random((sims, max(TASKS), 12)) < POWER_THETA).astype(float)  # 1: beyond the bound 0.5
     rows = []
     for design, looks in DESIGNS.items():
         memo: dict = {}
-        heads = [[task_headline(draws[NAMES[(i + j) % len(NAMES)]][i, j],
-                                Bound("above", low=b[NAMES[(i + j) % len(NAMES)]][0]), looks, memo)
-                  for j in range(max(TASKS))] for i in range(sims)]
-        true_task = task_headline(np.ones(12), Bound("above", low=0.0), looks)  # every run beyond
         on_half = [i for i in range(sims) if all(NAMES[(i + j) % len(NAMES)] in continuous for j in range(max(TASKS)))]
         for t in TASKS:
+            stop_at = t if design == TO_ALPHA_T else 1
+            heads = [[task_headline(draws[NAMES[(i + j) % len(NAMES)]][i, j],
+                                    Bound("above", low=b[NAMES[(i + j) % len(NAMES)]][0]), looks, memo, stop_at)
+                      for j in range(t)] for i in range(sims)]
+            true_task = task_headline(np.ones(12), Bound("above", low=0.0), looks, tasks=stop_at)  # every run beyond
+            power = [across([task_headline(true_draws[i, j], Bound("above", low=0.5), looks, memo, stop_at)
+                             for j in range(t)], ALPHA) for i in range(sims)]
             results = [across(h[:t], ALPHA) for h in heads]
             wrong = np.array([sum(task.verdict == "supported" for task in h[:t]) for h in heads], dtype=float)
             one_false = [across([h[0]] + [true_task] * (t - 1), ALPHA) for h in heads]
@@ -114,6 +129,7 @@ def error_rate_table(sims: int = SIMS, seed: int = 39) -> tuple[dict, ...]:
                 "every_not_supported_at_half": float(np.mean([results[i].every == "not supported" for i in on_half]))
                 if on_half else math.nan,
                 "sims_at_half": len(on_half),
+                "any_supported_power": float(np.mean([r.any == "supported" for r in power])),
             })
     return tuple(rows)
 
@@ -121,18 +137,21 @@ def error_rate_table(sims: int = SIMS, seed: int = 39) -> tuple[dict, ...]:
 def format_table(rows: tuple[dict, ...]) -> str:
     """The table as markdown, one line per (design, T)."""
     head = ("| per-task design | T | every: supported | >= 1: supported (alpha/T) | >= 1 uncorrected | "
-            "mean wrong supports | T alpha | every: supported, 1 false | every: not supported, theta -> 1/2 |")
-    lines = [head, "|" + "---|" * 9]
+            "mean wrong supports | T alpha | every: supported, 1 false | every: not supported, theta -> 1/2 | "
+            f">= 1: supported, every task true (P(beyond) = {POWER_THETA:g}) |")
+    lines = [head, "|" + "---|" * 10]
     for r in rows:
         lines.append(f"| {r['design']} | {r['T']} | {r['every_supported']:.4f} | {r['any_supported']:.4f} | "
                      f"{r['any_uncorrected']:.4f} | {r['mean_wrong']:.4f} | {r['T_alpha']:.2f} | "
                      f"{r['every_supported_one_false']:.4f} | {r['every_not_supported_at_half']:.4f} "
-                     f"({r['sims_at_half']}) |")
+                     f"({r['sims_at_half']}) | {r['any_supported_power']:.4f} |")
     sims = rows[0]["sims"] if rows else 0
     lines.append(f"\n{sims} seeded sims per design (shapes: {', '.join(NAMES)}; task j of sim i has shape "
                  f"(i + j) mod {len(NAMES)}); alpha = {ALPHA:.2f}; ceiling alpha + 3 MCSE = "
                  f"{mcse_ceiling(ALPHA, sims):.4f}. The last column uses only the sims whose tasks all have a "
-                 f"continuous shape (theta exactly 1/2), their number in brackets.")
+                 f"continuous shape (theta exactly 1/2), their number in brackets. '{TO_ALPHA_T}': each task "
+                 f"kept open at alpha until alpha / T, as the sequential audit of T tasks runs it; the last column "
+                 f"(a power, not an error): every task's runs beyond with probability {POWER_THETA:g}.")
     return "\n".join(lines)
 
 
@@ -167,6 +186,14 @@ def test_at_least_one_task_needs_the_correction() -> None:
     for design in ("looks 4-12", "n=5"):
         r = _row(design, 4)
         assert r["any_uncorrected"] > mcse_ceiling(ALPHA, r["sims"]), f"{design}: uncorrected {r['any_uncorrected']:.4f}"
+
+
+def test_the_audit_to_alpha_over_t_answers_at_least_one_task() -> None:
+    # stopped at its first decision at alpha, a task rarely reaches alpha / T; kept open, "on at least one task"
+    # is supported on a true claim, and (test_across_task_verdicts_hold_alpha) still holds alpha on a false one
+    for t in TASKS:
+        frozen, kept = _row("looks 4-12", t)["any_supported_power"], _row(TO_ALPHA_T, t)["any_supported_power"]
+        assert kept > frozen + 0.3 and kept > 0.5, f"T={t}: kept open {kept:.4f}, frozen at alpha {frozen:.4f}"
 
 
 if __name__ == "__main__":

@@ -11,6 +11,8 @@ three questions are asked of them, each with its multiplicity made explicit:
   each of its parts recomputed at alpha / T from the counts its rows carry, group-sequential over the audit's
   looks where the row's was; stopping a task's audit early only lowers the error, since the boundary holds
   however the looks stop). Not supported only if every task is not supported (intersection-union, each at alpha).
+  A task frozen at its first decision at alpha rarely reaches alpha / T, so the sequential audit of T >= 2 tasks
+  keeps it open while agreeing seeds could take it there (:func:`open_across`, :func:`picker.stats.audit.audit`).
 - **k of T tasks**, each at alpha: a count, not a test of the family. Its expected number of wrong
   "supported" is at most T alpha (one alpha per task whose claim is false), which the row says.
 
@@ -82,6 +84,26 @@ class TaskHeadline:
             return "inconclusive"
         parts = len(self.counts)
         return combine([_verdict(k, n, alpha, parts, self.looks) for k, n in self.counts])
+
+
+def open_across(task: TaskHeadline, t: int, alpha: float) -> bool:
+    """Whether the sequential audit keeps ``task``'s claim open for the question across ``t`` tasks: its headline
+    is decided at ``alpha`` but not at ``alpha / t`` (what "on at least one task" needs to be supported, and "on
+    every task" to be not supported), and agreeing seeds at a later planned look would decide it there (each
+    part's runs all beyond for a supported headline, none beyond for a not-supported one). False for one task, a
+    fixed design, an open headline (the audit's own rule pursues it) and a headline without counts."""
+    if t < 2 or not task.counts or not task.looks or task.verdict == "inconclusive":
+        return False
+    target = alpha / t
+    if task.at(target) == task.verdict:
+        return False
+    n0 = max(n for _, n in task.counts)
+    for m in (m for m in task.looks if m > n0):
+        more = m - n0
+        counts = tuple((k + more if task.verdict == "supported" else k, n + more) for k, n in task.counts)
+        if TaskHeadline(task.env, task.verdict, counts, task.looks).at(target) == task.verdict:
+            return True
+    return False
 
 
 def headline_counts(head: Mapping[str, Any], parts: Sequence[Mapping[str, Any]], looks: tuple[int, ...],
