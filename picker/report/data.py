@@ -1,4 +1,5 @@
-"""Load and check the statistics tables that the report formats (``results/stats/``).
+"""Load and check the statistics tables that the report formats (``results/stats/``), and the scenario records the
+statistics stage read (stats.json's ``files``: Fig. 2 marks the checkpoints each scenario chose).
 
 The report never recomputes a statistic: every number it shows is a cell of one of these
 tables. Loading checks each table's columns up front, so a table that changed shape fails
@@ -51,6 +52,8 @@ class StatsBundle:
     tables: dict[str, pd.DataFrame]
     metadata: dict[str, Any] = field(default_factory=dict)
     files: list[Path] = field(default_factory=list)
+    #: (env, scenario) -> its scenario record (results/{env}/scenarios/{scenario}.json), as the stats stage read it
+    scenarios: dict[tuple[str, str], dict[str, Any]] = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> pd.DataFrame:
         return self.tables[name]
@@ -142,7 +145,32 @@ def load_stats(stats_dir: str | Path) -> StatsBundle:
         metadata = dict(raw.get("metadata") or raw.get("meta") or
                         {k: v for k, v in raw.items() if not isinstance(v, (list, dict)) or k == "seeds"})
         files.insert(0, stats_json)
-    return StatsBundle(stats_dir=stats_dir, tables=tables, metadata=metadata, files=files)
+    scenarios, records = scenario_records(stats_dir, metadata.get("files") or [])
+    return StatsBundle(stats_dir=stats_dir, tables=tables, metadata=metadata, files=files + records,
+                       scenarios=scenarios)
+
+
+def scenario_records(stats_dir: Path, listed: list[str]) -> tuple[dict[tuple[str, str], dict[str, Any]], list[Path]]:
+    """The scenario records among the files the stats stage read (stats.json's ``files``), by (env, scenario), and
+    their paths (inputs of the report, hashed with the tables). A listed path relative to the stats job's project
+    root is looked for under the root ``stats_dir`` is in (``<root>/results/stats``), else under the working
+    directory; a record not found there (statistics copied without the results) is left out."""
+    root = stats_dir.parent.parent if stats_dir.parent.name == layout.RESULTS else Path(".")
+    found: dict[tuple[str, str], dict[str, Any]] = {}
+    paths: list[Path] = []
+    for listed_path in listed:
+        parsed = layout.parse(listed_path)
+        if parsed is None or parsed[0] != "scenario":
+            continue
+        path = Path(listed_path) if Path(listed_path).is_absolute() else root / listed_path
+        path = path if path.is_file() else Path(listed_path)
+        if not path.is_file():
+            continue
+        record = json.loads(path.read_text())
+        if isinstance(record, dict) and isinstance(record.get("members"), list):
+            found[(str(parsed[1]["env"]), str(parsed[1]["scenario"]))] = record
+            paths.append(path)
+    return found, paths
 
 
 def confidence(meta: dict[str, Any]) -> float:

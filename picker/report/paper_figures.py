@@ -12,13 +12,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import seaborn as sns
-from matplotlib.ticker import PercentFormatter
+from matplotlib.ticker import EngFormatter, PercentFormatter
 
 from picker.report import plotting
 from picker.report.data import StatsBundle, confidence_percent
 from picker.report.paper_tables import selection_phase
 from picker.report.plotting import (Figure, draw_band, figure_legend, member_colours, panel_grid, runs_label,
-                                    seeds_words, several_seeds, t_band_words)
+                                    seeds_words, several_seeds, share_y, t_band_words, this_run)
 
 #: the grey lines of this run's member sub-policies: (figure6.csv column, line style, name)
 MEMBER_LINES = (("threshold_min", ":", "min"), ("threshold_avg", "--", "avg"), ("threshold_max", "-.", "max"))
@@ -69,24 +69,127 @@ def paper_curves(role: str, paper_dir: Path | None = None) -> dict[int, list[Any
     return dict(sorted(found.items()))
 
 
+#: a sub-policy run's curve is smoothed only with at least this many times the moving-average window's points: over
+#: fewer, a trailing average drags each point toward the earlier ones (4 checkpoints under a window of 5: the last is
+#: drawn at the mean of all four), and the scenarios choose from the evaluations themselves
+SMOOTH_FROM_WINDOWS = 3
+
+#: Fig. 2's mark of the checkpoints a scenario chose, by the scenario's rule; a further scenario takes the first free
+#: marker of SCENARIO_MARKERS; MARKER_WORDS: how the caption names each
+RULE_MARKERS = {"differ": "*", "similar": "D", "fixed": "P"}
+SCENARIO_MARKERS = ("*", "D", "P", "X", "^", "v", "s", "p")
+MARKER_WORDS = {"*": "star", "D": "diamond", "P": "plus", "X": "cross", "^": "triangle", "v": "inverted triangle",
+                "s": "square", "p": "pentagon"}
+
+
+def random_actions_level(stats: StatsBundle, env: str) -> tuple[float, int] | None:
+    """The task's random-actions level: the mean final return of ``env``'s random-actions baseline runs (runs.csv,
+    as the stats stage's normalisation takes it) and their number; None without such runs."""
+    runs = stats["runs"]
+    finals = pd.to_numeric(runs[(runs["kind"] == "random_actions") & (runs["env"] == env)]["final_mean"],
+                           errors="coerce").dropna()
+    return (float(finals.mean()), len(finals)) if not finals.empty else None
+
+
+def scenario_markers(stats: StatsBundle) -> dict[str, str]:
+    """Scenario name -> its marker in Fig. 2 (:data:`RULE_MARKERS`), over the scenario records of every env; a
+    scenario named as its rule first, so that ``differ`` keeps the star beside a second differ-ruled scenario."""
+    rules = {name: str(record.get("rule", "")) for (_, name), record in stats.scenarios.items()}
+    markers: dict[str, str] = {}
+    for name in sorted(rules, key=lambda n: (n != rules[n], n)):
+        taken = set(markers.values())
+        preferred = RULE_MARKERS.get(rules[name])
+        free = [m for m in SCENARIO_MARKERS if m not in taken] or list(SCENARIO_MARKERS)
+        markers[name] = preferred if preferred and preferred not in taken else free[0]
+    return markers
+
+
+def _checkpoint_curves(ax: plt.Axes, group: pd.DataFrame, palette: dict[str, Any], window: int) -> bool:
+    """One panel's networks: every checkpoint's evaluation return (mean over seeds, with its band), marker and line,
+    and the moving average as a bold line over a run with at least :data:`SMOOTH_FROM_WINDOWS` windows of points.
+    Whether any was smoothed."""
+    smoothed = False
+    for arch, g in group.groupby("arch", sort=False):
+        draw_band(ax, g, "step", "mean", "ci_low", "ci_high", runs_label(arch, g), palette[arch], points=True)
+        if window > 0 and g["step"].nunique() >= SMOOTH_FROM_WINDOWS * window:
+            g = g.sort_values("step")
+            ax.plot(g["step"], g["mean_ma"], color=palette[arch], lw=3, alpha=0.75,
+                    label=f"{arch}: moving average of {window}")
+            smoothed = True
+    return smoothed
+
+
+def _chosen_checkpoints(ax: plt.Axes, stats: StatsBundle, env: str, algo: str, markers: dict[str, str],
+                        palette: dict[str, Any]) -> None:
+    """The checkpoints of ``algo`` the scenarios of ``env`` chose (their records: each member's step and evaluation
+    mean), in the scenario's marker filled with the member's network colour; a white one in the legend."""
+    for (record_env, name), record in stats.scenarios.items():
+        members = [m for m in record["members"] if str(m.get("algo", "")) == algo
+                   and pd.notna(pd.to_numeric(m.get("step"), errors="coerce"))
+                   and pd.notna(pd.to_numeric(m.get("mean"), errors="coerce"))] if record_env == env else []
+        size = 15 if markers[name] == "*" else 9
+        for member in members:
+            ax.plot([float(member["step"])], [float(member["mean"])], ls="none", marker=markers[name], ms=size,
+                    mfc=palette.get(str(member.get("arch", "")), "white"), mec="black", mew=1.0, zorder=5)
+        if members:  # the legend's: the shape alone, whatever network it marks
+            ax.plot([], [], ls="none", marker=markers[name], ms=size, mfc="white", mec="black", mew=1.0,
+                    label=f"{name}: chosen checkpoint")
+
+
+def _fig2_caption(stats: StatsBundle, curves: pd.DataFrame, window: int, smoothed: bool,
+                  randoms: dict[str, tuple[float, int]], markers: dict[str, str]) -> str:
+    """What Fig. 2's points, lines, band, random-actions line (and the envs without one) and scenario marks are."""
+    n = int(curves["n_seeds"].max())
+    at_least = SMOOTH_FROM_WINDOWS * window
+    smoothing = (f"bold lines: the moving average over {window} evaluation points, drawn only for runs of at least "
+                 f"{at_least} points" if smoothed else
+                 f"not smoothed (a moving average is drawn only for runs of at least {at_least} points, "
+                 f"{SMOOTH_FROM_WINDOWS} x the window of {window}, and every run here has fewer)" if window > 0
+                 else "not smoothed")
+    runs = sorted({count for _, count in randoms.values()})
+    random_words = (f" Dotted line: random actions, the mean final return of the task's random-actions baseline runs "
+                    f"({'/'.join(str(c) for c in runs)} run{'s' if runs != [1] else ''})." if randoms
+                    else " No random-actions runs were read, so no random-actions level is drawn.")
+    without = [env for env in dict.fromkeys(curves["env"]) if env not in randoms]
+    if randoms and without:
+        random_words += f" {', '.join(without)}: no random-actions runs, no line."
+    marks = "; ".join(f"{MARKER_WORDS[m]}: {name}" for name, m in markers.items())
+    marker_words = (f" Large markers: the checkpoint each scenario chose ({marks}), at that member's own evaluation "
+                    f"mean (one seed's, from the scenario record), filled in its network's colour." if markers
+                    else " No scenario records were found beside the statistics, so no chosen checkpoint is marked.")
+    return (f"Deterministic evaluation return of every checkpoint (markers: the evaluations the scenarios choose "
+            f"from), mean over {n} seed(s); {smoothing}; {t_band_words(stats, curves['n_seeds'], smoothed=False)}."
+            + random_words + marker_words)
+
+
 def fig2_subpolicy_curves(stats: StatsBundle, out: Path) -> Figure | None:
-    """Fig. 2: each algorithm's sub-policy learning curves, one line per network, on one return scale."""
+    """Fig. 2: each algorithm's sub-policy evaluations per checkpoint, one line per network, a panel per (env,
+    algorithm), every panel of an env on one return scale, with the env's random-actions level and the checkpoints
+    its scenarios chose."""
     curves = stats["curves"]
     curves = curves[curves["kind"].isin(["subpolicy", "external"])]
     if curves.empty:
         return None
-    algos = list(dict.fromkeys(curves["algo"]))
-    fig, axes = panel_grid(len(algos), sharey=True)  # every panel: returns on the same env
+    envs = list(dict.fromkeys(curves["env"]))
+    panels = [(env, algo) for env in envs for algo in dict.fromkeys(curves[curves["env"] == env]["algo"])]
+    fig, axes = panel_grid(len(panels))
     palette = dict(zip(dict.fromkeys(curves["arch"]), sns.color_palette("colorblind")))
-    for ax, algo in zip(axes.flat, algos):
-        for arch, group in curves[curves["algo"] == algo].groupby("arch", sort=False):
-            draw_band(ax, group, "step", "mean_ma", "ci_low_ma", "ci_high_ma", runs_label(arch, group), palette[arch])
-        ax.set(title=algo.upper(), xlabel="environment steps", ylabel="return")
-        ax.legend(title="network", fontsize=8)
-    w = stats.metadata.get("moving_average", "?")
-    n = int(curves["n_seeds"].max())
-    caption = (f"Deterministic evaluation return, mean over {n} seed(s), moving average over {w} evaluation points; "
-               f"{t_band_words(stats, curves['n_seeds'])}.")
+    window = int(stats.metadata.get("moving_average") or 0)
+    markers = scenario_markers(stats)
+    randoms = {env: level for env in envs if (level := random_actions_level(stats, env)) is not None}
+    smoothed = False
+    for ax, (env, algo) in zip(axes.flat, panels):
+        smoothed |= _checkpoint_curves(ax, curves[(curves["env"] == env) & (curves["algo"] == algo)], palette, window)
+        if env in randoms:
+            ax.axhline(randoms[env][0], color="0.3", ls=":", lw=1.4, label="random actions")
+        _chosen_checkpoints(ax, stats, env, algo, markers, palette)
+        ax.set(title=algo.upper() if len(envs) == 1 else f"{env}: {algo.upper()}", xlabel="environment steps",
+               ylabel="return")
+        ax.xaxis.set_major_formatter(EngFormatter(sep=""))  # 80k, not 80000: ticks stay apart
+    for env in envs:  # an env's panels: returns on the same task, one scale
+        share_y([ax for ax, (e, _) in zip(axes.flat, panels) if e == env])
+    figure_legend(fig, axes)
+    caption = _fig2_caption(stats, curves, window, smoothed, randoms, markers)
     pdf, png = plotting.save_figure(fig, out, "fig2_subpolicy_curves")
     return Figure("fig2_subpolicy_curves", "Fig. 2: sub-policy learning curves", caption, pdf, png)
 
@@ -170,8 +273,8 @@ def fig_selection(stats: StatsBundle, out: Path, scenario: str, figure: str) -> 
         _selection_panel(ax, mine, sorted(dict.fromkeys(mine["member"])), terms, colours,
                          paper_shares if env in (None, envs[0]) else paper_shares.iloc[0:0], finals, figure)
         ax.set_xticks(np.arange(len(terms)), [f"k={t}" for t in terms])
-        title = f"{scenario} / {variant}" if len(envs) == 1 else f"{env}: {scenario} / {variant}"
-        ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=title)
+        where = scenario if len(envs) == 1 else f"{env}: {scenario}"
+        ax.set(ylim=(0, 1.12), ylabel=f"share of env steps ({phase})", title=f"{where} / {this_run(variant)}")
         ax.yaxis.set_major_formatter(PercentFormatter(1.0))
     figure_legend(fig, axes, title="member")
     caption = _selection_caption(stats, summary, phase, figure, terms, paper_terms)
@@ -186,15 +289,15 @@ def _fig6_variant(ax: plt.Axes, g: pd.DataFrame, variant: str, scale: float, col
     g = g.sort_values("term")
     terms = g["term"].astype(float)
     if g["mean"].notna().any():
-        ax.plot(terms, g["mean"] / scale, "o-", color=color, label=f"{variant}: mean")
+        ax.plot(terms, g["mean"] / scale, "o-", color=color, label=f"{this_run(variant)}: mean")
         ax.fill_between(terms, g["seed_boot_low"] / scale, g["seed_boot_high"] / scale, color=color,
-                        alpha=0.2, lw=0, label=f"{variant}: seed bootstrap CI")
+                        alpha=0.2, lw=0, label=f"{this_run(variant)}: seed bootstrap CI")
         ax.errorbar(terms, g["mean"] / scale,
                     yerr=np.clip(np.vstack([g["mean"] - g["t_ci_low"], g["t_ci_high"] - g["mean"]]) / scale,
                                  0, None),
                     fmt="none", color=color, capsize=3, lw=1)
     else:
-        ax.plot(terms, g["final_reward"] / scale, "s-", color=color, label=f"{variant}: last curve point")
+        ax.plot(terms, g["final_reward"] / scale, "s-", color=color, label=f"{this_run(variant)}: last curve point")
 
 
 def _fig6_paper(ax: plt.Axes, stats: StatsBundle, group: pd.DataFrame, role: str | None, scale: float) -> str | None:

@@ -20,7 +20,8 @@ from matplotlib.ticker import EngFormatter
 from picker.report import plotting
 from picker.report.data import StatsBundle
 from picker.report.paper_figures import MEMBER_LINES, paper_best, paper_curves, paper_rows, role_of, terms_text
-from picker.report.plotting import Figure, draw_band, figure_legend, panel_grid, runs_label, share_y, t_band_words
+from picker.report.plotting import (Figure, draw_band, figure_legend, panel_grid, runs_label, share_y, t_band_words,
+                                    this_run)
 
 #: scenario -> (its paper role, the paper's best sub-policy reward, the paper's published curves by term)
 Published = dict[str, tuple[str, float, dict[int, list[Any]]]]
@@ -92,7 +93,7 @@ def _run_panel(ax: plt.Axes, stats: StatsBundle, group: pd.DataFrame, scenario: 
             note = f"the paper has no k = {terms_text(missing)} on {scenario}"
     else:
         note = f"the paper has no such configuration for {scenario}"
-    ax.set(title=f"{scenario} / {variant}", xlabel="picker training env steps",
+    ax.set(title=f"{scenario} / {this_run(variant)}", xlabel="picker training env steps",
            ylabel="return / best member" if scale != 1.0 else "return")
     ax.xaxis.set_major_formatter(EngFormatter(sep=""))  # 200k, not 200000: ticks stay apart
     return scale != 1.0, note

@@ -60,11 +60,14 @@ def save_figure(fig: plt.Figure, out_dir: Path, fid: str) -> tuple[Path, Path]:
     return paths[0], paths[1]
 
 
-def draw_band(ax: plt.Axes, frame: pd.DataFrame, x: str, y: str, lo: str, hi: str, label: str, color: Any) -> None:
-    """A line of ``frame[y]`` against ``frame[x]`` and its band from ``frame[lo]`` to ``frame[hi]``, as given."""
+def draw_band(ax: plt.Axes, frame: pd.DataFrame, x: str, y: str, lo: str, hi: str, label: str, color: Any,
+              points: bool = False) -> None:
+    """A line of ``frame[y]`` against ``frame[x]`` and its band from ``frame[lo]`` to ``frame[hi]``, as given;
+    ``points``: a marker on every point (each one an evaluation a reader may look up), else only on a few."""
     frame = frame.sort_values(x)
     # Few points (a tiny budget, an imported single evaluation): mark them, a line alone may not show.
-    ax.plot(frame[x], frame[y], color=color, label=label, lw=1.8, marker="o" if len(frame) <= 5 else None, ms=4)
+    ax.plot(frame[x], frame[y], color=color, label=label, lw=1.8, marker="o" if points or len(frame) <= 5 else None,
+            ms=4)
     ax.fill_between(frame[x], frame[lo], frame[hi], color=color, alpha=0.2, lw=0)
 
 
@@ -78,6 +81,12 @@ def panel_grid(n: int, max_cols: int = 3, height: float = 3.0, sharey: bool = Fa
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     return fig, axes
+
+
+def this_run(variant: str) -> str:
+    """"this run (variant paper)": how a figure names this run's pickers of ``variant``, never by the variant's name
+    alone, which (``paper`` in the default config) a reader would take for the paper's own published numbers."""
+    return f"this run (variant {variant})"
 
 
 def runs_label(label: str, group: pd.DataFrame) -> str:
@@ -106,9 +115,12 @@ def figure_legend(fig: plt.Figure, axes: np.ndarray, title: str | None = None) -
             seen.setdefault(label, handle)
         if ax.get_legend() is not None:
             ax.get_legend().remove()
-    if seen:
-        fig.legend(list(seen.values()), list(seen), loc="outside lower center", ncol=min(6, len(seen)),
-                   fontsize=8, title=title, frameon=False)
+    for ncol in range(min(6, len(seen)), 0, -1):  # as many columns as fit the figure's width (long labels: fewer)
+        legend = fig.legend(list(seen.values()), list(seen), loc="outside lower center", ncol=ncol, fontsize=8,
+                            title=title, frameon=False)
+        if ncol == 1 or legend.get_window_extent(fig.canvas.get_renderer()).width <= fig.bbox.width:
+            break
+        legend.remove()
 
 
 def member_colours(stats: StatsBundle) -> dict[str, Any]:
@@ -135,12 +147,13 @@ def several_seeds(column: pd.Series) -> list[int]:
     return sorted({int(n) for n in pd.to_numeric(column, errors="coerce").dropna() if n > 1})
 
 
-def t_band_words(stats: StatsBundle, column: pd.Series) -> str:
-    """What a curve figure's band is (the curves table's interval across seeds), or that there is none."""
+def t_band_words(stats: StatsBundle, column: pd.Series, smoothed: bool = True) -> str:
+    """What a curve figure's band is (the curves table's interval across seeds), or that there is none;
+    ``smoothed``: its bounds are under the curves' moving average (else each evaluation point's own)."""
     ns = several_seeds(column)
     if not ns:
         return "every curve is one run (1 run: no band)"
     return (f"band: the {confidence_percent(stats.metadata)}% Student-t interval of the mean over {seeds_words(ns)} at "
-            f"each evaluation point, its bounds under the same moving average (the paper's normal-theory band: it "
-            f"assumes normal seeds and under-covers when a minority collapse, tests/stats/test_coverage.py, so it "
-            f"decides no claim); curves marked '(1 run)' have no band")
+            f"each evaluation point{', its bounds under the same moving average' if smoothed else ''} (the paper's "
+            f"normal-theory band: it assumes normal seeds and under-covers when a minority collapse, "
+            f"tests/stats/test_coverage.py, so it decides no claim); curves marked '(1 run)' have no band")

@@ -3,7 +3,8 @@
 The numbers are made up but shaped like real ones (returns near the paper's ~1000, shares that
 sum to one, intervals around their estimates), so the report can be rendered and checked
 against them. ``write_fixture`` lays out a whole project root: ``results/stats/*.csv``,
-``results/stats/stats.json``, ``results/config.json``, ``benchmarks/<rule>/*.tsv`` and ``logs/<rule>/*.log``.
+``results/stats/stats.json``, ``results/config.json``, the scenario records stats.json lists
+(``results/{env}/scenarios/*.json``), ``benchmarks/<rule>/*.tsv`` and ``logs/<rule>/*.log``.
 """
 
 from __future__ import annotations
@@ -39,6 +40,28 @@ IMPORTS = (
          sb3_version="2.3.2", measured_mean=2410.0, measured_std=120.75, episodes=10, expected_return=2500.0,
          tolerance=150.0, within_tolerance=True),
 )
+
+
+#: the random-actions baseline's final return at seed 0 (seed s: + 20 s)
+RANDOM_ACTIONS = 120.0
+#: the checkpoints each scenario record of the fixture chooses, (algo, arch, step), all of seed 0; each member's mean
+#: is that checkpoint's evaluation (evaluations.csv), as the scenarios stage takes it
+CHOSEN = {"differ": (("ppo", "mlp", 20000), ("trpo", "leaky", 10000), ("sac", "mlp", 5000)),
+          "similar": (("ppo", "leaky", 15000), ("trpo", "mlp", 15000), ("sac", "leaky", 20000))}
+
+
+def scenario_record(name: str, evaluations: pd.DataFrame) -> dict[str, Any]:
+    """results/{env}/scenarios/{name}.json as the scenarios stage writes it (the fields the report reads, and the
+    rule's), its members' means the fixture's seed-0 evaluations of :data:`CHOSEN`."""
+    members = []
+    for algo, arch, step in CHOSEN[name]:
+        row = evaluations[(evaluations["algo"] == algo) & (evaluations["arch"] == arch) & (evaluations["seed"] == 0)
+                          & (evaluations["step"] == step)].iloc[0]
+        members.append({"name": algo, "source": "trained", "algo": algo, "arch": arch, "seed": 0, "step": step,
+                        "mean": float(row["mean"]), "std": float(row["std"])})
+    target = members[0]["mean"] if name == "differ" else float(np.mean([m["mean"] for m in members]))
+    return {"name": name, "rule": name, "target": target, "fractions": [0.5, 0.275] if name == "differ" else None,
+            "members": [dict(m, target=target) for m in members]}
 
 
 #: the claims of the fixture, as claims.csv words them (the texts need not be the paper's)
@@ -215,6 +238,11 @@ def make_tables(
                 curves.append(dict(env=ENV, kind="subpolicy", label=label, scenario="", variant="", term="",
                                    algo=algo, arch=arch, step=step, n_seeds=len(seeds), mean=m, ci_low=lo, ci_high=hi,
                                    mean_ma=m - 5, ci_low_ma=lo - 5, ci_high_ma=hi - 5))
+
+    for s in seeds:  # the random-actions baseline: its level is the mean of these finals (RANDOM_ACTIONS + 20 * mean seed)
+        runs.append(dict(env=ENV, kind="random_actions", label="random-actions", scenario="", variant="", term="",
+                         algo="", arch="", member="", seed=s, final_mean=RANDOM_ACTIONS + 20.0 * s, final_std=30.0,
+                         final_episodes=5, last_curve_mean=np.nan, last_curve_std=np.nan))
 
     selection_summary, selections, figure6 = [], [], []
     aggregates, improvement, profiles, efficiency, tests = [], [], [], [], []
@@ -419,8 +447,14 @@ def write_fixture(
         frame = frame.reindex(columns=list(frame.columns) + [c for c in layout.TABLES[name].columns if c not in frame.columns])
         frame.to_csv(stats_dir / f"{name}.csv", index=False)
     config = make_config(budget, terms, variants, seeds)
+    records = []  # the scenario records the stats stage read, listed in stats.json's files as it lists them
+    for name in SCENARIOS:
+        record = root / layout.SCENARIO_JSON.format(env=ENV, scenario=name)
+        record.parent.mkdir(parents=True, exist_ok=True)
+        record.write_text(json.dumps(scenario_record(name, tables["evaluations"])))
+        records.append(record)
     meta = {"seeds": list(seeds), "confidence": 0.95, "bootstrap_reps": 200, "stats_seed": 12345,
-            "moving_average": 5, "budget": budget}
+            "moving_average": 5, "budget": budget, "files": [str(r.relative_to(root)) for r in records]}
     stats_json = stats_dir / "stats.json"
     stats_json.write_text(json.dumps({"metadata": meta,
                                       "tables": {k: json.loads(v.to_json(orient="records")) for k, v in tables.items()
@@ -454,7 +488,7 @@ def write_fixture(
         path.write_text(f"{rule}: working\n{line}")
         logs.append(path)
     return {"root": root, "stats_dir": stats_dir, "stats_json": stats_json, "config_json": config_json,
-            "benchmarks": benches, "logs": logs, "tables": tables, "config": config}
+            "benchmarks": benches, "logs": logs, "tables": tables, "config": config, "scenario_records": records}
 
 
 def write_videos(root: Path) -> list[Path]:

@@ -263,6 +263,7 @@ def test_claim_sequence_figure_follows_the_claims(rendered: dict) -> None:
     assert (rendered["out"] / "figures" / "claim_sequence.pdf").read_bytes()[:5] == b"%PDF-"
 
 
+@pytest.mark.slow
 def test_no_claim_sequence_no_figure(tmp_path: Path) -> None:
     fx = write_fixture(tmp_path)
     path = fx["stats_dir"] / "claim_sequence.csv"
@@ -413,6 +414,7 @@ def test_the_time_per_stage_table_shows_own_cpu_beside_the_benchmark(rendered: d
     assert "benchmark cpu\\_time (s)" in tex and "every 0.5 s for its first 15 s" in tex
 
 
+@pytest.mark.slow
 def test_cli_reads_the_logs_beside_the_benchmarks(tmp_path: Path, capsys: pytest.CaptureFixture,
                                                   monkeypatch: pytest.MonkeyPatch) -> None:
     fx = write_fixture(tmp_path)
@@ -438,10 +440,12 @@ def test_input_hashes_cover_every_input(rendered: dict) -> None:
     # every file the fixture wrote but the per-episode tables, which only the stats stage reads
     read = [rendered["config_json"], *sorted(p for p in stats_dir.iterdir()
                                              if p.name not in ("episodes.csv", "evaluations.csv")),
-            *rendered["benchmarks"], *rendered["logs"]]
+            *rendered["scenario_records"], *rendered["benchmarks"], *rendered["logs"]]
     expected = {str(p): hashlib.sha256(p.read_bytes()).hexdigest() for p in read}
     shown = {path: digest for (path, _), (digest, _) in _rows(rendered["parsed"], "inputs")}
-    assert len(expected) == 1 + 20 + 4 + 4  # config.json, stats.json + 19 tables, 4 benchmark TSVs, their 4 logs
+    # config.json, stats.json + 19 tables, the 2 scenario records stats.json lists (Fig. 2's chosen checkpoints),
+    # 4 benchmark TSVs, their 4 logs
+    assert len(expected) == 1 + 20 + 2 + 4 + 4
     assert shown == expected
     assert f"<dd>{'0' * 64}</dd>" in rendered["html"]  # the config sha256 the fixture's config.json states
 
