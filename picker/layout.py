@@ -234,7 +234,7 @@ TABLES: dict[str, Table] = {
     "condition_match": Table(("env", "scenario", "kind", "label", "variant", "term", "mean", "ci_low", "ci_high",
                               "n_seeds", "n_episodes"), may_be_empty=True),
     "scenario_checks": Table(("env", "scenario", "rule", "target", "built", "distance", "threshold", "random_return",
-                              "best_return", "floor", "floor_return", "reason"),
+                              "best_return", "floor", "floor_return", "reason", "reach"),
                              may_be_empty=True),
     "timeline": Table(("env", "scenario", "variant", "term", "seed", "episode", "start", "end", "member", "condition",
                        "decisions", "reward"), may_be_empty=True),

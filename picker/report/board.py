@@ -176,7 +176,9 @@ def unbuilt_sentence(stats: StatsBundle) -> list[str]:
     if unbuilt.empty:
         return []
     several = checks["env"].nunique() > 1
-    names = [f"{r['env'] + ' ' if several else ''}{r['scenario']} ({r['reason']})" for _, r in unbuilt.iterrows()]
+    names = [f"{r['env'] + ' ' if several else ''}{r['scenario']} ({r['reason']}"
+             f"{'; ' + str(r['reach']) if isinstance(r.get('reach'), str) and r.get('reach') else ''})"
+             for _, r in unbuilt.iterrows()]
     one = len(names) == 1
     return [f"Not built, so no claim is decided on {'it' if one else 'them'} ({'its' if one else 'their'} runs are "
             f"shown): {'; '.join(names)}."]

@@ -9,15 +9,20 @@ task as one where the scenario could not be built. So is one whose members stand
 checkpoint; the similar members and the differ lead are checked): random actions' return is the mean of the task's
 random-actions baseline runs, over every seed read, and the best checkpoint the highest evaluation of any trained
 sub-policy of the task (its best scenario member when none was read, e.g. external sub-policies only).
+
+A scenario not built with a floor says what its checkpoints' curves say about a budget that would build it
+(:func:`floor_reach`, the ``reach`` column): for each algorithm the floor concerns (every member's of a similar
+scenario, the lead's of a differ one), the first checkpoint step at which a trained run of it is at or above the
+floor, or that none is by its last checkpoint, so that its budget would have to grow by an amount no curve here
+gives.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import pandas as pd
-
 import numpy as np
+import pandas as pd
 
 from picker.scenarios.build import FLOOR, split_check
 from picker.stats.collect import Collection
@@ -39,6 +44,34 @@ def best_checkpoint(c: Collection, env: str) -> float | None:
     """The highest checkpoint evaluation of any trained sub-policy of ``env`` (None when none was read)."""
     values = [p.mean for r in c.runs if r.kind == "subpolicy" and r.env == env for p in r.curve]
     return float(max(values)) if values else None
+
+
+def floor_reach(c: Collection, env: str, record: dict[str, Any], floor_return: float | None) -> str:
+    """For a scenario of ``env`` whose floor is ``floor_return``: per algorithm the floor concerns (each member's of
+    a similar scenario, the lead's of a differ one, :func:`picker.scenarios.build.floor_check`), the first checkpoint
+    step at which a trained run of it evaluates at or above the floor (the best run at that step), or that none does
+    by its last checkpoint (its best); "" without a floor or a chosen-by-return rule."""
+    rule, members = str(record.get("rule", "")), list(record.get("members") or [])
+    if floor_return is None or rule not in ("similar", "differ") or not members:
+        return ""
+    if rule == "differ":
+        members = [max(members, key=lambda m: float(m.get("mean", -np.inf)))]
+    parts = []
+    for algo in dict.fromkeys(str(m.get("algo", "")) for m in members):
+        points = sorted((p.step, -p.mean, r.arch, r.seed if r.seed is not None else -1) for r in c.runs
+                        if r.kind == "subpolicy" and r.env == env and r.algo == algo for p in r.curve)
+        if not points:
+            parts.append(f"{algo}: no trained run read")
+            continue
+        reached = [pt for pt in points if -pt[1] >= floor_return]
+        if reached:
+            step, mean, arch, seed = reached[0]
+            parts.append(f"{algo} first at {step:,} steps ({-mean:.1f}, {arch} seed {seed})")
+        else:
+            best = min(points, key=lambda pt: (pt[1], pt[0]))
+            parts.append(f"{algo} not by its last checkpoint at {points[-1][0]:,} steps (best {-best[1]:.1f} at "
+                         f"{best[0]:,}): a longer budget, by how much no curve here says")
+    return f"checkpoints at or above the floor {floor_return:.1f}: " + "; ".join(parts)
 
 
 def scenario_split(c: Collection, env: str, record: dict[str, Any], threshold: float | None,
@@ -68,7 +101,8 @@ def scenario_checks_table(c: Collection, threshold: float | None, floor: float |
                           first_seeds: int | None = None) -> pd.DataFrame:
     """One row per scenario record: env, scenario, rule, target, built, distance, threshold, the task's random-actions
     and best-checkpoint returns, floor, floor_return, reason (at ``threshold`` and ``floor``; None: that half
-    unchecked, and a built scenario's reason says so)."""
+    unchecked, and a built scenario's reason says so), and for one not built what its checkpoints say about a budget
+    that would build it (:func:`floor_reach`)."""
     rows = []
     for env in sorted(c.scenarios):
         rnd, best = random_return(c, env, first_seeds), best_checkpoint(c, env)
@@ -81,5 +115,6 @@ def scenario_checks_table(c: Collection, threshold: float | None, floor: float |
             rows.append({"env": env, "scenario": name, "rule": record.get("rule", ""), "target": record.get("target"),
                          "built": bool(split["built"]), "distance": split["distance"],
                          "threshold": split["threshold"], "random_return": rnd, "best_return": best,
-                         "floor": split["floor"], "floor_return": split["floor_return"], "reason": reason})
+                         "floor": split["floor"], "floor_return": split["floor_return"], "reason": reason,
+                         "reach": "" if split["built"] else floor_reach(c, env, record, split["floor_return"])})
     return table_frame("scenario_checks", rows)

@@ -168,6 +168,10 @@ def test_summary_names_a_scenario_that_was_not_built(rendered: dict) -> None:
         summary = board_summary(stats)
         assert summary[-2] == f"Not built, so no claim is decided on it (its runs are shown): differ ({reason})."
         assert len(summary) <= 5
+        # and what its checkpoints say would build it, when the stats stage says (scenario_checks.csv's reach)
+        reach = "checkpoints at or above the floor 512.0: sac not by its last checkpoint at 8,000 steps (best 355.1 at 8,000)"
+        stats.tables["scenario_checks"]["reach"] = ["", reach]
+        assert board_summary(stats)[-2].endswith(f"differ ({reason}; {reach}).")
     finally:
         del stats.tables["scenario_checks"]
 

@@ -289,6 +289,13 @@ def test_a_scenario_at_the_level_of_random_actions_decides_no_claim(tmp_path: Pa
     assert hopper["best_return"] == pytest.approx(-200.0 + 2 / 3) and hopper["floor"] == pytest.approx(0.25)
     assert hopper["floor_return"] == pytest.approx(-350.0 + 0.25 * (150.0 + 2 / 3))
     assert hopper["reason"].startswith("member below the floor: sac returns -400.0, below -312.3")
+    # what its checkpoints say would build it: each member's algorithm's first checkpoint at or above the floor, the
+    # best run's at that step (ppo's step-1000 evaluations -250, trpo's -350 then -300 + seed / 3: seed 2's), or
+    # none by its last (sac's best -399.3)
+    assert hopper["reach"] == ("checkpoints at or above the floor -312.3: ppo first at 1,000 steps (-250.0, mlp seed "
+                               "0); trpo first at 2,000 steps (-299.3, mlp seed 2); sac not by its last checkpoint at "
+                               "2,000 steps (best -399.3 at 2,000): a longer budget, by how much no curve here says")
+    assert pd.isna(checks.loc[ENV, "reach"])  # built: nothing to say
     assert set(pd.read_csv(out / "claims.csv").env) == {ENV}
     across = pd.read_csv(out / "claims_across_tasks.csv")
     assert across.tasks.str.contains("HopperBulletEnv-v0: not built").all()
