@@ -120,6 +120,7 @@ def _mkl_calls(environ: dict[str, str]) -> tuple[dict[str, int], str]:
     return calls, done.stdout
 
 
+@pytest.mark.slow
 def test_no_job_kind_calls_mkl_in_the_avx2_class():
     """PPO, TRPO (conjugate gradient, Hessian-vector products), SAC, and a picker (members' actions, the Q-net's
     choices, the fused and the reference TD update) under the avx2 class's pins: MKL prints no call. Under the

@@ -49,6 +49,7 @@ def run(task: str, mode: str, steps: int) -> tuple[str, str]:
     return lines["installed"], lines["digest"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("task", TASKS)
 def test_same_bytes_with_and_without_the_replacements(task):
     fast_installed, fast = run(task, "fast", 1500)

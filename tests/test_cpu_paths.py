@@ -97,6 +97,7 @@ def _has_avx2() -> bool:
     return True
 
 
+@pytest.mark.qemu
 @pytest.mark.skipif(not shutil.which("qemu-x86_64"), reason="qemu-x86_64 (Debian's qemu-user) is not installed")
 @pytest.mark.skipif(not _has_avx2(), reason="this CPU lacks AVX2 or FMA: the avx2 class's native run refuses it")
 def test_an_emulated_intel_cpu_sees_vmls_sqrt_without_the_routing_and_nothing_with_it(tmp_path):

@@ -47,6 +47,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from tiers import TIERS
 
 ROOT = Path(__file__).resolve().parents[1]
 PYTHON = sys.executable
@@ -209,6 +210,25 @@ def simple_commands(line: str) -> list[list[str]]:
     return out
 
 
+#: pytest options that take a value (the next argument is not a path)
+PYTEST_VALUED = ("--tier", "-m", "-k", "-n", "-p", "--dist")
+
+
+def pytest_check(args: list[str]) -> str | Check:
+    """A pytest command's paths exist, and its ``--tier`` is one of tests/tiers.py's."""
+    paths, bad = [], []
+    for i, arg in enumerate(args):
+        if i and args[i - 1] in PYTEST_VALUED:
+            if args[i - 1] == "--tier" and arg not in TIERS:
+                bad.append(f"--tier {arg} (accepted: {', '.join(TIERS)})")
+        elif not arg.startswith("-"):
+            paths.append(arg)
+    missing = [a for a in paths if not (ROOT / a.split("::")[0]).exists()]
+    if missing:
+        bad.append(f"paths that do not exist: {missing}")
+    return f"pytest with {'; '.join(bad)}" if bad else Check(("true",))
+
+
 def check_for(tokens: list[str], line: str) -> Check | str:
     """The check of one command, or why it cannot be checked."""
     program = Path(tokens[0]).name
@@ -255,8 +275,7 @@ def check_for(tokens: list[str], line: str) -> Check | str:
     if program == "lint-imports":  # the import contracts (pyproject.toml), which tests/test_architecture.py runs
         return Check((str(Path(SNAKEMAKE).parent / "lint-imports"), "--help"))
     if program == "pytest":
-        missing = [a for a in args if not a.startswith("-") and not (ROOT / a.split("::")[0]).exists()]
-        return f"pytest of paths that do not exist: {missing}" if missing else Check(("true",))
+        return pytest_check(args)
     return f"a command this test does not know how to check (teach tests/test_docs.py): {line}"
 
 
@@ -334,6 +353,7 @@ def test_every_command_is_one_this_test_can_check() -> None:
 
 @pytest.mark.parametrize("check", CHECKS, ids=[" ".join(Path(a).name if i == 0 else a for i, a in
                                                         enumerate(c.argv))[:120] for c in CHECKS])
+@pytest.mark.slow
 def test_command_parses(check: Check, outcomes: list) -> None:
     problem = outcomes[CHECKS.index(check)]
     assert problem is None, "\n".join(check.sources) + "\n" + problem

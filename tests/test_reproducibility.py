@@ -174,6 +174,7 @@ def probe(mode: str, caller: dict[str, str]) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow
 def test_portable_gives_the_same_bits_whatever_the_callers_cpu_level():
     native, old = probe("portable", {}), probe("portable", EMULATED_OLD_CPU)
     assert (native["torch"], native["numpy"]) == (old["torch"], old["numpy"])
@@ -183,6 +184,7 @@ def test_portable_gives_the_same_bits_whatever_the_callers_cpu_level():
         assert run["settings"]["determinism"] == DETERMINISM["portable"]
 
 
+@pytest.mark.slow
 def test_the_avx2_class_gives_the_same_bits_under_an_emulated_avx2_cpu_and_machine_mode_does_not():
     native, avx2_cpu = probe("avx2", {}), probe("avx2", EMULATED_AVX2_CPU)
     keys = ("torch", "numpy", "orth")
@@ -195,6 +197,7 @@ def test_the_avx2_class_gives_the_same_bits_under_an_emulated_avx2_cpu_and_machi
     assert [probe("machine", {})[k] for k in keys] != [probe("machine", EMULATED_AVX2_CPU)[k] for k in keys]
 
 
+@pytest.mark.slow
 def test_machine_mode_bits_follow_the_cpu_level():
     native, old = probe("machine", {}), probe("machine", EMULATED_OLD_CPU)
     if native["settings"]["torch_cpu_capability"] == "DEFAULT" and not native["settings"]["numpy_dispatch_active"]:

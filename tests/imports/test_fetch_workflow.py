@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 from picker.io import read_json, sha256_file
@@ -36,6 +37,7 @@ def test_paper_checkpoints_dry_run_fetches_in_jobs_not_at_parse_time(tmp_path):
     assert counts["pickers"] == str(2 * 6 * 2 * 5)  # scenarios x paper terms x variants x picker seeds
 
 
+@pytest.mark.slow
 def test_fetch_job_then_rerun_with_the_source_gone(tmp_path, spaces):
     source = tmp_path / "remote" / "ppo_Mlp+30.zip"
     source.parent.mkdir()

@@ -34,6 +34,7 @@ def singles_and_batch(tmp_path: Path, env: str, scenario: Path, members: list[st
     return [(single / n).read_bytes() for n in names], [(batch / n).read_bytes() for n in names]
 
 
+@pytest.mark.slow
 def test_batch_writes_the_bytes_of_the_single_commands(tmp_path, scenario_json):
     single, batch = singles_and_batch(tmp_path, "Pendulum-v1", scenario_json, ["ppo", "sac"], [1, 6], 3)
     assert batch == single
@@ -59,6 +60,7 @@ def ant_scenario(tmp_path) -> Path:
     return scenario
 
 
+@pytest.mark.slow
 def test_batch_on_a_bullet_env(tmp_path, ant_scenario):
     single, batch = singles_and_batch(tmp_path, "AntBulletEnv-v0", ant_scenario, ["ppo", "sac"], [3], 2)
     assert batch == single

@@ -262,6 +262,7 @@ print("chooser ok", calls[0])
 """
 
 
+@pytest.mark.slow
 def test_the_choosers_numpy_path_gives_the_torch_paths_bits_along_training():
     """In the avx2 class greedy_chooser computes its layers by numpy on views of the parameters; along short k=1
     trainings (fused and reference update: the views must follow in-place updates and the fused update's flat

@@ -78,6 +78,7 @@ def test_reanalysis_report_describes_its_source(reanalysed: dict) -> None:
     assert "one run: says nothing about seed-to-seed variation" in html
 
 
+@pytest.mark.slow
 def test_failed_runs_are_listed_not_dropped(tmp_path: Path) -> None:
     """A run's failed.json reaches failed.csv and a boxed warning in the report."""
     from report_fixtures import write_fixture
