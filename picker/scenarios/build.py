@@ -360,7 +360,7 @@ def _split(rule: str, target: float, members: list[dict[str, Any]], threshold: f
                                f"{distance:.2f} x |{target:.1f}| from the common return (similar needs <= "
                                f"{threshold:g})")
         return dict(out, distance=distance)
-    others = [m for m in members if not _is_lead(m, target)]
+    others = [m for m in members if not is_lead(m, target)]
     if not others:
         return out
     near = min(others, key=lambda m: abs(float(m["mean"]) - target))
@@ -373,7 +373,7 @@ def _split(rule: str, target: float, members: list[dict[str, Any]], threshold: f
     return dict(out, distance=distance)
 
 
-def _is_lead(member: dict[str, Any], target: float) -> bool:
+def is_lead(member: dict[str, Any], target: float) -> bool:
     """A differ scenario's lead: the member whose own target is the scenario's (its best checkpoint's return)."""
     return member.get("target") == target
 
@@ -402,7 +402,7 @@ def floor_check(rule: str, target: float, members: list[dict[str, Any]], out: di
         need = f">= {threshold:g} x |{best:.1f}| above them" if threshold else "to be above them"
         return dict(out, built=False, reason=f"no checkpoint stands above random actions: the best returns {best:.1f}, "
                                              f"random actions {float(random_return):.1f} (needs {need})")
-    checked = members if rule == "similar" else [m for m in members if _is_lead(m, target)]
+    checked = members if rule == "similar" else [m for m in members if is_lead(m, target)]
     if not checked:
         return out
     low = min(checked, key=lambda m: float(m["mean"]))

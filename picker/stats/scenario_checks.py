@@ -7,7 +7,7 @@ and baselines ran and the report shows them, but claims.csv has no row on it, an
 task as one where the scenario could not be built. So is one whose members stand at the level of random actions
 (config ``stats.claims.floor``, default 0.25 of the way from the task's random-actions return to its best
 checkpoint; the similar members and the differ lead are checked): random actions' return is the mean of the task's
-random-actions baseline runs, over every seed read, and the best checkpoint the highest evaluation of any trained
+random-actions baseline runs over the first look's seeds (:func:`random_return`), and the best checkpoint the highest evaluation of any trained
 sub-policy of the task (its best scenario member when none was read, e.g. external sub-policies only).
 
 A scenario not built with a floor says what its checkpoints' curves say about a budget that would build it
@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from picker.scenarios.build import FLOOR, split_check
+from picker.scenarios.build import FLOOR, is_lead, split_check
 from picker.stats.collect import Collection
 from picker.stats.references import final_mean
 from picker.stats.settings import table_frame
@@ -55,7 +55,7 @@ def floor_reach(c: Collection, env: str, record: dict[str, Any], floor_return: f
     if floor_return is None or rule not in ("similar", "differ") or not members:
         return ""
     if rule == "differ":
-        members = [max(members, key=lambda m: float(m.get("mean", -np.inf)))]
+        members = [m for m in members if is_lead(m, record.get("target"))]
     parts = []
     for algo in dict.fromkeys(str(m.get("algo", "")) for m in members):
         points = sorted((p.step, -p.mean, r.arch, r.seed if r.seed is not None else -1) for r in c.runs
@@ -74,14 +74,19 @@ def floor_reach(c: Collection, env: str, record: dict[str, Any], floor_return: f
     return f"checkpoints at or above the floor {floor_return:.1f}: " + "; ".join(parts)
 
 
-def scenario_split(c: Collection, env: str, record: dict[str, Any], threshold: float | None,
-                   floor: float | None = FLOOR, first_seeds: int | None = None) -> dict[str, Any]:
-    """:func:`split_check` of one scenario record of ``env`` at ``threshold`` (config ``stats.claims.split_distance``)
-    and ``floor`` (``stats.claims.floor``); a record without a chosen-by-return rule, e.g. an external scenario's
-    member rewards, is built. ``first_seeds``: :func:`random_return`'s."""
+def task_levels(c: Collection, env: str, first_seeds: int | None = None) -> tuple[float | None, float | None]:
+    """(random-actions return, best checkpoint) of ``env``: what its scenarios' floor is taken between, read once
+    per task. ``first_seeds``: :func:`random_return`'s."""
+    return random_return(c, env, first_seeds), best_checkpoint(c, env)
+
+
+def scenario_split(record: dict[str, Any], threshold: float | None, floor: float | None,
+                   levels: tuple[float | None, float | None]) -> dict[str, Any]:
+    """:func:`split_check` of one scenario record at ``threshold`` (config ``stats.claims.split_distance``) and
+    ``floor`` (``stats.claims.floor``), between its task's ``levels`` (:func:`task_levels`); a record without a
+    chosen-by-return rule, e.g. an external scenario's member rewards, is built."""
     return split_check(str(record.get("rule", "")), record.get("target"), list(record.get("members") or []),
-                       threshold, random_return=random_return(c, env, first_seeds), best_return=best_checkpoint(c, env),
-                       floor=floor)
+                       threshold, random_return=levels[0], best_return=levels[1], floor=floor)
 
 
 def not_built(c: Collection, threshold: float | None, floor: float | None = FLOOR,
@@ -90,8 +95,9 @@ def not_built(c: Collection, threshold: float | None, floor: float | None = FLOO
     ``floor`` (``first_seeds``: :func:`random_return`'s)."""
     out = {}
     for env, by_name in c.scenarios.items():
+        levels = task_levels(c, env, first_seeds)
         for name, record in by_name.items():
-            split = scenario_split(c, env, record, threshold, floor, first_seeds)
+            split = scenario_split(record, threshold, floor, levels)
             if not split["built"]:
                 out[(env, name)] = split["reason"]
     return out
@@ -105,10 +111,10 @@ def scenario_checks_table(c: Collection, threshold: float | None, floor: float |
     that would build it (:func:`floor_reach`)."""
     rows = []
     for env in sorted(c.scenarios):
-        rnd, best = random_return(c, env, first_seeds), best_checkpoint(c, env)
+        rnd, best = levels = task_levels(c, env, first_seeds)
         for name in sorted(c.scenarios[env]):
             record = c.scenarios[env][name]
-            split = scenario_split(c, env, record, threshold, floor, first_seeds)
+            split = scenario_split(record, threshold, floor, levels)
             unchecked = ([] if threshold is not None else ["stats.claims.split_distance: null"]) + (
                 [] if floor is not None else ["stats.claims.floor: null"])
             reason = split["reason"] or (f"not checked ({'; '.join(unchecked)})" if unchecked else "")
