@@ -182,11 +182,13 @@ class Table:
     """One statistics table: its columns in order, and whether a run may leave it without rows (a config
     without that stage, e.g. no imports); the report refuses an empty table that may not be. ``across_tasks``:
     a statistic across tasks (envs), written only by a config whose claims run on >= 2 envs (:func:`stats_tables`),
-    so a single-env run's outputs are those of before."""
+    so a single-env run's outputs are those of before. ``across_sets``: a statistic across member sets, written
+    only by a config with ``scenarios.per_seed`` (:func:`stats_tables`), likewise."""
 
     columns: tuple[str, ...]
     may_be_empty: bool = False
     across_tasks: bool = False
+    across_sets: bool = False
 
 
 #: name -> table, in the order the stats stage writes them (picker/stats/__init__.py documents each column)
@@ -254,13 +256,25 @@ TABLES: dict[str, Table] = {
                                       may_be_empty=True, across_tasks=True),
     "profiles_across_tasks": Table(("scenario", "label", "tau", "fraction", "ci_low", "ci_high", "n_runs", "n_tasks",
                                     "tasks", "status"), may_be_empty=True, across_tasks=True),
+    # ---- across member sets: only for a config with scenarios.per_seed (picker/stats/claims/across.py,
+    # picker/stats/variance.py) ----
+    "claims_across_sets": Table(("claim_id", "claim", "env", "scenario", "variant", "question", "n_sets", "supported",
+                                 "not_supported", "inconclusive", "absent", "sets", "headline", "every_set",
+                                 "at_least_one_set", "supported_corrected", "alpha", "false_supports_bound", "method",
+                                 "assumes", "detail"), may_be_empty=True, across_sets=True),
+    "variance_split": Table(("env", "family", "variant", "term", "n_sets", "n_runs", "n0", "msb", "msw", "between_raw",
+                             "between", "within", "icc", "truncated", "f_p_value", "note", "icc_low", "icc_high",
+                             "seeds_per_set", "set_cost", "n_opt", "advice", "method", "assumes"),
+                            may_be_empty=True, across_sets=True),
 }
 
 
-def stats_tables(tasks: int) -> tuple[str, ...]:
-    """The tables the stats stage writes for a config whose claims run on ``tasks`` envs (its outputs, in order):
-    every table, less the across-task ones below 2 tasks."""
-    return tuple(name for name, table in TABLES.items() if tasks >= 2 or not table.across_tasks)
+def stats_tables(tasks: int, member_sets: bool = False) -> tuple[str, ...]:
+    """The tables the stats stage writes for a config whose claims run on ``tasks`` envs, with ``member_sets``
+    (``scenarios.per_seed``) or not (its outputs, in order): every table, less the across-task ones below 2 tasks
+    and the across-set ones without member sets."""
+    return tuple(name for name, table in TABLES.items()
+                 if (tasks >= 2 or not table.across_tasks) and (member_sets or not table.across_sets))
 
 
 def table_path(name: str, stats_dir: str | Path = STATS_DIR) -> str:

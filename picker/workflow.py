@@ -155,14 +155,15 @@ class Stages:
 
     # ---- scenarios ----
     def scenario_summaries(self, wildcards: Any) -> list[str]:
-        """Summaries a scenario chooses from: every trained sub-policy's for similar/differ; for ``fixed``,
+        """Summaries a scenario chooses from: every trained sub-policy's for similar/differ (a member set of
+        ``scenarios.per_seed``: those of its training seed alone); for ``fixed``,
         exactly its members' (trained runs and external ones), in member order.
 
         Raises :class:`ScenarioError` if a member has no summary for ``wildcards.env`` (an external
         sub-policy configured for another env)."""
         spec = self.scenario(wildcards)
         if spec.rule != "fixed":
-            return self.subpolicy_summaries(wildcards.env)
+            return self.subpolicy_summaries(wildcards.env, seed=spec.member_seed)
         out = []
         for given in spec.members:
             ref = parse_member(given, where=f"config scenarios.{spec.name}.members")
@@ -293,10 +294,12 @@ class Stages:
     def _envs(self, env: str | None) -> list[str]:
         return [env] if env else list(self.config.envs)
 
-    def subpolicy_dirs(self, env: str | None = None) -> list[str]:
+    def subpolicy_dirs(self, env: str | None = None, seed: int | None = None) -> list[str]:
+        """Run folders of the trained sub-policies (of ``env``; of training seed ``seed`` alone, None: every seed)."""
         c = self.config
         return [layout.SUBPOLICY_DIR.format(env=e, algo=a, arch=r, seed=s) for e in self._envs(env)
-                if e in c.subpolicy_envs for a in c.algos for r in c.archs for s in c.seeds]
+                if e in c.subpolicy_envs for a in c.algos for r in c.archs for s in c.seeds
+                if seed is None or s == seed]
 
     def seeded_runs(self, seeds: Iterable[int], env: str | None = None) -> list[tuple[str, dict[str, Any]]]:
         """(kind, identity fields) of every picker and baseline run at ``seeds``: what one picker seed costs."""
@@ -323,6 +326,16 @@ class Stages:
         wildcards = SimpleNamespace(**{"seed": -1, **fields})
         return self.expected_seconds["pickers" if kind == "picker" else f"baselines_{kind}"](wildcards)
 
+    def member_set_cost(self, env: str, scenario: str) -> float:
+        """What one more member set like ``scenario`` (``scenarios.per_seed``) on ``env`` costs beyond its picker
+        seeds, in picker seeds: the expected seconds of training one seed's sub-policies (every algo and arch) over
+        those of one picker seed's runs of the set (its pickers at every variant and term, and its baselines)."""
+        c = self.config
+        train = sum(self.train_seconds(SimpleNamespace(env=env, algo=a)) for a in c.algos for _ in c.archs)
+        seed = sum(self.job_seconds(kind, fields) for kind, fields in self.seeded_runs([-1], env)
+                   if fields.get("scenario") == scenario)
+        return train / seed if seed > 0 else float("nan")
+
     def first_wave_seconds(self) -> float:
         """Expected CPU-seconds of everything the first wave of picker seeds runs, sub-policies included."""
         c = self.config
@@ -338,8 +351,8 @@ class Stages:
         """The failed.json of every configured run that diverged."""
         return [os.path.join(d, layout.FAILED_JSON) for d in self.subpolicy_dirs() + self.picker_dirs() if self.failed(d)]
 
-    def subpolicy_summaries(self, env: str | None = None) -> list[str]:
-        return [f"{d}/summary.json" for d in self.subpolicy_dirs(env) if not self.failed(d)]
+    def subpolicy_summaries(self, env: str | None = None, seed: int | None = None) -> list[str]:
+        return [f"{d}/summary.json" for d in self.subpolicy_dirs(env, seed) if not self.failed(d)]
 
     def external_for(self, env: str) -> list[dict[str, Any]]:
         """External sub-policies usable on ``env``: those naming no env, or naming this one (its spec name, or

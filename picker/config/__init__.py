@@ -24,7 +24,8 @@ import yaml
 from picker.envspec import EnvSpec, SpecError, known_envs, load_spec
 from picker.imports.sources import ExternalError, check_entries
 from picker.scenarios.build import ScenarioError
-from picker.scenarios.checks import Scenario, check_envs, check_scenarios
+from picker.scenarios.checks import (Scenario, check_envs, check_scenarios, expand_per_seed, member_sets, per_seed,
+                                     scenario_entries)
 from picker.schema import SCHEMA_PATH, config_schema, schema_default, schema_node
 
 
@@ -295,7 +296,9 @@ class Config:
                            fractions=tuple(float(f) for f in spec.get("fractions") or ()),
                            members=tuple(str(m) for m in spec.get("members") or ()), role=spec.get("role"),
                            oracle=bool(spec["oracle"]), member_observation=str(spec.get("member_observation") or "env"))
-            for name, spec in (c.get("scenarios") or {}).items()}
+            for name, spec in scenario_entries(c.get("scenarios") or {}).items()}
+        if per_seed(c.get("scenarios") or {}):
+            scenarios = expand_per_seed(scenarios, tuple(int(s) for s in c["seeds"]))
         variants = {name: Variant(name, v["update"], v["observe"])
                     for name, v in (picker.get("variants") or with_defaults("picker.variants", DEFAULT_VARIANTS)).items()}
         external = c.get("external") or with_defaults("external", {})
@@ -318,6 +321,12 @@ class Config:
             report_video_steps=(c.get("report") or {}).get("video_steps"),
             audit=Audit(**{k: v for k, v in (c.get("audit") or with_defaults("audit", {})).items()}),
             reproducibility=c["reproducibility"])
+
+    @property
+    def member_sets(self) -> dict[str, list[str]]:
+        """With ``scenarios.per_seed``: scenario family -> its member sets (``similar`` -> ``similar-s0``, ...), in
+        training-seed order; {} otherwise (:func:`picker.scenarios.checks.member_sets`)."""
+        return member_sets(self.scenarios)
 
     @property
     def external_entries(self) -> list[dict[str, Any]]:

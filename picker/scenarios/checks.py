@@ -6,7 +6,7 @@ before any job starts, naming the key, the value and what is accepted.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from picker.envspec import EnvSpec
@@ -26,11 +26,82 @@ class Scenario:
     oracle: bool = False
     #: ``member_observation``: env (every member sees this env's observation) or own (its training env's)
     member_observation: str = "env"
+    #: with ``scenarios.per_seed``: the config scenario this member set was made from (``similar`` for
+    #: ``similar-s0``) and the sub-policy training seed whose checkpoints alone it chooses from; None otherwise
+    family: str | None = None
+    member_seed: int | None = None
 
     @property
     def paper_role(self) -> str:
         """The paper's scenario it stands for in the claims: its ``role``, else its rule."""
         return self.role or self.rule
+
+
+#: the key of config ``scenarios`` that is a switch, not a scenario (workflow/schemas/config.schema.yaml)
+PER_SEED = "per_seed"
+#: the rules that choose checkpoints from a pool, so that one pool a training seed makes one member set
+PER_SEED_RULES = ("similar", "differ")
+
+
+def scenario_entries(scenarios: dict[str, Any]) -> dict[str, Any]:
+    """Config ``scenarios`` without its ``per_seed`` switch: scenario name -> spec, in config order."""
+    return {name: spec for name, spec in scenarios.items() if name != PER_SEED}
+
+
+def per_seed(scenarios: dict[str, Any]) -> bool:
+    """Config ``scenarios.per_seed`` (absent: False)."""
+    return bool(scenarios.get(PER_SEED, False))
+
+
+def member_set_name(scenario: str, seed: int) -> str:
+    """The name of one training seed's member set of a scenario: ``similar``, 0 -> ``similar-s0``."""
+    return f"{scenario}-s{int(seed)}"
+
+
+def check_per_seed(scenarios: dict[str, Any], seeds: list[int] | tuple[int, ...]) -> None:
+    """Raise :class:`ScenarioError` for a ``scenarios.per_seed`` that cannot be honoured, before any job: a value
+    that is not a boolean, a ``fixed`` scenario (its members name their own seeds, so a training seed has no pool to
+    choose from), or a member set name (``<scenario>-s<seed>``) that another scenario already has."""
+    if PER_SEED not in scenarios:
+        return
+    value = scenarios[PER_SEED]
+    if not isinstance(value, bool):
+        raise ScenarioError(f"config scenarios.per_seed is {value!r} ({type(value).__name__}); accepted: true "
+                            f"(one member set per sub-policy training seed) or false")
+    if not value:
+        return
+    entries = scenario_entries(scenarios)
+    fixed = [name for name, spec in entries.items() if spec.get("rule") not in PER_SEED_RULES]
+    if fixed:
+        raise ScenarioError(f"config scenarios.per_seed is true, but scenario(s) {fixed} have rule 'fixed', whose "
+                            f"members name their own checkpoints and seeds: per_seed builds member sets by the "
+                            f"rules {list(PER_SEED_RULES)} only; list one fixed scenario per member set instead, or "
+                            f"set scenarios.per_seed to false")
+    for name in entries:
+        for seed in seeds:
+            made = member_set_name(name, seed)
+            if made in entries:
+                raise ScenarioError(f"config scenarios.per_seed is true: scenario {name!r} at seed {seed} makes "
+                                    f"member set {made!r}, which is also a configured scenario; rename that one")
+
+
+def expand_per_seed(scenarios: dict[str, Scenario], seeds: tuple[int, ...]) -> dict[str, Scenario]:
+    """One :class:`Scenario` per (scenario, training seed), seeds ascending within each scenario (as
+    :func:`member_sets` lists them): ``similar`` with seeds (1, 0) -> ``similar-s0``, ``similar-s1``, each its
+    rule and envs, ``family`` and ``member_seed`` set (the config's checks, :func:`check_per_seed`, have run)."""
+    return {member_set_name(name, seed): replace(spec, name=member_set_name(name, seed), family=name,
+                                                 member_seed=int(seed))
+            for name, spec in scenarios.items() for seed in sorted(int(s) for s in seeds)}
+
+
+def member_sets(scenarios: dict[str, Scenario]) -> dict[str, list[str]]:
+    """Scenario family -> its member sets' names, in training-seed order, of typed scenarios (those with a
+    ``family``: ``scenarios.per_seed``); {} when per_seed is off."""
+    out: dict[str, list[tuple[int, str]]] = {}
+    for name, spec in scenarios.items():
+        if spec.family is not None and spec.member_seed is not None:
+            out.setdefault(spec.family, []).append((spec.member_seed, name))
+    return {family: [name for _, name in sorted(sets)] for family, sets in out.items()}
 
 
 def _spaces(spec: EnvSpec, cache: dict[str, tuple]) -> tuple:
@@ -115,8 +186,10 @@ def check_scenarios(scenarios: dict[str, dict[str, Any]], algos: list[str], exte
     names an unconfigured external sub-policy or a run that is not trained (algo, arch or seed not
     configured), or repeats another member (same checkpoint reference, or same member name).
     Whether an ``@<step>`` checkpoint exists is only known once the run is trained: scenarios checks it.
+    ``scenarios.per_seed`` is checked by :func:`check_per_seed`.
     """
-    for name, spec in scenarios.items():
+    check_per_seed(scenarios, seeds)
+    for name, spec in scenario_entries(scenarios).items():
         where = f"config scenarios.{name}"
         if spec["rule"] in ("similar", "differ") and not algos:
             raise ScenarioError(f"{where}: rule {spec['rule']!r} picks among trained algos, but subpolicies.algos is empty")

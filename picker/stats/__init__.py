@@ -234,6 +234,23 @@ aggregates_across_tasks.csv, improvement_across_tasks.csv, profiles_across_tasks
     ``status`` on every row: "descriptive: percentile bootstrap, coverage untested at n runs x T tasks; decides
     nothing".
 
+Across member sets (only with config ``scenarios.per_seed``: ``Config.member_sets``; otherwise none is written)
+------------------------------------------------------------------------------------------------------------------
+claims_across_sets.csv
+    One row per (``claim_id``, ``env``, ``scenario`` (the family: ``similar`` for ``similar-s0``, ``similar-s1``,
+    ...), ``variant``) over the family's member sets on that env (:func:`.claims.across.across_sets_table`): the
+    columns of claims_across_tasks.csv with ``task`` read as ``set`` (``n_sets`` = S, ``sets``, ``every_set``,
+    ``at_least_one_set``) and the same three questions, each set a stratum: on every set (intersection-union, each
+    at alpha), on at least one (alpha / S), k of S (at most S alpha wrongly supported). A set not built is absent.
+variance_split.csv
+    One row per (``env``, ``family``, ``variant``, ``term``) (:mod:`.variance`): the pickers' final returns (one a
+    picker seed) split by a one-way random-effects ANOVA into ``between`` (member sets; ``between_raw`` before
+    truncation at 0, ``truncated``) and ``within`` (picker seeds of a set), ``icc`` with Searle's F interval
+    ``icc_low``/``icc_high`` (normal effects; exact for equal seeds a set), ``n0`` (unequal seeds a set),
+    ``f_p_value`` (F test of no between-set variance), ``note`` (why a number is NaN or truncated), and where extra
+    compute goes: ``set_cost`` (a member set's sub-policy training in picker seeds, the job-cost model), ``n_opt``
+    (Cochran's optimal seeds a set) and ``advice``.
+
 External results
 ----------------
 ``external_results: {only: false, runs: [...], scenarios: [...]}`` in the config. Each run entry:

@@ -24,7 +24,8 @@ from picker.stats import audit as audit_mod
 from picker.stats import claims as claims_mod
 from picker.stats import collect as collect_mod
 from picker.stats import tables
-from picker.stats.claims.across import across_tasks_table
+from picker.stats import variance
+from picker.stats.claims.across import across_sets_table, across_tasks_table
 from picker.stats.rliable_tasks import rliable_across_tasks
 from picker.stats.scenario_checks import not_built, scenario_checks_table
 from picker.stats.ingest import IngestError
@@ -35,8 +36,9 @@ TABLES = tuple(layout.TABLES)
 
 def written_tables(config: Config) -> tuple[str, ...]:
     """The tables a run of ``config`` writes (the stats rule's outputs): the across-task ones only when its
-    claims run on >= 2 envs (:attr:`Config.task_envs`, :func:`picker.layout.stats_tables`)."""
-    return layout.stats_tables(len(config.task_envs))
+    claims run on >= 2 envs (:attr:`Config.task_envs`, :func:`picker.layout.stats_tables`), the across-set ones
+    only with member sets (``scenarios.per_seed``: :attr:`Config.member_sets`)."""
+    return layout.stats_tables(len(config.task_envs), bool(config.member_sets))
 
 
 def read_config(path: str | Path) -> tuple[Config, str | None]:
@@ -102,6 +104,25 @@ def run_audit(config: Config, collection: collect_mod.Collection, upto: int | No
                            stages.first_wave_seconds() if stages else math.nan, upto, config.task_envs)
 
 
+def member_set_costs(config: Config) -> dict[tuple[str, str], float]:
+    """(env, scenario family) -> what one more member set costs beyond its picker seeds, in picker seeds (the job-cost
+    model's :meth:`picker.workflow.Stages.member_set_cost`); {} without member sets or a job-cost model."""
+    if not config.member_sets or config.analysis_only:
+        return {}
+    from picker.workflow import Stages  # the job-cost model of the rules; imports Snakemake
+
+    stages = Stages(config, failed=lambda folder: False)
+    return {(env, family): stages.member_set_cost(env, names[0]) for family, names in config.member_sets.items()
+            for env in config.scenarios[names[0]].envs}
+
+
+def variance_split_table(config: Config, collection: collect_mod.Collection, s: tables.Settings) -> pd.DataFrame:
+    """variance_split.csv: the picker's final returns split into between-member-set and within-set variance
+    (:mod:`picker.stats.variance`), per (env, family, variant, term); header only without member sets."""
+    runs = variance.member_set_runs(collection.runs, config.member_sets)
+    return variance.variance_split_table(runs, set_costs=member_set_costs(config), confidence=s.confidence)
+
+
 def claim_cost(claims: pd.DataFrame) -> pd.DataFrame:
     """claim_cost.csv: per claim, the configurations it uses and the measured seconds one more seed of them costs
     (a timing, so kept out of claims.csv, whose bytes then depend on the results alone)."""
@@ -150,6 +171,10 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".", wor
         "claims_across_tasks": across_tasks_table(audited.claims, s, config.task_envs,
                                                   not_built(collection, *s.checks)),
         **rliable_across_tasks(collection, s, config.task_envs),
+        # across member sets (scenarios.per_seed): header only, and not written (written_tables), without them
+        "claims_across_sets": across_sets_table(audited.claims, s, config.member_sets,
+                                                not_built(collection, *s.checks)),
+        "variance_split": variance_split_table(config, collection, s),
     }
     out["_meta"] = pd.DataFrame([{  # carried to stats.json, not written as a table
         "seeds": sorted({r.seed for r in collection.runs if r.seed is not None}),

@@ -96,18 +96,21 @@ def mcse_ceiling(p: float, sims: int) -> float:
 
 
 @lru_cache(maxsize=None)
-def error_rate_table(sims: int = SIMS, seed: int = 39) -> tuple[dict, ...]:
-    """One row per (design, T): the rates of each across-task verdict under the nulls above."""
+def error_rate_table(sims: int = SIMS, seed: int = 39, tasks: tuple[int, ...] = TASKS,
+                     designs: tuple[str, ...] = tuple(DESIGNS)) -> tuple[dict, ...]:
+    """One row per (design, T): the rates of each across-task verdict under the nulls above, for T in ``tasks``
+    and the ``designs`` named (keys of DESIGNS; tests/stats/test_across_sets.py asks for member sets' S)."""
     rng = np.random.default_rng(seed)
     b = bounds()
-    draws = {name: SHAPES[name](rng, (sims, max(TASKS), 12)) for name in NAMES}
+    draws = {name: SHAPES[name](rng, (sims, max(tasks), 12)) for name in NAMES}
     continuous = [name for name in NAMES if abs(b[name][1] - 0.5) < 3e-3 and name not in ("ties", "discrete_shares")]
-    true_draws = (rng.random((sims, max(TASKS), 12)) < POWER_THETA).astype(float)  # 1: beyond the bound 0.5
+    true_draws = (rng.random((sims, max(tasks), 12)) < POWER_THETA).astype(float)  # 1: beyond the bound 0.5
     rows = []
-    for design, looks in DESIGNS.items():
+    for design in designs:
+        looks = DESIGNS[design]
         memo: dict = {}
-        on_half = [i for i in range(sims) if all(NAMES[(i + j) % len(NAMES)] in continuous for j in range(max(TASKS)))]
-        for t in TASKS:
+        on_half = [i for i in range(sims) if all(NAMES[(i + j) % len(NAMES)] in continuous for j in range(max(tasks)))]
+        for t in tasks:
             stop_at = t if design == TO_ALPHA_T else 1
             heads = [[task_headline(draws[NAMES[(i + j) % len(NAMES)]][i, j],
                                     Bound("above", low=b[NAMES[(i + j) % len(NAMES)]][0]), looks, memo, stop_at)

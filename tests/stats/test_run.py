@@ -67,10 +67,12 @@ def test_tables_from_results_tree(results_tree: tuple[Path, list[Path]]) -> None
     assert cost.loc[6, "n_runs"] == 1 and cost.loc[6, "curve_eval_share"] == pytest.approx(10 / 20)
     stats = json.loads((out / "stats.json").read_text())
     assert stats["metadata"]["bootstrap_reps"] == 50 and stats["metadata"]["seeds"] == [0, 1]
-    # one env: every table but the across-task ones, which a single-env run does not write (its outputs unchanged)
+    # one env: every table but the across-task ones, which a single-env run does not write (its outputs unchanged),
+    # and the across-set ones, which only a config with scenarios.per_seed writes
     single = layout.stats_tables(1)
     assert set(stats["tables"]) == set(single) and set(TABLES) - set(single) == {
-        "claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks", "profiles_across_tasks"}
+        "claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks", "profiles_across_tasks",
+        "claims_across_sets", "variance_split"}
     assert not any((out / f"{name}.csv").exists() for name in set(TABLES) - set(single))
     assert len(stats["tables"]["runs"]) == len(runs)
 
@@ -207,7 +209,7 @@ def test_a_two_env_config_writes_the_across_task_tables(tmp_path: Path, monkeypa
     assert _run(tmp_path, files) == 0
     out = tmp_path / "stats"
     stats = json.loads((out / "stats.json").read_text())
-    assert set(stats["tables"]) == set(TABLES) == set(layout.stats_tables(2))
+    assert set(stats["tables"]) == set(layout.stats_tables(2)) == set(TABLES) - {"claims_across_sets", "variance_split"}
     across = pd.read_csv(out / "claims_across_tasks.csv")
     assert set(across.claim_id) == {"C1", "C2", "C4"} and set(across.n_tasks) == {2} and set(across.absent) == {0}
     aggregates = pd.read_csv(out / "aggregates_across_tasks.csv")

@@ -38,8 +38,9 @@ THREADS = CONFIG.threads
 STATS_THREADS = min(2, os.cpu_count() or 1)
 #: rule -> expected seconds of one job; tools/scale_estimate.py sums them
 EXPECTED_SECONDS = STAGES.expected_seconds
-#: the stats rule's tables: the across-task ones only when the claims run on >= 2 envs (picker/layout.py)
-STATS_TABLES = list(layout.stats_tables(len(CONFIG.task_envs)))
+#: the stats rule's tables: the across-task ones only when the claims run on >= 2 envs, the across-set ones only with
+#: scenarios.per_seed (picker/layout.py)
+STATS_TABLES = list(layout.stats_tables(len(CONFIG.task_envs), bool(CONFIG.member_sets)))
 
 
 def _alternatives(values):

@@ -104,6 +104,16 @@ properties:
     description: "scenario name -> how its members are chosen (picker/scenarios/build.py); results/{env}/scenarios/{name}.json"
     type: object
     propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+    properties:
+      per_seed:
+        description: >
+          not a scenario: true makes each sub-policy training seed (config seeds) build its own member set of every
+          similar and differ scenario, from its own checkpoints by the same rule, named <scenario>-s<seed>
+          (similar-s0, similar-s1, ...), each with its own pickers and baselines at every term and picker seed
+          (picker/scenarios/checks.py). Absent or false: one scenario of each name, chosen from every seed's
+          checkpoints. Not with fixed scenarios, whose members name their own seeds. No default is written, so a
+          config without it is recorded as it was
+        type: boolean
     additionalProperties:
       type: object
       additionalProperties: false

@@ -26,12 +26,20 @@ alpha on them must give the row's own verdict, or they are not used.
 
 The error rates of the three at T = 2..4 tasks and n = 4..12 seeds, on the coverage suite's shapes:
 tests/stats/test_across_tasks.py (``python tests/stats/test_across_tasks.py`` prints the table).
+
+**Across member sets.** With ``scenarios.per_seed`` each sub-policy training seed builds its own member set of a
+scenario (``similar-s0``, ``similar-s1``, ...: :mod:`picker.scenarios.checks`), and each set's claims are decided
+in claims.csv as a scenario's are. A member set is a *stratum* as a task is, so the same three questions are asked
+over the S member sets of one scenario family on one env (:func:`across_sets_table`, with :data:`SETS` where the
+task table has :data:`TASKS`): "on every member set", "on at least one" (each at alpha / S) and k of S. The
+verdicts are over the sets *built*, each judged on its own picker seeds; they say how far a verdict holds for
+other members drawn the same way, not for every member set the training could make (S is small).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -45,20 +53,62 @@ from picker.stats.settings import COLUMNS, Settings
 from picker.stats.signtest import sign_verdict
 
 VERDICTS = ("supported", "not supported", "inconclusive")
-EVERY, ANY = "on every task", "on at least one task"
-
-METHOD = ("on every task: intersection-union over the tasks (each task's headline at alpha); "
-          "on at least one task: Bonferroni (each task's sign test at alpha / T); "
-          "k of T: each task at alpha (a count)")
 
 
-def assumes(t: int, alpha: float) -> str:
-    """What the three verdicts of a row over ``t`` tasks assume, in words (claims_across_tasks.csv ``assumes``)."""
-    return (f"independent runs within each task (the sign test's assumption), no shape assumed; tasks need not be "
-            f"independent. {EVERY}: each task at alpha = {alpha:g} gives level {alpha:g} for the intersection, no "
-            f"correction needed; {ANY}: supported if some task is at alpha / T = {alpha / max(t, 1):.4g}, not "
-            f"supported only if every task is at alpha; k of T tasks, each at alpha: at most T alpha = "
-            f"{t * alpha:.4g} tasks wrongly supported on average")
+@dataclass(frozen=True)
+class Stratum:
+    """What the units of an across table are, in its words and columns: tasks (envs) or member sets.
+
+    ``noun``: one unit ("task"); ``letter``: their number's symbol (T); ``column``: the suffix of the table's
+    columns (``n_tasks``, ``every_task``, ...); ``absent``: why a unit without the claim's headline is absent."""
+
+    noun: str
+    letter: str
+    column: str
+    absent: str
+
+    @property
+    def plural(self) -> str:
+        return f"{self.noun}s"
+
+    @property
+    def every(self) -> str:
+        return f"on every {self.noun}"
+
+    @property
+    def any(self) -> str:
+        return f"on at least one {self.noun}"
+
+    @property
+    def method(self) -> str:
+        """The ``method`` of every row."""
+        n, x = self.noun, self.letter
+        return (f"{self.every}: intersection-union over the {self.plural} (each {n}'s headline at alpha); "
+                f"{self.any}: Bonferroni (each {n}'s sign test at alpha / {x}); "
+                f"k of {x}: each {n} at alpha (a count)")
+
+    def counted(self, t: int) -> str:
+        """"3 tasks", "1 member set"."""
+        return f"{t} {self.noun}{'s' if t != 1 else ''}"
+
+
+#: the tasks of claims_across_tasks.csv: envs
+TASKS = Stratum("task", "T", "task", "no such scenario, or not built: its members not split by its rule")
+#: the member sets of one scenario family on one env (``scenarios.per_seed``)
+SETS = Stratum("member set", "S", "set", "not built: its members not split by its rule, or no headline")
+
+EVERY, ANY = TASKS.every, TASKS.any
+METHOD = TASKS.method
+
+
+def assumes(t: int, alpha: float, stratum: Stratum = TASKS) -> str:
+    """What the three verdicts of a row over ``t`` strata (tasks, member sets) assume, in words (``assumes``)."""
+    n, x = stratum.noun, stratum.letter
+    return (f"independent runs within each {n} (the sign test's assumption), no shape assumed; {stratum.plural} "
+            f"need not be independent. {stratum.every}: each {n} at alpha = {alpha:g} gives level {alpha:g} for the "
+            f"intersection, no correction needed; {stratum.any}: supported if some {n} is at alpha / {x} = "
+            f"{alpha / max(t, 1):.4g}, not supported only if every {n} is at alpha; k of {x} {stratum.plural}, each "
+            f"at alpha: at most {x} alpha = {t * alpha:.4g} {stratum.plural} wrongly supported on average")
 
 
 @lru_cache(maxsize=8192)
@@ -133,8 +183,18 @@ def headline_counts(head: Mapping[str, Any], parts: Sequence[Mapping[str, Any]],
 
 def task_headlines(claims: pd.DataFrame, s: Settings) -> dict[tuple[str, str, str], dict[str, TaskHeadline]]:
     """(claim, scenario, variant) -> env -> that task's headline (claims.csv's ``headline`` rows and their parts)."""
+    return stratum_headlines(claims, s, lambda head: ((str(head["claim_id"]), str(head["scenario"]),
+                                                       str(head["variant"])), str(head["env"])))
+
+
+def stratum_headlines(claims: pd.DataFrame, s: Settings,
+                      place: Callable[[Mapping[str, Any]], tuple[tuple[str, ...], str] | None]
+                      ) -> dict[tuple[str, ...], dict[str, TaskHeadline]]:
+    """group -> stratum -> that stratum's headline, of claims.csv's ``headline`` rows and their parts. ``place``
+    maps a headline row to (its group key, its stratum's name), or None for a row of no group; the headline's
+    ``env`` field holds the stratum's name (a task's env, a member set's scenario)."""
     alpha = 1 - s.confidence
-    out: dict[tuple[str, str, str], dict[str, TaskHeadline]] = {}
+    out: dict[tuple[str, ...], dict[str, TaskHeadline]] = {}
     if claims.empty:
         return out
     heads = claims[claims.headline.astype(bool)]
@@ -143,9 +203,12 @@ def task_headlines(claims: pd.DataFrame, s: Settings) -> dict[tuple[str, str, st
         mine = part_rows[(part_rows.claim_id == head["claim_id"]) & (part_rows.env == head["env"])
                          & (part_rows.scenario == head["scenario"]) & (part_rows.variant == head["variant"])
                          & (part_rows.level == head["level"]) & (part_rows.quantity == head["quantity"])]
+        where = place(head)
+        if where is None:
+            continue
+        key, name = where
         counts, looks = headline_counts(head, mine.to_dict("records"), s.looks, alpha)
-        key = (str(head["claim_id"]), str(head["scenario"]), str(head["variant"]))
-        out.setdefault(key, {})[str(head["env"])] = TaskHeadline(str(head["env"]), str(head["verdict"]), counts, looks)
+        out.setdefault(key, {})[name] = TaskHeadline(name, str(head["verdict"]), counts, looks)
     return out
 
 
@@ -179,19 +242,44 @@ def across(tasks: Sequence[TaskHeadline], alpha: float) -> Across:
     return Across(every, anyone, counts, corrected.count("supported"))
 
 
-def headline(cid: str, scenario: str, variant: str, result: Across, absent: int, unbuilt: int = 0) -> str:
+def headline(cid: str, scenario: str, variant: str, result: Across, absent: int, unbuilt: int = 0,
+             stratum: Stratum = TASKS, where: str = "") -> str:
     """"C3 differ/paper: supported on 3 of 4 tasks, not supported on 1" (and inconclusive on, not built on,
-    absent on)."""
+    absent on); ``where`` follows the label ("C3 differ/paper on Ant: supported on 2 of 3 member sets")."""
     t = sum(result.counts.values())
-    words = f"{cid} {scenario}/{variant}: supported on {result.counts['supported']} of {t} task{'s' if t != 1 else ''}"
+    label = f"{cid} {scenario}/{variant}{f' on {where}' if where else ''}"
+    words = f"{label}: supported on {result.counts['supported']} of {stratum.counted(t)}"
     for verdict in ("not supported", "inconclusive"):
         if result.counts[verdict]:
             words += f", {verdict} on {result.counts[verdict]}"
     if unbuilt:
         words += f"; not built on {unbuilt} (the rule could not split its members there)"
     if absent - unbuilt:
-        words += f"; absent on {absent - unbuilt} (no {scenario} scenario there)"
+        words += f"; absent on {absent - unbuilt} (no {scenario} {'scenario there' if stratum is TASKS else 'headline'})"
     return words
+
+
+def _stratum_row(present: Sequence[TaskHeadline], absent: Sequence[str], unbuilt: Mapping[str, str], alpha: float,
+                 stratum: Stratum, what: str, configured: int) -> tuple[dict[str, Any], Across]:
+    """(the across columns of one row, its verdicts) over ``present`` strata (their headlines) and ``absent`` ones
+    (``unbuilt``: absent stratum -> why it is not built); ``what``: the phrase the detail names the strata by ("the
+    similar scenario built")."""
+    t, x = len(present), stratum.letter
+    result = across(present, alpha)
+    listing = [f"{task.env}: {task.verdict}" for task in present] + [
+        f"{name}: not built ({unbuilt[name]})" if name in unbuilt else f"{name}: absent" for name in absent]
+    uncounted = [task.env for task in present if task.counts is None]
+    detail = (f"{x} = {t} {stratum.noun}(s) with {what}, of {configured} configured; absent {stratum.plural} "
+              f"({stratum.absent}) are not tested and not counted as failures")
+    if uncounted:
+        detail += (f"; no exact sign-test counts in the headline rows of {', '.join(uncounted)} (a within-run "
+                   f"or undecidable headline): taken as inconclusive at alpha / {x}")
+    c = stratum.column
+    return {f"n_{c}s": t, "supported": result.counts["supported"], "not_supported": result.counts["not supported"],
+            "inconclusive": result.counts["inconclusive"], "absent": len(absent), f"{c}s": "; ".join(listing),
+            f"every_{c}": result.every, f"at_least_one_{c}": result.any,
+            "supported_corrected": result.supported_corrected, "alpha": alpha, "false_supports_bound": t * alpha,
+            "method": stratum.method, "assumes": assumes(t, alpha, stratum), "detail": detail}, result
 
 
 def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] | None = None,
@@ -214,26 +302,50 @@ def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] |
     for (cid, scenario, variant), by_env in sorted(heads.items()):
         present = [by_env[env] for env in envs if env in by_env] + [by_env[e] for e in sorted(set(by_env) - set(envs))]
         absent = [env for env in envs if env not in by_env]
-        t = len(present)
-        result = across(present, alpha)
-        listing = [f"{task.env}: {task.verdict}" for task in present] + [
-            f"{env}: not built ({unbuilt[(env, scenario)]})" if (env, scenario) in unbuilt else f"{env}: absent"
-            for env in absent]
-        not_built_here = sum(1 for env in absent if (env, scenario) in unbuilt)
-        uncounted = [task.env for task in present if task.counts is None]
-        detail = (f"T = {t} task(s) with the {scenario} scenario built, of {len(envs)} configured; absent tasks "
-                  f"(no such scenario, or not built: its members not split by its rule) are not tested and not "
-                  f"counted as failures")
-        if uncounted:
-            detail += (f"; no exact sign-test counts in the headline rows of {', '.join(uncounted)} (a within-run "
-                       f"or undecidable headline): taken as inconclusive at alpha / T")
+        why = {env: unbuilt[(env, scenario)] for env in absent if (env, scenario) in unbuilt}
+        cells, result = _stratum_row(present, absent, why, alpha, TASKS, f"the {scenario} scenario built", len(envs))
         rows.append({"claim_id": cid, "claim": words.get(cid, ""), "scenario": scenario, "variant": variant,
-                     "question": questions.get((cid, scenario, variant), ""), "n_tasks": t,
-                     "supported": result.counts["supported"], "not_supported": result.counts["not supported"],
-                     "inconclusive": result.counts["inconclusive"], "absent": len(absent),
-                     "tasks": "; ".join(listing), "headline": headline(cid, scenario, variant, result, len(absent), not_built_here),
-                     "every_task": result.every, "at_least_one_task": result.any,
-                     "supported_corrected": result.supported_corrected, "alpha": alpha,
-                     "false_supports_bound": t * alpha, "method": METHOD, "assumes": assumes(t, alpha),
-                     "detail": detail})
+                     "question": questions.get((cid, scenario, variant), ""), **cells,
+                     "headline": headline(cid, scenario, variant, result, len(absent), len(why))})
     return pd.DataFrame(rows, columns=columns)
+
+
+#: the columns of claims_across_sets (:func:`across_sets_table`): claims_across_tasks's, per env, over member sets
+SET_COLUMNS = COLUMNS["claims_across_sets"]
+
+
+def across_sets_table(claims: pd.DataFrame, s: Settings, families: Mapping[str, Sequence[str]],
+                      unbuilt: Mapping[tuple[str, str], str] | None = None) -> pd.DataFrame:
+    """claims_across_sets: one row per (claim, env, scenario family, variant) over the family's member sets, the
+    across-task questions with member sets as the strata (:data:`SETS`).
+
+    ``families``: scenario family -> its member sets' scenario names, in training-seed order (``{"similar":
+    ["similar-s0", "similar-s1"]}``: :attr:`picker.config.Config.member_sets`); claims.csv's rows of a member set are
+    its scenario's. ``unbuilt``: (env, member set) -> why it is not built (:mod:`picker.stats.scenario_checks`):
+    absent, and named so. A family whose sets have no headline on an env has no row there; a family of one set
+    has its row (S = 1: the three verdicts are that set's). Columns: :data:`SET_COLUMNS`, as claims_across_tasks
+    with ``env`` added and ``task`` read as ``set``."""
+    unbuilt = dict(unbuilt or {})
+    family_of = {name: family for family, names in families.items() for name in names}
+    heads = stratum_headlines(claims, s, lambda head: (
+        ((str(head["claim_id"]), str(head["env"]), family_of[str(head["scenario"])], str(head["variant"])),
+         str(head["scenario"])) if str(head["scenario"]) in family_of else None))
+    if not heads:
+        return pd.DataFrame(columns=SET_COLUMNS)
+    alpha = 1 - s.confidence
+    words = claims.drop_duplicates("claim_id").set_index("claim_id")["claim"].to_dict()
+    questions = (claims[claims.headline.astype(bool)].drop_duplicates(["claim_id", "scenario", "variant"])
+                 .set_index(["claim_id", "scenario", "variant"])["question"].to_dict())
+    rows = []
+    for (cid, env, family, variant), by_set in sorted(heads.items()):
+        names = list(families[family])
+        present = [by_set[name] for name in names if name in by_set]
+        absent = [name for name in names if name not in by_set]
+        why = {name: unbuilt[(env, name)] for name in absent if (env, name) in unbuilt}
+        cells, result = _stratum_row(present, absent, why, alpha, SETS, f"a headline of the {family} scenario on {env}",
+                                     len(names))
+        rows.append({"claim_id": cid, "claim": words.get(cid, ""), "env": env, "scenario": family, "variant": variant,
+                     "question": questions.get((cid, present[0].env, variant), ""), **cells,
+                     "headline": headline(cid, family, variant, result, len(absent), len(why), SETS, env)})
+    return pd.DataFrame(rows, columns=SET_COLUMNS)
+
