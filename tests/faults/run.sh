@@ -1,5 +1,8 @@
 #!/usr/bin/env bash
-# Fault injection on the smoke DAG, each in a scratch working copy (results never collide):
+# Fault injection on the smoke DAG, each in a scratch working copy (results never collide). Each copy holds the
+# reference run's results, logs and benchmarks less one scenario's pickers of one variant, so that its run has
+# those 4 pickers (2 terms x 2 seeds), the statistics and the report to do (the sub-policies, scenarios and baselines are the reference's, as on a
+# machine that resumes a run; training them again would repeat the reference's smoke for no new check):
 #   1. SIGKILL to the whole DAG (Snakemake's session: it and every running job) mid-run, then
 #      `snakemake --unlock` and a rerun: results identical to an uninterrupted run;
 #   2. SIGKILL to one running picker job under --keep-going: the rerun redoes that job and only
@@ -49,13 +52,24 @@ finished_at_least() { [ "$(grep -c "Finished job" "$1" 2>/dev/null || true)" -ge
 job_counts() {  # job_counts DIR: "rule count" lines of a dry run
     smk "$1" -n --quiet rules 2>/dev/null | awk '/^[a-z_]+ +[0-9]+$/ && $1 != "total" {print $1, $2}' | sort -u
 }
+resumed_copy() {  # resumed_copy DIR SCENARIO/VARIANT: the tree and the reference's run less those pickers
+    local dir="$1" scenario="$2" part
+    copy_tree "$ROOT" "$dir"
+    (cd "$REF" && tar -cf - results logs benchmarks) | tar -C "$dir" -xf -  # tar keeps the files' times
+    for part in results/Pendulum-v1/pickers logs/pickers/Pendulum-v1 benchmarks/pickers/Pendulum-v1; do
+        rm -rf "${dir:?}/$part/$scenario"
+    done
+    local got expected=$'all 1\npickers 4\nreport 1\nstats 1'
+    got="$(job_counts "$dir")"
+    [ "$got" = "$expected" ] || fail "the copy less $scenario's pickers would run: $(echo "$got" | tr '\n' ' '); expected: $(echo "$expected" | tr '\n' ' ')"
+}
 
 # ---- 1. kill the whole DAG, unlock, rerun ----
 wc="$WORK/kill-dag"
-copy_tree "$ROOT" "$wc"
+resumed_copy "$wc" similar/paper
 start_dag "$wc" "$WORK/kill-dag.1.log"
 sid="$DAG_PID"
-wait_for 900 finished_at_least "$WORK/kill-dag.1.log" 25 || fail "the DAG did not get 25 jobs done in 15 min"
+wait_for 600 finished_at_least "$WORK/kill-dag.1.log" 1 || fail "the DAG did not get 1 of its 7 jobs done in 10 min"
 running="$(pgrep -s "$sid" -f "python -m picker" | wc -l || true)"
 pkill -KILL -s "$sid" || true
 wait "$sid" 2>/dev/null || true
@@ -70,7 +84,7 @@ say "1. PASS: after --unlock and a rerun, $(grep -m1 identical "$WORK/kill-dag.c
 
 # ---- 2. kill one running job; the rerun redoes it and what depends on it ----
 wc2="$WORK/kill-job"
-copy_tree "$ROOT" "$wc2"
+resumed_copy "$wc2" differ/smdp
 target="picker pickers --env Pendulum-v1 --scenario results/Pendulum-v1/scenarios/differ.json --term 6 --update smdp .* --seed 1 "
 start_dag "$wc2" "$WORK/kill-job.1.log" --keep-going
 sid="$DAG_PID"
