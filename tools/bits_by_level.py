@@ -8,14 +8,15 @@ every variable of :data:`picker.reproducibility.PINNED_NAMES` cleared first, as
 * ``gemm MxKxN``: a float32 ``a @ b`` on inputs drawn by numpy (its generator does not dispatch by CPU);
 * ``tanh``/``exp``: torch's float32 vector math; ``randn``: torch's normal sampler; ``orth``: SB3's
   ``nn.init.orthogonal_`` of a 256x256 layer (a QR through MKL's LAPACK);
-* ``sqrt``: torch's float32 square root (Adam's denominator); ``adam``: 50 steps of ``torch.optim.Adam`` as SB3
+* ``sqrt``: torch's float32 square root (Adam's denominator); ``adam``: 20 steps of ``torch.optim.Adam`` as SB3
   builds it;
-* ``sac``: SB3 SAC on Pendulum-v1, 250 steps (50 gradient steps of 256-unit layers, batches of 64); ``ppo``: SB3
-  PPO on Pendulum-v1, 512 steps; ``trpo``: sb3-contrib's TRPO, 512 steps (conjugate gradient, Hessian-vector
-  products, line search); the parameters' bytes after training;
-* ``td``: 100 of the picker's reference TD updates (:func:`picker.pickers.dqn.td_update`) on a fixed batch;
-  ``dqn``: the picker as its jobs train it (:func:`picker.pickers.learner.train`, the fused update), 300 steps;
-* ``ant``: 300 steps of AntBulletEnv-v0 under fixed actions, every observation's bytes (numpy float64 and
+* ``sac``: SB3 SAC on Pendulum-v1, 130 steps (20 gradient steps of 256-unit layers, batches of 64); ``ppo``: SB3
+  PPO on Pendulum-v1, 256 steps (one rollout and its update); ``trpo``: sb3-contrib's TRPO, 256 steps (conjugate
+  gradient, Hessian-vector products, line search); the parameters' bytes after training;
+* ``td``: 30 of the picker's reference TD updates (:func:`picker.pickers.dqn.td_update`) on a fixed batch;
+  ``dqn``: the picker as its jobs train it (:func:`picker.pickers.learner.train`, the fused update), 150 steps
+  (50 decisions, 18 updates);
+* ``ant``: 100 steps of AntBulletEnv-v0 under fixed actions, every observation's bytes (numpy float64 and
   OpenBLAS in pybullet_envs' body-frame rotations).
 
 The last two rows are the classes (picker/reproducibility.py): ``portable``, and ``avx2`` with torch's products
@@ -97,11 +98,11 @@ def child(ops: list[str]) -> dict[str, str]:
         elif op == "sqrt":  # Adam's denominator: exp_avg_sq.sqrt()
             x = f32(4109).abs()
             out[op] = _digest(x.sqrt().numpy(), torch.sqrt(x[:7]).numpy(), x.clone().sqrt_().numpy())
-        elif op == "adam":  # torch.optim.Adam as SB3 builds it (single-tensor on the CPU), 50 steps
+        elif op == "adam":  # torch.optim.Adam as SB3 builds it (single-tensor on the CPU), 20 steps
             torch.manual_seed(0)
             w = torch.nn.Parameter(f32(64, 64))
             optimizer = torch.optim.Adam([w], lr=3e-4)
-            for _ in range(50):
+            for _ in range(20):
                 optimizer.zero_grad()
                 (w.tanh() ** 2).sum().backward()
                 optimizer.step()
@@ -120,13 +121,13 @@ def child(ops: list[str]) -> dict[str, str]:
             from stable_baselines3 import PPO, SAC
 
             env = gym.make("Pendulum-v1")
-            if op == "sac":  # 50 gradient steps on batches of 64 (sized for QEMU, which runs it ~50x slower)
-                model = SAC("MlpPolicy", env, seed=0, device="cpu", learning_starts=200, batch_size=64)
+            if op == "sac":  # 20 gradient steps on batches of 64 (sized for QEMU, which runs it ~25x slower)
+                model = SAC("MlpPolicy", env, seed=0, device="cpu", learning_starts=110, batch_size=64)
             elif op == "ppo":
                 model = PPO("MlpPolicy", env, seed=0, device="cpu", n_steps=256, batch_size=64, n_epochs=2)
             else:  # conjugate gradient, Hessian-vector products, the line search's sqrt, the value function's Adam
                 model = TRPO("MlpPolicy", env, seed=0, device="cpu", n_steps=256, batch_size=128, cg_max_steps=5)
-            model.learn(250 if op == "sac" else 512)
+            model.learn(130 if op == "sac" else 256)  # PPO, TRPO: one rollout of n_steps and its update
             out[op] = _params(model.policy)
         elif op == "td":
             from picker.pickers.dqn import QNetwork, td_update
@@ -137,10 +138,10 @@ def child(ops: list[str]) -> dict[str, str]:
             optimizer = torch.optim.Adam(qnet.parameters(), lr=1e-3)
             batch = (f32(128, 28), torch.from_numpy(rng.integers(0, 3, (128, 1))), f32(128), f32(128, 28),
                      torch.full((128,), 0.99))
-            for _ in range(100):
+            for _ in range(30):
                 td_update(qnet, target, optimizer, batch, 1.0)
             out[op] = _params(qnet)
-        elif op == "dqn":  # the picker as its jobs train it (the fused TD update, AdamW), 300 steps, k = 3
+        elif op == "dqn":  # the picker as its jobs train it (the fused TD update, AdamW), 150 steps, k = 3
             import gymnasium as gym
             from stable_baselines3 import PPO, SAC
 
@@ -151,7 +152,7 @@ def child(ops: list[str]) -> dict[str, str]:
             env = gym.make("Pendulum-v1")
             members = [SubPolicy(name, cls("MlpPolicy", env, seed=i, device="cpu").policy, env.action_space)
                        for i, (name, cls) in enumerate((("ppo", PPO), ("sac", SAC)))]
-            args = PickerArgs(term=3, timesteps=300, curve=False, eval_every=4000, eval_episodes=1, threads=1,
+            args = PickerArgs(term=3, timesteps=150, curve=False, eval_every=4000, eval_episodes=1, threads=1,
                               batch_size=32, seed=0)
             result = train(PickerEnv(gym.make("Pendulum-v1"), members, 3),
                            PickerEnv(gym.make("Pendulum-v1"), members, 3), args)
@@ -161,7 +162,7 @@ def child(ops: list[str]) -> dict[str, str]:
 
             env = load_spec("AntBulletEnv-v0").make()
             obs, _ = env.reset(seed=0)
-            actions = rng.uniform(-1, 1, (300, env.action_space.shape[0])).astype(np.float32)
+            actions = rng.uniform(-1, 1, (100, env.action_space.shape[0])).astype(np.float32)
             seen = [obs]
             for action in actions:
                 obs, *_ = env.step(action)

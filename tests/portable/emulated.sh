@@ -22,7 +22,7 @@ if ! command -v qemu-x86_64 >/dev/null; then
     apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends qemu-user >/dev/null
 fi
 say "$(qemu-x86_64 --version | head -1)"
-# both classes in one pool of 2 processes (5 models and the 2 native runs; SAC's 50 gradient
+# both classes in one pool of 2 processes (5 models and the 2 native runs; the DQN's and SAC's
 # steps are the longest part)
 "$PYTHON" "$ROOT/tools/cpu_paths.py" --mode "avx2:${AVX2_MODELS// /,}" "portable:${PORTABLE_MODELS// /,}" --check 2>&1 \
     | grep -v '^argv\[0\]='
