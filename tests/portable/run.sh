@@ -8,8 +8,9 @@
 #             OpenBLAS's Haswell ones, MKL's AVX2 branch);
 #   golden:   each class's digest (python -m picker verify --digest) must equal tests/portable/golden-<mode>.txt,
 #             recorded on another machine: CI machines differ from run to run, so this checks real CPUs too;
-#   machine:  expected to differ under the emulated pre-AVX level (the CPU's kernels change the numbers; why the
-#             classes exist). Equal results fail the check only where this CPU has a level above the baseline.
+#   machine:  the jobs up to the sub-policies, expected to differ under the emulated pre-AVX level (the CPU's kernels
+#             change the numbers; why the classes exist). Equal results fail the check only where this CPU has a
+#             level above the baseline.
 #
 #   bash tests/portable/run.sh                          # PICKER_GOLDEN_UPDATE=1: record the golden digests again
 #
@@ -38,16 +39,16 @@ PINNED=$("$PYTHON" -c 'from picker.reproducibility import PINNED_NAMES; print(" 
 unpinned=()
 for var in $PINNED; do unpinned+=(-u "$var"); done
 
-run() {  # run NAME MODE native|old|avx2: the DAG up to the pickers in $WORK/NAME
-    local name="$1" mode="$2" cpu="$3" dir="$WORK/$1" started
+run() {  # run NAME MODE native|old|avx2 [STAGE]: the DAG up to STAGE (default the pickers) in $WORK/NAME
+    local name="$1" mode="$2" cpu="$3" until="${4:-pickers}" dir="$WORK/$1" started
     copy_tree "$ROOT" "$dir"
     local caller=("${unpinned[@]}")  # nothing pinned by whoever called this script
     [ "$cpu" = old ] && caller+=("${EMULATED_OLD[@]}")
     [ "$cpu" = avx2 ] && caller+=("${EMULATED_AVX2[@]}")
     started=$(date +%s)
     (cd "$dir" && env "${caller[@]}" "$SNAKEMAKE" --cores 2 --configfile "$CONFIG" --config "reproducibility=$mode" \
-        --until pickers --quiet >"$WORK/$name.log" 2>&1) || { tail -n 30 "$WORK/$name.log"; fail "$name run"; }
-    say "$name: $mode mode, $cpu CPU level, $(( $(date +%s) - started )) s"
+        --until "$until" --quiet >"$WORK/$name.log" 2>&1) || { tail -n 30 "$WORK/$name.log"; fail "$name run"; }
+    say "$name: $mode mode, $cpu CPU level, up to the $until, $(( $(date +%s) - started )) s"
 }
 compare() {  # compare A B: exit status of compare_results.py over tables and model files
     "$PYTHON" "$ROOT/tests/cluster/compare_results.py" "$WORK/$1" "$WORK/$2" --models --json "$WORK/$1-vs-$2.json" \
@@ -91,8 +92,9 @@ else
     say "avx2 mode: skipped, this CPU lacks AVX2 or FMA (the class refuses it)"
 fi
 
-run machine-native machine native
-run machine-old machine old
+# machine mode needs only to differ somewhere: the sub-policies (SAC's updates among them) are where it does
+run machine-native machine native subpolicies
+run machine-old machine old subpolicies
 native_level=$(env "${unpinned[@]}" "$PYTHON" -c 'from picker.reproducibility import effective_settings as e; r = e("machine"); print(r["torch_cpu_capability"], len(r["numpy_dispatch_active"]))')
 if compare machine-native machine-old; then
     if [ "$native_level" = "DEFAULT 0" ]; then
