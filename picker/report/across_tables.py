@@ -10,6 +10,7 @@ loader gives them empty (:mod:`picker.report.data`), every builder here returns 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import pandas as pd
@@ -18,6 +19,7 @@ from picker.report.board import VERDICT_CSS
 from picker.report.data import StatsBundle, confidence, confidence_percent, is_missing
 from picker.report.extension_tables import improvement_cells, metric_rows
 from picker.report.formatting import Cell, Table, as_float, fmt, fmt_int, int_cell, text_cell
+from picker.stats.claims.across import SETS, TASKS, Stratum
 
 #: the across-task tables the report reads (picker/layout.py: ``across_tasks=True``)
 ACROSS_TABLES = ("claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks",
@@ -44,12 +46,13 @@ def status_sentence(frame: pd.DataFrame) -> str:
     return f"Status{' by row' if len(statuses) > 1 else ''}: " + " | ".join(statuses) + "." if statuses else ""
 
 
-def multiplicity_sentence(frame: pd.DataFrame) -> str:
-    """What the across-task verdicts are and assume, in claims_across_tasks.csv's own words (``method``,
-    ``assumes``; the assumption's numbers depend on T, so each distinct T's is given)."""
+def multiplicity_sentence(frame: pd.DataFrame, stratum: Stratum = TASKS) -> str:
+    """What the across-task (across-set) verdicts are and assume, in claims_across_tasks.csv's (claims_across_sets')
+    own words (``method``, ``assumes``; the assumption's numbers depend on T (S), so each distinct one's is given)."""
     methods = " | ".join(unique_text(frame, "method"))
     by_t = frame.drop_duplicates("assumes")
-    assumes = [str(r["assumes"]) if len(by_t) == 1 else f"at T = {fmt_int(r['n_tasks'])}: {r['assumes']}"
+    n = f"n_{stratum.column}s"
+    assumes = [str(r["assumes"]) if len(by_t) == 1 else f"at {stratum.letter} = {fmt_int(r[n])}: {r['assumes']}"
                for _, r in by_t.iterrows() if not is_missing(r["assumes"])]
     return f"Method: {methods}. Assumes: " + " | ".join(assumes) + "."
 
@@ -59,61 +62,109 @@ def _verdict(value: Any) -> Cell:
     return text_cell(value, "verdict " + VERDICT_CSS.get(str(value), ""))
 
 
-def _over_cell(r: pd.Series) -> Cell:
-    """"2 tasks", or "2 of 3 tasks (1 absent)": the tasks the row's verdicts are over."""
-    t, absent = as_float(r["n_tasks"]), as_float(r["absent"])
-    text = f"{fmt_int(t)} task{'s' if t != 1 else ''}"
+def _over_cell(r: pd.Series, stratum: Stratum = TASKS) -> Cell:
+    """"2 tasks", or "2 of 3 tasks (1 absent)": the strata (tasks, member sets) the row's verdicts are over."""
+    c = stratum.column
+    t, absent = as_float(r[f"n_{c}s"]), as_float(r["absent"])
+    text = f"{fmt_int(t)} {stratum.noun}{'s' if t != 1 else ''}"
     if absent > 0:
-        text = f"{fmt_int(t)} of {fmt_int(t + absent)} tasks ({fmt_int(absent)} absent)"
-    return Cell(text, {"n_tasks": t, "absent": absent})
+        text = f"{fmt_int(t)} of {fmt_int(t + absent)} {stratum.plural} ({fmt_int(absent)} absent)"
+    return Cell(text, {f"n_{c}s": t, "absent": absent})
 
 
-def across_anchor(r: pd.Series) -> str:
-    """The HTML anchor of a claims_across_tasks row in the section's table."""
-    raw = f"across-{r['claim_id']}-{r['scenario']}-{r['variant']}"
+def across_anchor(r: pd.Series, stratum: Stratum = TASKS) -> str:
+    """The HTML anchor of a claims_across_tasks row (claims_across_sets: its env too) in its section's table."""
+    raw = (f"across-{r['claim_id']}-{r['scenario']}-{r['variant']}" if stratum is TASKS
+           else f"across-sets-{r['claim_id']}-{r['env']}-{r['scenario']}-{r['variant']}")
     return "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in raw)
 
 
-def across_board_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
-    """The verdict board's lines across tasks: one per (claim, scenario, variant) of claims_across_tasks.csv, its
-    headline sentence, the tasks it is over, and the "on every task" and "on at least one task" verdicts; None
-    without rows (a single-env config)."""
-    across = stats["claims_across_tasks"] if "claims_across_tasks" in stats.tables else pd.DataFrame()
+@dataclass(frozen=True)
+class AcrossView:
+    """How the report shows one across table: the stats table it reads, its strata's words (:class:`Stratum`), the
+    ids and titles of its board lines and of its section, and the board caption's first sentence."""
+
+    table: str
+    stratum: Stratum
+    board_id: str
+    title: str
+    section: str
+    board_lead: str
+
+
+#: claims_across_tasks.csv: one line per (claim, scenario, variant) over the tasks (envs)
+TASK_VIEW = AcrossView("claims_across_tasks", TASKS, "board_across", "Across tasks", SECTION_ID,
+                       "One line per claim, scenario and variant over the tasks (envs) that have its scenario: each "
+                       "task's headline verdict above (its sign test at {alpha:g}) counted; a task without the "
+                       "scenario is absent, neither tested nor a failure. ")
+#: claims_across_sets.csv (``scenarios.per_seed``): one line per (claim, env, scenario family, variant) over its
+#: member sets
+SET_VIEW = AcrossView("claims_across_sets", SETS, "board_sets", "Across member sets", "across_sets",
+                      "One line per claim, env, scenario and variant over the scenario's member sets (one per "
+                      "sub-policy training seed, each chosen by the scenario's rule from that seed's checkpoints "
+                      "alone, with its own picker seeds): each set's headline verdict above (its sign test at "
+                      "{alpha:g}) counted; a set not built (its members not split by the rule) or without a "
+                      "headline is absent, neither tested nor a failure. The verdicts are over the sets built, "
+                      "not over every member set the training could make. ")
+
+
+def across_board_table(stats: StatsBundle, meta: dict[str, Any], view: AcrossView = TASK_VIEW) -> Table | None:
+    """The verdict board's lines across tasks (``view``: :data:`TASK_VIEW`) or member sets (:data:`SET_VIEW`):
+    one per row of the view's table, its headline sentence, the strata it is over, and the "on every task" and
+    "on at least one task" verdicts (of member sets: "... member set"); None without rows (a single-env config,
+    or one without ``scenarios.per_seed``)."""
+    across = stats[view.table] if view.table in stats.tables else pd.DataFrame()
     if across.empty:
         return None
-    rows = [[Cell(str(r["headline"]), link=across_anchor(r)), _over_cell(r), _verdict(r["every_task"]),
-             _verdict(r["at_least_one_task"])] for _, r in across.iterrows()]
+    stratum, c = view.stratum, view.stratum.column
+    rows = [[Cell(str(r["headline"]), link=across_anchor(r, stratum)), _over_cell(r, stratum),
+             _verdict(r[f"every_{c}"]), _verdict(r[f"at_least_one_{c}"])] for _, r in across.iterrows()]
     alpha = 1 - confidence(meta)
-    return Table(id="board_across", title="Across tasks",
-                 caption=(f"One line per claim, scenario and variant over the tasks (envs) that have its scenario: "
-                          f"each task's headline verdict above (its sign test at {alpha:g}) counted; a task without "
-                          f"the scenario is absent, neither tested nor a failure. " + multiplicity_sentence(across)),
-                 columns=["across tasks", "over", "on every task", "on at least one task"], rows=rows,
+    return Table(id=view.board_id, title=view.title,
+                 caption=view.board_lead.format(alpha=alpha) + multiplicity_sentence(across, stratum),
+                 columns=[f"across {stratum.plural}", "over", stratum.every, stratum.any], rows=rows,
                  align="p{0.5\\linewidth}lll")
 
 
-def claims_across_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
-    """claims_across_tasks.csv as it is: per (claim, scenario, variant) each task's verdict, the two verdicts across
-    them, the tasks supported at alpha / T and the bound on wrong supports of the count; None without rows."""
-    across = stats["claims_across_tasks"]
+def claims_across_table(stats: StatsBundle, meta: dict[str, Any], view: AcrossView = TASK_VIEW) -> Table | None:
+    """claims_across_tasks.csv (``view``: :data:`TASK_VIEW`) or claims_across_sets.csv (:data:`SET_VIEW`) as it is:
+    per row each stratum's verdict, the two verdicts across them, the strata supported at alpha / T (S) and the
+    bound on wrong supports of the count; None without rows."""
+    across = stats[view.table] if view.table in stats.tables else pd.DataFrame()
     if across.empty:
         return None
-    rows = [[text_cell(r["claim_id"]), text_cell(f"{r['scenario']} / {r['variant']}" if r["variant"] else r["scenario"]),
-             text_cell(r["tasks"]), _over_cell(r), _verdict(r["every_task"]), _verdict(r["at_least_one_task"]),
-             int_cell(r["supported_corrected"]), Cell(fmt(r["false_supports_bound"], 2),
-                                                      {"value": as_float(r["false_supports_bound"])}),
+    stratum, c = view.stratum, view.stratum.column
+
+    def where(r: pd.Series) -> str:
+        named = f"{r['scenario']} / {r['variant']}" if r["variant"] else r["scenario"]
+        return named if stratum is TASKS else f"{r['env']}: {named}"
+
+    rows = [[text_cell(r["claim_id"]), text_cell(where(r)), text_cell(r[f"{c}s"]), _over_cell(r, stratum),
+             _verdict(r[f"every_{c}"]), _verdict(r[f"at_least_one_{c}"]), int_cell(r["supported_corrected"]),
+             Cell(fmt(r["false_supports_bound"], 2), {"value": as_float(r["false_supports_bound"])}),
              text_cell(r["detail"])]
             for _, r in across.iterrows()]
-    return Table(id="claims_across_tasks", title="Claims across tasks",
-                 caption=("Each claim's headline verdicts on the tasks (envs), from the per-task rows of the claims "
-                          "audit: per task its verdict; on every task and on at least one task, the two verdicts "
-                          "across them; supported at alpha / T, the tasks whose sign test still decides at the "
-                          "Bonferroni level; wrong supports, the most tasks that the count “k of T, each at alpha” "
-                          "supports wrongly on average (T alpha). " + multiplicity_sentence(across)),
-                 columns=["id", "scenario", "per task", "over", "on every task", "on at least one task",
-                          "supported at alpha / T", "wrong supports (mean) at most", "how it was counted"],
+    if stratum is TASKS:
+        caption = ("Each claim's headline verdicts on the tasks (envs), from the per-task rows of the claims "
+                   "audit: per task its verdict; on every task and on at least one task, the two verdicts "
+                   "across them; supported at alpha / T, the tasks whose sign test still decides at the "
+                   "Bonferroni level; wrong supports, the most tasks that the count “k of T, each at alpha” "
+                   "supports wrongly on average (T alpha). ")
+    else:
+        caption = ("Each claim's headline verdicts on the member sets of a scenario on one env (one set per "
+                   "sub-policy training seed), from the per-set rows of the claims audit, each over its own picker "
+                   "seeds: per member set its verdict; on every member set and on at least one member set, the two "
+                   "verdicts across them; supported at alpha / S, the sets whose sign test still decides at the "
+                   "Bonferroni level; wrong supports, the most sets that the count “k of S, each at alpha” "
+                   "supports wrongly on average (S alpha). The sets are those this run trained, few: the verdicts "
+                   "say how far a claim held for other members drawn the same way, not for every member set. ")
+    return Table(id=view.table, title="Claims across tasks" if stratum is TASKS else "Claims across member sets",
+                 caption=caption + multiplicity_sentence(across, stratum),
+                 columns=["id", "scenario", f"per {stratum.noun}", "over", stratum.every, stratum.any,
+                          f"supported at alpha / {stratum.letter}", "wrong supports (mean) at most",
+                          "how it was counted"],
                  rows=rows, align="llp{0.22\\linewidth}lllrrp{0.25\\linewidth}",
-                 row_ids=[across_anchor(r) for _, r in across.iterrows()])
+                 row_ids=[across_anchor(r, stratum) for _, r in across.iterrows()])
 
 
 def normalization_sentence(frame: pd.DataFrame) -> str:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +54,10 @@ class StatsBundle:
     files: list[Path] = field(default_factory=list)
     #: (env, scenario) -> its scenario record (results/{env}/scenarios/{scenario}.json), as the stats stage read it
     scenarios: dict[tuple[str, str], dict[str, Any]] = field(default_factory=dict)
+    #: with config ``scenarios.per_seed``: member set -> its scenario family (``similar-s0`` -> ``similar``), in
+    #: training-seed order within each family (:attr:`picker.config.Config.member_sets`); {} otherwise. Set by the
+    #: renderer from the run's config (:func:`with_member_sets`), not read from the stats tables
+    member_sets: dict[str, str] = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> pd.DataFrame:
         return self.tables[name]
@@ -171,6 +175,28 @@ def scenario_records(stats_dir: Path, listed: list[str]) -> tuple[dict[tuple[str
             found[(str(parsed[1]["env"]), str(parsed[1]["scenario"]))] = record
             paths.append(path)
     return found, paths
+
+
+def with_member_sets(stats: StatsBundle, families: dict[str, list[str]]) -> StatsBundle:
+    """``stats`` with :attr:`StatsBundle.member_sets` from ``families`` (scenario family -> its member sets, as
+    :attr:`picker.config.Config.member_sets` gives them); the same bundle when there are none."""
+    if not families:
+        return stats
+    return replace(stats, member_sets={name: family for family, names in families.items() for name in names})
+
+
+def family_of(stats: StatsBundle, scenario: str) -> str:
+    """The scenario family a scenario belongs to: its family for a member set (``similar-s1`` -> ``similar``),
+    else the scenario itself. The paper's numbers (paper.csv) are per family: its one similar scenario stands
+    beside each of our member sets of the similar rule."""
+    return stats.member_sets.get(scenario, scenario)
+
+
+def family_scenarios(stats: StatsBundle, scenario: str) -> list[str]:
+    """The scenarios shown where ``scenario`` would be: every member set of its family (training-seed order), or
+    ``[scenario]`` for a scenario that is no member set."""
+    family = stats.member_sets.get(scenario)
+    return [name for name, f in stats.member_sets.items() if f == family] if family else [scenario]
 
 
 def confidence(meta: dict[str, Any]) -> float:

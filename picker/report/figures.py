@@ -13,7 +13,7 @@ from pathlib import Path
 
 from picker.report.across_figures import fig_aggregates_across, fig_profiles_across
 from picker.report.claim_figures import VERDICT_COLOURS, fig_claim_sequence
-from picker.report.data import StatsBundle
+from picker.report.data import StatsBundle, family_scenarios
 from picker.report.extension_figures import (fig_aggregates, fig_efficiency, fig_improvement, fig_profiles,
                                              fig_selection_time, fig_timeline, timeline_keys)
 from picker.report.paper_figures import (PAPER_RESULTS, fig2_subpolicy_curves, fig6_reward_vs_term, fig_selection,
@@ -33,10 +33,11 @@ def build_figures(stats: StatsBundle, out_dir: str | Path, scenarios: dict[str, 
     set_style()
     figures: list[Figure | None] = [fig_claim_sequence(stats, out), fig2_subpolicy_curves(stats, out),
                                     fig3_picker_curves(stats, out, scenarios)]
+    # with scenarios.per_seed a role's scenario is a family of member sets: one figure a set
     if scenarios.get("differ"):
-        figures.append(fig_selection(stats, out, scenarios["differ"], "4"))
+        figures += [fig_selection(stats, out, name, "4") for name in family_scenarios(stats, scenarios["differ"])]
     if scenarios.get("similar"):
-        figures.append(fig_selection(stats, out, scenarios["similar"], "5"))
+        figures += [fig_selection(stats, out, name, "5") for name in family_scenarios(stats, scenarios["similar"])]
     figures += [fig6_reward_vs_term(stats, out, scenarios), fig_aggregates(stats, out), fig_improvement(stats, out),
                 fig_profiles(stats, out), fig_efficiency(stats, out), fig_selection_time(stats, out)]
     figures += [fig_timeline(stats, out, scenario, env) for env, scenario in timeline_keys(stats["timeline"])]

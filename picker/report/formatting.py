@@ -83,6 +83,13 @@ def fmt_int(value: Any) -> str:
     return "–" if math.isnan(v) else f"{round(v):,}"
 
 
+def fmt_sig(value: Any, digits: int = 3) -> str:
+    """A number to ``digits`` significant figures ("1.23e+05", "0.0412"), for values of any scale (variances);
+    "–" for a missing value, "inf" for an infinite one."""
+    v = as_float(value)
+    return "–" if math.isnan(v) else ("inf" if math.isinf(v) else f"{v:.{digits}g}")
+
+
 def fmt_pct(value: Any, digits: int = 0) -> str:
     """A fraction (0.42) shown as a percentage ("42%")."""
     v = as_float(value)

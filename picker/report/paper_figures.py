@@ -15,7 +15,7 @@ import seaborn as sns
 from matplotlib.ticker import EngFormatter, PercentFormatter
 
 from picker.report import plotting
-from picker.report.data import StatsBundle, confidence_percent
+from picker.report.data import StatsBundle, confidence_percent, family_scenarios
 from picker.report.paper_tables import selection_phase
 from picker.report.plotting import (Figure, draw_band, figure_legend, member_colours, panel_grid, runs_label,
                                     seeds_words, several_seeds, share_y, t_band_words, this_run)
@@ -40,9 +40,11 @@ def paper_best(stats: StatsBundle, role: str) -> float:
     return float(rewards["value"].max()) if not rewards.empty else float("nan")
 
 
-def role_of(scenario: str, roles: dict[str, str]) -> str | None:
-    """The paper's name (differ, similar) of a configured scenario, or None if it plays no role of the paper's."""
-    return next((role for role, name in roles.items() if name == scenario), None)
+def role_of(scenario: str, roles: dict[str, str], stats: StatsBundle | None = None) -> str | None:
+    """The paper's name (differ, similar) of a configured scenario, or None if it plays no role of the paper's. With
+    ``stats``, a member set (``scenarios.per_seed``) plays its family's role, whichever set ``roles`` names."""
+    same = set(family_scenarios(stats, scenario)) if stats is not None else {scenario}
+    return next((role for role, name in roles.items() if name in same), None)
 
 
 def terms_text(terms: list[int]) -> str:
@@ -351,7 +353,7 @@ def fig6_reward_vs_term(stats: StatsBundle, out: Path, roles: dict[str, str] | N
         ax.set_xticks(sorted({int(t) for t in group["term"].dropna()}))
         for col, style, name in MEMBER_LINES:
             ax.axhline(float(group[col].iloc[0]) / scale, color="0.3", ls=style, lw=1, label=f"{name} member")
-        note = _fig6_paper(ax, stats, group, role_of(scenario, roles), scale)
+        note = _fig6_paper(ax, stats, group, role_of(scenario, roles, stats), scale)
         if note is not None:
             notes.append(note)
         ax.set(title=scenario, xlabel="picking term k",

@@ -9,7 +9,7 @@ from typing import Any
 
 import pandas as pd
 
-from picker.report.data import StatsBundle, confidence_percent, is_missing
+from picker.report.data import StatsBundle, confidence_percent, family_of, is_missing
 from picker.report.formatting import (Cell, Table, as_float, fmt, fmt_int, fmt_pct, int_cell, interval_cell, num_cell,
                                       pct_cell, term_text, text_cell)
 
@@ -24,7 +24,7 @@ def _paper(stats: StatsBundle, figure: str, scenario: str) -> pd.DataFrame:
     paper = stats["paper"]
     if paper.empty:
         return paper
-    return paper[(paper["figure"].astype(str) == figure) & (paper["scenario"] == scenario)]
+    return paper[(paper["figure"].astype(str) == figure) & (paper["scenario"] == family_of(stats, scenario))]
 
 
 def _paper_value(paper: pd.DataFrame, term: int, quantity: str, member: str = "") -> float | None:

@@ -39,7 +39,7 @@ def _published(stats: StatsBundle, scenarios: list[str], roles: dict[str, str], 
     published: Published = {}
     for scenario in scenarios:
         best = _best_member(stats["figure6"], scenario)
-        role = role_of(scenario, roles)
+        role = role_of(scenario, roles, stats)
         reference = paper_best(stats, role) if role else float("nan")
         comparable = role and np.isfinite(best) and best > 0 and np.isfinite(reference)
         drawn = paper_curves(role, paper_dir) if comparable else {}
@@ -81,7 +81,7 @@ def _run_panel(ax: plt.Axes, stats: StatsBundle, group: pd.DataFrame, scenario: 
     if not ref.empty:
         for col, style, name in MEMBER_LINES:
             ax.axhline(float(ref[col].iloc[0]) / scale, color="0.3", ls=style, lw=1, label=f"{name} member")
-    role = role_of(scenario, roles)
+    role = role_of(scenario, roles, stats)
     reference = paper_best(stats, role) if role else float("nan")
     finals = paper_rows(stats, role, "final_reward") if role else pd.DataFrame()
     note = None

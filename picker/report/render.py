@@ -24,10 +24,12 @@ from picker.report.across_tables import SECTION_ID as ACROSS_SECTION
 from picker.report.board import VERDICT_CSS, VERDICT_MARKS, board_summary
 from picker.report.claim_figures import VERDICT_COLOURS
 from picker.report.claim_tables import ClaimDetail, claim_details, methods_sentence
-from picker.report.data import ReportError, StatsBundle, is_missing
+from picker.report.data import ReportError, StatsBundle, family_scenarios, is_missing, with_member_sets
 from picker.report.extension_figures import timeline_id, timeline_keys
 from picker.report.figures import build_figures
 from picker.report.formatting import Table
+from picker.report.member_sets import SECTION_ID as SETS_SECTION
+from picker.report.member_sets import SET_TABLES
 from picker.report.latex import LONG_TABLE_ROWS, compile_pdf, latex_env, latex_parts, latex_tabular
 from picker.report.plotting import Figure
 from picker.report.provenance import STAGES_CAPTION, Provenance
@@ -244,6 +246,19 @@ def _across_section(pick: Pick) -> Section:
                         "improvement_across_tasks"))
 
 
+def _sets_section(pick: Pick) -> Section:
+    """The member sets (``scenarios.per_seed``): each set's members beside its verdicts, the claims across sets,
+    and the variance split between sets and picker seeds."""
+    return Section(SETS_SECTION, "Across member sets",
+                   "This config builds each scenario once per sub-policy training seed (scenarios.per_seed): a "
+                   "member set of its own, chosen by the same rule from that seed's checkpoints alone, with its own "
+                   "pickers and baselines at every term and picker seed. First each set's members beside its "
+                   "headline verdicts; then each claim's verdicts counted over the sets, with the questions asked "
+                   "of them and their multiplicity explicit (on every member set, on at least one); last, how the "
+                   "picker's final return varies between member sets and between picker seeds of one set, and "
+                   "which of the two more compute should buy.", pick(*SET_TABLES))
+
+
 def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[str, Table],
                    roles: dict[str, str]) -> list[Section]:
     """Order figures and tables into sections; items the data did not allow are simply absent."""
@@ -264,6 +279,8 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
     across = ([_across_section(pick)] if any(i in figures or i in tables for i in (
         "claims_across_tasks", "aggregates_across_tasks", "profiles_across_tasks", "improvement_across_tasks"))
         else [])
+    # shown only for a config with scenarios.per_seed (member sets)
+    member_sets = [_sets_section(pick)] if any(i in tables for i in SET_TABLES) else []
     return [
         *failed,
         Section("claims", "Claims audit",
@@ -278,12 +295,15 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
                    "method assumes and what would decide it, in the statistics stage's words. "
                    + methods_sentence(stats.metadata), details)] if details else []),
         *across,
+        *member_sets,
         *imports,
         Section("mirrors", "Mirrors of the paper's figures",
                 "Figures 2 to 6 of the paper, recomputed here, with the paper's own numbers beside ours where it "
                 "gives them (rows in italics).",
-                pick("fig2_subpolicy_curves", "subpolicy_runs", "fig3_picker_curves", f"fig4_selection_{differ}",
-                     f"fig5_selection_{similar}", "fig6_reward_vs_term", *f6_ids)),
+                pick("fig2_subpolicy_curves", "subpolicy_runs", "fig3_picker_curves",
+                     *[f"fig4_selection_{name}" for name in family_scenarios(stats, differ)],
+                     *[f"fig5_selection_{name}" for name in family_scenarios(stats, similar)],
+                     "fig6_reward_vs_term", *f6_ids)),
         Section("extensions", "Beyond the paper",
                 "Statistics no table of the paper has: rliable aggregates over runs, probability of improvement, "
                 "performance profiles, sample efficiency, selection over training time, who acts when in the "
@@ -309,7 +329,12 @@ def _context(stats: StatsBundle, provenance: Provenance, tables: dict[str, Table
     bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
     bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
                                                 config_sha=provenance.config_sha256[:16])
+    # the board's lines across tasks, then across member sets: (table, its HTML anchor, its section's id)
+    across_boards = [(table, anchor, section) for table, anchor, section in (
+        (tables.get("board_across"), "verdicts-across", ACROSS_SECTION),
+        (tables.get("board_sets"), "verdicts-across-sets", SETS_SECTION)) if table is not None]
     return dict(title=title, board=tables.get("board"), board_across=tables.get("board_across"),
+                across_boards=across_boards,
                 board_summary=board_summary(stats),
                 budget=budget_statement(config, provenance.resolved),
                 facts=facts(config, stats, provenance), sections=sections, prov=provenance,
@@ -327,6 +352,7 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     if not (templates / "report.html.j2").exists() or not (templates / "report.tex.j2").exists():
         raise ReportError(f"templates directory {templates} lacks report.html.j2 / report.tex.j2")
     watched = build_videos(list(videos), out)  # checked (and copied) before any figure is drawn
+    stats = with_member_sets(stats, provenance.typed_config.member_sets)  # {} without scenarios.per_seed
     roles = scenario_roles(provenance.typed_config, stats)
     tables = build_tables(stats, roles)
     figures = build_figures(stats, out / "figures", roles)
