@@ -17,7 +17,8 @@
 # Environment: PICKER_CI_CONFIG (config file, default config/smoke.yaml), PICKER_SLURM_WORK
 # (scratch folder, default /tmp/picker-bench-slurm-ci; wiped each run), PICKER_LOCAL_ROOT (where the
 # local run's results are, default the repo root), PICKER_LOCAL_WALL_S
-# (the local run's wall time, if the caller measured it), SNAKEMAKE, PYTHON.
+# (the local run's wall time, if the caller measured it), PICKER_SLURM_REUSE (paths of the local run the SLURM run
+# starts from), SNAKEMAKE, PYTHON.
 set -euo pipefail
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -105,6 +106,13 @@ say "SLURM up in $(since "$t0") s: $(sinfo -h -o '%P %D node(s) %c CPUs %m MB %t
 # shellcheck source=tree.sh
 source "$HERE/tree.sh"
 copy_tree "$ROOT" "$WC"
+# PICKER_SLURM_REUSE: space-separated paths (results, logs, benchmarks) copied from the local root into the working
+# copy, file times kept, as a resumed run holds them: their jobs do not run again under SLURM (CI: the sub-policies)
+if [ -n "${PICKER_SLURM_REUSE:-}" ]; then
+    # shellcheck disable=SC2086  # the list is split on spaces on purpose
+    (cd "$LOCAL" && tar -cf - $PICKER_SLURM_REUSE) | tar -C "$WC" -xf -
+    say "SLURM run: reusing $(wc -w <<<"$PICKER_SLURM_REUSE") paths of the local run (PICKER_SLURM_REUSE)"
+fi
 ctld_log="$STATE/log/slurmctld.log"
 ctld_before="$(wc -l <"$ctld_log" 2>/dev/null || echo 0)"
 say "SLURM run: $CONFIG in $WC"
