@@ -41,10 +41,12 @@ def across_figures_only(stats, out, roles) -> dict:
     return {f.id: f for f in figures if f is not None}
 
 
-def _render(fx: dict, out: Path, pdf: bool = False) -> dict:
+def _render(fx: dict, out: Path, pdf: bool = False, figures: bool = False) -> dict:
+    """``fx`` rendered into ``out``; ``figures``: every figure drawn, else only the across-task ones."""
     stats = load_stats(fx["stats_dir"])
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(render_mod, "build_figures", across_figures_only)
+        if not figures:
+            mp.setattr(render_mod, "build_figures", across_figures_only)
         paths = render(stats, collect(fx["config_json"], fx["benchmarks"], stats.files, repo=fx["root"]), out,
                        pdf=pdf)
     parser = TableParser()

@@ -9,28 +9,12 @@ from pathlib import Path
 
 import pytest
 
-from picker.report import render as render_mod
-from picker.report.data import family_of, family_scenarios, load_stats, with_member_sets
+from picker.report.data import family_of, family_scenarios, with_member_sets
 from picker.report.member_sets import members_text
-from picker.report.provenance import collect
-from picker.report.render import render
 from report_fixtures import write_fixture
 from sets_fixtures import FAMILIES, write_sets_fixture
-from test_report_across import across_figures_only
+from test_report_across import _render
 from test_report_render import TableParser, compile_report
-
-
-def _render(fx: dict, out: Path, pdf: bool = False, figures: bool = False) -> dict:
-    stats = load_stats(fx["stats_dir"])
-    with pytest.MonkeyPatch.context() as mp:
-        if not figures:
-            mp.setattr(render_mod, "build_figures", across_figures_only)
-        paths = render(stats, collect(fx["config_json"], fx["benchmarks"], stats.files, repo=fx["root"]), out,
-                       pdf=pdf)
-    parser = TableParser()
-    parser.feed(paths["html"].read_text())
-    return {**fx, "stats": stats, "paths": paths, "html": paths["html"].read_text(),
-            "tex": paths["tex"].read_text(), "parsed": parser, "out": out}
 
 
 @pytest.fixture(scope="module")

@@ -282,6 +282,14 @@ def _stratum_row(present: Sequence[TaskHeadline], absent: Sequence[str], unbuilt
             "method": stratum.method, "assumes": assumes(t, alpha, stratum), "detail": detail}, result
 
 
+def _claim_words(claims: pd.DataFrame) -> tuple[dict, dict]:
+    """(claim id -> its words, (claim id, scenario, variant) -> the headline's question), from claims.csv."""
+    words = claims.drop_duplicates("claim_id").set_index("claim_id")["claim"].to_dict()
+    questions = (claims[claims.headline.astype(bool)].drop_duplicates(["claim_id", "scenario", "variant"])
+                 .set_index(["claim_id", "scenario", "variant"])["question"].to_dict())
+    return words, questions
+
+
 def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] | None = None,
                        unbuilt: Mapping[tuple[str, str], str] | None = None) -> pd.DataFrame:
     """claims_across_tasks.csv: one row per (claim, scenario, variant) over ``tasks`` (the config's task envs;
@@ -295,9 +303,7 @@ def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] |
     if len(envs) < 2 or not heads:
         return pd.DataFrame(columns=columns)
     alpha = 1 - s.confidence
-    words = claims.drop_duplicates("claim_id").set_index("claim_id")["claim"].to_dict()
-    questions = (claims[claims.headline.astype(bool)].drop_duplicates(["claim_id", "scenario", "variant"])
-                 .set_index(["claim_id", "scenario", "variant"])["question"].to_dict())
+    words, questions = _claim_words(claims)
     rows = []
     for (cid, scenario, variant), by_env in sorted(heads.items()):
         present = [by_env[env] for env in envs if env in by_env] + [by_env[e] for e in sorted(set(by_env) - set(envs))]
@@ -333,9 +339,7 @@ def across_sets_table(claims: pd.DataFrame, s: Settings, families: Mapping[str, 
     if not heads:
         return pd.DataFrame(columns=SET_COLUMNS)
     alpha = 1 - s.confidence
-    words = claims.drop_duplicates("claim_id").set_index("claim_id")["claim"].to_dict()
-    questions = (claims[claims.headline.astype(bool)].drop_duplicates(["claim_id", "scenario", "variant"])
-                 .set_index(["claim_id", "scenario", "variant"])["question"].to_dict())
+    words, questions = _claim_words(claims)
     rows = []
     for (cid, env, family, variant), by_set in sorted(heads.items()):
         names = list(families[family])
