@@ -19,7 +19,9 @@ claims are computed once, on every seed of ``picker.seeds``. With ``sequential: 
   :mod:`picker.resources`, the same on every machine, so the waves are too) past ``max_cpu_hours``.
 - In a config of two or more tasks (:attr:`picker.config.Config.task_envs`) a claim decided at alpha on a task
   but not at alpha / T is pursued too, while agreeing seeds could take it to alpha / T, the level "on at least
-  one task" needs (:func:`picker.stats.claims.across.open_across`; docs/claims-audit.md#across-tasks).
+  one task" needs (:func:`picker.stats.claims.across.open_across`; docs/claims-audit.md#across-tasks). With
+  member sets (``scenarios.per_seed``) the same holds for a member set's claim, to alpha / S over its family's
+  S sets; with tasks and member sets both, a claim stays pursued while either question could gain from it.
 - The audit stops when no claim is pursued, at ``max_seeds``, or at the CPU cap: ``waves.csv`` says which.
 
 The Snakemake checkpoint ``audit`` (workflow/rules/audit.smk) runs :func:`picker.stats.audit.audit` after

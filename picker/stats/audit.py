@@ -7,7 +7,7 @@ stage's command (:mod:`picker.audit.cli`) both run :func:`audit`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -17,7 +17,7 @@ from picker import layout
 from picker.config import Audit
 from picker.stats import claims as claims_mod
 from picker.stats.claims import SEEDED_KINDS
-from picker.stats.claims.across import open_across, task_headlines
+from picker.stats.claims.across import SETS, TASKS, Stratum, open_across, stratum_headlines
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS
 from picker.stats.ingest import Run
@@ -104,7 +104,7 @@ def pursued(row: pd.Series, n_seeds: int, max_seeds: int) -> bool:
 def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: dict[str, str],
           variants: dict[str, dict[str, str]] | None, plan: Audit, first: tuple[int, ...],
           cost: Cost | None = None, base_seconds: float = math.nan, upto: int | None = None,
-          tasks: tuple[str, ...] = ()) -> Result:
+          tasks: tuple[str, ...] = (), sets: Mapping[str, Sequence[str]] | None = None) -> Result:
     """Run the audit's looks on the results in ``c`` (picker seeds in ``plan``'s order from ``first``).
 
     A later wave's runs count only for the configurations that wave planned (as the DAG runs them); a claim
@@ -114,7 +114,18 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
     checkpoint of wave ``upto``); default: every look whose results are in ``c``. ``tasks``: the config's task envs
     (:attr:`picker.config.Config.task_envs`); with two or more, a claim decided at alpha on a task but not at
     alpha / T (T: the tasks with its scenario built) stays pursued while agreeing seeds could decide it there
-    (:func:`picker.stats.claims.across.open_across`), as the question across tasks needs."""
+    (:func:`picker.stats.claims.across.open_across`), as the question across tasks needs. ``sets``: scenario family
+    -> its member sets (:attr:`picker.config.Config.member_sets`, ``scenarios.per_seed``); the same for a member
+    set's claim, to alpha / S (S: the family's sets with a headline on the claim's env), as the question across
+    member sets needs.
+
+    With tasks and member sets both, a member set's headline on a task is a stratum of two questions: across tasks
+    (the same member set on the T tasks) and across member sets (the S sets of its family on that task). It stays
+    pursued while either question could gain from it: decided at alpha, not yet at alpha / T (resp. alpha / S),
+    and agreeing seeds at a later planned look could take it there (the rule of each question, or-ed: it goes on
+    to alpha / max(T, S) when agreeing seeds can reach it, else to alpha / min(T, S) when they can reach that).
+    Each headline's sign test is group-sequential over the planned looks, so every verdict's error holds however
+    its audit stops, this rule included. Without member sets and with one task nothing changes."""
     looks = plan.looks(first)
     order = plan.seeds(first)
     s_look = replace(s, looks=looks if plan.sequential else ())
@@ -144,7 +155,8 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
         table["wave"] = k
         last = table
         decided_here, dropped, pursue = [], [], []
-        across_open = _across_open(table, replace(s_look, n_seeds=n), tasks) if plan.sequential and k < len(looks) - 1 else {}
+        across_open = (_across_open(table, replace(s_look, n_seeds=n), tasks, sets or {})
+                       if plan.sequential and k < len(looks) - 1 else {})
         for key in _claim_keys(table):
             if key in closed:
                 continue
@@ -212,26 +224,54 @@ def audit(c: Collection, selections: pd.DataFrame, s: Settings, scenario_rules: 
                   next_seeds, next_files, stop)
 
 
-def _across_open(table: pd.DataFrame, s: Settings, tasks: tuple[str, ...]) -> dict[ClaimKey, int]:
-    """The claims of ``table`` decided at alpha on a task but kept open for the question across tasks
-    (:func:`picker.stats.claims.across.open_across`), with their T: the config's ``tasks`` that have the claim's
-    scenario built (a headline row in ``table``). Empty below two tasks."""
-    if len(tasks) < 2:
-        return {}
+def _across_open(table: pd.DataFrame, s: Settings, tasks: tuple[str, ...],
+                 sets: Mapping[str, Sequence[str]]) -> dict[ClaimKey, tuple[tuple[Stratum, int], ...]]:
+    """The claims of ``table`` decided at alpha on a stratum but kept open for a question across strata
+    (:func:`picker.stats.claims.across.open_across`), each with the strata it is kept open for and their number:
+    across ``tasks`` (the config's task envs, T: those with the claim's scenario built, a headline in ``table``;
+    none below two tasks) and across the member sets of ``sets`` (family -> its sets; S: the family's sets with a
+    headline on the claim's env; none below two sets). A claim open for both has both, tasks first."""
+    out: dict[ClaimKey, list[tuple[Stratum, int]]] = {}
+    if len(tasks) >= 2:
+        wanted = set(tasks)
+        for key, n in _open_over(table, s, lambda head: (
+                ((str(head["claim_id"]), str(head["scenario"]), str(head["variant"])), str(head["env"]))
+                if str(head["env"]) in wanted else None),
+                lambda group, env: (group[0], env, group[1], group[2])).items():
+            out.setdefault(key, []).append((TASKS, n))
+    family_of = {name: family for family, names in sets.items() for name in names}
+    if family_of:
+        for key, n in _open_over(table, s, lambda head: (
+                ((str(head["claim_id"]), str(head["env"]), family_of[str(head["scenario"])], str(head["variant"])),
+                 str(head["scenario"])) if str(head["scenario"]) in family_of else None),
+                lambda group, name: (group[0], group[1], name, group[3])).items():
+            out.setdefault(key, []).append((SETS, n))
+    return {key: tuple(strata) for key, strata in out.items()}
+
+
+def _open_over(table: pd.DataFrame, s: Settings,
+               place: Callable[[Mapping[str, Any]], tuple[tuple[str, ...], str] | None],
+               claim_key: Callable[[tuple[str, ...], str], ClaimKey]) -> dict[ClaimKey, int]:
+    """Claim -> its group's number of strata, for each headline of ``table`` that
+    :func:`picker.stats.claims.across.open_across` keeps open over the strata of its group. ``place``: a headline
+    row -> (its group, its stratum's name), or None for a row of no group
+    (:func:`picker.stats.claims.across.stratum_headlines`); ``claim_key``: (group, stratum name) -> the claim."""
     alpha = 1 - s.confidence
     out: dict[ClaimKey, int] = {}
-    for (cid, scenario, variant), by_env in task_headlines(table, s).items():
-        t = sum(1 for env in tasks if env in by_env)
-        for env, task in by_env.items():
-            if env in tasks and open_across(task, t, alpha):
-                out[(cid, env, scenario, variant)] = t
+    for group, by_name in stratum_headlines(table, s, place).items():
+        for name, head in by_name.items():
+            if open_across(head, len(by_name), alpha):
+                out[claim_key(group, name)] = len(by_name)
     return out
 
 
-def _label(key: ClaimKey, across_open: dict[ClaimKey, int]) -> str:
-    """A claim as waves.csv names it; one kept open for the tasks says so (decided at alpha, not yet at alpha / T)."""
-    return (f"{claim_label(key)} (decided at alpha, open at alpha / {across_open[key]} across tasks)"
-            if key in across_open else claim_label(key))
+def _label(key: ClaimKey, across_open: Mapping[ClaimKey, tuple[tuple[Stratum, int], ...]]) -> str:
+    """A claim as waves.csv names it; one kept open for a question across strata says so (decided at alpha, not yet
+    at alpha / T across tasks, or alpha / S across member sets, or both)."""
+    if key not in across_open:
+        return claim_label(key)
+    levels = " and ".join(f"alpha / {n} across {stratum.plural}" for stratum, n in across_open[key])
+    return f"{claim_label(key)} (decided at alpha, open at {levels})"
 
 
 def _said(needed: str, why: str) -> str:

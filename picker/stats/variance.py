@@ -24,7 +24,15 @@ The F test of "no between-set variance" (``F = MSB / MSW`` on (a - 1, N - a) df)
 normal set effects and errors. The F test is exact under that assumption for unequal n_i too; the ICC interval
 (Searle 1971, the F-based interval) is exact for balanced sets and an approximation, with n0, for unbalanced
 ones (Thomas & Hultquist, Ann. Statist. 1978). With few member sets (2-5) every between-set number is very
-uncertain: the interval says how much.
+uncertain, and the interval says how much only for normal returns. Measured at the sizes it meets (2-5 sets of
+4-12 picker seeds, equal or not, true ICC 0-0.8; tests/stats/test_variance_coverage.py, :data:`ICC_INTERVAL_COVERAGE`)
+a 95% interval covers on normal data (worst cell 0.94), ties and discretised returns, but not on other shapes,
+worst when the shape is on the member sets: a 5% minority collapse of the sets 0.08 (of the picker seeds 0.53), 10%
+0.33 (0.68), 20% 0.60 (0.83), 30% 0.77 (0.91); a lognormal tail 0.55 (0.66); t with 3 df 0.86 (0.87); bimodal 0.87
+(0.93); three-valued ties 0.89 (0.94). A variance that a rare collapse dominates cannot be estimated from 2-5 sets;
+a cluster bootstrap (sets, then seeds within a set) covers worse, on normal data too (0.56 at 2 sets of 12 seeds,
+ICC 0.8), so the F interval is kept and each row with an interval says in its ``note`` that it assumes normal
+returns and how little it covered (:data:`ICC_NOTE`); ``assumes`` lists the shapes.
 
 Where extra compute goes (:func:`allocation`): the mean over ``a`` sets of ``n`` seeds has variance
 ``sigma2_between / a + sigma2_within / (a n)``. If a member set costs ``set_cost`` picker seeds (training its
@@ -54,6 +62,38 @@ from picker.stats.references import run_score
 KEYS = ("env", "family", "variant", "term")
 #: its columns (the registry, picker/layout.py)
 COLUMNS = list(layout.TABLES["variance_split"].columns)
+#: the 95% ICC interval's measured coverage, shape -> (the shape on the picker seeds, on the member sets; the other
+#: level normal): its worst cell over S = 2..5 sets of 4, 8 or 12 seeds (and 4+12, 4+6+8+10+12) at true ICC 0, 0.2,
+#: 0.5 and 0.8, 2,000 seeded datasets a cell (tests/stats/test_variance_coverage.py, which checks these figures; the
+#: floor of a covering interval there is 0.935, 95% less 3 Monte Carlo standard errors)
+ICC_INTERVAL_COVERAGE: dict[str, tuple[float, float]] = {
+    "normal": (0.94, 0.94), "collapse 5%": (0.53, 0.08), "collapse 10%": (0.68, 0.33), "collapse 20%": (0.83, 0.60),
+    "collapse 30%": (0.91, 0.77), "bimodal": (0.93, 0.87), "t3": (0.87, 0.86), "lognormal tail": (0.66, 0.55),
+    "ties": (0.94, 0.89), "discretised": (0.94, 0.91)}
+#: below this a measured coverage is short of 95% (3 Monte Carlo standard errors at 2,000 datasets)
+_COVERAGE_FLOOR = 0.935
+
+
+def icc_coverage_words() -> str:
+    """The ICC interval's measured coverage in words (the table's ``assumes``): each shape on which it under-covers,
+    worst first, with its worst coverage on the member sets / on the picker seeds."""
+    short = sorted(((name, seeds, sets) for name, (seeds, sets) in ICC_INTERVAL_COVERAGE.items()
+                    if min(seeds, sets) < _COVERAGE_FLOOR), key=lambda item: min(item[1:]))
+    shapes = ", ".join(f"{name} {sets:.2f} / {seeds:.2f}" for name, seeds, sets in short)
+    return (f"the ICC interval assumes normal set effects and picker seeds, and under-covers otherwise: a 95% one, "
+            f"at 2-5 sets of 4-12 seeds, covered as little as (shape on the member sets / on the picker seeds) "
+            f"{shapes} (tests/stats/test_variance_coverage.py)")
+
+
+def _worst_coverage() -> tuple[float, str]:
+    """(the worst measured coverage of :data:`ICC_INTERVAL_COVERAGE`, its shape and level in words)."""
+    return min((value, f"{name} of the {level}") for name, pair in ICC_INTERVAL_COVERAGE.items()
+               for value, level in zip(pair, ("picker seeds", "member sets")))
+
+
+#: the note of a row with an ICC interval (its worst measured coverage, :data:`ICC_INTERVAL_COVERAGE`)
+ICC_NOTE = ("ICC interval assumes normal returns: measured, a 95% one covered as little as {:.2f} ({}; the "
+            "shapes: assumes)").format(*_worst_coverage())
 
 
 @dataclass(frozen=True)
@@ -239,8 +279,10 @@ def variance_split_table(runs: pd.DataFrame, *, set_costs: Mapping[tuple[str, st
 
     Columns (:data:`picker.layout.TABLES` ``variance_split``): the keys, :class:`Split`'s fields,
     ``icc_low``/``icc_high`` (:func:`icc_interval` at ``confidence``), ``seeds_per_set`` (mean n_i), ``set_cost``,
-    ``n_opt`` and ``advice`` (:func:`allocation`), ``method`` and ``assumes``. Sets are taken in their order; the
-    split does not depend on it."""
+    ``n_opt`` and ``advice`` (:func:`allocation`), ``method`` and ``assumes`` (with the interval's measured
+    coverage, :func:`icc_coverage_words`). ``note`` is the split's, and on a row with an ICC interval also
+    :data:`ICC_NOTE`: the interval assumes normality and under-covers on other shapes. Sets are taken in their
+    order; the split does not depend on it."""
     rows = []
     for key, frame in runs.groupby(list(KEYS), sort=True):
         sets = [g["score"].to_numpy(dtype=float) for _, g in frame.sort_values(["member_set", "seed"])
@@ -250,11 +292,12 @@ def variance_split_table(runs: pd.DataFrame, *, set_costs: Mapping[tuple[str, st
         per_set = split.n_runs / split.n_sets
         set_cost = float(set_costs.get((key[0], key[1]), math.nan))
         n_opt, advice = allocation(split, per_set, set_cost)
-        rows.append({**dict(zip(KEYS, key)), **asdict(split), "icc_low": low, "icc_high": high,
+        note = "; ".join(part for part in (split.note, ICC_NOTE if math.isfinite(low) else "") if part)
+        rows.append({**dict(zip(KEYS, key)), **asdict(split), "note": note, "icc_low": low, "icc_high": high,
                      "seeds_per_set": per_set, "set_cost": set_cost, "n_opt": n_opt, "advice": advice,
                      "method": "one-way random-effects ANOVA (moment estimates, unbalanced n0); ICC interval: "
                                f"Searle's F interval at {confidence:g}",
                      "assumes": "member sets and picker seeds independent draws; estimates unbiased for any "
                                 "distribution; F test and ICC interval assume normal effects and errors (interval "
-                                "exact for equal seeds a set, approximate otherwise)"})
+                                f"exact for equal seeds a set, approximate otherwise); {icc_coverage_words()}"})
     return pd.DataFrame(rows, columns=COLUMNS)

@@ -230,3 +230,82 @@ def test_across_tasks_a_claim_decided_at_alpha_stays_open_until_alpha_over_t() -
     single = audit_mod.audit(_collection(), selections_table(_collection().runs), Settings(), {"differ": "differ"}, None,
                              SEQUENTIAL, (0, 1, 2, 3), tasks=("Ant",))
     pd.testing.assert_frame_equal(single.claims, _audit(SEQUENTIAL).claims)
+
+
+def _member_sets(names: list[str], envs: tuple[str, ...] = ("Ant",), terms: tuple[int, ...] = (1, 6)) -> Collection:
+    """The fixture's runs at ``terms`` on each of the member sets ``names`` of its "differ" scenario (as
+    ``scenarios.per_seed`` names them: "differ-s0", ...), on each of ``envs``: the same runs in every set."""
+    base = _collection()
+    c = Collection()
+    for env in envs:
+        for name in names:
+            c.scenarios.setdefault(env, {})[name] = dict(base.scenarios["Ant"]["differ"], name=name)
+            c.runs.extend(dataclasses.replace(r, env=env, scenario=name, label=r.label.replace("differ", name))
+                          for r in base.runs if r.term in terms)
+    return c
+
+
+def _frozen_on(result, env: str, scenario: str) -> dict[str, tuple[int, int]]:
+    """claim -> (the wave, the seeds) of its headline on ``env``'s member set ``scenario``."""
+    t = result.claims
+    heads = t[t.headline & (t.env == env) & (t.scenario == scenario)].set_index("claim_id")
+    return {cid: (int(heads.loc[cid, "wave"]), int(heads.loc[cid, "n"])) for cid in heads.index}
+
+
+def test_across_member_sets_a_claim_decided_at_alpha_stays_open_until_alpha_over_s() -> None:
+    from picker.stats.claims.across import across_sets_table
+
+    names = ["differ-s0", "differ-s1"]
+    c = _member_sets(names)
+    rules = {name: "differ" for name in names}
+    alone, result = (audit_mod.audit(c, selections_table(c.runs), Settings(), rules, None, SEQUENTIAL, (0, 1, 2, 3),
+                                     sets=sets) for sets in (None, {"differ": names}))
+    # each set alone freezes as the fixture does on one scenario; over S = 2 sets, C1 and C2 are kept open until
+    # alpha / 2 (9 of 10, 12 of 14), as across two tasks; C3's 6 of 6 is already there
+    for name in names:
+        assert _frozen_on(alone, "Ant", name) == {"C1": (2, 8), "C2": (4, 12), "C3": (1, 6)}
+        assert _frozen_on(result, "Ant", name) == {"C1": (3, 10), "C2": (5, 14), "C3": (1, 6)}
+    waves = result.waves.set_index("wave")
+    assert "C1 Ant/differ-s1/paper (decided at alpha, open at alpha / 2 across member sets)" in waves.loc[2, "pursued"]
+    assert waves.loc[5, "stop"] == "every claim decided"
+    looks = replace(Settings(), looks=SEQUENTIAL.looks((0, 1, 2, 3)))
+    for claims_table, supported in ((alone.claims, "inconclusive"), (result.claims, "supported")):
+        # "on at least one member set" needs a set supported at alpha / S: only the audit that kept them open answers
+        across = across_sets_table(claims_table, looks, {"differ": names}).set_index("claim_id")
+        assert list(across.loc[["C1", "C2"], "at_least_one_set"]) == [supported] * 2
+        assert list(across.loc[["C1", "C2"], "every_set"]) == ["supported"] * 2
+    # a family of one member set: nothing changes (S = 1, alpha / S = alpha)
+    single = audit_mod.audit(_collection(), selections_table(_collection().runs), Settings(), {"differ": "differ"},
+                             None, SEQUENTIAL, (0, 1, 2, 3), sets={"differ": ["differ"]})
+    reference = _audit(SEQUENTIAL)
+    pd.testing.assert_frame_equal(single.claims, reference.claims)
+    pd.testing.assert_frame_equal(single.waves, reference.waves)
+
+
+def test_with_tasks_and_member_sets_a_claim_stays_open_while_either_question_could_gain() -> None:
+    from picker.stats.claims.across import SETS, TASKS, across_sets_table, across_tasks_table
+
+    # two tasks of three member sets each, k6 pickers only (C1 and C3), the audit to 12 seeds: C1, decided at alpha
+    # at 7 of 8, could reach alpha / 2 (T = 2 tasks: 9 of 10) but not alpha / 3 (S = 3 sets) by 12 agreeing seeds,
+    # so it is kept open for the tasks' question alone and closes at 10, where it is at alpha / 2
+    names, envs = ["differ-s0", "differ-s1", "differ-s2"], ("Ant", "Hop")
+    c = _member_sets(names, envs, terms=(6,))
+    plan = Audit(sequential=True, wave=2, max_seeds=12, max_cpu_hours=100.0)
+    result = audit_mod.audit(c, selections_table(c.runs), Settings(), {name: "differ" for name in names}, None, plan,
+                             (0, 1, 2, 3), tasks=envs, sets={"differ": names})
+    for env in envs:
+        for name in names:
+            assert _frozen_on(result, env, name) == {"C1": (3, 10), "C3": (1, 6)}
+    pursued = result.waves.set_index("wave").loc[2, "pursued"]
+    assert "C1 Hop/differ-s2/paper (decided at alpha, open at alpha / 2 across tasks)" in pursued
+    assert "across member sets" not in pursued
+    looks = replace(Settings(), looks=plan.looks((0, 1, 2, 3)))
+    tasks = across_tasks_table(result.claims, looks, envs).set_index(["claim_id", "scenario"])
+    assert tasks.loc[("C1", "differ-s0"), "at_least_one_task"] == "supported"
+    sets = across_sets_table(result.claims, looks, {"differ": names}).set_index(["claim_id", "env"])
+    assert sets.loc[("C1", "Ant"), "at_least_one_set"] == "inconclusive"  # alpha / 3 was out of reach
+    assert sets.loc[("C1", "Ant"), "every_set"] == "supported"
+    # a claim open for both questions is named with both levels, tasks first
+    key = ("C1", "Ant", "differ-s0", "paper")
+    assert audit_mod._label(key, {key: ((TASKS, 2), (SETS, 3))}) == (
+        "C1 Ant/differ-s0/paper (decided at alpha, open at alpha / 2 across tasks and alpha / 3 across member sets)")

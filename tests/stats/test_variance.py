@@ -1,5 +1,6 @@
 """The variance split (picker/stats/variance.py): a hand-computed fixture, recovery of a known split on simulated
-two-level data (unequal seeds a set), the ICC interval's coverage, and the degenerate designs."""
+two-level data (unequal seeds a set), the ICC interval's coverage on normal data, and the degenerate designs. Its
+coverage on the other shapes, at every size it meets: tests/stats/test_variance_coverage.py."""
 
 from __future__ import annotations
 

@@ -33,7 +33,10 @@ in claims.csv as a scenario's are. A member set is a *stratum* as a task is, so 
 over the S member sets of one scenario family on one env (:func:`across_sets_table`, with :data:`SETS` where the
 task table has :data:`TASKS`): "on every member set", "on at least one" (each at alpha / S) and k of S. The
 verdicts are over the sets *built*, each judged on its own picker seeds; they say how far a verdict holds for
-other members drawn the same way, not for every member set the training could make (S is small).
+other members drawn the same way, not for every member set the training could make (S is small). As for tasks,
+the sequential audit keeps a member set's claim decided at alpha open while agreeing seeds could take it to
+alpha / S (:func:`open_across` over the family's sets; with tasks too, open while either question could gain:
+:func:`picker.stats.audit.audit`). The error rates at S = 2..5: tests/stats/test_across_sets.py.
 """
 
 from __future__ import annotations
@@ -137,11 +140,12 @@ class TaskHeadline:
 
 
 def open_across(task: TaskHeadline, t: int, alpha: float) -> bool:
-    """Whether the sequential audit keeps ``task``'s claim open for the question across ``t`` tasks: its headline
-    is decided at ``alpha`` but not at ``alpha / t`` (what "on at least one task" needs to be supported, and "on
-    every task" to be not supported), and agreeing seeds at a later planned look would decide it there (each
-    part's runs all beyond for a supported headline, none beyond for a not-supported one). False for one task, a
-    fixed design, an open headline (the audit's own rule pursues it) and a headline without counts."""
+    """Whether the sequential audit keeps ``task``'s claim open for the question across ``t`` strata (tasks, or the
+    member sets of a family: :class:`Stratum`): its headline is decided at ``alpha`` but not at ``alpha / t`` (what
+    "on at least one" needs to be supported, and "on every" to be not supported), and agreeing seeds at a later
+    planned look would decide it there (each part's runs all beyond for a supported headline, none beyond for a
+    not-supported one). False for one stratum, a fixed design, an open headline (the audit's own rule pursues it)
+    and a headline without counts."""
     if t < 2 or not task.counts or not task.looks or task.verdict == "inconclusive":
         return False
     target = alpha / t
