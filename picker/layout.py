@@ -243,7 +243,7 @@ TABLES: dict[str, Table] = {
     "timeline_q": Table(("env", "scenario", "variant", "term", "seed", "episode", "step", "member", "q"),
                         may_be_empty=True),
     # ---- across tasks (envs): only for a config whose claims run on >= 2 envs (picker/stats/claims/across.py,
-    # picker/stats/tasks.py) ----
+    # picker/stats/rliable_tasks.py) ----
     "claims_across_tasks": Table(("claim_id", "claim", "scenario", "variant", "question", "n_tasks", "supported",
                                   "not_supported", "inconclusive", "absent", "tasks", "headline", "every_task",
                                   "at_least_one_task", "supported_corrected", "alpha", "false_supports_bound",
@@ -257,11 +257,19 @@ TABLES: dict[str, Table] = {
     "profiles_across_tasks": Table(("scenario", "label", "tau", "fraction", "ci_low", "ci_high", "n_runs", "n_tasks",
                                     "tasks", "status"), may_be_empty=True, across_tasks=True),
     # ---- across member sets: only for a config with scenarios.per_seed (picker/stats/claims/across.py,
-    # picker/stats/variance.py) ----
+    # picker/stats/rliable_tasks.py, picker/stats/variance.py) ----
     "claims_across_sets": Table(("claim_id", "claim", "env", "scenario", "variant", "question", "n_sets", "supported",
                                  "not_supported", "inconclusive", "absent", "sets", "headline", "every_set",
                                  "at_least_one_set", "supported_corrected", "alpha", "false_supports_bound", "method",
                                  "assumes", "detail"), may_be_empty=True, across_sets=True),
+    "aggregates_across_sets": Table(("env", "scenario", "label", "kind", "variant", "term", "metric", "estimate",
+                                     "ci_low", "ci_high", "n_runs", "n_sets", "sets", "seeds", "normalization",
+                                     "status"), may_be_empty=True, across_sets=True),
+    "improvement_across_sets": Table(("env", "scenario", "label", "variant", "term", "baseline", "probability",
+                                      "ci_low", "ci_high", "n_a", "n_b", "n_sets", "sets", "status"),
+                                     may_be_empty=True, across_sets=True),
+    "profiles_across_sets": Table(("env", "scenario", "label", "tau", "fraction", "ci_low", "ci_high", "n_runs",
+                                   "n_sets", "sets", "status"), may_be_empty=True, across_sets=True),
     "variance_split": Table(("env", "family", "variant", "term", "n_sets", "n_runs", "n0", "msb", "msw", "between_raw",
                              "between", "within", "icc", "truncated", "f_p_value", "note", "icc_low", "icc_high",
                              "seeds_per_set", "set_cost", "n_opt", "advice", "method", "assumes"),

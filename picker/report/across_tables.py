@@ -1,11 +1,14 @@
 """The report's tables across tasks (envs), for a config whose claims run on two envs or more: the verdict board's
-lines, the claims across tasks, and rliable's aggregates and probability of improvement across tasks.
+lines, the claims across tasks, and rliable's aggregates and probability of improvement across tasks; and the same
+across member sets (config ``scenarios.per_seed``), each builder given the view of its strata (:data:`TASK_VIEW`,
+:data:`SET_VIEW`).
 
-Each reads one of the stats stage's across-task tables as it is (claims_across_tasks.csv from
+Each reads one of the stats stage's across tables as it is (claims_across_tasks.csv from
 :mod:`picker.stats.claims.across`; aggregates_across_tasks.csv and improvement_across_tasks.csv from
-:mod:`picker.stats.rliable_tasks`) and computes nothing: the multiplicity words are the tables' ``method`` and
-``assumes``, the rliable captions carry their ``status``. A single-env config writes none of these tables, the
-loader gives them empty (:mod:`picker.report.data`), every builder here returns None, and nothing of them shows.
+:mod:`picker.stats.rliable_tasks`; their ``_across_sets`` twins) and computes nothing: the multiplicity words are
+the tables' ``method`` and ``assumes``, the rliable captions carry their ``status``. A single-env config writes
+none of the across-task tables (one without member sets none of the across-set ones), the loader gives them empty
+(:mod:`picker.report.data`), every builder here returns None, and nothing of them shows.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from picker.report.data import StatsBundle, confidence, confidence_percent, is_m
 from picker.report.extension_tables import improvement_cells, metric_rows
 from picker.report.formatting import Cell, Table, as_float, fmt, fmt_int, int_cell, text_cell
 from picker.stats.claims.across import SETS, TASKS, Stratum
+from picker.stats.rliable_tasks import OVER_SETS, OVER_TASKS, Over
 
 #: the across-task tables the report reads (picker/layout.py: ``across_tasks=True``)
 ACROSS_TABLES = ("claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks",
@@ -81,8 +85,10 @@ def across_anchor(r: pd.Series, stratum: Stratum = TASKS) -> str:
 
 @dataclass(frozen=True)
 class AcrossView:
-    """How the report shows one across table: the stats table it reads, its strata's words (:class:`Stratum`), the
-    ids and titles of its board lines and of its section, and the board caption's first sentence."""
+    """How the report shows the across tables of one kind of strata: the claims table it reads, its strata's words
+    (:class:`Stratum`), the ids and titles of its board lines and of its section, the board caption's first
+    sentence, and its rliable tables (:class:`picker.stats.rliable_tasks.Over`) with what the captions say a
+    configuration is normalised by in each stratum (``normalised_by``, after "normalised per task")."""
 
     table: str
     stratum: Stratum
@@ -90,6 +96,21 @@ class AcrossView:
     title: str
     section: str
     board_lead: str
+    over: Over = OVER_TASKS
+    normalised_by: str = ""
+
+    @property
+    def aggregates(self) -> str:
+        """aggregates_across_tasks (aggregates_across_sets)."""
+        return self.over.tables[0]
+
+    @property
+    def improvement(self) -> str:
+        return self.over.tables[1]
+
+    @property
+    def profiles(self) -> str:
+        return self.over.tables[2]
 
 
 #: claims_across_tasks.csv: one line per (claim, scenario, variant) over the tasks (envs)
@@ -105,7 +126,8 @@ SET_VIEW = AcrossView("claims_across_sets", SETS, "board_sets", "Across member s
                       "alone, with its own picker seeds): each set's headline verdict above (its sign test at "
                       "{alpha:g}) counted; a set not built (its members not split by the rule) or without a "
                       "headline is absent, neither tested nor a failure. The verdicts are over the sets built, "
-                      "not over every member set the training could make. ")
+                      "not over every member set the training could make. ",
+                      OVER_SETS, ", each by its own best member and the env's random actions")
 
 
 def across_board_table(stats: StatsBundle, meta: dict[str, Any], view: AcrossView = TASK_VIEW) -> Table | None:
@@ -167,46 +189,62 @@ def claims_across_table(stats: StatsBundle, meta: dict[str, Any], view: AcrossVi
                  row_ids=[across_anchor(r, stratum) for _, r in across.iterrows()])
 
 
-def normalization_sentence(frame: pd.DataFrame) -> str:
-    """Each scenario's per-task normalisation, as the table's ``normalization`` column names it."""
-    parts = [f"{scenario}: {'; '.join(unique_text(group, 'normalization'))}"
-             for scenario, group in frame.groupby("scenario", sort=False)]
-    return "Normalised per task as " + " | ".join(parts) + "." if parts else ""
+def normalization_sentence(frame: pd.DataFrame, view: AcrossView = TASK_VIEW) -> str:
+    """Each scenario's per-task normalisation (across member sets: each env's family's, per set), as the table's
+    ``normalization`` column names it."""
+    keys = ["scenario"] if view.stratum is TASKS else ["env", "scenario"]
+    parts = [f"{' '.join(map(str, key if isinstance(key, tuple) else (key,)))}: "
+             f"{'; '.join(unique_text(group, 'normalization'))}"
+             for key, group in frame.groupby(keys, sort=False)]
+    how = f"{view.normalised_by}," if view.normalised_by else ""
+    return f"Normalised per {view.stratum.noun}{how} as " + " | ".join(parts) + "." if parts else ""
 
 
-def aggregates_across_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
-    """rliable's aggregates across tasks: one row per (scenario, label), IQM and optimality gap with their
-    intervals; None without rows."""
-    agg = stats["aggregates_across_tasks"]
+def _rliable_frame(stats: StatsBundle, name: str) -> pd.DataFrame:
+    """An rliable table across strata, empty when the stats stage wrote none."""
+    return stats[name] if name in stats.tables else pd.DataFrame()
+
+
+def aggregates_across_table(stats: StatsBundle, meta: dict[str, Any], view: AcrossView = TASK_VIEW) -> Table | None:
+    """rliable's aggregates across tasks (``view``: :data:`TASK_VIEW`) or member sets (:data:`SET_VIEW`): one row per
+    (scenario, label), IQM and optimality gap with their intervals; None without rows."""
+    agg = _rliable_frame(stats, view.aggregates)
     if agg.empty:
         return None
+    stratum, runs = view.stratum, view.over.runs
+    n, many = stratum.noun, stratum.plural
     metrics = [m for m in ACROSS_METRICS if m in set(agg["metric"])]
-    rows = metric_rows(agg, metrics, "tasks")
-    caption = (f"rliable aggregates across tasks: for each scenario run on two tasks or more, each configuration's "
-               f"normalised final scores as a matrix of runs (the seeds every task has, in order) by tasks, with "
+    rows = metric_rows(agg, metrics, f"{stratum.column}s")
+    which = ("run on two tasks or more" if stratum is TASKS
+             else "with two member sets or more built on an env")
+    caption = (f"rliable aggregates across {many}: for each scenario {which}, each configuration's "
+               f"normalised final scores as a matrix of {runs} (the seeds every {n} has, in order) by {many}, with "
                f"{confidence_percent(meta)}% stratified bootstrap intervals ({meta.get('bootstrap_reps', '?')} "
-               f"resamples of runs within each task). IQM: interquartile mean; optimality gap: mean shortfall below "
-               f"1 (lower is better); best-member: on each task that task's best member. "
-               + normalization_sentence(agg) + " " + status_sentence(agg))
-    return Table(id="aggregates_across_tasks", title="Aggregate performance across tasks (rliable)", caption=caption,
-                 columns=["scenario", "label", *[ACROSS_METRICS[m] for m in metrics], "runs", "tasks"], rows=rows,
+               f"resamples of {runs} within each {n}). IQM: interquartile mean; optimality gap: mean shortfall below "
+               f"1 (lower is better); best-member: on each {n} that {n}'s best member. "
+               + normalization_sentence(agg, view) + " " + status_sentence(agg))
+    return Table(id=view.aggregates, title=f"Aggregate performance across {many} (rliable)", caption=caption,
+                 columns=["scenario", "label", *[ACROSS_METRICS[m] for m in metrics], runs, many], rows=rows,
                  align="ll" + "r" * (len(metrics) + 1) + "l")
 
 
-def improvement_across_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
-    """rliable's probability of improvement across tasks of each picker over each task's best member and the random
-    picker at its term; None without rows."""
-    imp = stats["improvement_across_tasks"]
+def improvement_across_table(stats: StatsBundle, meta: dict[str, Any], view: AcrossView = TASK_VIEW) -> Table | None:
+    """rliable's probability of improvement across tasks (``view``: :data:`TASK_VIEW`) or member sets
+    (:data:`SET_VIEW`) of each picker over each stratum's best member and the random picker at its term; None without
+    rows."""
+    imp = _rliable_frame(stats, view.improvement)
     if imp.empty:
         return None
+    stratum, runs = view.stratum, view.over.runs
+    n, many = stratum.noun, stratum.plural
     rows = [improvement_cells(r) + [
              Cell(f"{fmt_int(r['n_a'])}/{fmt_int(r['n_b'])}", {"n_a": as_float(r["n_a"]), "n_b": as_float(r["n_b"])}),
-             text_cell(r["tasks"])] for _, r in imp.iterrows()]
-    return Table(id="improvement_across_tasks", title="Probability of improvement across tasks",
-                 caption=(f"P(X > Y) across tasks: on each task the probability that a run of the picker scores above "
-                          f"a run of the baseline (Mann-Whitney form, ties one half), averaged over the tasks "
-                          f"(rliable), with a {confidence_percent(meta)}% stratified bootstrap interval (runs of each "
-                          f"resampled within each task). Baselines: each task's best member, and the random picker at "
-                          f"the same term. " + status_sentence(imp)),
-                 columns=["scenario", "picker", "baseline", "P(improvement)", "runs", "tasks"], rows=rows,
+             text_cell(r[f"{stratum.column}s"])] for _, r in imp.iterrows()]
+    return Table(id=view.improvement, title=f"Probability of improvement across {many}",
+                 caption=(f"P(X > Y) across {many}: on each {n} the probability that a run of the picker scores "
+                          f"above a run of the baseline (Mann-Whitney form, ties one half), averaged over the {many} "
+                          f"(rliable), with a {confidence_percent(meta)}% stratified bootstrap interval ({runs} of "
+                          f"each resampled within each {n}). Baselines: each {n}'s best member, and the random picker "
+                          f"at the same term. " + status_sentence(imp)),
+                 columns=["scenario", "picker", "baseline", "P(improvement)", runs, many], rows=rows,
                  align="lllrrl")

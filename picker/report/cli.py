@@ -42,6 +42,8 @@ class Args:
     """git work tree whose commit the report records"""
     no_pdf: bool = False
     """write report.tex but do not compile it"""
+    jobs: int = 1
+    """processes that draw the figures (the report rule's threads); the same files in any number"""
     videos: list[str] | None = None
     """the videos stage's mp4s (results/videos/...; poster and stills PNGs beside each) to embed"""
 
@@ -57,6 +59,8 @@ def main(argv: list[str]) -> int:
     logs = ([Path(p) for p in args.logs] if args.logs is not None
             else [Path(log) for p in benchmarks if (log := job_log(p)) is not None and Path(log).is_file()])
     try:
+        if args.jobs < 1:
+            raise ReportError(f"--jobs {args.jobs}: the processes that draw the figures must be 1 or more")
         for option, paths in (("--benchmarks", benchmarks), ("--logs", logs)):
             missing = [str(p) for p in paths if not p.exists()]
             if missing:
@@ -64,7 +68,8 @@ def main(argv: list[str]) -> int:
                                   + (f" and {len(missing) - 5} more" if len(missing) > 5 else ""))
         stats = load_stats(args.stats_dir)
         provenance = collect(args.config_json, benchmarks, stats.files, repo=args.repo, logs=logs)
-        paths = render(stats, provenance, args.out_dir, args.templates, pdf=not args.no_pdf, videos=args.videos or [])
+        paths = render(stats, provenance, args.out_dir, args.templates, pdf=not args.no_pdf, videos=args.videos or [],
+                       jobs=args.jobs)
     except ReportError as exc:
         print(f"report: {exc}", file=sys.stderr)
         return 1

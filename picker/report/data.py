@@ -99,8 +99,10 @@ def _within_tolerance(path: Path, value: Any) -> bool | None:
                       f"(no expected_return configured)")
 
 
-#: per-env tables whose rows the report shows by ``label`` (and ``baseline``), grouped by scenario and label
-TASK_LABELLED = ("aggregates", "improvement", "profiles", "efficiency", "tests")
+#: per-env tables whose rows the report shows by ``label`` (and ``baseline``), grouped by scenario and label (the
+#: rliable tables across member sets are per env too)
+TASK_LABELLED = ("aggregates", "improvement", "profiles", "efficiency", "tests", "aggregates_across_sets",
+                 "improvement_across_sets", "profiles_across_sets")
 
 
 def _name_tasks(tables: dict[str, pd.DataFrame]) -> None:

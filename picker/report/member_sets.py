@@ -1,9 +1,12 @@
 """The report's member sets, for a config with ``scenarios.per_seed`` (one member set of each scenario per
 sub-policy training seed: ``similar-s0``, ``similar-s1``, ...): the verdict board's lines across member sets, the
-section's table of each set's members beside its verdicts, the claims across sets, and the variance split.
+section's table of each set's members beside its verdicts, the claims across sets, rliable across sets, and the
+variance split.
 
-Each reads what the stats stage wrote and computes nothing: the board lines and the claims across sets are the
-across-task builders of :mod:`picker.report.across_tables` over claims_across_sets.csv (:data:`SET_VIEW`); a set's
+Each reads what the stats stage wrote and computes nothing: the board lines, the claims across sets and rliable's
+aggregates, profiles and probability of improvement across sets are the across-task builders of
+:mod:`picker.report.across_tables` and :mod:`picker.report.across_figures` over the across-set tables
+(:data:`SET_VIEW`); a set's
 members are its scenario record's (algorithm, network, checkpoint step, evaluation mean: what the scenarios stage
 chose it by), its verdicts its claims.csv headline rows, its split check its scenario_checks.csv row; the variance
 split is variance_split.csv (:mod:`picker.stats.variance`), with its own ``method`` and ``assumes``. Without member
@@ -22,8 +25,9 @@ from picker.report.formatting import Cell, Table, as_float, fmt, fmt_int, fmt_si
 
 #: the id of the member-set section (its HTML anchor, its LaTeX label ``sec:<id>``)
 SECTION_ID = SET_VIEW.section
-#: the ids of the section's tables, in order
-SET_TABLES = ("member_sets", "claims_across_sets", "variance_split")
+#: the ids of the section's tables and figures, in order
+SET_ITEMS = ("member_sets", "claims_across_sets", SET_VIEW.aggregates, SET_VIEW.profiles, SET_VIEW.improvement,
+             "variance_split")
 
 
 def board_sets_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | None:
@@ -140,7 +144,7 @@ def variance_split_table(stats: StatsBundle, meta: dict[str, Any]) -> Table | No
                f"{confidence_percent(meta)}% interval; F test p: of no between-set variance. Set cost: what a new "
                f"member set costs beyond its picker seeds, in picker seeds (the job-cost model); advice: Cochran's "
                f"cost-optimal picker seeds a set, sqrt(set cost × within / between), against this design's. With "
-               f"few member sets the between-set estimate is itself uncertain: the interval says how much. "
+               f"few member sets the between-set estimate is itself uncertain: the interval says how much, for normal returns (on other shapes it under-covers: each row's note gives the worst measured coverage). "
                f"Method: {methods}. Assumes: {assumes}.")
     return Table(id="variance_split", title="Where the variance is: between member sets and within a set",
                  caption=caption,

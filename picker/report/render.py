@@ -29,7 +29,7 @@ from picker.report.extension_figures import timeline_id, timeline_keys
 from picker.report.figures import build_figures
 from picker.report.formatting import Table
 from picker.report.member_sets import SECTION_ID as SETS_SECTION
-from picker.report.member_sets import SET_TABLES
+from picker.report.member_sets import SET_ITEMS
 from picker.report.latex import LONG_TABLE_ROWS, compile_pdf, latex_env, latex_parts, latex_tabular
 from picker.report.plotting import Figure
 from picker.report.provenance import STAGES_CAPTION, Provenance
@@ -248,15 +248,18 @@ def _across_section(pick: Pick) -> Section:
 
 def _sets_section(pick: Pick) -> Section:
     """The member sets (``scenarios.per_seed``): each set's members beside its verdicts, the claims across sets,
-    and the variance split between sets and picker seeds."""
+    rliable across sets (descriptive, their captions say so) and the variance split between sets and picker
+    seeds."""
     return Section(SETS_SECTION, "Across member sets",
                    "This config builds each scenario once per sub-policy training seed (scenarios.per_seed): a "
                    "member set of its own, chosen by the same rule from that seed's checkpoints alone, with its own "
                    "pickers and baselines at every term and picker seed. First each set's members beside its "
                    "headline verdicts; then each claim's verdicts counted over the sets, with the questions asked "
-                   "of them and their multiplicity explicit (on every member set, on at least one); last, how the "
-                   "picker's final return varies between member sets and between picker seeds of one set, and "
-                   "which of the two more compute should buy.", pick(*SET_TABLES))
+                   "of them and their multiplicity explicit (on every member set, on at least one); then rliable's "
+                   "statistics of normalised scores across the sets (descriptive: their percentile bootstrap's "
+                   "coverage is untested at these numbers of picker seeds and sets, and they decide nothing); last, "
+                   "how the picker's final return varies between member sets and between picker seeds of one set, "
+                   "and which of the two more compute should buy.", pick(*SET_ITEMS))
 
 
 def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[str, Table],
@@ -280,7 +283,7 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
         "claims_across_tasks", "aggregates_across_tasks", "profiles_across_tasks", "improvement_across_tasks"))
         else [])
     # shown only for a config with scenarios.per_seed (member sets)
-    member_sets = [_sets_section(pick)] if any(i in tables for i in SET_TABLES) else []
+    member_sets = [_sets_section(pick)] if any(i in figures or i in tables for i in SET_ITEMS) else []
     return [
         *failed,
         Section("claims", "Claims audit",
@@ -345,8 +348,9 @@ def _context(stats: StatsBundle, provenance: Provenance, tables: dict[str, Table
 
 
 def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, templates: str | Path = TEMPLATES,
-           pdf: bool = True, videos: list[str | Path] = ()) -> dict[str, Path]:
-    """Write the whole report into ``out_dir``; return the written paths by name."""
+           pdf: bool = True, videos: list[str | Path] = (), jobs: int = 1) -> dict[str, Path]:
+    """Write the whole report into ``out_dir``; return the written paths by name. ``jobs``: processes that draw the
+    figures (the same files in any number)."""
     out = Path(out_dir)
     templates = Path(templates)
     if not (templates / "report.html.j2").exists() or not (templates / "report.tex.j2").exists():
@@ -355,7 +359,7 @@ def render(stats: StatsBundle, provenance: Provenance, out_dir: str | Path, temp
     stats = with_member_sets(stats, provenance.typed_config.member_sets)  # {} without scenarios.per_seed
     roles = scenario_roles(provenance.typed_config, stats)
     tables = build_tables(stats, roles)
-    figures = build_figures(stats, out / "figures", roles)
+    figures = build_figures(stats, out / "figures", roles, jobs=jobs)
     sections = build_sections(stats, figures, tables, roles)
     if watched:
         sections.append(Section("videos", "Watch the runs",

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from picker.report.across_tables import (across_board_table, aggregates_across_table, claims_across_table,
+from picker.report.across_tables import (SET_VIEW, across_board_table, aggregates_across_table, claims_across_table,
                                          improvement_across_table)
 from picker.report.board import board_table
 from picker.report.claim_tables import claims_levels_table, claims_table, waves_table
@@ -40,5 +40,6 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
             improvement_across_table(stats, meta),
             # across member sets (scenarios.per_seed): None without member sets
             board_sets_table(stats, meta), member_sets_table(stats, meta), claims_across_sets_table(stats, meta),
+            aggregates_across_table(stats, meta, SET_VIEW), improvement_across_table(stats, meta, SET_VIEW),
             variance_split_table(stats, meta)]
     return {t.id: t for t in out if t is not None}

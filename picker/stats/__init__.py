@@ -242,6 +242,15 @@ claims_across_sets.csv
     columns of claims_across_tasks.csv with ``task`` read as ``set`` (``n_sets`` = S, ``sets``, ``every_set``,
     ``at_least_one_set``) and the same three questions, each set a stratum: on every set (intersection-union, each
     at alpha), on at least one (alpha / S), k of S (at most S alpha wrongly supported). A set not built is absent.
+aggregates_across_sets.csv, improvement_across_sets.csv, profiles_across_sets.csv
+    rliable over (picker seeds x member sets) matrices of normalised scores (:mod:`.rliable_tasks`), per (``env``,
+    ``scenario`` family) with >= 2 member sets built on the env: the columns of the across-task tables with ``task``
+    read as ``set`` (``n_sets`` = S, ``sets``: the sets used), the labels named by the family (``similar/paper/k6``,
+    ``similar/best-member``: each set's own best member baseline, ``similar/random/k6``). Each set normalised by
+    its own best member and the env's random actions; a set not built or without a normalisation, a configuration
+    missing on a set and a picker seed missing on one are left out, and ``normalization`` names each. The
+    stratified bootstrap resamples picker seeds within each set. ``status`` on every row: "descriptive: percentile
+    bootstrap, coverage untested at n picker seeds x S member sets; decides nothing".
 variance_split.csv
     One row per (``env``, ``family``, ``variant``, ``term``) (:mod:`.variance`): the pickers' final returns (one a
     picker seed) split by a one-way random-effects ANOVA into ``between`` (member sets; ``between_raw`` before

@@ -26,7 +26,7 @@ from picker.stats import collect as collect_mod
 from picker.stats import tables
 from picker.stats import variance
 from picker.stats.claims.across import across_sets_table, across_tasks_table
-from picker.stats.rliable_tasks import rliable_across_tasks
+from picker.stats.rliable_tasks import rliable_across_sets, rliable_across_tasks
 from picker.stats.scenario_checks import not_built, scenario_checks_table
 from picker.stats.ingest import IngestError
 
@@ -101,7 +101,8 @@ def run_audit(config: Config, collection: collect_mod.Collection, upto: int | No
     return audit_mod.audit(collection, tables.selections_table(collection.runs) if selections is None else selections,
                            settings(config, collection) if s is None else s, rules, variants, config.audit,
                            config.picker_seeds, stages.job_seconds if stages else None,
-                           stages.first_wave_seconds() if stages else math.nan, upto, config.task_envs)
+                           stages.first_wave_seconds() if stages else math.nan, upto, config.task_envs,
+                           sets=config.member_sets)
 
 
 def member_set_costs(config: Config) -> dict[tuple[str, str], float]:
@@ -174,6 +175,7 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".", wor
         # across member sets (scenarios.per_seed): header only, and not written (written_tables), without them
         "claims_across_sets": across_sets_table(audited.claims, s, config.member_sets,
                                                 not_built(collection, *s.checks)),
+        **rliable_across_sets(collection, s, config.member_sets),
         "variance_split": variance_split_table(config, collection, s),
     }
     out["_meta"] = pd.DataFrame([{  # carried to stats.json, not written as a table

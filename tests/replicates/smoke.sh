@@ -80,6 +80,18 @@ for name in ("claims_across_sets", "variance_split"):
     tables[name] = pd.read_csv(path)
     if tables[name].empty:
         errors.append(f"{path} has no rows")
+# rliable across member sets (descriptive): rows wherever a family has >= 2 sets built on an env, none elsewhere
+families_built = [f for f, names in config.member_sets.items() if sum(built.get(n, False) for n in names) >= 2]
+for name in ("aggregates_across_sets", "improvement_across_sets", "profiles_across_sets"):
+    path = stats / f"{name}.csv"
+    if not path.exists():
+        errors.append(f"{path} is missing")
+        continue
+    tables[name] = frame = pd.read_csv(path)
+    if families_built and frame.empty:
+        errors.append(f"{path} has no rows, though {', '.join(families_built)} has >= 2 member sets built")
+    if "status" in frame and not frame["status"].astype(str).str.startswith("descriptive").all():
+        errors.append(f"{path}: a row's status is not descriptive")
 html = Path("results/report/report.html")
 tex = Path("results/report/report.tex")
 if not html.exists() or not tex.exists():
@@ -90,6 +102,9 @@ else:
                   'data-table="member_sets"', 'data-table="claims_across_sets"', 'data-table="variance_split"'):
         if words not in page:
             errors.append(f"report.html lacks {words}")
+    if families_built and not any(f'data-{kind}="{item}"' in page for kind in ("table", "figure")
+                                  for item in ("aggregates_across_sets", "profiles_across_sets")):
+        errors.append("report.html shows neither rliable table nor figure across member sets")
     if "Across member sets" not in latex or r"\label{sec:across_sets}" not in latex:
         errors.append("report.tex lacks the section Across member sets")
     across = tables.get("claims_across_sets")
@@ -101,9 +116,10 @@ if errors:
     print("; ".join(errors))
     sys.exit(1)
 across, split = tables["claims_across_sets"], tables["variance_split"]
+rliable = {n: len(tables[n]) for n in ("aggregates_across_sets", "improvement_across_sets", "profiles_across_sets")}
 print(f"{len(sets)} member sets ({sum(built.values())} built: "
       f"{', '.join(n for n in sets if built.get(n))}), {len(across)} claims across sets "
-      f"(on every set: {', '.join(f'{v} {k}' for k, v in across['every_set'].value_counts().items())}), {len(split)} variance-split rows, report section "
+      f"(on every set: {', '.join(f'{v} {k}' for k, v in across['every_set'].value_counts().items())}), {len(split)} variance-split rows, rliable rows across sets {rliable}, report section "
       f"and {len(across)} board lines")
 PY
 ) || fail "$summary"

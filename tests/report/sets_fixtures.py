@@ -6,7 +6,10 @@ Every per-scenario table's rows of ``similar`` (``differ``) are given to ``simil
 the seed-1 set, except that ``differ-s1`` is not built (scenario_checks.csv says why; it has no claims rows, so it
 is absent across sets) and C1's headline on ``similar-s1`` is not supported. claims_across_sets.csv comes from
 :func:`picker.stats.claims.across.across_sets_table`, variance_split.csv from
-:func:`picker.stats.variance.variance_split_table` on two sets of three picker seeds with a known split.
+:func:`picker.stats.variance.variance_split_table` on two sets of three picker seeds with a known split, and
+aggregates_ / improvement_ / profiles_across_sets.csv from :func:`picker.stats.rliable_tasks.rliable_across_sets` on
+a small collection (:func:`rliable_sets_collection`: the similar family's two sets; differ's one built set has no
+across).
 """
 
 from __future__ import annotations
@@ -21,6 +24,9 @@ import pandas as pd
 from picker import layout
 from picker.config import Config
 from picker.stats.claims.across import across_sets_table
+from picker.stats.collect import Collection
+from picker.stats.ingest import Run
+from picker.stats.rliable_tasks import rliable_across_sets
 from picker.stats.settings import Settings
 from picker.stats.variance import variance_split_table
 from report_fixtures import ENV, scenario_record, write_fixture
@@ -53,10 +59,31 @@ def variance_runs() -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def rliable_sets_collection(seeds: tuple[int, ...] = (0, 1, 2, 3)) -> Collection:
+    """Random actions at 0; on similar-s0 members ppo 100 and sac 80, on similar-s1 ppo 100 and sac 120 (each set
+    its own best member); on both, and on differ-s0 alone, pickers at terms 1 and 6 (50 + 10 seed, + 20 at term 6)
+    and random pickers (30 + seed)."""
+    c = Collection()
+    for name, members in (("similar-s0", {"ppo": 100.0, "sac": 80.0}), ("similar-s1", {"ppo": 100.0, "sac": 120.0}),
+                          ("differ-s0", {"ppo": 100.0, "sac": 20.0})):
+        for seed in seeds:
+            for member, level in members.items():
+                c.runs.append(Run("pipeline", ENV, "member", f"{name}/member-{member}", scenario=name, member=member,
+                                  seed=seed, final_returns=np.array([level + seed])))
+            for term in (1, 6):
+                c.runs.append(Run("pipeline", ENV, "picker", f"{name}/paper/k{term}", scenario=name, variant="paper",
+                                  term=term, seed=seed, final_returns=np.array([50.0 + 10 * seed + 20 * (term == 6)])))
+                c.runs.append(Run("pipeline", ENV, "random_picker", f"{name}/random/k{term}", scenario=name,
+                                  term=term, seed=seed, final_returns=np.array([30.0 + seed])))
+    c.runs += [Run("pipeline", ENV, "random_actions", "random-actions", seed=seed, final_returns=np.array([0.0]))
+               for seed in seeds]
+    return c
+
+
 def write_sets_fixture(root: Path, **kw: Any) -> dict[str, Any]:
     """:func:`report_fixtures.write_fixture` with member sets: config ``scenarios.per_seed`` and seeds 0-1, the
-    per-scenario tables on the sets, four scenario records, scenario_checks.csv, claims_across_sets.csv and
-    variance_split.csv (stats.json lists them all)."""
+    per-scenario tables on the sets, four scenario records, scenario_checks.csv, claims_across_sets.csv,
+    variance_split.csv and the three rliable tables across sets (stats.json lists them all)."""
     fx = write_fixture(root, **kw)
     stats_dir, tables = fx["stats_dir"], fx["tables"]
     written = {name: _per_set(name, frame) for name, frame in tables.items() if "scenario" in frame.columns}
@@ -70,6 +97,7 @@ def write_sets_fixture(root: Path, **kw: Any) -> dict[str, Any]:
     written["claims_across_sets"] = across_sets_table(claims, s, FAMILIES, UNBUILT)
     written["variance_split"] = variance_split_table(variance_runs(), set_costs={(ENV, "similar"): 4.0},
                                                      confidence=0.95)
+    written.update(rliable_across_sets(rliable_sets_collection(), s, FAMILIES))
     for name, frame in written.items():
         frame = frame.reindex(columns=list(frame.columns) + [c for c in layout.TABLES[name].columns
                                                              if c not in frame.columns])

@@ -3,7 +3,7 @@ tasks and the "Across tasks" section (claims, rliable's aggregates, profiles and
 captions saying they are descriptive), in HTML and LaTeX; for a single-env config, none of it.
 
 The two-env fixture's across-task tables are the stats stage's own (tests/report/across_fixtures.py). Only the
-across-task figures are drawn (the others are the single-env tests' business), to keep these tests short."""
+across figures are drawn (the others are the single-env tests' business), to keep these tests short."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import pytest
 from picker import layout
 from picker.report import render as render_mod
 from picker.report.across_figures import fig_aggregates_across, fig_profiles_across
-from picker.report.across_tables import ACROSS_TABLES, across_anchor
+from picker.report.across_tables import ACROSS_TABLES, SET_VIEW, TASK_VIEW, across_anchor
 from picker.report.data import load_stats
 from picker.report.plotting import set_style
 from picker.report.provenance import collect
@@ -32,17 +32,19 @@ from test_report_render import TableParser, compile_report
 ACROSS_WORDS = ("Across tasks", "across_tasks", "across tasks", "on every task", "on at least one task")
 
 
-def across_figures_only(stats, out, roles) -> dict:
-    """build_figures with only the across-task figures drawn."""
+def across_figures_only(stats, out, roles, jobs: int = 1) -> dict:
+    """build_figures with only the across figures drawn: across tasks and across member sets."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     set_style()
-    figures = [fig_aggregates_across(stats, out), fig_profiles_across(stats, out)]
+    figures = [draw(stats, out, view) for view in (TASK_VIEW, SET_VIEW)
+               for draw in (fig_aggregates_across, fig_profiles_across)]
     return {f.id: f for f in figures if f is not None}
 
 
 def _render(fx: dict, out: Path, pdf: bool = False, figures: bool = False) -> dict:
-    """``fx`` rendered into ``out``; ``figures``: every figure drawn, else only the across-task ones."""
+    """``fx`` rendered into ``out``; ``figures``: every figure drawn, else only the across ones (tasks, member
+    sets)."""
     stats = load_stats(fx["stats_dir"])
     with pytest.MonkeyPatch.context() as mp:
         if not figures:

@@ -41,7 +41,7 @@ def with_imports(tmp_path_factory: pytest.TempPathFactory) -> dict:
 @pytest.fixture
 def no_figures(monkeypatch: pytest.MonkeyPatch) -> None:
     """Figures have nothing to do with imports: skip drawing them where a test only looks at the section."""
-    monkeypatch.setattr(render_mod, "build_figures", lambda stats, out, roles: {})
+    monkeypatch.setattr(render_mod, "build_figures", lambda stats, out, roles, jobs=1: {})
 
 
 def _alerts(html: str) -> list[str]:

@@ -1,6 +1,7 @@
 """The report with member sets (config ``scenarios.per_seed``): the board's lines across member sets, the section
-"Across member sets" (each set's members beside its verdicts, the claims across sets, the variance split), the
-per-set selection figures and tables, and both HTML and LaTeX rendering; without member sets none of it shows."""
+"Across member sets" (each set's members beside its verdicts, the claims across sets, rliable across sets, the
+variance split), the per-set selection figures and tables, and both HTML and LaTeX rendering; without member sets
+none of it shows."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from picker.report.data import family_of, family_scenarios, with_member_sets
 from picker.report.member_sets import members_text
 from report_fixtures import write_fixture
 from sets_fixtures import FAMILIES, write_sets_fixture
-from test_report_across import _render
+from test_report_across import _caption, _render
 from test_report_render import TableParser, compile_report
 
 
@@ -75,6 +76,44 @@ def test_the_variance_split_is_shown_as_computed_with_its_caption(sets: dict) ->
         assert words in caption
 
 
+def test_rliable_across_member_sets_is_shown_as_computed_and_says_it_is_descriptive(sets: dict) -> None:
+    html, tex, tables = sets["html"], sets["tex"], sets["tables"]
+    section = html.split('<section id="across_sets">', 1)[1].split("</section>", 1)[0]
+    order = ['data-table="claims_across_sets"', 'data-figure="aggregates_across_sets"',
+             'data-table="aggregates_across_sets"', 'data-figure="profiles_across_sets"',
+             'data-table="improvement_across_sets"', 'data-table="variance_split"']
+    assert [section.index(item) for item in order] == sorted(section.index(item) for item in order)
+    for figure in ("aggregates_across_sets", "profiles_across_sets"):
+        assert (sets["out"] / "figures" / f"{figure}.pdf").read_bytes()[:5] == b"%PDF-"
+        assert f"figures/{figure}.pdf" in tex
+    assert "\\input{tables/aggregates_across_sets.tex}" in tex and "\\input{tables/improvement_across_sets.tex}" in tex
+    agg = tables["aggregates_across_sets"]
+    assert set(agg["scenario"]) == {"similar"} and set(agg["sets"]) == {"similar-s0 similar-s1"}  # differ: one set
+    rows = [r for r in sets["parsed"].tables["aggregates_across_sets"] if r]
+    assert [(r[0][0], r[1][0]) for r in rows] == list(agg[["scenario", "label"]].drop_duplicates().itertuples(
+        index=False, name=None))
+    iqm = agg[agg["metric"] == "iqm"].iloc[0]
+    cell = dict(rows[0][2][1])
+    assert (float(cell["data-value"]), float(cell["data-low"]), float(cell["data-high"])) == (
+        iqm["estimate"], iqm["ci_low"], iqm["ci_high"])
+    assert rows[0][-1][0] == "similar-s0 similar-s1" and rows[0][-2][0] == "4"
+    imp = [r for r in sets["parsed"].tables["improvement_across_sets"] if r]
+    assert len(imp) == len(tables["improvement_across_sets"]) > 0
+    for kind, item, source in [("table", "aggregates_across_sets", "aggregates_across_sets"),
+                               ("table", "improvement_across_sets", "improvement_across_sets"),
+                               ("figure", "aggregates_across_sets", "aggregates_across_sets"),
+                               ("figure", "profiles_across_sets", "profiles_across_sets")]:
+        caption = _caption(html, kind, item)
+        statuses = set(tables[source]["status"])
+        assert statuses == {"descriptive: percentile bootstrap, coverage untested at 4 picker seeds x 2 member sets; "
+                            "decides nothing"}
+        assert all(s in caption for s in statuses), (kind, item)
+        assert "member set" in caption and "task" not in caption, (kind, item)
+    caption = _caption(html, "table", "aggregates_across_sets")
+    assert "Normalised per member set, each by its own best member and the env's random actions, as" in caption
+    assert "best member sac" in caption and "best member ppo" in caption  # each set its own
+
+
 def test_selection_tables_and_paper_numbers_work_per_member_set(tmp_path: Path) -> None:
     fx = _render(write_sets_fixture(tmp_path / "fx", terms=(1, 6)), tmp_path / "out", figures=True)
     for name in ("differ-s0",):
@@ -89,7 +128,7 @@ def test_selection_tables_and_paper_numbers_work_per_member_set(tmp_path: Path) 
 def test_without_member_sets_nothing_of_them_shows(tmp_path: Path) -> None:
     fx = _render(write_fixture(tmp_path / "fx", terms=(1, 6)), tmp_path / "out")
     for words in ("Across member sets", 'id="across_sets"', "verdicts-across-sets", 'data-table="member_sets"',
-                  'data-table="variance_split"', 'data-table="board_sets"'):
+                  'data-table="variance_split"', 'data-table="board_sets"', "across_sets", "across member sets"):
         assert words not in fx["html"]
     assert "Across member sets" not in fx["tex"] and "sec:across_sets" not in fx["tex"]
 

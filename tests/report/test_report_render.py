@@ -322,9 +322,14 @@ def test_rendering_is_deterministic(rendered: dict) -> None:
     stats = load_stats(rendered["stats_dir"])
     prov = collect(rendered["config_json"], rendered["benchmarks"], stats.files, repo=rendered["root"],
                    logs=rendered["logs"])
-    again = render(stats, prov, rendered["root"] / "again", pdf=False, videos=rendered["videos"])
+    # again, with the figures drawn in two processes (the report rule's threads): the same bytes, figure by figure
+    again = render(stats, prov, rendered["root"] / "again", pdf=False, videos=rendered["videos"], jobs=2)
     assert again["html"].read_bytes() == rendered["paths"]["html"].read_bytes()
     assert again["tex"].read_bytes() == rendered["paths"]["tex"].read_bytes()
+    first = sorted(p.name for p in rendered["paths"]["figures"].iterdir())
+    assert first and first == sorted(p.name for p in again["figures"].iterdir())
+    for name in first:
+        assert (again["figures"] / name).read_bytes() == (rendered["paths"]["figures"] / name).read_bytes(), name
 
 
 def test_missing_column_names_file_and_column(tmp_path: Path) -> None:
@@ -422,6 +427,9 @@ def test_cli_reads_the_logs_beside_the_benchmarks(tmp_path: Path, capsys: pytest
             str(tmp_path / "out"), "--no-pdf", "--repo", str(tmp_path), "--benchmarks", *map(str, fx["benchmarks"])]
     assert report_cli.main([*args, "--logs", str(tmp_path / "logs" / "gone.log")]) == 1
     assert "--logs: files not found" in capsys.readouterr().err
+    assert report_cli.main([*args, "--jobs", "0"]) == 1  # refused before anything is read or drawn
+    assert "--jobs 0: the processes that draw the figures must be 1 or more" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
     assert report_cli.main(args) == 0  # without --logs: the log of each benchmark, where there is one
     html = (tmp_path / "out" / "report.html").read_text()
     assert "759.5" in html and "58.5 (1 of 1 from benchmark)" in html

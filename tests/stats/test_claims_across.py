@@ -223,7 +223,7 @@ def test_score_matrices_are_normalised_per_task_on_the_common_seeds() -> None:
     c.runs = [r for r in c.runs if not (r.env == "B" and r.seed == 3 and r.label == "similar/paper/k6")]  # a lost run
     by = {g.scenario: g for g in score_matrices(c, Settings(), ("A", "B"))}
     g = by["similar"]
-    assert g.tasks == ("A", "B") and set(g.matrices) == {"similar/paper/k1", "similar/paper/k6", "similar/random/k1",
+    assert g.strata == ("A", "B") and set(g.matrices) == {"similar/paper/k1", "similar/paper/k6", "similar/random/k1",
                                                          "similar/random/k6", "similar/best-member"}
     k6 = g.matrices["similar/paper/k6"]
     assert k6.seeds == (0, 1, 2) and k6.scores.shape == (3, 2)  # seed 3 is not on B: left out on both tasks
@@ -263,7 +263,7 @@ def test_a_task_without_a_normalisation_is_left_out_and_said() -> None:
     c = rliable_collection(envs=("A", "B", "C"))
     c.runs = [r for r in c.runs if not (r.env == "C" and r.kind == "random_actions")]
     g = {g.scenario: g for g in score_matrices(c, Settings(), ("A", "B", "C"))}["similar"]
-    assert g.tasks == ("A", "B") and "C left out (none: no random_actions runs" in g.normalization
+    assert g.strata == ("A", "B") and "C left out (none: no random_actions runs" in g.normalization
 
 
 def test_rliable_across_one_task_has_no_rows() -> None:

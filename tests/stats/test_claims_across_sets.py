@@ -119,5 +119,12 @@ def test_the_stats_stage_writes_the_across_set_tables_with_per_seed(tmp_path) ->
     assert list(split.term) == [1, 6] and set(split.n_sets) == {2} and set(split.n_runs) == {6}
     assert split.truncated.all() and (split.between == 0).all() and (split.icc == 0).all()
     assert (split.set_cost > 0).all() and split.advice.str.startswith("more picker seeds").all()
+    # rliable across the two sets: the family's labels, each set normalised by its own best member
+    aggregates = pd.read_csv(tmp_path / "stats/aggregates_across_sets.csv")
+    assert len(aggregates) and set(aggregates.scenario) == {"similar"} and set(aggregates.n_sets) == {2}
+    assert set(aggregates.sets) == {"similar-s0 similar-s1"} and aggregates.label.str.startswith("similar/").all()
+    assert aggregates.status.str.endswith("x 2 member sets; decides nothing").all()
+    assert "similar-s0: (score - " in aggregates.normalization.iloc[0]
     stats = json.loads((tmp_path / "stats/stats.json").read_text())
-    assert {"claims_across_sets", "variance_split"} <= set(stats["tables"])
+    assert {"claims_across_sets", "aggregates_across_sets", "improvement_across_sets", "profiles_across_sets",
+            "variance_split"} <= set(stats["tables"])

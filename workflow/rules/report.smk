@@ -43,11 +43,11 @@ rule report:
         "benchmarks/report.tsv"
     conda:
         "../envs/picker.yaml"
-    threads: 1
+    threads: 2  # the figures are drawn in this many processes (the same files in any number)
     resources:
         runtime=20,
         mem_mb=3000,
-        cpus_per_task=1,
+        cpus_per_task=2,
     shell:
         "python -m picker report --stats-dir $(dirname {input.stats}) --config-json {input.config}"
-        " --out-dir $(dirname {output.html}) --benchmarks {input.benchmarks} --logs {input.logs}{params.videos} > {log} 2>&1"
+        " --out-dir $(dirname {output.html}) --jobs {threads} --benchmarks {input.benchmarks} --logs {input.logs}{params.videos} > {log} 2>&1"
