@@ -76,9 +76,15 @@ class Stages:
     def scenario(self, wildcards: Any) -> Scenario:
         return self.config.scenarios[wildcards.scenario]
 
+    def scenario_algos(self, name: str) -> list[str]:
+        """The trained algos a similar/differ scenario draws its members from: its own ``algos``, else every one of
+        ``subpolicies.algos``."""
+        return list(self.config.scenarios[name].algos or self.config.algos)
+
     def scenario_members(self, name: str) -> list[str]:
-        """Member names of a scenario: listed in the config (slashes mapped to dashes), or one per trained algorithm."""
-        return member_names(list(self.config.scenarios[name].members) or list(self.config.algos))
+        """Member names of a scenario: listed in the config (slashes mapped to dashes), or one per algorithm it
+        draws from (:meth:`scenario_algos`)."""
+        return member_names(list(self.config.scenarios[name].members) or self.scenario_algos(name))
 
     # ---- sub-policies ----
     def train_budget(self, wildcards: Any) -> dict[str, int]:
@@ -155,15 +161,16 @@ class Stages:
 
     # ---- scenarios ----
     def scenario_summaries(self, wildcards: Any) -> list[str]:
-        """Summaries a scenario chooses from: every trained sub-policy's for similar/differ (a member set of
-        ``scenarios.per_seed``: those of its training seed alone); for ``fixed``,
+        """Summaries a scenario chooses from: for similar/differ every trained sub-policy's of the algos it draws
+        from (:meth:`scenario_algos`; a member set of ``scenarios.per_seed``: those of its training seed alone); for
+        ``fixed``,
         exactly its members' (trained runs and external ones), in member order.
 
         Raises :class:`ScenarioError` if a member has no summary for ``wildcards.env`` (an external
         sub-policy configured for another env)."""
         spec = self.scenario(wildcards)
         if spec.rule != "fixed":
-            return self.subpolicy_summaries(wildcards.env, seed=spec.member_seed)
+            return self.subpolicy_summaries(wildcards.env, seed=spec.member_seed, algos=self.scenario_algos(spec.name))
         out = []
         for given in spec.members:
             ref = parse_member(given, where=f"config scenarios.{spec.name}.members")
@@ -189,7 +196,9 @@ class Stages:
         if spec.rule == "fixed":
             return (f"--env {shlex.quote(wildcards.env)} --members " + " ".join(shlex.quote(m) for m in spec.members)
                     + observe)
-        args = "--algos " + " ".join(self.config.algos)
+        args = "--algos " + " ".join(self.scenario_algos(spec.name))
+        if spec.algos:  # recorded beside them, for the report; without them the command is as it was
+            args += " --subpolicy-algos " + " ".join(self.config.algos)
         if spec.rule == "differ":
             args += " --fractions " + " ".join(str(float(f)) for f in spec.fractions)
         return args + observe
@@ -294,11 +303,14 @@ class Stages:
     def _envs(self, env: str | None) -> list[str]:
         return [env] if env else list(self.config.envs)
 
-    def subpolicy_dirs(self, env: str | None = None, seed: int | None = None) -> list[str]:
-        """Run folders of the trained sub-policies (of ``env``; of training seed ``seed`` alone, None: every seed)."""
+    def subpolicy_dirs(self, env: str | None = None, seed: int | None = None,
+                       algos: Iterable[str] | None = None) -> list[str]:
+        """Run folders of the trained sub-policies (of ``env``; of training seed ``seed`` alone, None: every seed; of
+        ``algos`` alone, None: every trained algo), in config order."""
         c = self.config
+        wanted = set(c.algos if algos is None else algos)
         return [layout.SUBPOLICY_DIR.format(env=e, algo=a, arch=r, seed=s) for e in self._envs(env)
-                if e in c.subpolicy_envs for a in c.algos for r in c.archs for s in c.seeds
+                if e in c.subpolicy_envs for a in c.algos if a in wanted for r in c.archs for s in c.seeds
                 if seed is None or s == seed]
 
     def seeded_runs(self, seeds: Iterable[int], env: str | None = None) -> list[tuple[str, dict[str, Any]]]:
@@ -351,8 +363,9 @@ class Stages:
         """The failed.json of every configured run that diverged."""
         return [os.path.join(d, layout.FAILED_JSON) for d in self.subpolicy_dirs() + self.picker_dirs() if self.failed(d)]
 
-    def subpolicy_summaries(self, env: str | None = None, seed: int | None = None) -> list[str]:
-        return [f"{d}/summary.json" for d in self.subpolicy_dirs(env, seed) if not self.failed(d)]
+    def subpolicy_summaries(self, env: str | None = None, seed: int | None = None,
+                            algos: Iterable[str] | None = None) -> list[str]:
+        return [f"{d}/summary.json" for d in self.subpolicy_dirs(env, seed, algos) if not self.failed(d)]
 
     def external_for(self, env: str) -> list[dict[str, Any]]:
         """External sub-policies usable on ``env``: those naming no env, or naming this one (its spec name, or

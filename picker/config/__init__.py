@@ -294,7 +294,8 @@ class Config:
         scenarios = {
             name: Scenario(name=name, rule=spec["rule"], envs=tuple(spec.get("envs") or envs),
                            fractions=tuple(float(f) for f in spec.get("fractions") or ()),
-                           members=tuple(str(m) for m in spec.get("members") or ()), role=spec.get("role"),
+                           members=tuple(str(m) for m in spec.get("members") or ()),
+                           algos=tuple(str(a) for a in spec.get("algos") or ()), role=spec.get("role"),
                            oracle=bool(spec["oracle"]), member_observation=str(spec.get("member_observation") or "env"))
             for name, spec in scenario_entries(c.get("scenarios") or {}).items()}
         if per_seed(c.get("scenarios") or {}):

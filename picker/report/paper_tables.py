@@ -39,6 +39,39 @@ def _paper_value_any_term(paper: pd.DataFrame, quantity: str, member: str) -> fl
     return None if rows.empty else float(rows["value"].iloc[0])
 
 
+#: the paper's members of both its scenarios (Figs. 4-6: differ PPO 2024, TRPO 1000, SAC 557; similar PPO 996,
+#: TRPO 963, SAC 983), which a scenario drawn from fewer of the trained algos departs from
+PAPER_MEMBERS = "PPO, TRPO and SAC"
+
+
+def _drawn_from(record: dict[str, Any]) -> tuple[list[str], list[str]] | None:
+    """(algos drawn from, trained algos left out) of a scenario record written with its own ``algos`` (the record's
+    ``algos`` and ``subpolicy_algos``, picker/scenarios/build.py) that leaves some out; None otherwise."""
+    drawn, trained = record.get("algos"), record.get("subpolicy_algos")
+    if not isinstance(drawn, list) or not isinstance(trained, list):
+        return None
+    left_out = [str(a) for a in trained if a not in drawn]
+    return ([str(a) for a in drawn], left_out) if left_out else None
+
+
+def departure_sentences(stats: StatsBundle, scenario: str | None = None) -> list[str]:
+    """One sentence per scenario whose members were drawn from some of the trained algos only (config
+    ``scenarios.<name>.algos``), from its record: which, which were left out, and that the paper's members were
+    all three. A family of member sets (``scenarios.per_seed``) is named once; ``scenario``: that scenario's (or
+    its family's) sentence alone. [] when every scenario drew from every trained algo."""
+    out: dict[str, str] = {}
+    for (_, name), record in stats.scenarios.items():
+        family = family_of(stats, name)
+        drawn = _drawn_from(record)
+        if drawn is None or family in out or scenario not in (None, name, family):
+            continue
+        sets = " (each of its member sets)" if family != name else ""
+        out[family] = (f"{family}{sets}: drawn from {', '.join(drawn[0])} (subpolicies.algos also has "
+                       f"{', '.join(drawn[1])}): a departure from the paper, whose {record.get('rule', family)} "
+                       f"members were {PAPER_MEMBERS}.")
+    return list(out.values())
+
+
 def selection_phase(stats: StatsBundle) -> str:
     """Phase shown in selection tables: ``train`` (the paper counts selections over training) if present."""
     phases = list(dict.fromkeys(stats["selection_summary"]["phase"]))
@@ -105,6 +138,7 @@ def selection_table(stats: StatsBundle, scenario: str, figure: str, meta: dict[s
                f"{confidence_percent(meta)}% interval across seeds, then the mean env-step count; final reward is the "
                f"mean of the last evaluation point (Fig. 6 definition). Rows marked paper are the paper's Figure "
                f"{figure}.")
+    caption = " ".join([caption, *departure_sentences(stats, scenario)])
     headers = []
     for member in members:
         reward = None if paper.empty else _paper_value_any_term(paper, "subpolicy_reward", member)

@@ -31,6 +31,7 @@ from picker.report.formatting import Table
 from picker.report.member_sets import SECTION_ID as SETS_SECTION
 from picker.report.member_sets import SET_ITEMS
 from picker.report.latex import LONG_TABLE_ROWS, compile_pdf, latex_env, latex_parts, latex_tabular
+from picker.report.paper_tables import departure_sentences
 from picker.report.plotting import Figure
 from picker.report.provenance import STAGES_CAPTION, Provenance
 from picker.report.run_tables import failed_warnings, import_warnings
@@ -301,8 +302,8 @@ def build_sections(stats: StatsBundle, figures: dict[str, Figure], tables: dict[
         *member_sets,
         *imports,
         Section("mirrors", "Mirrors of the paper's figures",
-                "Figures 2 to 6 of the paper, recomputed here, with the paper's own numbers beside ours where it "
-                "gives them (rows in italics).",
+                " ".join(["Figures 2 to 6 of the paper, recomputed here, with the paper's own numbers beside ours "
+                          "where it gives them (rows in italics).", *departure_sentences(stats)]),
                 pick("fig2_subpolicy_curves", "subpolicy_runs", "fig3_picker_curves",
                      *[f"fig4_selection_{name}" for name in family_scenarios(stats, differ)],
                      *[f"fig5_selection_{name}" for name in family_scenarios(stats, similar)],

@@ -7,6 +7,8 @@ Rules (config ``scenarios: {name: {rule: ..., ...}}``):
 * ``differ`` (paper Fig. 4, ``fractions: [f_1, ..]``): the algorithm with the highest best return
   contributes its best checkpoint (return ``lead``); the others, in descending order of their best,
   contribute the checkpoint closest to ``f_i * lead``.
+* ``similar`` and ``differ`` draw from every algorithm of config ``subpolicies.algos``, or from the scenario's own
+  ``algos`` (at least 2 of them, checked by picker/scenarios/checks.py), one member each, in that order.
 * ``fixed`` (``members: [refs]``): each member named in the config. A reference is either the
   name of an external sub-policy (its summary holds one checkpoint) or a trained run
   ``"{algo}-{arch}/seed{seed}"`` with an optional selector: ``@best`` (default: the checkpoint
@@ -415,8 +417,12 @@ def floor_check(rule: str, target: float, members: list[dict[str, Any]], out: di
 
 def build(name: str, rule: str, summaries: list[str], algos: list[str] | None = None,
           fractions: list[float] | None = None, members: list[str] | None = None,
-          env: str | None = None) -> dict[str, Any]:
-    """The scenario record written to ``scenarios/{name}.json``."""
+          env: str | None = None, subpolicy_algos: list[str] | None = None) -> dict[str, Any]:
+    """The scenario record written to ``scenarios/{name}.json``.
+
+    ``subpolicy_algos``: the config's ``subpolicies.algos``, given when a similar/differ scenario draws from its own
+    ``algos`` (config ``scenarios.<name>.algos``); the record then also holds ``algos`` (those it drew from) and
+    ``subpolicy_algos``, so that what was left out is read from the record. None: the record is as without them."""
     if rule == "similar":
         target, chosen = build_similar(candidates(summaries), list(algos or []))
     elif rule == "differ":
@@ -427,5 +433,8 @@ def build(name: str, rule: str, summaries: list[str], algos: list[str] | None = 
         raise ScenarioError(f"scenario {name!r}: rule {rule!r} unknown; accepted: {', '.join(RULES)}")
     if not chosen:
         raise ScenarioError(f"scenario {name!r} has no members (algos {algos}, members {members})")
-    return {"name": name, "rule": rule, "target": target, "fractions": fractions if rule == "differ" else None,
-            "members": chosen}
+    record = {"name": name, "rule": rule, "target": target, "fractions": fractions if rule == "differ" else None,
+              "members": chosen}
+    if subpolicy_algos is not None and rule in ("similar", "differ"):
+        record.update(algos=list(algos or []), subpolicy_algos=list(subpolicy_algos))
+    return record

@@ -22,6 +22,9 @@ class Scenario:
     envs: tuple[str, ...]
     fractions: tuple[float, ...] = ()
     members: tuple[str, ...] = ()
+    #: ``algos`` of a similar/differ scenario: the trained algos it draws its members from, in member order;
+    #: () when the config names none (the scenario draws from every one of ``subpolicies.algos``)
+    algos: tuple[str, ...] = ()
     role: str | None = None
     oracle: bool = False
     #: ``member_observation``: env (every member sees this env's observation) or own (its training env's)
@@ -171,6 +174,28 @@ def check_envs(scenarios: dict[str, Scenario], specs: dict[str, EnvSpec], subpol
                             f"indicator wrapper")
 
 
+def check_algos(spec: dict[str, Any], algos: list[str], where: str) -> None:
+    """Raise :class:`ScenarioError` for a scenario's own ``algos`` that cannot be drawn from: on a ``fixed`` scenario
+    (whose members name their checkpoints), fewer than 2, one listed twice, or one ``subpolicies.algos`` does not
+    train. ``algos``: config ``subpolicies.algos``; ``where``: ``config scenarios.<name>``."""
+    given = list(spec["algos"])
+    if spec["rule"] not in PER_SEED_RULES:
+        raise ScenarioError(f"{where}.algos is {given}, but rule {spec['rule']!r} names its members (members:); algos "
+                            f"is accepted by the rules {list(PER_SEED_RULES)}, which choose members among trained "
+                            f"algos: remove it, or list the runs you mean as members")
+    if len(given) < 2:
+        raise ScenarioError(f"{where}.algos is {given}: a picker chooses among members, so a scenario needs at least "
+                            f"2 algos; accepted: 2 or more of subpolicies.algos {algos}")
+    repeated = sorted({a for a in given if given.count(a) > 1})
+    if repeated:
+        raise ScenarioError(f"{where}.algos is {given}, which lists {repeated} more than once; list each algo once "
+                            f"(one member each), from subpolicies.algos {algos}")
+    untrained = [a for a in given if a not in algos]
+    if untrained:
+        raise ScenarioError(f"{where}.algos is {given}, which names {untrained}, not trained by this config; "
+                            f"accepted: 2 or more of subpolicies.algos {algos}")
+
+
 def check_scenarios(scenarios: dict[str, dict[str, Any]], algos: list[str], external_names: list[str],
                     archs: list[str] | tuple[str, ...] = (), seeds: list[int] | tuple[int, ...] = ()) -> None:
     """Raise :class:`ScenarioError` for what the schema cannot see, before any job.
@@ -181,10 +206,11 @@ def check_scenarios(scenarios: dict[str, dict[str, Any]], algos: list[str], exte
             a fixed scenario's ``{algo}-{arch}/seed{seed}`` member may name.
         external_names: names in config ``external.subpolicies``.
 
-    Rejected: a differ scenario whose fractions do not match the algos, a similar/differ scenario without
-    algos, and a fixed scenario member that is not a reference (:func:`picker.scenarios.build.parse_member`),
-    names an unconfigured external sub-policy or a run that is not trained (algo, arch or seed not
-    configured), or repeats another member (same checkpoint reference, or same member name).
+    Rejected: a differ scenario whose fractions do not match the algos it draws from (its own ``algos``, else
+    ``subpolicies.algos``), a similar/differ scenario without algos, a scenario's own ``algos`` that
+    :func:`check_algos` refuses, and a fixed scenario member that is not a reference
+    (:func:`picker.scenarios.build.parse_member`), names an unconfigured external sub-policy or a run that is not
+    trained (algo, arch or seed not configured), or repeats another member (same checkpoint reference, or same member name).
     Whether an ``@<step>`` checkpoint exists is only known once the run is trained: scenarios checks it.
     ``scenarios.per_seed`` is checked by :func:`check_per_seed`.
     """
@@ -193,9 +219,15 @@ def check_scenarios(scenarios: dict[str, dict[str, Any]], algos: list[str], exte
         where = f"config scenarios.{name}"
         if spec["rule"] in ("similar", "differ") and not algos:
             raise ScenarioError(f"{where}: rule {spec['rule']!r} picks among trained algos, but subpolicies.algos is empty")
-        if spec["rule"] == "differ" and len(spec["fractions"]) != len(algos) - 1:
-            raise ScenarioError(f"{where}: fractions {spec['fractions']} must have len(subpolicies.algos) - 1 = "
-                                f"{len(algos) - 1} entries (one per algo after the leading one)")
+        if "algos" in spec:
+            check_algos(spec, algos, where)
+        if spec["rule"] == "differ":
+            own = "algos" in spec  # the scenario's own algos, else every trained one
+            drawn, key = (list(spec["algos"]), f"scenarios.{name}.algos") if own else (algos, "subpolicies.algos")
+            if len(spec["fractions"]) != len(drawn) - 1:
+                raise ScenarioError(f"{where}: fractions {spec['fractions']} must have len({key}) - 1 = "
+                                    f"{len(drawn) - 1} entries (one per algo after the leading one"
+                                    f"{f'; {key}: {drawn}' if own else ''})")
         if spec["rule"] == "fixed":
             refs = [parse_member(str(m), where=f"{where}.members[{i}]") for i, m in enumerate(spec["members"])]
             missing = [r.given for r in refs if r.source == "external" and r.given not in external_names]

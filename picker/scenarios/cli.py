@@ -27,6 +27,9 @@ class Args:
     """sub-policy and/or external summary.json files (fixed: those of its members)"""
     algos: list[str] = field(default_factory=list)
     """member algorithms (similar, differ)"""
+    subpolicy_algos: list[str] = field(default_factory=list)
+    """the config's subpolicies.algos, given when the scenario draws from its own algos (scenarios.<name>.algos):
+    both are then recorded in the scenario JSON (algos, subpolicy_algos), so the report can say which were left out"""
     fractions: list[float] = field(default_factory=list)
     """differ: fractions of the lead's return"""
     members: list[str] = field(default_factory=list)
@@ -47,7 +50,8 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str]) -> int:
     args = cli.from_namespace(Args, parser().parse_args(argv))
     try:
-        scenario = build(args.name, args.rule, args.summaries, args.algos, args.fractions, args.members, args.env)
+        scenario = build(args.name, args.rule, args.summaries, args.algos, args.fractions, args.members, args.env,
+                         subpolicy_algos=args.subpolicy_algos or None)
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -56,10 +56,29 @@ def test_shipped_configs_are_valid(path):
         (lambda c: c.update(external={"subpolicies": [{"name": "ppo-mlp-seed0", "algo": "ppo", "zip": "x.zip"}]})
          or c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp-seed0", "ppo-mlp/seed0"]}),
          r"members 'ppo-mlp-seed0' and 'ppo-mlp/seed0' get the same member name 'ppo-mlp-seed0'"),
+        (lambda c: c["scenarios"]["similar"].update(algos=["ppo", "a2c"]),
+         r"config scenarios\.similar\.algos is \['ppo', 'a2c'\], which names \['a2c'\], not trained by this config; "
+         r"accepted: 2 or more of subpolicies\.algos \['ppo', 'trpo', 'sac'\]"),
+        (lambda c: c["scenarios"]["similar"].update(algos=["ppo"]),
+         r"config scenarios\.similar\.algos is \['ppo'\]: .*needs at least 2 algos; accepted: 2 or more of "
+         r"subpolicies\.algos \['ppo', 'trpo', 'sac'\]"),
+        (lambda c: c["scenarios"]["similar"].update(algos=[]), r"config scenarios\.similar\.algos is \[\]: .*at least 2"),
+        (lambda c: c["scenarios"]["similar"].update(algos=["ppo", "trpo", "ppo"]),
+         r"config scenarios\.similar\.algos is \['ppo', 'trpo', 'ppo'\], which lists \['ppo'\] more than once; list "
+         r"each algo once"),
+        (lambda c: c["scenarios"].update(mine={"rule": "fixed", "members": ["ppo-mlp/seed0"], "algos": ["ppo", "trpo"]}),
+         r"config scenarios\.mine\.algos is \['ppo', 'trpo'\], but rule 'fixed' names its members .*accepted by the "
+         r"rules \['similar', 'differ'\]"),
+        (lambda c: c["scenarios"]["differ"].update(algos=["ppo", "trpo"]),
+         r"config scenarios\.differ: fractions \[0\.5, 0\.275\] must have len\(scenarios\.differ\.algos\) - 1 = 1 "
+         r"entries \(one per algo after the leading one; scenarios\.differ\.algos: \['ppo', 'trpo'\]\)"),
+        (lambda c: c["scenarios"]["similar"].update(algos="ppo trpo"),
+         r"scenarios\.similar\.algos: 'ppo trpo' is not of type 'array'"),
     ],
     ids=["algo", "arch", "env", "seeds", "picker-seeds-negative", "picker-seeds-repeated", "budget", "term", "episodes", "threads", "fractions", "fractions-above-1", "fixed-member",
          "fixed-trained-algo", "fixed-trained-arch", "fixed-trained-seed", "fixed-selector", "fixed-duplicate",
-         "fixed-name-clash"],
+         "fixed-name-clash", "algos-untrained", "algos-one", "algos-empty", "algos-repeated", "algos-on-fixed",
+         "algos-differ-fractions", "algos-not-a-list"],
 )
 def test_bad_values_are_named(mutate, expected):
     config = copy.deepcopy(load())

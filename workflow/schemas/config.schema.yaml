@@ -128,6 +128,15 @@ properties:
           type: array
           items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
           minItems: 1
+        algos:
+          description: >
+            similar, differ: the trained algos this scenario draws its members from, one member each in this order,
+            every arch and seed of each as without it; at least 2, each once, all in subpolicies.algos
+            (picker/scenarios/checks.py); a differ scenario's fractions then have len(algos) - 1 entries. Absent:
+            every one of subpolicies.algos. No default is written, so a config without it is recorded as it was.
+            For a budget at which one algo cannot reach the floor (docs/configuration.md)
+          type: array
+          items: {type: string}
         members:
           description: "fixed: members, each an external sub-policy name (results/{env}/external/{name}/summary.json) or a trained run '{algo}-{arch}/seed{seed}' with optional '@best' (default), '@final' or '@<step>'; member name: the string with '/' -> '-'"
           type: array
