@@ -22,7 +22,10 @@ evaluation:
   final_seed: 2000000        # final evaluation of run seed s starts at final_seed + 1000 * s
 
 scenarios:
-  similar: {rule: similar}                        # one checkpoint per algo near a common return
+  # one checkpoint per algo near a common return, from PPO and TRPO: SAC stays below the similar floor at every
+  # budget the default can pay (docs/measurements.md, 2026-12-24), so the scenario departs from the paper's three
+  # members, and the report says so
+  similar: {rule: similar, algos: [ppo, trpo]}
   differ: {rule: differ, fractions: [0.5, 0.275]} # best of one algo, others near these fractions of it
 
 picker:
