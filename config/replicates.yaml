@@ -34,7 +34,7 @@ evaluation:
 
 scenarios:
   per_seed: true             # one member set per training seed (picker/scenarios/checks.py)
-  similar: {rule: similar}
+  similar: {rule: similar, algos: [ppo, trpo]}   # as the default's: SAC stays below the similar floor at this budget
   differ: {rule: differ, fractions: [0.5, 0.275]}
 
 picker:

@@ -24,7 +24,9 @@ evaluation:
   final_seed: 2000000
 
 scenarios:
-  similar: {rule: similar}
+  # as the default's, PPO and TRPO: SAC's best was the common return on Ant (355) and HalfCheetah (-279), below
+  # every other member, so similar was not built there (docs/measurements.md, 2026-12-23); one rule on every task
+  similar: {rule: similar, algos: [ppo, trpo]}
   differ: {rule: differ, fractions: [0.5, 0.275]}
 
 picker:
