@@ -183,7 +183,8 @@ class Table:
     without that stage, e.g. no imports); the report refuses an empty table that may not be. ``across_tasks``:
     a statistic across tasks (envs), written only by a config whose claims run on >= 2 envs (:func:`stats_tables`),
     so a single-env run's outputs are those of before. ``across_sets``: a statistic across member sets, written
-    only by a config with ``scenarios.per_seed`` (:func:`stats_tables`), likewise."""
+    only by a config with ``scenarios.per_seed`` (:func:`stats_tables`), likewise; both: only by a config with
+    both."""
 
     columns: tuple[str, ...]
     may_be_empty: bool = False
@@ -262,6 +263,13 @@ TABLES: dict[str, Table] = {
                                  "not_supported", "inconclusive", "absent", "sets", "headline", "every_set",
                                  "at_least_one_set", "supported_corrected", "alpha", "false_supports_bound", "method",
                                  "assumes", "detail"), may_be_empty=True, across_sets=True),
+    # ---- across tasks and member sets, nested (a set within its task): only with both ----
+    "claims_across_tasks_sets": Table(("claim_id", "claim", "scenario", "variant", "question", "n_tasks",
+                                       "n_task_sets", "supported", "not_supported", "inconclusive", "absent",
+                                       "absent_tasks", "task_sets", "per_task", "headline", "every_task_set",
+                                       "at_least_one_task_set", "supported_corrected", "every_set_tasks", "alpha",
+                                       "false_supports_bound", "every_set_tasks_bound", "method", "assumes",
+                                       "detail"), may_be_empty=True, across_tasks=True, across_sets=True),
     "aggregates_across_sets": Table(("env", "scenario", "label", "kind", "variant", "term", "metric", "estimate",
                                      "ci_low", "ci_high", "n_runs", "n_sets", "sets", "seeds", "normalization",
                                      "status"), may_be_empty=True, across_sets=True),

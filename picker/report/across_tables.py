@@ -1,7 +1,7 @@
 """The report's tables across tasks (envs), for a config whose claims run on two envs or more: the verdict board's
 lines, the claims across tasks, and rliable's aggregates and probability of improvement across tasks; and the same
 across member sets (config ``scenarios.per_seed``), each builder given the view of its strata (:data:`TASK_VIEW`,
-:data:`SET_VIEW`).
+:data:`SET_VIEW`); with both, the board's lines over every (task, member set) pair (:data:`TASK_SET_VIEW`).
 
 Each reads one of the stats stage's across tables as it is (claims_across_tasks.csv from
 :mod:`picker.stats.claims.across`; aggregates_across_tasks.csv and improvement_across_tasks.csv from
@@ -22,7 +22,7 @@ from picker.report.board import VERDICT_CSS
 from picker.report.data import StatsBundle, confidence, confidence_percent, is_missing
 from picker.report.extension_tables import improvement_cells, metric_rows
 from picker.report.formatting import Cell, Table, as_float, fmt, fmt_int, int_cell, text_cell
-from picker.stats.claims.across import SETS, TASKS, Stratum
+from picker.stats.claims.across import SETS, TASK_SETS, TASKS, Stratum
 from picker.stats.rliable_tasks import OVER_SETS, OVER_TASKS, Over
 
 #: the across-task tables the report reads (picker/layout.py: ``across_tasks=True``)
@@ -98,6 +98,8 @@ class AcrossView:
     board_lead: str
     over: Over = OVER_TASKS
     normalised_by: str = ""
+    #: whether each board line links to its row in the section's table (else to the section: no table of its own)
+    row_links: bool = True
 
     @property
     def aggregates(self) -> str:
@@ -128,18 +130,31 @@ SET_VIEW = AcrossView("claims_across_sets", SETS, "board_sets", "Across member s
                       "headline is absent, neither tested nor a failure. The verdicts are over the sets built, "
                       "not over every member set the training could make. ",
                       OVER_SETS, ", each by its own best member and the env's random actions")
+#: claims_across_tasks_sets.csv (tasks and member sets both): one line per (claim, scenario family, variant) over every
+#: (task, member set) pair, on the board only (its per-task verdicts are claims_across_sets')
+TASK_SET_VIEW = AcrossView("claims_across_tasks_sets", TASK_SETS, "board_tasks_sets", "Across tasks and member sets",
+                           SET_VIEW.section,
+                           "One line per claim, scenario and variant over the (task, member set) pairs: the member "
+                           "sets nested within each task (a set is built from its own task's checkpoints, so no set "
+                           "is paired across tasks), each pair's headline verdict above (its sign test at {alpha:g}) "
+                           "counted, then the tasks on which every member set is supported (k of T, each task's "
+                           "intersection at {alpha:g}: at most T alpha wrongly counted on average); a pair not "
+                           "built or without a headline is absent, and a task with none is absent and named. The "
+                           "per-task verdicts are the lines across member sets above. ",
+                           OVER_SETS, row_links=False)
 
 
 def across_board_table(stats: StatsBundle, meta: dict[str, Any], view: AcrossView = TASK_VIEW) -> Table | None:
     """The verdict board's lines across tasks (``view``: :data:`TASK_VIEW`) or member sets (:data:`SET_VIEW`):
     one per row of the view's table, its headline sentence, the strata it is over, and the "on every task" and
-    "on at least one task" verdicts (of member sets: "... member set"); None without rows (a single-env config,
-    or one without ``scenarios.per_seed``)."""
+    "on at least one task" verdicts (of member sets: "... member set"; nested, :data:`TASK_SET_VIEW`: "... (task,
+    member set) pair"); None without rows (a single-env config, or one without ``scenarios.per_seed``)."""
     across = stats[view.table] if view.table in stats.tables else pd.DataFrame()
     if across.empty:
         return None
     stratum, c = view.stratum, view.stratum.column
-    rows = [[Cell(str(r["headline"]), link=across_anchor(r, stratum)), _over_cell(r, stratum),
+    rows = [[Cell(str(r["headline"]), link=across_anchor(r, stratum) if view.row_links else view.section),
+             _over_cell(r, stratum),
              _verdict(r[f"every_{c}"]), _verdict(r[f"at_least_one_{c}"])] for _, r in across.iterrows()]
     alpha = 1 - confidence(meta)
     return Table(id=view.board_id, title=view.title,

@@ -333,10 +333,12 @@ def _context(stats: StatsBundle, provenance: Provenance, tables: dict[str, Table
     bib_env = jinja2.Environment(variable_start_string="(((", variable_end_string=")))", autoescape=False)
     bibtex = bib_env.from_string(BIBTEX).render(title=title, commit=provenance.git_commit[:12],
                                                 config_sha=provenance.config_sha256[:16])
-    # the board's lines across tasks, then across member sets: (table, its HTML anchor, its section's id)
+    # the board's lines across tasks, then across member sets, then across both nested: (table, its HTML anchor,
+    # its section's id)
     across_boards = [(table, anchor, section) for table, anchor, section in (
         (tables.get("board_across"), "verdicts-across", ACROSS_SECTION),
-        (tables.get("board_sets"), "verdicts-across-sets", SETS_SECTION)) if table is not None]
+        (tables.get("board_sets"), "verdicts-across-sets", SETS_SECTION),
+        (tables.get("board_tasks_sets"), "verdicts-across-tasks-sets", SETS_SECTION)) if table is not None]
     return dict(title=title, board=tables.get("board"), board_across=tables.get("board_across"),
                 across_boards=across_boards,
                 board_summary=board_summary(stats),

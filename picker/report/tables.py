@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from picker.report.across_tables import (SET_VIEW, across_board_table, aggregates_across_table, claims_across_table,
-                                         improvement_across_table)
+from picker.report.across_tables import (SET_VIEW, TASK_SET_VIEW, across_board_table, aggregates_across_table,
+                                         claims_across_table, improvement_across_table)
 from picker.report.board import board_table
 from picker.report.claim_tables import claims_levels_table, claims_table, waves_table
 from picker.report.data import StatsBundle, family_scenarios
@@ -41,5 +41,7 @@ def build_tables(stats: StatsBundle, scenarios: dict[str, str]) -> dict[str, Tab
             # across member sets (scenarios.per_seed): None without member sets
             board_sets_table(stats, meta), member_sets_table(stats, meta), claims_across_sets_table(stats, meta),
             aggregates_across_table(stats, meta, SET_VIEW), improvement_across_table(stats, meta, SET_VIEW),
-            variance_split_table(stats, meta)]
+            variance_split_table(stats, meta),
+            # across tasks and member sets, nested: None without both
+            across_board_table(stats, meta, TASK_SET_VIEW)]
     return {t.id: t for t in out if t is not None}

@@ -242,6 +242,20 @@ claims_across_sets.csv
     columns of claims_across_tasks.csv with ``task`` read as ``set`` (``n_sets`` = S, ``sets``, ``every_set``,
     ``at_least_one_set``) and the same three questions, each set a stratum: on every set (intersection-union, each
     at alpha), on at least one (alpha / S), k of S (at most S alpha wrongly supported). A set not built is absent.
+claims_across_tasks_sets.csv
+    Only with both (>= 2 task envs and ``scenarios.per_seed``). One row per (``claim_id``, ``scenario`` family,
+    ``variant``) over the T tasks x the family's S_t member sets on each, the sets nested within a task
+    (:func:`.claims.across.across_tasks_sets_table`): the strata are the N (task, member set) pairs with a headline
+    (``n_task_sets`` = N, ``task_sets`` "env/set: verdict; ...", ``supported`` / ``not_supported`` /
+    ``inconclusive`` / ``absent`` pairs), ``every_task_set`` (on every task, on every member set: intersection-union
+    over the N pairs, each at alpha; not supported if some pair is at alpha / N), ``at_least_one_task_set``
+    (supported if some pair is at alpha / N: Bonferroni over every pair; not supported only if every pair is),
+    ``supported_corrected`` (pairs supported at alpha / N), ``false_supports_bound`` (N alpha); per task
+    ``per_task`` (claims_across_sets' two verdicts over its own sets), ``n_tasks`` (T, the tasks with a pair),
+    ``absent_tasks`` (tasks with none: named in ``per_task`` and the ``headline``), ``every_set_tasks`` (k of T tasks
+    on which every member set is supported, each at alpha: a count) and ``every_set_tasks_bound`` (T alpha);
+    ``method``, ``assumes``, ``detail``. With both, claims_across_tasks.csv keeps a row per member set across tasks
+    but its ``headline`` and ``detail`` say it pairs the tasks' sets by training seed only, not one stratum.
 aggregates_across_sets.csv, improvement_across_sets.csv, profiles_across_sets.csv
     rliable over (picker seeds x member sets) matrices of normalised scores (:mod:`.rliable_tasks`), per (``env``,
     ``scenario`` family) with >= 2 member sets built on the env: the columns of the across-task tables with ``task``

@@ -17,7 +17,7 @@ from picker import layout
 from picker.config import Audit
 from picker.stats import claims as claims_mod
 from picker.stats.claims import SEEDED_KINDS
-from picker.stats.claims.across import SETS, TASKS, Stratum, open_across, stratum_headlines
+from picker.stats.claims.across import SETS, TASK_SETS, TASKS, Stratum, open_across, stratum_headlines
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS
 from picker.stats.ingest import Run
@@ -230,7 +230,9 @@ def _across_open(table: pd.DataFrame, s: Settings, tasks: tuple[str, ...],
     (:func:`picker.stats.claims.across.open_across`), each with the strata it is kept open for and their number:
     across ``tasks`` (the config's task envs, T: those with the claim's scenario built, a headline in ``table``;
     none below two tasks) and across the member sets of ``sets`` (family -> its sets; S: the family's sets with a
-    headline on the claim's env; none below two sets). A claim open for both has both, tasks first."""
+    headline on the claim's env; none below two sets). A claim open for both has both, tasks first; with both, also
+    across the N (task, member set) pairs of its family (:data:`TASK_SETS`: the nested "on at least one pair" at
+    alpha / N), last."""
     out: dict[ClaimKey, list[tuple[Stratum, int]]] = {}
     if len(tasks) >= 2:
         wanted = set(tasks)
@@ -246,6 +248,14 @@ def _across_open(table: pd.DataFrame, s: Settings, tasks: tuple[str, ...],
                  str(head["scenario"])) if str(head["scenario"]) in family_of else None),
                 lambda group, name: (group[0], group[1], name, group[3])).items():
             out.setdefault(key, []).append((SETS, n))
+    if len(tasks) >= 2 and family_of:  # both: the nested question over every (task, member set) pair, N of them
+        wanted = set(tasks)
+        for key, n in _open_over(table, s, lambda head: (
+                ((str(head["claim_id"]), family_of[str(head["scenario"])], str(head["variant"])),
+                 f"{head['env']}\t{head['scenario']}")
+                if str(head["env"]) in wanted and str(head["scenario"]) in family_of else None),
+                lambda group, pair: (group[0], *pair.split("\t"), group[2])).items():
+            out.setdefault(key, []).append((TASK_SETS, n))
     return {key: tuple(strata) for key, strata in out.items()}
 
 
@@ -267,7 +277,7 @@ def _open_over(table: pd.DataFrame, s: Settings,
 
 def _label(key: ClaimKey, across_open: Mapping[ClaimKey, tuple[tuple[Stratum, int], ...]]) -> str:
     """A claim as waves.csv names it; one kept open for a question across strata says so (decided at alpha, not yet
-    at alpha / T across tasks, or alpha / S across member sets, or both)."""
+    at alpha / T across tasks, alpha / S across member sets, alpha / N across (task, member set) pairs, or several)."""
     if key not in across_open:
         return claim_label(key)
     levels = " and ".join(f"alpha / {n} across {stratum.plural}" for stratum, n in across_open[key])

@@ -25,7 +25,7 @@ from picker.stats import claims as claims_mod
 from picker.stats import collect as collect_mod
 from picker.stats import tables
 from picker.stats import variance
-from picker.stats.claims.across import across_sets_table, across_tasks_table
+from picker.stats.claims.across import across_sets_table, across_tasks_sets_table, across_tasks_table
 from picker.stats.rliable_tasks import rliable_across_sets, rliable_across_tasks
 from picker.stats.scenario_checks import not_built, scenario_checks_table
 from picker.stats.ingest import IngestError
@@ -169,12 +169,16 @@ def compute(config: Config, files: list[str | Path], base: str | Path = ".", wor
         "timeline_q": tables.timeline_q_table(collection.runs),
         # across tasks (envs): header only, and not written (written_tables), below 2 task envs
         "scenario_checks": scenario_checks_table(collection, *s.checks),
+        # with member sets too, a member set's rows across tasks say they pair the tasks' sets by training seed
         "claims_across_tasks": across_tasks_table(audited.claims, s, config.task_envs,
-                                                  not_built(collection, *s.checks)),
+                                                  not_built(collection, *s.checks), config.member_sets),
         **rliable_across_tasks(collection, s, config.task_envs),
         # across member sets (scenarios.per_seed): header only, and not written (written_tables), without them
         "claims_across_sets": across_sets_table(audited.claims, s, config.member_sets,
                                                 not_built(collection, *s.checks)),
+        # across tasks and member sets, nested: header only, and not written, without both
+        "claims_across_tasks_sets": across_tasks_sets_table(audited.claims, s, config.task_envs, config.member_sets,
+                                                            not_built(collection, *s.checks)),
         **rliable_across_sets(collection, s, config.member_sets),
         "variance_split": variance_split_table(config, collection, s),
     }

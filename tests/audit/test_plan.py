@@ -282,12 +282,14 @@ def test_across_member_sets_a_claim_decided_at_alpha_stays_open_until_alpha_over
     pd.testing.assert_frame_equal(single.waves, reference.waves)
 
 
-def test_with_tasks_and_member_sets_a_claim_stays_open_while_either_question_could_gain() -> None:
-    from picker.stats.claims.across import SETS, TASKS, across_sets_table, across_tasks_table
+def test_with_tasks_and_member_sets_a_claim_stays_open_while_any_question_could_gain() -> None:
+    from picker.stats.claims.across import SETS, TASKS, across_sets_table, across_tasks_sets_table, across_tasks_table
 
     # two tasks of three member sets each, k6 pickers only (C1 and C3), the audit to 12 seeds: C1, decided at alpha
-    # at 7 of 8, could reach alpha / 2 (T = 2 tasks: 9 of 10) but not alpha / 3 (S = 3 sets) by 12 agreeing seeds,
-    # so it is kept open for the tasks' question alone and closes at 10, where it is at alpha / 2
+    # at 7 of 8, could reach alpha / 2 (T = 2 tasks: 9 of 10) and alpha / 6 (N = 6 (task, member set) pairs: 11 of
+    # 12) but not alpha / 3 (S = 3 sets) by 12 agreeing seeds (the group-sequential boundaries at alpha / 3 spend on
+    # the earlier looks what alpha / 6's cannot, so 11 of 12 decides at alpha / 6 and not at alpha / 3), so it is
+    # kept open for the tasks' and the pairs' questions and closes at 12; C3 (decided at 6) is kept open to alpha / 6
     names, envs = ["differ-s0", "differ-s1", "differ-s2"], ("Ant", "Hop")
     c = _member_sets(names, envs, terms=(6,))
     plan = Audit(sequential=True, wave=2, max_seeds=12, max_cpu_hours=100.0)
@@ -295,9 +297,10 @@ def test_with_tasks_and_member_sets_a_claim_stays_open_while_either_question_cou
                              (0, 1, 2, 3), tasks=envs, sets={"differ": names})
     for env in envs:
         for name in names:
-            assert _frozen_on(result, env, name) == {"C1": (3, 10), "C3": (1, 6)}
+            assert _frozen_on(result, env, name) == {"C1": (4, 12), "C3": (2, 8)}
     pursued = result.waves.set_index("wave").loc[2, "pursued"]
-    assert "C1 Hop/differ-s2/paper (decided at alpha, open at alpha / 2 across tasks)" in pursued
+    assert ("C1 Hop/differ-s2/paper (decided at alpha, open at alpha / 2 across tasks and alpha / 6 across "
+            "(task, member set) pairs)") in pursued
     assert "across member sets" not in pursued
     looks = replace(Settings(), looks=plan.looks((0, 1, 2, 3)))
     tasks = across_tasks_table(result.claims, looks, envs).set_index(["claim_id", "scenario"])
@@ -305,6 +308,8 @@ def test_with_tasks_and_member_sets_a_claim_stays_open_while_either_question_cou
     sets = across_sets_table(result.claims, looks, {"differ": names}).set_index(["claim_id", "env"])
     assert sets.loc[("C1", "Ant"), "at_least_one_set"] == "inconclusive"  # alpha / 3 was out of reach
     assert sets.loc[("C1", "Ant"), "every_set"] == "supported"
+    pairs = across_tasks_sets_table(result.claims, looks, envs, {"differ": names}).set_index("claim_id")
+    assert pairs.loc["C1", "at_least_one_task_set"] == "supported"
     # a claim open for both questions is named with both levels, tasks first
     key = ("C1", "Ant", "differ-s0", "paper")
     assert audit_mod._label(key, {key: ((TASKS, 2), (SETS, 3))}) == (

@@ -39,6 +39,32 @@ def test_the_board_has_a_line_per_headline_across_member_sets(sets: dict) -> Non
     c1 = across[(across["claim_id"] == "C1") & (across["scenario"] == "similar")].iloc[0]
     assert c1["n_sets"] == 2 and c1["sets"].startswith("similar-s0: ")  # both similar sets counted
     assert "Across member sets" in sets["tex"] and r"\hyperref[sec:across_sets]" in sets["tex"]
+    assert 'data-table="board_tasks_sets"' not in html  # one env: no lines across tasks and member sets
+
+
+def test_with_tasks_too_the_board_has_the_nested_lines(tmp_path: Path) -> None:
+    # the fixture's claims on a second env too, and claims_across_tasks_sets.csv as the stats stage computes it:
+    # one board line per row, below the lines across member sets, linking to their section
+    import pandas as pd
+
+    from picker.stats.claims.across import across_tasks_sets_table
+    from picker.stats.settings import Settings
+    from sets_fixtures import UNBUILT
+
+    fx = write_sets_fixture(tmp_path / "fx", terms=(1, 6))
+    claims = fx["tables"]["claims"]
+    env = claims["env"].iloc[0]
+    both = pd.concat([claims, claims.assign(env="HopperBulletEnv-v0")], ignore_index=True)
+    nested = across_tasks_sets_table(both, Settings(confidence=0.95), (env, "HopperBulletEnv-v0"), FAMILIES, UNBUILT)
+    nested.to_csv(fx["stats_dir"] / "claims_across_tasks_sets.csv", index=False)
+    out = _render(fx, tmp_path / "out")
+    rows = _texts(out["parsed"], "board_tasks_sets")
+    assert len(rows) == len(nested) > 0 and [r[0] for r in rows] == list(nested["headline"])
+    assert [r[2].split(" ", 1)[1] for r in rows] == list(nested["every_task_set"])
+    html = out["html"]
+    assert html.index('id="verdicts-across-sets"') < html.index('id="verdicts-across-tasks-sets"') < html.index(
+        'id="across_sets"')
+    assert 'href="#across_sets"' in html and "Across tasks and member sets" in out["tex"]
 
 
 def test_an_unbuilt_set_is_absent_and_named(sets: dict) -> None:

@@ -67,9 +67,10 @@ def bounds() -> dict[str, tuple[float, float]]:
 
 
 def task_headline(values: np.ndarray, bound: Bound, looks: tuple[int, ...],
-                  memo: dict | None = None, tasks: int = 1) -> TaskHeadline:
+                  memo: dict | None = None, tasks: int | tuple[int, ...] = 1) -> TaskHeadline:
     """One task's headline, as claims.csv carries it, from its seeds' values in order; ``tasks``: the T of the audit
-    (a decision at alpha is kept open while agreeing seeds could take it to alpha / T). ``memo``: headlines by the
+    (a decision at alpha is kept open while agreeing seeds could take it to alpha / T), or several (T, S: open while
+    any could gain, as the audit of tasks with member sets runs it). ``memo``: headlines by the
     seeds' pattern of beyond / not beyond (:func:`picker.stats.claims.beyond`), all a sign-test row depends on, so
     each pattern is judged once by the claims' code on the first values that show it (4,096 patterns at most)."""
     if memo is not None:
@@ -86,7 +87,8 @@ def task_headline(values: np.ndarray, bound: Bound, looks: tuple[int, ...],
         counts, used = headline_counts(row, [], s.looks, ALPHA)
         assert counts is not None  # an across-runs sign-test row always carries its counts
         head = TaskHeadline("", part.verdict, counts, used)
-        if part.verdict != "inconclusive" and not open_across(head, tasks, ALPHA):
+        if part.verdict != "inconclusive" and not any(open_across(head, t, ALPHA)
+                                                      for t in (tasks if isinstance(tasks, tuple) else (tasks,))):
             break
     return head
 

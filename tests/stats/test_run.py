@@ -73,7 +73,7 @@ def test_tables_from_results_tree(results_tree: tuple[Path, list[Path]]) -> None
     assert set(stats["tables"]) == set(single) and set(TABLES) - set(single) == {
         "claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks", "profiles_across_tasks",
         "claims_across_sets", "aggregates_across_sets", "improvement_across_sets", "profiles_across_sets",
-        "variance_split"}
+        "variance_split", "claims_across_tasks_sets"}
     assert not any((out / f"{name}.csv").exists() for name in set(TABLES) - set(single))
     assert len(stats["tables"]["runs"]) == len(runs)
 
@@ -212,7 +212,7 @@ def test_a_two_env_config_writes_the_across_task_tables(tmp_path: Path, monkeypa
     stats = json.loads((out / "stats.json").read_text())
     assert set(stats["tables"]) == set(layout.stats_tables(2)) == set(TABLES) - {
         "claims_across_sets", "aggregates_across_sets", "improvement_across_sets", "profiles_across_sets",
-        "variance_split"}
+        "variance_split", "claims_across_tasks_sets"}
     across = pd.read_csv(out / "claims_across_tasks.csv")
     assert set(across.claim_id) == {"C1", "C2", "C4"} and set(across.n_tasks) == {2} and set(across.absent) == {0}
     aggregates = pd.read_csv(out / "aggregates_across_tasks.csv")

@@ -80,10 +80,10 @@ def test_across_task_tables_are_written_only_for_claims_on_several_envs() -> Non
 
     across = {name for name, table in layout.TABLES.items() if table.across_tasks}
     assert across == {"claims_across_tasks", "aggregates_across_tasks", "improvement_across_tasks",
-                      "profiles_across_tasks"}
+                      "profiles_across_tasks", "claims_across_tasks_sets"}
     sets = {name for name, table in layout.TABLES.items() if table.across_sets}
     assert sets == {"claims_across_sets", "aggregates_across_sets", "improvement_across_sets", "profiles_across_sets",
-                    "variance_split"}  # only with scenarios.per_seed
+                    "variance_split", "claims_across_tasks_sets"}  # only with scenarios.per_seed (the last: and tasks)
     assert set(layout.stats_tables(1)) == set(layout.TABLES) - across - sets
     assert set(layout.stats_tables(2)) == set(layout.TABLES) - sets and layout.stats_tables(2, True) == tuple(layout.TABLES)
     assert set(layout.stats_tables(1, True)) == set(layout.TABLES) - across

@@ -37,6 +37,22 @@ other members drawn the same way, not for every member set the training could ma
 the sequential audit keeps a member set's claim decided at alpha open while agreeing seeds could take it to
 alpha / S (:func:`open_across` over the family's sets; with tasks too, open while either question could gain:
 :func:`picker.stats.audit.audit`). The error rates at S = 2..5: tests/stats/test_across_sets.py.
+
+**Across tasks and member sets.** With T >= 2 tasks and member sets both, a family's sets nest within a task: set
+``similar-s0`` of one task is built from that task's own checkpoints and has nothing to do with ``similar-s0`` of
+another, so no stratum pairs them. :func:`across_tasks_sets_table` (claims_across_tasks_sets) asks the family's
+questions over the N = sum of S_t (task, member set) pairs (:data:`TASK_SETS`), with :func:`nested`: "on every task,
+on every member set" (intersection-union over the N pairs, each at alpha: level alpha; not supported if some pair
+is not supported at alpha / N), "on at least one (task, member set)" (supported if some pair is at alpha / N,
+Bonferroni over every pair; not supported only if every pair is at alpha), k of N pairs (at most N alpha wrongly
+supported), and, per task, claims_across_sets' verdicts over its S_t sets, counted: "k of T tasks on which every
+member set is supported", each task's intersection at alpha, at most T alpha tasks wrongly counted on average. A
+task with no set of the family built (or with a headline) is absent and named. claims_across_tasks keeps its rows
+of each member set across tasks (one per scenario of claims.csv, as the audit's "open at alpha / T across tasks"
+names them) but labels them as pairing sets by training seed alone (``families``). The audit keeps a pair's
+claim open to alpha / T or alpha / S, not to alpha / N, so on the audit's looks "on at least one (task, member
+set)" is (almost) never supported, even on a true claim. The error rates at T = 2, S = 2..3:
+tests/stats/test_claims_across_nested.py.
 """
 
 from __future__ import annotations
@@ -99,6 +115,10 @@ class Stratum:
 TASKS = Stratum("task", "T", "task", "no such scenario, or not built: its members not split by its rule")
 #: the member sets of one scenario family on one env (``scenarios.per_seed``)
 SETS = Stratum("member set", "S", "set", "not built: its members not split by its rule, or no headline")
+
+#: the (task, member set) pairs of claims_across_tasks_sets: each member set of a scenario family on each task
+TASK_SETS = Stratum("(task, member set) pair", "N", "task_set",
+                    "not built: its members not split by its rule, or no headline")
 
 EVERY, ANY = TASKS.every, TASKS.any
 METHOD = TASKS.method
@@ -294,13 +314,29 @@ def _claim_words(claims: pd.DataFrame) -> tuple[dict, dict]:
     return words, questions
 
 
+def _paired_by_seed(scenario: str, family: str) -> tuple[str, str]:
+    """(the headline's, the detail's) label of a claims_across_tasks row over one member set of ``family`` on each
+    task: the sets are paired by training seed alone, no stratum (claims_across_tasks_sets has the family's)."""
+    return (f"; member set {scenario} of each task, paired by training seed only: not one stratum (the {family} "
+            f"family across tasks and sets: claims_across_tasks_sets)",
+            f"; {scenario} is one member set of the {family} family on each task, each built from that task's own "
+            f"checkpoints: pairing the tasks' sets by training seed makes no stratum, so these verdicts are those "
+            f"of an arbitrary pairing; the {family} family's verdicts over tasks and member sets are "
+            f"claims_across_tasks_sets.csv's")
+
+
 def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] | None = None,
-                       unbuilt: Mapping[tuple[str, str], str] | None = None) -> pd.DataFrame:
+                       unbuilt: Mapping[tuple[str, str], str] | None = None,
+                       families: Mapping[str, Sequence[str]] | None = None) -> pd.DataFrame:
     """claims_across_tasks.csv: one row per (claim, scenario, variant) over ``tasks`` (the config's task envs;
     default: the envs of claims.csv's headlines). Header only below 2 tasks: one task has no across.
     ``unbuilt``: (env, scenario) -> why that scenario is not built (:mod:`picker.stats.scenario_checks`); such a
-    task has no claim rows, so it is absent, and is named as not built."""
+    task has no claim rows, so it is absent, and is named as not built. ``families`` (``scenarios.per_seed``:
+    :attr:`picker.config.Config.member_sets`): a member set's row is kept, its verdicts as any scenario's, but its
+    headline and detail say that it pairs the tasks' sets by training seed only, not one stratum
+    (:func:`_paired_by_seed`; the nested question is :func:`across_tasks_sets_table`'s). Without: as before."""
     unbuilt = dict(unbuilt or {})
+    family_of = {name: family for family, names in (families or {}).items() for name in names}
     columns = COLUMNS["claims_across_tasks"]
     heads = task_headlines(claims, s)
     envs = list(tasks) if tasks is not None else sorted({env for by_env in heads.values() for env in by_env})
@@ -314,9 +350,12 @@ def across_tasks_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str] |
         absent = [env for env in envs if env not in by_env]
         why = {env: unbuilt[(env, scenario)] for env in absent if (env, scenario) in unbuilt}
         cells, result = _stratum_row(present, absent, why, alpha, TASKS, f"the {scenario} scenario built", len(envs))
+        said = headline(cid, scenario, variant, result, len(absent), len(why))
+        if scenario in family_of:
+            label, note = _paired_by_seed(scenario, family_of[scenario])
+            said, cells["detail"] = said + label, cells["detail"] + note
         rows.append({"claim_id": cid, "claim": words.get(cid, ""), "scenario": scenario, "variant": variant,
-                     "question": questions.get((cid, scenario, variant), ""), **cells,
-                     "headline": headline(cid, scenario, variant, result, len(absent), len(why))})
+                     "question": questions.get((cid, scenario, variant), ""), **cells, "headline": said})
     return pd.DataFrame(rows, columns=columns)
 
 
@@ -357,3 +396,87 @@ def across_sets_table(claims: pd.DataFrame, s: Settings, families: Mapping[str, 
                      "headline": headline(cid, family, variant, result, len(absent), len(why), SETS, env)})
     return pd.DataFrame(rows, columns=SET_COLUMNS)
 
+
+
+@dataclass(frozen=True)
+class Nested:
+    """A claim's verdicts over T tasks x S_t member sets: ``pairs`` over every (task, member set) pair (N = the sum
+    of S_t, :data:`TASK_SETS`), ``tasks`` per task over its member sets (claims_across_sets' verdicts, :data:`SETS`)."""
+
+    pairs: Across
+    tasks: dict[str, Across]
+
+    @property
+    def every_set_tasks(self) -> int:
+        """k of T: the tasks on which every member set is supported (each task's intersection at alpha)."""
+        return sum(1 for result in self.tasks.values() if result.every == "supported")
+
+
+def nested(by_task: Mapping[str, Sequence[TaskHeadline]], alpha: float) -> Nested:
+    """The verdicts over ``by_task`` (task -> its member sets' headlines; a task without one is absent, left out):
+    :func:`across` over every (task, member set) pair (on every pair: intersection-union, each at alpha; on at least
+    one: Bonferroni, each at alpha / N) and over each task's own sets (each at alpha / S_t)."""
+    present = {task: list(heads) for task, heads in by_task.items() if heads}
+    return Nested(across([head for heads in present.values() for head in heads], alpha),
+                  {task: across(heads, alpha) for task, heads in present.items()})
+
+
+def across_tasks_sets_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str],
+                            families: Mapping[str, Sequence[str]],
+                            unbuilt: Mapping[tuple[str, str], str] | None = None) -> pd.DataFrame:
+    """claims_across_tasks_sets: one row per (claim, scenario family, variant) over the T ``tasks`` (the config's
+    task envs) x the family's S_t member sets on each (``families``, as :func:`across_sets_table`'s), the member sets
+    nested within a task (:func:`nested`). Its three questions are over the N (task, member set) pairs with a
+    headline (:data:`TASK_SETS`: ``n_task_sets``, ``task_sets``, ``every_task_set``, ``at_least_one_task_set``,
+    ``supported_corrected`` at alpha / N, ``false_supports_bound`` N alpha); ``per_task`` gives each task's verdicts
+    over its own sets (claims_across_sets'), ``every_set_tasks`` counts the tasks on which every set is supported
+    (k of T, each at alpha: ``every_set_tasks_bound`` T alpha). ``unbuilt``: (env, member set) -> why it is not
+    built: that pair is absent and named; a task with no pair present is absent (``absent_tasks``) and named.
+    Header only below 2 tasks or without member sets: claims_across_tasks and claims_across_sets ask all there is."""
+    unbuilt = dict(unbuilt or {})
+    columns = COLUMNS["claims_across_tasks_sets"]
+    family_of = {name: family for family, names in families.items() for name in names}
+    if len(tasks) < 2 or not family_of:
+        return pd.DataFrame(columns=columns)
+    heads = stratum_headlines(claims, s, lambda head: (
+        ((str(head["claim_id"]), family_of[str(head["scenario"])], str(head["variant"])),
+         f"{head['env']}/{head['scenario']}") if str(head["scenario"]) in family_of else None))
+    if not heads:
+        return pd.DataFrame(columns=columns)
+    headed = claims[claims.headline.astype(bool) & claims.scenario.astype(str).isin(family_of)]
+    envs = list(tasks) + sorted(set(headed.env.astype(str)) - set(tasks))
+    alpha = 1 - s.confidence
+    words, questions = _claim_words(claims)
+    rows = []
+    for (cid, family, variant), by_pair in sorted(heads.items()):
+        names = list(families[family])
+        by_task = {env: [by_pair[f"{env}/{name}"] for name in names if f"{env}/{name}" in by_pair] for env in envs}
+        present = [head for env in envs for head in by_task[env]]
+        absent = [f"{env}/{name}" for env in envs for name in names if f"{env}/{name}" not in by_pair]
+        why = {f"{env}/{name}": unbuilt[(env, name)] for env in envs for name in names
+               if f"{env}/{name}" not in by_pair and (env, name) in unbuilt}
+        cells, result = _stratum_row(present, absent, why, alpha, TASK_SETS, f"a headline of the {family} scenario",
+                                     len(envs) * len(names))
+        nest = nested(by_task, alpha)
+        t, gone = len(nest.tasks), [env for env in envs if env not in nest.tasks]
+        per_task = [f"{env} ({SETS.counted(sum(r.counts.values()))}): every {r.every}, at least one {r.any}"
+                    for env, r in nest.tasks.items()] + [f"{env}: absent (no {family} set with a headline)"
+                                                         for env in gone]
+        said = (headline(cid, family, variant, result, len(absent), len(why), TASK_SETS)
+                + f"; every member set supported on {nest.every_set_tasks} of {TASKS.counted(t)}"
+                + (f"; absent tasks: {', '.join(gone)}" if gone else ""))
+        rows.append({
+            "claim_id": cid, "claim": words.get(cid, ""), "scenario": family, "variant": variant,
+            "question": questions.get((cid, present[0].env.rsplit("/", 1)[1], variant), ""), **cells,
+            "n_tasks": t, "absent_tasks": len(gone), "per_task": "; ".join(per_task), "headline": said,
+            "every_set_tasks": nest.every_set_tasks, "every_set_tasks_bound": t * alpha,
+            "method": (f"{TASK_SETS.method}; per task: on every member set, on at least one (claims_across_sets, "
+                       f"each set at alpha, alpha / S_t); k of T tasks on which every member set is supported: each "
+                       f"task's intersection at alpha (a count)"),
+            "assumes": (f"{cells['assumes']}; k of T = {t} tasks on which every member set is supported, each at "
+                        f"level {alpha:g}: at most T alpha = {t * alpha:.4g} tasks wrongly counted on average. The "
+                        f"member sets are nested within a task: a task's sets share its env, those of different "
+                        f"tasks are built apart and paired by nothing"),
+            "detail": (f"{cells['detail']}; T = {TASKS.counted(t)} with a headline on a {family} set, of "
+                       f"{len(envs)} configured" + (f"; absent: {', '.join(gone)}" if gone else ""))})
+    return pd.DataFrame(rows, columns=columns)
