@@ -16,7 +16,7 @@ from report_fixtures import write_fixture
 
 
 @pytest.fixture(scope="module")
-def rendered(tmp_path_factory: pytest.TempPathFactory) -> dict:
+def rendered(tmp_path_factory: pytest.TempPathFactory, no_figures_in_module: None) -> dict:
     root = tmp_path_factory.mktemp("board")
     fx = write_fixture(root, terms=(1, 6))
     stats = load_stats(fx["stats_dir"])
@@ -104,9 +104,10 @@ def test_interval_drawing_marks_the_bound_and_the_interval() -> None:
 
 
 @pytest.mark.latex
-def test_pdf_board_is_on_page_one_with_short_cells(tmp_path: Path) -> None:
+def test_pdf_board_is_on_page_one_with_short_cells(tmp_path: Path, no_figures: None) -> None:
     """Page 1 of the PDF holds the board; no cell runs over three lines and the caption over four, even for
-    the longest question and what-would-decide-it words (the board shortens them; the claims table has them whole)."""
+    the longest question and what-would-decide-it words (the board shortens them; the claims table has them whole).
+    The figures are not drawn: they come after page 1 and hold no table cell."""
     import shutil
     import subprocess
 

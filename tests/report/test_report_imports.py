@@ -11,7 +11,6 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from picker.report import render as render_mod
 from picker.report.data import ReportError, load_stats
 from picker.report.latex import latex_escape
 from picker.report.provenance import collect
@@ -34,14 +33,8 @@ def _render(root: Path, imports: tuple[dict, ...], pdf: bool = False) -> dict:
 
 
 @pytest.fixture(scope="module")
-def with_imports(tmp_path_factory: pytest.TempPathFactory) -> dict:
+def with_imports(tmp_path_factory: pytest.TempPathFactory, no_figures_in_module: None) -> dict:
     return _render(tmp_path_factory.mktemp("imports"), IMPORTS)
-
-
-@pytest.fixture
-def no_figures(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Figures have nothing to do with imports: skip drawing them where a test only looks at the section."""
-    monkeypatch.setattr(render_mod, "build_figures", lambda stats, out, roles, jobs=1: {})
 
 
 def _alerts(html: str) -> list[str]:

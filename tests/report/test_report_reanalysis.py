@@ -19,8 +19,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
-def reanalysed(tmp_path_factory: pytest.TempPathFactory) -> dict:
-    """config/paper-results.yaml's statistics and report, on data/paper-results/ (one run per configuration)."""
+def reanalysed(tmp_path_factory: pytest.TempPathFactory, no_figures_in_module: None) -> dict:
+    """config/paper-results.yaml's statistics and report (its text: the figures are not drawn), on
+    data/paper-results/ (one run per configuration)."""
     tmp = tmp_path_factory.mktemp("reanalysis")
     config = yaml.safe_load((ROOT / "config" / "paper-results.yaml").read_text())
     config["stats"]["bootstrap_reps"] = 100  # the claims do not bootstrap; keep the aggregates quick
@@ -79,8 +80,8 @@ def test_reanalysis_report_describes_its_source(reanalysed: dict) -> None:
 
 
 @pytest.mark.slow
-def test_failed_runs_are_listed_not_dropped(tmp_path: Path) -> None:
-    """A run's failed.json reaches failed.csv and a boxed warning in the report."""
+def test_failed_runs_are_listed_not_dropped(tmp_path: Path, no_figures: None) -> None:
+    """A run's failed.json reaches failed.csv and a boxed warning in the report (text: the figures are not drawn)."""
     from report_fixtures import write_fixture
 
     fx = write_fixture(tmp_path)

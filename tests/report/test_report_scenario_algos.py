@@ -11,7 +11,6 @@ from pathlib import Path
 
 import pytest
 
-from picker.report import render as render_mod
 from picker.report.data import StatsBundle, load_stats
 from picker.report.latex import latex_escape
 from picker.report.paper_tables import departure_sentences
@@ -21,12 +20,6 @@ from report_fixtures import ENV, write_fixture
 
 SENTENCE = ("similar: drawn from ppo, trpo (subpolicies.algos also has sac): a departure from the paper, whose "
             "similar members were PPO, TRPO and SAC.")
-
-
-@pytest.fixture
-def no_figures(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The sentence is text: skip drawing the figures."""
-    monkeypatch.setattr(render_mod, "build_figures", lambda stats, out, roles, jobs=1: {})
 
 
 def _render(root: Path, algos: list[str] | None) -> dict[str, str]:
