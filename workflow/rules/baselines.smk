@@ -22,7 +22,12 @@ for _rule, _scenarios, _members in STAGES.baseline_batches():
         wildcard_constraints:
             scenario=_alternatives(_scenarios),
             seed=_alternatives(BATCH_SEEDS),
+        # the loop's values (_members) reach the command through params, bound here: the shell string is formatted
+        # when a job runs, when _members holds the last batch's members (a similar of 2 members beside a differ
+        # of 3 formatted the differ's {output.m2})
         params:
+            members=" ".join(_members),
+            member_outs=lambda wildcards, output, n=len(_members): " ".join(getattr(output, f"m{i}") for i in range(n)),
             final_episodes=EVAL.final_episodes,
             final_seed=EVAL.final_seed,
         log:
@@ -38,8 +43,7 @@ for _rule, _scenarios, _members in STAGES.baseline_batches():
             cpus_per_task=1,
         shell:
             "python -m picker baselines batch --env {wildcards.env} --scenario {input.scenario} --seed {wildcards.seed}"
-            f" --members {' '.join(_members)}"
-            f" --member-outs {' '.join(f'{{output.m{i}}}' for i in range(len(_members)))}"
+            " --members {params.members} --member-outs {params.member_outs}"
             f" --terms {' '.join(map(str, CONFIG.terms))}"
             f" --term-outs {' '.join(f'{{output.t{i}}}' for i in range(len(CONFIG.terms)))}"
             " --final-episodes {params.final_episodes} --final-seed {params.final_seed} > {log} 2>&1"
