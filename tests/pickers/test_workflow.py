@@ -127,3 +127,29 @@ def test_picker_seeds_run_the_pickers_and_baselines_not_the_subpolicies(tmp_path
     n_terms, n_variants = len(config["picker"]["terms"]), len(config["picker"]["variants"])
     assert counts["pickers"] == str(2 * n_variants * n_terms * 3)  # 2 scenarios x variants x terms x 3 seeds
     assert counts["subpolicies"] == str(len(config["subpolicies"]["algos"]) * len(config["subpolicies"]["archs"]) * 2)
+
+
+@pytest.mark.slow
+def test_baseline_batches_of_different_member_lists_each_run_their_own(tmp_path):
+    """A similar scenario of 2 members (scenarios.similar.algos) beside a differ of 3: each batch job runs with its
+    own members. Only running the jobs shows it: the dry run prints the command as defined, but a job formats
+    its shell string when it runs (the bug: every batch took the last batch's members, and the similar one failed
+    on the differ's {output.m2})."""
+    import yaml
+
+    config = yaml.safe_load((ROOT / "config" / "smoke.yaml").read_text())
+    config["seeds"] = [0]
+    config["subpolicies"]["archs"] = ["mlp"]
+    config["picker"]["seeds"] = [0]
+    config["scenarios"]["similar"] = {"rule": "similar", "algos": ["ppo", "trpo"]}
+    (tmp_path / "algos.yaml").write_text(yaml.safe_dump(config))
+    (tmp_path / "report").symlink_to(ROOT / "report")
+    base = "results/Pendulum-v1/baselines"
+    targets = [f"{base}/similar/member-trpo/seed0/final.json", f"{base}/differ/member-sac/seed0/final.json"]
+    out = subprocess.run([str(SNAKEMAKE), "-s", str(ROOT / "Snakefile"), "-d", str(tmp_path), "--configfile",
+                          str(tmp_path / "algos.yaml"), "--cores", "2", *targets], capture_output=True, text=True,
+                         cwd=ROOT, timeout=900)
+    assert out.returncode == 0, out.stderr[-3000:] + out.stdout[-3000:]
+    for scenario, members in (("similar", {"ppo", "trpo"}), ("differ", {"ppo", "trpo", "sac"})):
+        made = {p.parent.parent.name.removeprefix("member-") for p in (tmp_path / base / scenario).glob("member-*/seed0/final.json")}
+        assert made == members, (scenario, made)
