@@ -182,7 +182,7 @@ def _shell_commands() -> list[tuple[str, list[str]]]:
     for smk in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
         for block in re.findall(r"shell:\n((?:\s+\"[^\n]*\"\n)+)", smk.read_text()):
             shell = "".join(re.findall(r"\"(.*)\"", block))
-            found = re.search(r"python -m picker (\w+)(?: (fetch|convert))?", shell)
+            found = re.search(r"python -m picker (\w+)(?: (fetch|convert|batch))?", shell)
             if found:
                 calls.append((" ".join(filter(None, found.groups())), re.findall(r"(--[a-z0-9-]+)", shell)))
     return calls
@@ -191,8 +191,10 @@ def _shell_commands() -> list[tuple[str, list[str]]]:
 def test_the_rules_flags_are_the_commands_options() -> None:
     calls = _shell_commands()
     assert {c for c, _ in calls} >= {"config", "subpolicies", "imports fetch", "imports convert", "scenarios", "pickers", "baselines",
+                                      "baselines batch",
                                       "audit", "stats", "report"}
     parsers = {prog.removeprefix("python -m picker "): p for name in STAGES for prog, p in _parsers(_stage_parser(name))}
+    parsers["baselines batch"] = importlib.import_module("picker.baselines.cli").batch_parser()  # argv[0] == "batch"
     for command, flags in calls:
         known = {s for action in parsers[command]._actions for s in action.option_strings}
         assert set(flags) <= known, f"{command}: the rules pass {sorted(set(flags) - known)}, unknown to the command"

@@ -78,5 +78,6 @@ def test_the_stats_job_writes_the_across_task_tables(dags) -> None:
         (job,) = [j for j in jobs if j["rule"] == "stats"]
         return job["outputs"]
 
-    across = [name for name, table in layout.TABLES.items() if table.across_tasks]
+    # across tasks alone: a table across tasks and member sets (nested) is written only with member sets too
+    across = [name for name, table in layout.TABLES.items() if table.across_tasks and not table.across_sets]
     assert across and stats_outputs(dags["two"]) == stats_outputs(dags["one"]) + len(across)
