@@ -17,7 +17,7 @@ from picker import layout
 from picker.config import Audit
 from picker.stats import claims as claims_mod
 from picker.stats.claims import SEEDED_KINDS
-from picker.stats.claims.across import SETS, TASK_SETS, TASKS, Stratum, open_across, stratum_headlines
+from picker.stats.claims.across import SETS, TASK_SETS, TASKS, Stratum, open_across, pair_of, stratum_headlines
 from picker.stats.collect import Collection
 from picker.stats.evidence import ACROSS
 from picker.stats.ingest import Run
@@ -249,12 +249,8 @@ def _across_open(table: pd.DataFrame, s: Settings, tasks: tuple[str, ...],
                 lambda group, name: (group[0], group[1], name, group[3])).items():
             out.setdefault(key, []).append((SETS, n))
     if len(tasks) >= 2 and family_of:  # both: the nested question over every (task, member set) pair, N of them
-        wanted = set(tasks)
-        for key, n in _open_over(table, s, lambda head: (
-                ((str(head["claim_id"]), family_of[str(head["scenario"])], str(head["variant"])),
-                 f"{head['env']}\t{head['scenario']}")
-                if str(head["env"]) in wanted and str(head["scenario"]) in family_of else None),
-                lambda group, pair: (group[0], *pair.split("\t"), group[2])).items():
+        for key, n in _open_over(table, s, pair_of(family_of, set(tasks)),
+                                 lambda group, pair: (group[0], *pair.rsplit("/", 1), group[2])).items():
             out.setdefault(key, []).append((TASK_SETS, n))
     return {key: tuple(strata) for key, strata in out.items()}
 

@@ -50,15 +50,16 @@ member set is supported", each task's intersection at alpha, at most T alpha tas
 task with no set of the family built (or with a headline) is absent and named. claims_across_tasks keeps its rows
 of each member set across tasks (one per scenario of claims.csv, as the audit's "open at alpha / T across tasks"
 names them) but labels them as pairing sets by training seed alone (``families``). The audit keeps a pair's
-claim open to alpha / T or alpha / S, not to alpha / N, so on the audit's looks "on at least one (task, member
-set)" is (almost) never supported, even on a true claim. The error rates at T = 2, S = 2..3:
+claim decided at alpha open while agreeing seeds could take it to alpha / N too (:func:`pair_of` places a headline
+in its pair for both): kept open to alpha / T or alpha / S only, "on at least one (task, member set)" would
+(almost) never be supported, even on a true claim. The error rates at T = 2, S = 2..3:
 tests/stats/test_claims_across_nested.py.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -421,6 +422,20 @@ def nested(by_task: Mapping[str, Sequence[TaskHeadline]], alpha: float) -> Neste
                   {task: across(heads, alpha) for task, heads in present.items()})
 
 
+def pair_of(family_of: Mapping[str, str], envs: Collection[str] | None = None
+            ) -> Callable[[Mapping[str, Any]], tuple[tuple[str, str, str], str] | None]:
+    """The place of a headline row among the (task, member set) pairs, for :func:`stratum_headlines`: its group
+    (claim id, scenario family, variant) and its pair ``"env/member set"``; None for a row of no family in
+    ``family_of`` (member set -> its family) or, given ``envs``, of another env. The nested table and the audit's
+    keep-open rule (:func:`picker.stats.audit.audit`) place pairs by it alike."""
+    def place(head: Mapping[str, Any]) -> tuple[tuple[str, str, str], str] | None:
+        env, scenario = str(head["env"]), str(head["scenario"])
+        if scenario not in family_of or (envs is not None and env not in envs):
+            return None
+        return (str(head["claim_id"]), family_of[scenario], str(head["variant"])), f"{env}/{scenario}"
+    return place
+
+
 def across_tasks_sets_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[str],
                             families: Mapping[str, Sequence[str]],
                             unbuilt: Mapping[tuple[str, str], str] | None = None) -> pd.DataFrame:
@@ -438,9 +453,7 @@ def across_tasks_sets_table(claims: pd.DataFrame, s: Settings, tasks: Sequence[s
     family_of = {name: family for family, names in families.items() for name in names}
     if len(tasks) < 2 or not family_of:
         return pd.DataFrame(columns=columns)
-    heads = stratum_headlines(claims, s, lambda head: (
-        ((str(head["claim_id"]), family_of[str(head["scenario"])], str(head["variant"])),
-         f"{head['env']}/{head['scenario']}") if str(head["scenario"]) in family_of else None))
+    heads = stratum_headlines(claims, s, pair_of(family_of))
     if not heads:
         return pd.DataFrame(columns=columns)
     headed = claims[claims.headline.astype(bool) & claims.scenario.astype(str).isin(family_of)]
