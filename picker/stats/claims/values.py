@@ -27,6 +27,21 @@ class Values:
         return np.array([self.seeds[k] for k in sorted(self.seeds)], dtype=np.float64)
 
 
+#: a difference within this fraction of its two sides' magnitudes is a tie, exactly 0: a picker that played one member
+#: on every step scores that member's returns summed in another order, off by ~1e-16 x the return per step (about
+#: 1e-13 on a 1000-step episode), and a count of runs "beyond 0" must not count that rounding as a win or a loss.
+#: Any difference a return can show (a thousandth of a reward on one step is ~1e-6 of an 800 return) lies far above it.
+TIE_RELATIVE = 1e-9
+
+
+def tie_to_zero(first: Any, second: Any) -> Any:
+    """``first - second``, with a difference within TIE_RELATIVE of (|first| + |second|) set to exactly 0 (a tie),
+    for floats and arrays alike."""
+    diff = np.subtract(first, second, dtype=np.float64)
+    tied = np.abs(diff) <= TIE_RELATIVE * (np.abs(first) + np.abs(second))
+    return np.where(tied, 0.0, diff) if np.ndim(diff) else (0.0 if tied else float(diff))
+
+
 def _seeded(runs: list[Run]) -> dict[int, Run]:
     return {int(r.seed) if r.seed is not None else -1: r for r in runs}
 
@@ -35,7 +50,8 @@ def paired_values(a: list[list[Run]], b: list[list[Run]] | None = None, ref: flo
                   shift: float = 0.0, scale: float = 1.0) -> Values:
     """shift + scale * (mean over the groups ``a`` - b_scale * (mean over the groups ``b``, or ``ref``)), per seed
     that every group has (a picker seed s and its baselines of seed s share their final-evaluation episodes),
-    and per episode of those seeds, episode i with episode i."""
+    and per episode of those seeds, episode i with episode i. A difference of rounding size is a tie, exactly 0
+    (:func:`tie_to_zero`), so it lies at a bound of 0, not beyond it."""
     groups = [_seeded(g) for g in a] + [_seeded(g) for g in (b or [])]
     na = len(a)
     common = sorted(set.intersection(*(set(g) for g in groups))) if groups else []
@@ -43,7 +59,7 @@ def paired_values(a: list[list[Run]], b: list[list[Run]] | None = None, ref: flo
     def value(parts: list) -> Any:
         first = sum(parts[:na]) / na
         second = sum(parts[na:]) / (len(parts) - na) if b else ref
-        return shift + scale * (first - b_scale * second)
+        return shift + scale * tie_to_zero(first, b_scale * second)
 
     seeds: dict[int, float] = {}
     episodes: list[np.ndarray] = []
