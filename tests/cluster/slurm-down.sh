@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Stop the single-node SLURM that tests/cluster/slurm-up.sh started: cancel its jobs, then
 # stop slurmd, slurmctld and munged by the PIDs in $PICKER_SLURM_STATE. Idempotent: daemons
-# that are not running are skipped. Installed packages and /etc/slurm/slurm.conf stay.
+# that are not running are skipped. Installed packages stay; /etc/slurm/slurm.conf goes if slurm-up.sh wrote it
+# (it writes it again on every start). A config that names a stopped controller costs every Snakemake process on the
+# machine ~9 s: the SLURM executor plugin runs `scontrol show config` when Snakemake loads its plugins, and scontrol
+# retries the controller for that long; with no config it fails at once.
 set -uo pipefail
 
 STATE="${PICKER_SLURM_STATE:-/tmp/picker-slurm}"
@@ -38,4 +41,8 @@ fi
 stop slurmd
 stop slurmctld
 stop munged
+CONF=/etc/slurm/slurm.conf
+if [ -f "$CONF" ] && grep -qF "# written by picker-bench tests/cluster/slurm-up.sh" "$CONF"; then
+    rm -f "$CONF" && say "removed $CONF (written by slurm-up.sh)"
+fi
 exit 0
