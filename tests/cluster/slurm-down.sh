@@ -41,8 +41,9 @@ fi
 stop slurmd
 stop slurmctld
 stop munged
-CONF=/etc/slurm/slurm.conf
-if [ -f "$CONF" ] && grep -qF "# written by picker-bench tests/cluster/slurm-up.sh" "$CONF"; then
+# shellcheck source=slurm-conf.sh
+source "$(dirname "${BASH_SOURCE[0]}")/slurm-conf.sh"
+if conf_is_ours; then
     rm -f "$CONF" && say "removed $CONF (written by slurm-up.sh)"
 fi
 exit 0

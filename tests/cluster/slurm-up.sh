@@ -13,8 +13,8 @@
 set -euo pipefail
 
 STATE="${PICKER_SLURM_STATE:-/tmp/picker-slurm}"
-CONF=/etc/slurm/slurm.conf
-MARKER="# written by picker-bench tests/cluster/slurm-up.sh"
+# shellcheck source=slurm-conf.sh
+source "$(dirname "${BASH_SOURCE[0]}")/slurm-conf.sh"  # CONF, MARKER, conf_is_ours
 NODE=localhost
 PARTITION="${PICKER_SLURM_PARTITION:-debug}"
 PACKAGES="slurmctld slurmd slurm-client munge"
@@ -69,7 +69,7 @@ fi
 
 # ---- 3. configuration ----
 mkdir -p "$STATE/ctld" "$STATE/d" "$STATE/log" /run/munge /var/log/munge /var/lib/munge
-if [ -e "$CONF" ] && ! grep -qF "$MARKER" "$CONF"; then
+if [ -e "$CONF" ] && ! conf_is_ours; then
     die "$CONF exists and was not written by this script; refusing to overwrite a real cluster's config"
 fi
 cpus="$(nproc)"
