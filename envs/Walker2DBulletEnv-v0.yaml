@@ -31,9 +31,9 @@ budgets:
     picker: {timesteps: 2000, eval_every: 1000}
   # config/tasks.yaml's budget (issue 39): the Ant's quick budget, so that four tasks fit ~2 h on 2 cores, but for
   # PPO's (A2C takes PPO's steps, as everywhere). At the Ant's 80k steps PPO stands near 100 on every seed measured
-  # (random actions ~18), below the similar floor (~152), so similar was not built on this task. Two seeds of PPO
-  # (outside the run's class) reached TRPO's level (~500) at 120k and at 200k steps (docs/measurements.md,
-  # 2026-12-24: Walker2D's PPO budget), so 240k: 3x the Ant's PPO steps, ~750 CPU-s more per seed.
+  # (random actions ~18), below the similar floor (~152), so similar was not built on this task. Three PPO curves
+  # (seeds 0 and 1 outside the run's class, seed 0 in it) reached TRPO's level (~500) at 120k, 200k and 140k steps
+  # (docs/measurements.md, 2026-12-24: Walker2D's PPO budget), so 240k: 3x the Ant's PPO steps, ~700 CPU-s more.
   quick:
     subpolicy:
       ppo: {timesteps: 240000, checkpoint_every: 20000}
