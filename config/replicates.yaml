@@ -14,9 +14,10 @@
 # The audit's cap is on the job-cost model's planned CPU; the default's measured busy core-s were <= 1.24 x its
 # cap (4,015 s against 0.9 h = 3,240 s). A cap of 3.0 model CPU-h is then <= 3.0 x 3,600 x 1.24 = 13,400 core-s,
 # i.e. <= 13,400 / 2 cores / 0.97 busy = 6,900 s = ~1.9 h wall on 2 idle cores, about 3 further waves of every
-# set (or more waves of the sets whose claims are still open). Run once, not to its end: the first wave alone took
-# 1 h 51 min on 2 cores (docs/measurements.md, 2026-12-25), well past this arithmetic's ~1.3 h; the whole run's
-# wall time is not measured.
+# set (or more waves of the sets whose claims are still open). Measured (docs/measurements.md, 2026-12-25): the
+# first wave alone took ~1 h 50 min on 2 cores, well past this arithmetic's ~1.3 h, and decides nothing (the sign
+# test needs 5 of 5); the whole run ~2 h 45 min, its audit stopping on its own after waves 0-7 at 2.92 planned
+# CPU-h ("no open claim can be decided within audit.max_seeds = 12"), so the cap does not bind.
 
 envs: [AntBulletEnv-v0]
 budget: quick
