@@ -103,7 +103,8 @@ class Stratum:
     def method(self) -> str:
         """The ``method`` of every row."""
         n, x = self.noun, self.letter
-        return (f"{self.every}: intersection-union over the {self.plural} (each {n}'s headline at alpha); "
+        return (f"{self.every}: intersection-union over the {self.plural} (each {n}'s headline at alpha; not "
+                f"supported if some {n} is not supported at alpha / {x}, Bonferroni); "
                 f"{self.any}: Bonferroni (each {n}'s sign test at alpha / {x}); "
                 f"k of {x}: each {n} at alpha (a count)")
 
@@ -130,7 +131,8 @@ def assumes(t: int, alpha: float, stratum: Stratum = TASKS) -> str:
     n, x = stratum.noun, stratum.letter
     return (f"independent runs within each {n} (the sign test's assumption), no shape assumed; {stratum.plural} "
             f"need not be independent. {stratum.every}: each {n} at alpha = {alpha:g} gives level {alpha:g} for the "
-            f"intersection, no correction needed; {stratum.any}: supported if some {n} is at alpha / {x} = "
+            f"intersection, no correction needed, and not supported only if some {n} is not supported at alpha / "
+            f"{x} = {alpha / max(t, 1):.4g}; {stratum.any}: supported if some {n} is at alpha / {x} = "
             f"{alpha / max(t, 1):.4g}, not supported only if every {n} is at alpha; k of {x} {stratum.plural}, each "
             f"at alpha: at most {x} alpha = {t * alpha:.4g} {stratum.plural} wrongly supported on average")
 
