@@ -1,7 +1,7 @@
 # picker-bench on four locomotion tasks (issue 39): the default's design on AntBulletEnv-v0, HalfCheetahBulletEnv-v0,
 # HopperBulletEnv-v0 and Walker2DBulletEnv-v0, each with its own sub-policies and its own "similar" and "differ"
 # scenarios (the default's rules), every picking term, the sequential audit, and the claims counted across tasks
-# (results/stats/claims_across.csv) with rliable's aggregates over the four tasks (descriptive).
+# (results/stats/claims_across_tasks.csv) with rliable's aggregates over the four tasks (descriptive).
 #   snakemake --cores 2 --configfile config/tasks.yaml
 # Sized for about 2 hours on 2 cores: one network (mlp) per algorithm instead of the default's two, the quick budget
 # of every spec (envs/<env>.yaml; the three new tasks take the Ant's). Its measured run is in docs/measurements.md.
