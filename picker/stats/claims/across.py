@@ -129,11 +129,12 @@ METHOD = TASKS.method
 def assumes(t: int, alpha: float, stratum: Stratum = TASKS) -> str:
     """What the three verdicts of a row over ``t`` strata (tasks, member sets) assume, in words (``assumes``)."""
     n, x = stratum.noun, stratum.letter
+    corrected = f"alpha / {x} = {alpha / max(t, 1):.4g}"
     return (f"independent runs within each {n} (the sign test's assumption), no shape assumed; {stratum.plural} "
             f"need not be independent. {stratum.every}: each {n} at alpha = {alpha:g} gives level {alpha:g} for the "
-            f"intersection, no correction needed, and not supported only if some {n} is not supported at alpha / "
-            f"{x} = {alpha / max(t, 1):.4g}; {stratum.any}: supported if some {n} is at alpha / {x} = "
-            f"{alpha / max(t, 1):.4g}, not supported only if every {n} is at alpha; k of {x} {stratum.plural}, each "
+            f"intersection, no correction needed, and not supported only if some {n} is not supported at "
+            f"{corrected}; {stratum.any}: supported if some {n} is at {corrected}, "
+            f"not supported only if every {n} is at alpha; k of {x} {stratum.plural}, each "
             f"at alpha: at most {x} alpha = {t * alpha:.4g} {stratum.plural} wrongly supported on average")
 
 
